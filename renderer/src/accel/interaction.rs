@@ -1,0 +1,135 @@
+//! What a hit means: position, normals, texture coordinates and their derivatives, material
+//! and emission, computed from the BVH's hit and the scene's shapes.
+
+use super::{Accel, Hit};
+use crate::geometry::{Ray, RayDifferential};
+use crate::scene::{Scene, ShapeRef};
+use crate::texture::UvFootprint;
+use glam::{Vec2, Vec3};
+use std::f32::consts::PI;
+
+/// A ray's hit on a surface.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceInteraction {
+    /// Hit position.
+    pub p: Vec3,
+    /// Distance along the ray.
+    pub t: f32,
+    /// Geometric normal: counter-clockwise side for triangles, outwards for spheres.
+    pub ng: Vec3,
+    /// Shading normal (interpolated vertex normal, or `ng`), on the same side as `ng`.
+    pub ns: Vec3,
+    /// Texture coordinates (v = 0 at the image's bottom row).
+    pub uv: Vec2,
+    /// ∂p/∂u.
+    pub dpdu: Vec3,
+    /// ∂p/∂v.
+    pub dpdv: Vec3,
+    /// Material index.
+    pub material: usize,
+    /// Index in `scene.lights` of this shape's area light, if emissive.
+    pub light: Option<usize>,
+    /// The shape hit.
+    pub shape: ShapeRef,
+}
+
+impl SurfaceInteraction {
+    /// Builds the interaction for `hit` of `ray`.
+    pub fn new(scene: &Scene, accel: &Accel, ray: &Ray, hit: Hit) -> Self {
+        let (shape, local) = accel.owners[hit.prim as usize];
+        let p = ray.at(hit.t);
+        match shape {
+            ShapeRef::Mesh(mi) => {
+                let m = &scene.meshes[mi];
+                let [ia, ib, ic] = m.indices[local as usize].map(|i| i as usize);
+                let (a, b, c) = (m.positions[ia], m.positions[ib], m.positions[ic]);
+                let (e1, e2) = (b - a, c - a);
+                let n = e1.cross(e2);
+                let ng = n.normalize_or_zero();
+                // Barycentrics of the hit point (projected onto the plane).
+                let inv = 1.0 / n.length_squared().max(f32::MIN_POSITIVE);
+                let w = p - a;
+                let b1 = w.cross(e2).dot(n) * inv;
+                let b2 = e1.cross(w).dot(n) * inv;
+                let b0 = 1.0 - b1 - b2;
+                let ns = if m.normals.is_empty() {
+                    ng
+                } else {
+                    let s = (m.normals[ia] * b0 + m.normals[ib] * b1 + m.normals[ic] * b2).normalize_or_zero();
+                    if s == Vec3::ZERO { ng } else if s.dot(ng) < 0.0 { -s } else { s }
+                };
+                let (uv, dpdu, dpdv) = if m.uvs.is_empty() {
+                    (Vec2::new(b1, b2), e1, e2)
+                } else {
+                    let (ta, tb, tc) = (m.uvs[ia], m.uvs[ib], m.uvs[ic]);
+                    let uv = ta * b0 + tb * b1 + tc * b2;
+                    let (d1, d2) = (tb - ta, tc - ta);
+                    let det = d1.x * d2.y - d1.y * d2.x;
+                    if det.abs() < 1e-12 {
+                        let f = crate::geometry::Frame::from_normal(ng);
+                        (uv, f.s, f.t)
+                    } else {
+                        let r = 1.0 / det;
+                        ((uv), (e1 * d2.y - e2 * d1.y) * r, (e2 * d1.x - e1 * d2.x) * r)
+                    }
+                };
+                SurfaceInteraction { p, t: hit.t, ng, ns, uv, dpdu, dpdv, material: m.material, light: scene.mesh_lights[mi], shape }
+            }
+            ShapeRef::Sphere(si) => {
+                let s = &scene.spheres[si];
+                let ng = (p - s.center).normalize_or_zero();
+                let p = s.center + ng * s.radius;
+                // Spherical uv: u = φ / 2π around +z, v = θ / π from +z.
+                let phi = ng.y.atan2(ng.x);
+                let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
+                let theta = ng.z.clamp(-1.0, 1.0).acos();
+                let uv = Vec2::new(phi / (2.0 * PI), theta / PI);
+                let r_xy = (ng.x * ng.x + ng.y * ng.y).sqrt() * s.radius;
+                let dpdu = Vec3::new(-ng.y, ng.x, 0.0).normalize_or(Vec3::X) * (2.0 * PI * r_xy);
+                let dpdv = ng.cross(dpdu).normalize_or(Vec3::Y) * (-PI * s.radius);
+                SurfaceInteraction { p, t: hit.t, ng, ns: ng, uv, dpdu, dpdv, material: s.material, light: scene.sphere_lights[si], shape }
+            }
+        }
+    }
+
+    /// The texture footprint here for a ray with differentials (pbrt's tangent-plane method):
+    /// the offset rays meet the tangent plane, and ∂uv/∂x, ∂uv/∂y follow from ∂p/∂u, ∂p/∂v.
+    pub fn footprint(&self, diff: Option<&RayDifferential>) -> UvFootprint {
+        let Some(diff) = diff else { return UvFootprint::at(self.uv) };
+        let n = self.ng;
+        let d = n.dot(self.p);
+        let hit_plane = |o: Vec3, dir: Vec3| -> Option<Vec3> {
+            let den = n.dot(dir);
+            if den.abs() < 1e-12 {
+                return None;
+            }
+            Some(o + dir * ((d - n.dot(o)) / den))
+        };
+        let (Some(px), Some(py)) = (hit_plane(diff.rx_o, diff.rx_d), hit_plane(diff.ry_o, diff.ry_d)) else {
+            return UvFootprint::at(self.uv);
+        };
+        let (dpdx, dpdy) = (px - self.p, py - self.p);
+        // Least squares for [dpdu dpdv] · (du, dv) = dp.
+        let ata00 = self.dpdu.dot(self.dpdu);
+        let ata01 = self.dpdu.dot(self.dpdv);
+        let ata11 = self.dpdv.dot(self.dpdv);
+        let det = ata00 * ata11 - ata01 * ata01;
+        if !(det.abs() > 1e-20) || !det.is_finite() {
+            return UvFootprint::at(self.uv);
+        }
+        let inv = 1.0 / det;
+        let solve = |dp: Vec3| -> Vec2 {
+            let (b0, b1) = (self.dpdu.dot(dp), self.dpdv.dot(dp));
+            let v = Vec2::new(ata11 * b0 - ata01 * b1, ata00 * b1 - ata01 * b0) * inv;
+            if v.is_finite() { v } else { Vec2::ZERO }
+        };
+        UvFootprint { uv: self.uv, duv_dx: solve(dpdx), duv_dy: solve(dpdy) }
+    }
+}
+
+impl Accel {
+    /// Closest hit of `ray` turned into a [`SurfaceInteraction`].
+    pub fn intersect_surface(&self, scene: &Scene, ray: &Ray) -> Option<SurfaceInteraction> {
+        self.intersect(ray).map(|h| SurfaceInteraction::new(scene, self, ray, h))
+    }
+}

@@ -1,0 +1,183 @@
+//! Ray–scene queries on an obvhs BVH: closest hit and early-exit occlusion.
+//!
+//! Both of obvhs's layouts are supported; [`BvhLayout::default`] is the one measured faster
+//! on this project's 2-core machine (see BENCHMARKS.md, `cargo bench --bench rays`).
+
+pub mod interaction;
+
+pub use interaction::SurfaceInteraction;
+
+use crate::geometry::Ray;
+use crate::scene::{Scene, ShapeRef};
+use glam::{Vec3, Vec3A};
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::cwbvh::CwBvh;
+use obvhs::ray::{Ray as BRay, RayHit};
+use obvhs::rt_triangle::RtTriangle;
+use obvhs::{BvhBuildParams, Boundable};
+use std::time::Duration;
+
+/// Which of obvhs's BVH layouts to build.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BvhLayout {
+    /// Binary BVH with up to several primitives per leaf.
+    Bvh2,
+    /// Compressed 8-wide BVH (Ylitie et al. 2017).
+    #[default]
+    CwBvh,
+}
+
+/// One primitive in BVH order.
+#[derive(Clone, Copy)]
+pub enum Prim {
+    /// A triangle in obvhs's intersection layout.
+    Tri(RtTriangle),
+    /// An analytic sphere.
+    Sphere {
+        /// Centre.
+        center: Vec3A,
+        /// Radius.
+        radius: f32,
+    },
+}
+
+impl Boundable for Prim {
+    fn aabb(&self) -> Aabb {
+        match self {
+            Prim::Tri(t) => t.aabb(),
+            Prim::Sphere { center, radius } => Aabb::new(*center - Vec3A::splat(*radius), *center + Vec3A::splat(*radius)),
+        }
+    }
+}
+
+impl Prim {
+    #[inline(always)]
+    fn intersect(&self, ray: &BRay) -> f32 {
+        match self {
+            Prim::Tri(t) => t.intersect(ray),
+            Prim::Sphere { center, radius } => intersect_sphere(*center, *radius, ray),
+        }
+    }
+}
+
+/// Nearest t in [tmin, tmax] where `ray` meets the sphere, or infinity.
+#[inline]
+fn intersect_sphere(center: Vec3A, radius: f32, ray: &BRay) -> f32 {
+    // Solve |o + t d − c|² = r² with d unit length, in the numerically stable form
+    // (Hearn & Baker via pbrt's / Ray Tracing Gems' "precision improvements").
+    let f = ray.origin - center;
+    let b = -f.dot(ray.direction);
+    let l = f + b * ray.direction;
+    let disc = radius * radius - l.length_squared();
+    if disc < 0.0 {
+        return f32::INFINITY;
+    }
+    let c = f.length_squared() - radius * radius;
+    let q = b + b.signum() * disc.sqrt();
+    let (t0, t1) = if q == 0.0 { (0.0, 0.0) } else { let (a, b2) = (c / q, q); if a < b2 { (a, b2) } else { (b2, a) } };
+    if t0 >= ray.tmin && t0 <= ray.tmax {
+        t0
+    } else if t1 >= ray.tmin && t1 <= ray.tmax {
+        t1
+    } else {
+        f32::INFINITY
+    }
+}
+
+/// A closest-hit result: distance and primitive (BVH order).
+#[derive(Clone, Copy, Debug)]
+pub struct Hit {
+    /// Distance along the ray.
+    pub t: f32,
+    /// Index into [`Accel::prims`].
+    pub prim: u32,
+}
+
+enum Tree {
+    Bvh2(Bvh2),
+    CwBvh(CwBvh),
+}
+
+/// The acceleration structure over all of a scene's shapes.
+pub struct Accel {
+    tree: Tree,
+    /// Primitives, reordered to BVH order.
+    pub prims: Vec<Prim>,
+    /// For each primitive: its shape and its index within the shape.
+    pub owners: Vec<(ShapeRef, u32)>,
+}
+
+impl Accel {
+    /// Builds the BVH over `scene`'s meshes and spheres with the default layout.
+    pub fn build(scene: &Scene) -> Accel {
+        Self::build_with(scene, BvhLayout::default())
+    }
+
+    /// Builds the BVH with a chosen layout.
+    pub fn build_with(scene: &Scene, layout: BvhLayout) -> Accel {
+        let mut prims = Vec::with_capacity(scene.triangle_count() + scene.spheres.len());
+        let mut owners = Vec::with_capacity(prims.capacity());
+        for (mi, m) in scene.meshes.iter().enumerate() {
+            for ti in 0..m.indices.len() {
+                let [a, b, c] = m.triangle(ti);
+                prims.push(Prim::Tri(RtTriangle::new(a.into(), b.into(), c.into())));
+                owners.push((ShapeRef::Mesh(mi), ti as u32));
+            }
+        }
+        for (si, s) in scene.spheres.iter().enumerate() {
+            prims.push(Prim::Sphere { center: s.center.into(), radius: s.radius });
+            owners.push((ShapeRef::Sphere(si), 0));
+        }
+        let params = BvhBuildParams::medium_build();
+        let mut t = Duration::default();
+        let (tree, order) = if prims.is_empty() {
+            (Tree::Bvh2(Bvh2::default()), Vec::new())
+        } else {
+            match layout {
+                BvhLayout::Bvh2 => {
+                    let b = obvhs::bvh2::builder::build_bvh2(&prims, params, &mut t);
+                    let order = b.primitive_indices.clone();
+                    (Tree::Bvh2(b), order)
+                }
+                BvhLayout::CwBvh => {
+                    let b = obvhs::cwbvh::builder::build_cwbvh(&prims, params, &mut t);
+                    let order = b.primitive_indices.clone();
+                    (Tree::CwBvh(b), order)
+                }
+            }
+        };
+        let prims_ordered = order.iter().map(|&i| prims[i as usize]).collect();
+        let owners_ordered = order.iter().map(|&i| owners[i as usize]).collect();
+        Accel { tree, prims: prims_ordered, owners: owners_ordered }
+    }
+
+    /// The closest intersection of `ray` with t in (0, ray.tmax), if any.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        if self.prims.is_empty() {
+            return None;
+        }
+        let r = BRay::new(ray.o.into(), ray.d.into(), 0.0, ray.tmax);
+        let mut hit = RayHit::none();
+        let found = match &self.tree {
+            Tree::Bvh2(b) => b.ray_traverse(r, &mut hit, |r, i| self.prims[i].intersect(r)),
+            Tree::CwBvh(b) => b.ray_traverse(r, &mut hit, |r, i| self.prims[i].intersect(r)),
+        };
+        found.then_some(Hit { t: hit.t, prim: hit.primitive_id })
+    }
+
+    /// True when something blocks the segment from `o` along unit `d` before distance `tmax`.
+    #[inline]
+    pub fn occluded(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {
+        if self.prims.is_empty() {
+            return false;
+        }
+        let r = BRay::new(o.into(), d.into(), 0.0, tmax);
+        let miss = match &self.tree {
+            Tree::Bvh2(b) => b.ray_traverse_miss(r, |r, i| self.prims[i].intersect(r)),
+            Tree::CwBvh(b) => b.ray_traverse_miss(r, |r, i| self.prims[i].intersect(r)),
+        };
+        !miss
+    }
+}

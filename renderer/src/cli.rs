@@ -1,0 +1,131 @@
+//! The `weft` command line.
+
+use crate::accel::{Accel, BvhLayout};
+use crate::error::Error;
+use crate::film::Aovs;
+use crate::render::{render, RenderOptions};
+use crate::scene::toml::{MAX_SIDE, MAX_SPP};
+use crate::scene::{Overrides, Scene};
+use crate::texture::FilterKind;
+use clap::{Parser, Subcommand};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// weft: an offline CPU ray tracer with a texture-sampling focus.
+#[derive(Parser, Debug)]
+#[command(name = "weft", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// weft's subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a scene (weft TOML, OBJ, or glTF 2.0 .gltf/.glb) to EXR or PNG.
+    Render(RenderArgs),
+}
+
+/// Arguments of `weft render`.
+#[derive(clap::Args, Debug)]
+pub struct RenderArgs {
+    /// Scene file: .toml (weft's format, see scenes/README.md), .obj (with its .mtl), .gltf or .glb.
+    pub scene: PathBuf,
+    /// Output image; .exr writes 32-bit float RGB (plus AOV layers), .png writes clamped sRGB.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Samples per pixel, overriding [film] spp (1 to 1048576).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SPP as i64))]
+    pub spp: Option<u32>,
+    /// Image size as WIDTHxHEIGHT, overriding [film] width and height (each 1 to 16384).
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Random seed, overriding [film] seed; the same seed gives bit-identical images.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Worker threads (default: one per core); the image does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+    /// Extra EXR layers, comma-separated: albedo (albedo.R/G/B), normal (normal.X/Y/Z),
+    /// depth (depth.Z, distance along the camera ray). EXR output only.
+    #[arg(long, value_parser = Aovs::parse)]
+    pub aov: Option<Aovs>,
+    /// Texture filter for every texture, overriding each texture's `filter`: point, bilinear,
+    /// trilinear, ripmap, aniso, ewa or stochastic.
+    #[arg(long, value_parser = |s: &str| s.parse::<FilterKind>())]
+    pub filter: Option<FilterKind>,
+    /// BVH layout to trace with: cwbvh (8-wide, the default) or bvh2.
+    #[arg(long, value_parser = ["cwbvh", "bvh2"], default_value = "cwbvh")]
+    pub bvh: String,
+    /// Do not print the progress bar or the summary line.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("size `{s}` is not WIDTHxHEIGHT"))?;
+    let parse = |v: &str| -> Result<u32, String> {
+        let n: u32 = v.trim().parse().map_err(|_| format!("size `{s}` is not WIDTHxHEIGHT"))?;
+        if n == 0 || n > MAX_SIDE {
+            return Err(format!("size `{s}`: each side must be in 1..={MAX_SIDE}"));
+        }
+        Ok(n)
+    };
+    Ok((parse(w)?, parse(h)?))
+}
+
+/// Runs `weft render`.
+pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
+    let format = crate::output::format_of(&a.output)?;
+    if a.aov.is_some_and(|x| x != Aovs::default()) && format != crate::output::Format::Exr {
+        return Err(Error::Usage(format!("{}: --aov needs an .exr output", a.output.display())));
+    }
+    let overrides = Overrides { spp: a.spp, size: a.size, seed: a.seed, filter: a.filter };
+    let scene = Scene::load_with(&a.scene, &overrides)?;
+    if !a.quiet {
+        for n in &scene.notes {
+            eprintln!("note: {n}");
+        }
+    }
+    let layout = if a.bvh == "bvh2" { BvhLayout::Bvh2 } else { BvhLayout::CwBvh };
+    let accel = Accel::build_with(&scene, layout);
+    let opts = RenderOptions {
+        threads: a.threads.map(|t| t as usize),
+        aovs: a.aov.unwrap_or_default(),
+        progress: !a.quiet && std::io::stderr().is_terminal(),
+    };
+    let out = render(&scene, &accel, &opts);
+    crate::output::write(&out, &a.output)?;
+    if !a.quiet {
+        let s = out.stats;
+        let secs = s.wall.as_secs_f64().max(1e-9);
+        eprintln!(
+            "{}: {}x{} at {} spp in {:.2} s, {:.3} M samples/s, {:.3} M rays/s{}",
+            a.output.display(),
+            out.width,
+            out.height,
+            scene.film.spp,
+            secs,
+            s.samples as f64 / secs / 1e6,
+            s.rays as f64 / secs / 1e6,
+            if s.invalid_samples > 0 { format!(", {} NaN/inf samples dropped", s.invalid_samples) } else { String::new() }
+        );
+    }
+    Ok(())
+}
+
+/// Parses arguments and runs; returns the process exit code (2 for any bad input).
+pub fn main() -> i32 {
+    let cli = Cli::parse();
+    let r = match &cli.command {
+        Command::Render(a) => run_render(a),
+    };
+    match r {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {e}");
+            2
+        }
+    }
+}

@@ -1,0 +1,109 @@
+//! Rays with differentials, orthonormal frames and the offsets that keep secondary rays off
+//! the surface they leave.
+
+use glam::Vec3;
+
+/// A ray `o + t·d`, `t` in `[0, tmax)`, with `d` of unit length.
+#[derive(Clone, Copy, Debug)]
+pub struct Ray {
+    /// Origin.
+    pub o: Vec3,
+    /// Unit direction.
+    pub d: Vec3,
+    /// Farthest distance considered.
+    pub tmax: f32,
+}
+
+impl Ray {
+    /// A ray with no far limit.
+    pub fn new(o: Vec3, d: Vec3) -> Self {
+        Ray { o, d, tmax: f32::INFINITY }
+    }
+
+    /// The point at distance `t`.
+    pub fn at(&self, t: f32) -> Vec3 {
+        self.o + self.d * t
+    }
+}
+
+/// Offsets of a ray for a one-pixel step in x and in y (Igehy 1999): what texture filtering
+/// turns into a footprint.
+#[derive(Clone, Copy, Debug)]
+pub struct RayDifferential {
+    /// Origin of the ray one pixel to the right.
+    pub rx_o: Vec3,
+    /// Direction of the ray one pixel to the right.
+    pub rx_d: Vec3,
+    /// Origin of the ray one pixel down.
+    pub ry_o: Vec3,
+    /// Direction of the ray one pixel down.
+    pub ry_d: Vec3,
+}
+
+impl RayDifferential {
+    /// Scales the offsets about the main ray (pbrt-v4 scales by max(1/8, 1/√spp)).
+    pub fn scaled(&self, ray: &Ray, s: f32) -> Self {
+        RayDifferential {
+            rx_o: ray.o + (self.rx_o - ray.o) * s,
+            rx_d: ray.d + (self.rx_d - ray.d) * s,
+            ry_o: ray.o + (self.ry_o - ray.o) * s,
+            ry_d: ray.d + (self.ry_d - ray.d) * s,
+        }
+    }
+}
+
+/// An orthonormal frame whose `n` is the local +z axis.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame {
+    /// Local x axis.
+    pub s: Vec3,
+    /// Local y axis.
+    pub t: Vec3,
+    /// Local z axis (the normal).
+    pub n: Vec3,
+}
+
+impl Frame {
+    /// A frame around unit normal `n` (Duff et al. 2017, branchless and continuous).
+    pub fn from_normal(n: Vec3) -> Self {
+        let sign = 1.0f32.copysign(n.z);
+        let a = -1.0 / (sign + n.z);
+        let b = n.x * n.y * a;
+        let s = Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+        let t = Vec3::new(b, sign + n.y * n.y * a, -n.y);
+        Frame { s, t, n }
+    }
+
+    /// World to local.
+    #[inline]
+    pub fn to_local(&self, v: Vec3) -> Vec3 {
+        Vec3::new(v.dot(self.s), v.dot(self.t), v.dot(self.n))
+    }
+
+    /// Local to world.
+    #[inline]
+    pub fn to_world(&self, v: Vec3) -> Vec3 {
+        self.s * v.x + self.t * v.y + self.n * v.z
+    }
+}
+
+/// Relative epsilon for spawning rays: offsets scale with the magnitude of the hit position.
+pub const RAY_EPSILON: f32 = 2e-5;
+
+/// Moves `p` off its surface (geometric normal `ng`) to the side that `d` points into.
+#[inline]
+pub fn offset_origin(p: Vec3, ng: Vec3, d: Vec3) -> Vec3 {
+    let mag = 1.0 + p.abs().max_element();
+    let off = ng * (mag * RAY_EPSILON);
+    if d.dot(ng) >= 0.0 {
+        p + off
+    } else {
+        p - off
+    }
+}
+
+/// Mirror reflection of `wi` (pointing away from the surface) about `n`.
+#[inline]
+pub fn reflect(wi: Vec3, n: Vec3) -> Vec3 {
+    2.0 * wi.dot(n) * n - wi
+}

@@ -1,0 +1,100 @@
+//! Light transport estimators behind one trait: `albedo`, `direct` and `path`.
+
+pub mod albedo;
+pub mod path;
+
+pub use albedo::AlbedoIntegrator;
+pub use path::PathIntegrator;
+
+use crate::accel::{Accel, SurfaceInteraction};
+use crate::bsdf::{Dielectric, Diffuse, Mirror, SurfaceBsdf};
+use crate::geometry::{Frame, Ray, RayDifferential};
+use crate::sampling::Rng;
+use crate::scene::{IntegratorKind, Material, Scene, Spectrum};
+use crate::texture::UvFootprint;
+use glam::Vec3;
+
+/// What one camera sample returns: radiance and the first hit's AOVs.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PathSample {
+    /// Radiance along the camera ray.
+    pub radiance: Vec3,
+    /// Albedo at the first hit (zero on a miss).
+    pub albedo: Vec3,
+    /// World-space shading normal at the first hit (zero on a miss).
+    pub normal: Vec3,
+    /// Distance to the first hit (zero on a miss).
+    pub depth: f32,
+}
+
+/// Per-thread counters for the end-of-render summary.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Counters {
+    /// Rays traced (camera, bounce and shadow).
+    pub rays: u64,
+}
+
+impl std::ops::AddAssign for Counters {
+    fn add_assign(&mut self, o: Self) {
+        self.rays += o.rays;
+    }
+}
+
+/// Everything an integrator reads.
+pub struct RenderContext<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Its BVH.
+    pub accel: &'a Accel,
+}
+
+/// A light transport estimator.
+pub trait Integrator: Sync {
+    /// Estimates the radiance along camera ray `ray`.
+    fn sample(&self, ctx: &RenderContext, ray: Ray, diff: &RayDifferential, rng: &mut Rng, c: &mut Counters) -> PathSample;
+}
+
+/// The integrator a scene asks for.
+pub fn from_scene(scene: &Scene) -> Box<dyn Integrator> {
+    match scene.integrator.kind {
+        IntegratorKind::Albedo => Box::new(AlbedoIntegrator),
+        IntegratorKind::Direct => Box::new(PathIntegrator { max_depth: 2, rr_depth: u32::MAX }),
+        IntegratorKind::Path => Box::new(PathIntegrator { max_depth: scene.integrator.max_depth, rr_depth: path::RR_DEPTH }),
+    }
+}
+
+/// Evaluates a reflectance at a footprint.
+pub fn eval_spectrum(scene: &Scene, s: Spectrum, fp: &UvFootprint) -> Vec3 {
+    match s {
+        Spectrum::Constant(c) => c,
+        Spectrum::Texture(i) => {
+            let t = &scene.textures[i];
+            t.lookup(fp, scene.filter_override.unwrap_or(t.filter)).truncate()
+        }
+    }
+}
+
+/// The BSDF at a hit and its local frame. Diffuse and mirror are two-sided (the frame faces
+/// `wi`); a dielectric's frame keeps +z outside.
+pub fn surface_bsdf(scene: &Scene, si: &SurfaceInteraction, wi: Vec3, fp: &UvFootprint) -> (SurfaceBsdf, Frame) {
+    let mat = scene.materials[si.material];
+    let toward = if wi.dot(si.ng) < 0.0 { -si.ns } else { si.ns };
+    match mat {
+        Material::Diffuse { albedo } => (
+            SurfaceBsdf::Diffuse(Diffuse { albedo: eval_spectrum(scene, albedo, fp) }),
+            Frame::from_normal(toward),
+        ),
+        Material::Mirror { reflectance } => (SurfaceBsdf::Mirror(Mirror { reflectance }), Frame::from_normal(toward)),
+        Material::Dielectric { ior } => (SurfaceBsdf::Dielectric(Dielectric { ior }), Frame::from_normal(si.ns)),
+    }
+}
+
+/// The albedo reported by the `albedo` integrator and AOV: diffuse albedo, mirror
+/// reflectance, and 1 for dielectrics (they neither absorb nor emit).
+pub fn surface_albedo(scene: &Scene, si: &SurfaceInteraction, fp: &UvFootprint) -> Vec3 {
+    match scene.materials[si.material] {
+        Material::Diffuse { albedo } => eval_spectrum(scene, albedo, fp),
+        Material::Mirror { reflectance } => reflectance,
+        Material::Dielectric { .. } => Vec3::ONE,
+    }
+}

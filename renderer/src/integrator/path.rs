@@ -1,0 +1,126 @@
+//! Unidirectional path tracing with next-event estimation and BSDF sampling combined by
+//! multiple importance sampling (power heuristic), and Russian roulette after depth 3.
+//!
+//! Depth counts as in Mitsuba 3's `path` plugin: `max_depth` = 1 shows emitters seen
+//! directly, 2 adds direct lighting, −1 is unlimited. The `direct` integrator is this one with
+//! `max_depth` = 2 and no roulette.
+
+use super::{surface_albedo, surface_bsdf, Counters, Integrator, PathSample, RenderContext};
+use crate::bsdf::Bsdf;
+use crate::geometry::{offset_origin, Ray, RayDifferential};
+use crate::light::Light;
+use crate::sampling::{mis_power, Rng};
+use glam::Vec3;
+
+/// Depth from which Russian roulette may end paths.
+pub const RR_DEPTH: u32 = 3;
+
+/// Path tracer settings.
+pub struct PathIntegrator {
+    /// Longest path (Mitsuba's counting); −1 for unlimited.
+    pub max_depth: i32,
+    /// Depth at which Russian roulette starts.
+    pub rr_depth: u32,
+}
+
+impl Integrator for PathIntegrator {
+    fn sample(&self, ctx: &RenderContext, ray: Ray, diff: &RayDifferential, rng: &mut Rng, c: &mut Counters) -> PathSample {
+        let scene = ctx.scene;
+        let n_lights = scene.lights.len();
+        let sel_pdf = if n_lights > 0 { 1.0 / n_lights as f32 } else { 0.0 };
+        let max_depth = if self.max_depth < 0 { u32::MAX } else { self.max_depth as u32 };
+        let mut out = PathSample::default();
+        let mut ray = ray;
+        let mut throughput = Vec3::ONE;
+        let mut eta = 1.0f32;
+        let mut prev_pdf = 1.0f32;
+        let mut prev_delta = true;
+        let mut depth: u32 = 0;
+        loop {
+            c.rays += 1;
+            let Some(si) = ctx.accel.intersect_surface(scene, &ray) else {
+                if let Some(ei) = scene.environment {
+                    let env = &scene.lights[ei];
+                    if let Some(le) = env.environment_radiance(ray.d) {
+                        let w = if prev_delta { 1.0 } else { mis_power(prev_pdf, sel_pdf * env.environment_pdf(ray.d)) };
+                        out.radiance += throughput * le * w;
+                    }
+                }
+                break;
+            };
+            let wi = -ray.d;
+            let fp = si.footprint(if depth == 0 { Some(diff) } else { None });
+            if depth == 0 {
+                out.albedo = surface_albedo(scene, &si, &fp);
+                out.normal = si.ns;
+                out.depth = si.t;
+            }
+            // Emission (one-sided, front = counter-clockwise normal).
+            if let Some(li) = si.light {
+                let cos_l = si.ng.dot(wi);
+                if cos_l > 0.0 {
+                    if let Light::Area(area) = &scene.lights[li] {
+                        let w = if prev_delta { 1.0 } else { mis_power(prev_pdf, sel_pdf * area.pdf(si.t, cos_l)) };
+                        out.radiance += throughput * area.radiance * w;
+                    }
+                }
+            }
+            if depth + 1 >= max_depth {
+                break;
+            }
+            let (bsdf, frame) = surface_bsdf(scene, &si, wi, &fp);
+            let wi_l = frame.to_local(wi);
+            // Next-event estimation.
+            if !bsdf.is_delta() && n_lights > 0 {
+                let u = rng.next_f32();
+                let ul = rng.next_2d();
+                let li = ((u * n_lights as f32) as usize).min(n_lights - 1);
+                if let Some(es) = scene.lights[li].emitter().sample(si.p, ul) {
+                    let wo_l = frame.to_local(es.wi);
+                    let f = bsdf.eval(wi_l, wo_l);
+                    // Only diffuse is non-delta, and it only reflects: the light must be on wi's side.
+                    if f != Vec3::ZERO && es.wi.dot(si.ng) * wi.dot(si.ng) > 0.0 {
+                        let o = offset_origin(si.p, si.ng, es.wi);
+                        let tmax = if es.dist.is_finite() { es.dist * (1.0 - 2e-4) } else { f32::INFINITY };
+                        c.rays += 1;
+                        if !ctx.accel.occluded(o, es.wi, tmax) {
+                            let w = if es.delta { 1.0 } else { mis_power(es.pdf * sel_pdf, bsdf.pdf(wi_l, wo_l)) };
+                            out.radiance += throughput * f * es.weight * (w / sel_pdf);
+                        }
+                    }
+                }
+            } else if n_lights > 0 {
+                // Keep the random stream aligned whatever the BSDF.
+                rng.next_f32();
+                rng.next_2d();
+            }
+            // BSDF sampling.
+            let u1 = rng.next_f32();
+            let u2 = rng.next_2d();
+            let Some(bs) = bsdf.sample(wi_l, u1, u2) else { break };
+            let wo = frame.to_world(bs.wo);
+            // Reject directions that cross the geometric surface the wrong way (shading normals).
+            let reflect = bs.wo.z * wi_l.z > 0.0;
+            if (wo.dot(si.ng) * wi.dot(si.ng) > 0.0) != reflect {
+                break;
+            }
+            throughput *= bs.weight;
+            eta *= bs.eta;
+            prev_pdf = bs.pdf;
+            prev_delta = bs.delta;
+            depth += 1;
+            if throughput == Vec3::ZERO {
+                break;
+            }
+            if depth >= self.rr_depth {
+                let q = (throughput.max_element() * eta * eta).min(0.95);
+                if rng.next_f32() >= q {
+                    break;
+                }
+                throughput /= q;
+            }
+            ray = Ray::new(offset_origin(si.p, si.ng, wo), wo);
+        }
+        out
+    }
+}

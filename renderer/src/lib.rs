@@ -1,0 +1,21 @@
+//! weft-render: an offline CPU ray tracer with a texture-sampling focus.
+//!
+//! Data flows one way: [`scene`] → [`accel`] → [`integrator`] → [`film`], driven by
+//! [`render`] and written by [`output`]. [`texture`] is self-contained.
+
+pub mod accel;
+pub mod bsdf;
+pub mod camera;
+pub mod cli;
+pub mod error;
+pub mod film;
+pub mod geometry;
+pub mod integrator;
+pub mod light;
+pub mod output;
+pub mod render;
+pub mod sampling;
+pub mod scene;
+pub mod texture;
+
+pub use error::{Error, Result};

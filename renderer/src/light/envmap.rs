@@ -1,0 +1,132 @@
+//! Equirectangular environment map, importance-sampled by luminance × sin θ.
+//!
+//! Mapping (Mitsuba 3's): a world direction d has u = atan2(d.x, −d.z) / 2π (wrapped into
+//! [0, 1)) and v = acos(d.y) / π, with v = 0 the image's top row. So the image's centre column
+//! looks down −z, a quarter to the right looks down +x, and the top row is straight up.
+//! Radiance is bilinearly interpolated; sampling picks a texel from a piecewise-constant
+//! 2D distribution (marginal over rows, conditional within a row).
+
+use super::{Emitter, EmitterSample};
+use crate::sampling::Distribution1D;
+use crate::texture::bilinear::bilinear_at;
+use crate::texture::{Image, Wrap, WrapMode};
+use glam::{Vec2, Vec3};
+use std::f32::consts::PI;
+
+/// An environment map light.
+#[derive(Debug)]
+pub struct EnvMapLight {
+    image: Image,
+    scale: f32,
+    rows: Distribution1D,
+    cols: Vec<Distribution1D>,
+}
+
+const WRAP: Wrap = Wrap { u: WrapMode::Repeat, v: WrapMode::Clamp };
+
+/// Direction → (u, v) in [0, 1)², Mitsuba's convention (see the module docs).
+pub fn direction_to_uv(d: Vec3) -> Vec2 {
+    let u = d.x.atan2(-d.z) * (0.5 / PI);
+    let u = if u < 0.0 { u + 1.0 } else { u };
+    Vec2::new(u.min(1.0 - f32::EPSILON), d.y.clamp(-1.0, 1.0).acos() / PI)
+}
+
+/// (u, v) → unit direction, the inverse of [`direction_to_uv`].
+pub fn uv_to_direction(uv: Vec2) -> Vec3 {
+    let (phi, theta) = (2.0 * PI * uv.x, PI * uv.y);
+    let st = theta.sin();
+    Vec3::new(st * phi.sin(), theta.cos(), -st * phi.cos())
+}
+
+impl EnvMapLight {
+    /// Builds the map and its sampling distributions; `scale` multiplies the radiance.
+    pub fn new(image: Image, scale: f32) -> Self {
+        let (w, h) = (image.width, image.height);
+        let mut cols = Vec::with_capacity(h);
+        let mut row_weights = Vec::with_capacity(h);
+        for y in 0..h {
+            let sin_theta = (PI * (y as f32 + 0.5) / h as f32).sin();
+            let weights: Vec<f32> = (0..w)
+                .map(|x| {
+                    let c = image.texel(x, y);
+                    (0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z).max(0.0) * sin_theta
+                })
+                .collect();
+            let d = Distribution1D::new(&weights);
+            row_weights.push(weights.iter().sum::<f32>() / w as f32);
+            cols.push(d);
+        }
+        EnvMapLight { rows: Distribution1D::new(&row_weights), cols, image, scale }
+    }
+
+    /// Radiance arriving from direction `d` (pointing away from the scene).
+    pub fn eval(&self, d: Vec3) -> Vec3 {
+        let uv = direction_to_uv(d);
+        let c = bilinear_at(
+            &self.image,
+            WRAP,
+            uv.x * self.image.width as f32,
+            uv.y * self.image.height as f32,
+        );
+        c.truncate() * self.scale
+    }
+
+    /// Solid-angle density of [`Emitter::sample`] returning `d`.
+    pub fn pdf(&self, d: Vec3) -> f32 {
+        let uv = direction_to_uv(d);
+        let (w, h) = (self.image.width, self.image.height);
+        let x = ((uv.x * w as f32) as usize).min(w - 1);
+        let y = ((uv.y * h as f32) as usize).min(h - 1);
+        let sin_theta = (PI * uv.y).sin();
+        if sin_theta <= 0.0 {
+            return 0.0;
+        }
+        self.rows.pdf_bin(y) * self.cols[y].pdf_bin(x) / (2.0 * PI * PI * sin_theta)
+    }
+}
+
+impl Emitter for EnvMapLight {
+    fn sample(&self, _p: Vec3, u: Vec2) -> Option<EmitterSample> {
+        let (y, v, pdf_v) = self.rows.sample(u.y);
+        let (_, uu, pdf_u) = self.cols[y].sample(u.x);
+        let sin_theta = (PI * v).sin();
+        if sin_theta <= 0.0 || pdf_u * pdf_v <= 0.0 {
+            return None;
+        }
+        let wi = uv_to_direction(Vec2::new(uu, v));
+        let pdf = pdf_u * pdf_v / (2.0 * PI * PI * sin_theta);
+        Some(EmitterSample { wi, dist: f32::INFINITY, weight: self.eval(wi) / pdf, pdf, delta: false })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec4;
+
+    #[test]
+    fn uv_mapping_round_trips_and_matches_convention() {
+        let d = Vec3::new(0.3, 0.5, -0.8).normalize();
+        assert!((uv_to_direction(direction_to_uv(d)) - d).length() < 1e-5);
+        assert!((direction_to_uv(Vec3::X).x - 0.25).abs() < 1e-6);
+        assert!(direction_to_uv(Vec3::Y).y < 1e-6);
+    }
+
+    #[test]
+    fn sampling_density_integrates_to_one_and_matches_pdf() {
+        // A map with one bright texel: the estimator E[f/pdf] of a constant 1 must be 4π.
+        let mut img = Image::filled(16, 8, Vec4::splat(0.1));
+        img.texels[3 * 16 + 5] = Vec4::splat(50.0);
+        let env = EnvMapLight::new(img, 1.0);
+        let mut rng = crate::sampling::Rng::new(7, 1);
+        let n = 200_000;
+        let mut acc = 0.0f64;
+        for _ in 0..n {
+            let s = env.sample(Vec3::ZERO, rng.next_2d()).unwrap();
+            assert!((s.pdf - env.pdf(s.wi)).abs() <= 1e-3 * s.pdf);
+            acc += 1.0 / s.pdf as f64;
+        }
+        let est = acc / n as f64;
+        assert!((est - 4.0 * std::f64::consts::PI).abs() < 0.05, "{est}");
+    }
+}

@@ -1,0 +1,99 @@
+//! Writing renders: EXR (32-bit float RGB plus named AOV layers) or PNG (sRGB, clamped),
+//! chosen by extension. Files are written beside the target under a temporary name and
+//! renamed into place, so a failed run never leaves a broken file or clobbers an old one.
+
+use crate::error::{Error, Result};
+use crate::render::RenderOutput;
+use crate::texture::image::linear_to_srgb;
+use std::path::{Path, PathBuf};
+
+/// Output formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// OpenEXR, 32-bit float.
+    Exr,
+    /// PNG, 8-bit sRGB.
+    Png,
+}
+
+/// The format for `path`'s extension, or an error naming it.
+pub fn format_of(path: &Path) -> Result<Format> {
+    match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+        Some("exr") => Ok(Format::Exr),
+        Some("png") => Ok(Format::Png),
+        _ => Err(Error::file(path, "unknown output type: expected .exr or .png")),
+    }
+}
+
+/// Channel names in the order [`RenderOutput`] stores them (OpenEXR layer.channel style).
+pub fn channel_names(out: &RenderOutput) -> Vec<&'static str> {
+    let mut n = vec!["R", "G", "B"];
+    if out.aovs.albedo {
+        n.extend(["albedo.R", "albedo.G", "albedo.B"]);
+    }
+    if out.aovs.normal {
+        n.extend(["normal.X", "normal.Y", "normal.Z"]);
+    }
+    if out.aovs.depth {
+        n.push("depth.Z");
+    }
+    n
+}
+
+fn temp_path(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+/// Writes `out` to `path` atomically (temporary file + rename).
+pub fn write(out: &RenderOutput, path: &Path) -> Result<()> {
+    let format = format_of(path)?;
+    let tmp = temp_path(path);
+    let result = match format {
+        Format::Exr => write_exr(out, &tmp),
+        Format::Png => write_png(out, &tmp),
+    }
+    .and_then(|_| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
+    if let Err(msg) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(Error::file(path, format!("cannot write image: {msg}")));
+    }
+    Ok(())
+}
+
+fn write_exr(out: &RenderOutput, path: &Path) -> std::result::Result<(), String> {
+    use exr::prelude::*;
+    let c = out.channels();
+    let names = channel_names(out);
+    let list: Vec<AnyChannel<FlatSamples>> = names
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            let samples: Vec<f32> = out.pixels.iter().skip(k).step_by(c).copied().collect();
+            AnyChannel::new(*name, FlatSamples::F32(samples))
+        })
+        .collect();
+    let channels = AnyChannels::sort(list.into());
+    let layer = Layer::new((out.width, out.height), LayerAttributes::default(), Encoding::FAST_LOSSLESS, channels);
+    Image::from_layer(layer).write().to_file(path).map_err(|e| e.to_string())
+}
+
+fn write_png(out: &RenderOutput, path: &Path) -> std::result::Result<(), String> {
+    let c = out.channels();
+    let bytes: Vec<u8> = out
+        .pixels
+        .chunks_exact(c)
+        .flat_map(|p| {
+            [p[0], p[1], p[2]].map(|v| (linear_to_srgb(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8)
+        })
+        .collect();
+    image::save_buffer_with_format(
+        path,
+        &bytes,
+        out.width as u32,
+        out.height as u32,
+        image::ExtendedColorType::Rgb8,
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| e.to_string())
+}

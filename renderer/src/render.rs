@@ -1,0 +1,173 @@
+//! The render loop: bands of rows in parallel, one independent random stream per pixel
+//! sample, splatting into band-private film blocks merged in order — so the output is
+//! bit-identical whatever the thread count.
+
+use crate::accel::Accel;
+use crate::film::{Aovs, FilmBlock};
+use crate::integrator::{self, Counters, RenderContext};
+use crate::sampling::Rng;
+use crate::scene::Scene;
+use glam::Vec2;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use std::time::{Duration, Instant};
+
+/// Rows per parallel work item.
+const BAND_ROWS: usize = 4;
+/// Bands rendered before their blocks are merged (bounds memory on huge images).
+const BANDS_PER_CHUNK: usize = 64;
+
+/// How to render.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RenderOptions {
+    /// Worker threads (`None`: one per core).
+    pub threads: Option<usize>,
+    /// Extra layers to record.
+    pub aovs: Aovs,
+    /// Show a progress bar on stderr (only drawn when stderr is a terminal).
+    pub progress: bool,
+}
+
+/// Figures for the end-of-render summary line.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RenderStats {
+    /// Wall-clock time of the render loop.
+    pub wall: Duration,
+    /// Camera samples taken.
+    pub samples: u64,
+    /// Rays traced, all kinds.
+    pub rays: u64,
+    /// Samples whose radiance was NaN or infinite and was dropped.
+    pub invalid_samples: u64,
+}
+
+/// A rendered image: `channels` interleaved floats per pixel (RGB, then AOVs in the order
+/// albedo, normal, depth), rows top to bottom.
+#[derive(Clone, Debug)]
+pub struct RenderOutput {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// The AOVs present after RGB.
+    pub aovs: Aovs,
+    /// Pixel data.
+    pub pixels: Vec<f32>,
+    /// Summary figures.
+    pub stats: RenderStats,
+}
+
+impl RenderOutput {
+    /// Values per pixel.
+    pub fn channels(&self) -> usize {
+        self.aovs.channels()
+    }
+
+    /// RGB of pixel (x, y).
+    pub fn rgb(&self, x: usize, y: usize) -> [f32; 3] {
+        let i = (y * self.width + x) * self.channels();
+        [self.pixels[i], self.pixels[i + 1], self.pixels[i + 2]]
+    }
+}
+
+/// Renders `scene` with `accel`.
+pub fn render(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderOutput {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = opts.threads {
+        builder = builder.num_threads(n.max(1));
+    }
+    match builder.build() {
+        Ok(pool) => pool.install(|| render_in_pool(scene, accel, opts)),
+        Err(_) => render_in_pool(scene, accel, opts),
+    }
+}
+
+fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderOutput {
+    let start = Instant::now();
+    let (w, h) = (scene.film.width as usize, scene.film.height as usize);
+    let spp = scene.film.spp;
+    let filter = scene.film.pixel_filter;
+    let channels = opts.aovs.channels();
+    let margin = (filter.radius() - 0.5).ceil() as usize;
+    let integ = integrator::from_scene(scene);
+    let ctx = RenderContext { scene, accel };
+    let diff_scale = (1.0 / (spp as f32).sqrt()).max(0.125);
+    let n_bands = h.div_ceil(BAND_ROWS);
+    let bar = if opts.progress {
+        let b = ProgressBar::with_draw_target(Some(n_bands as u64), ProgressDrawTarget::stderr());
+        b.set_style(
+            ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {percent}% eta {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let mut film = FilmBlock::new(0, h, w, channels);
+    let mut totals = Counters::default();
+    let mut invalid = 0u64;
+    for chunk_start in (0..n_bands).step_by(BANDS_PER_CHUNK) {
+        let chunk_end = (chunk_start + BANDS_PER_CHUNK).min(n_bands);
+        let blocks: Vec<(FilmBlock, Counters, u64)> = (chunk_start..chunk_end)
+            .into_par_iter()
+            .map(|band| {
+                let y_start = band * BAND_ROWS;
+                let y_end = (y_start + BAND_ROWS).min(h);
+                let mut block = FilmBlock::new(y_start as i64 - margin as i64, y_end - y_start + 2 * margin, w, channels);
+                let mut c = Counters::default();
+                let mut bad = 0u64;
+                let mut values = vec![0.0f32; channels];
+                for y in y_start..y_end {
+                    for x in 0..w {
+                        let pixel = (y * w + x) as u64;
+                        for s in 0..spp {
+                            let mut rng = Rng::for_sample(scene.film.seed, pixel, s as u64);
+                            let p = Vec2::new(x as f32, y as f32) + rng.next_2d();
+                            let (ray, diff) = scene.camera.generate_ray(p);
+                            let diff = diff.scaled(&ray, diff_scale);
+                            let mut r = integ.sample(&ctx, ray, &diff, &mut rng, &mut c);
+                            if !r.radiance.is_finite() {
+                                bad += 1;
+                                r.radiance = glam::Vec3::ZERO;
+                            }
+                            values[..3].copy_from_slice(&r.radiance.to_array());
+                            let mut k = 3;
+                            if opts.aovs.albedo {
+                                values[k..k + 3].copy_from_slice(&r.albedo.to_array());
+                                k += 3;
+                            }
+                            if opts.aovs.normal {
+                                values[k..k + 3].copy_from_slice(&r.normal.to_array());
+                                k += 3;
+                            }
+                            if opts.aovs.depth {
+                                values[k] = r.depth;
+                            }
+                            block.splat(filter, p, &values);
+                        }
+                    }
+                }
+                bar.inc(1);
+                (block, c, bad)
+            })
+            .collect();
+        for (b, c, bad) in &blocks {
+            film.merge(b);
+            totals += *c;
+            invalid += bad;
+        }
+    }
+    bar.finish_and_clear();
+    RenderOutput {
+        width: w,
+        height: h,
+        aovs: opts.aovs,
+        pixels: film.resolve(),
+        stats: RenderStats {
+            wall: start.elapsed(),
+            samples: (w * h) as u64 * spp as u64,
+            rays: totals.rays,
+            invalid_samples: invalid,
+        },
+    }
+}

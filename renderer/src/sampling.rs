@@ -1,0 +1,230 @@
+//! Random numbers and the warps that turn them into directions and points.
+//!
+//! The generator is PCG32 (O'Neill 2014), hand-written here rather than taken from `rand`
+//! because references depend on its exact output stream: it must never change with a crate
+//! upgrade. Each pixel sample gets its own stream, seeded from (seed, pixel, sample index),
+//! so renders are bit-identical whatever the thread count.
+
+use glam::{Vec2, Vec3};
+use std::f32::consts::{FRAC_1_PI, PI};
+
+/// A PCG32 generator: 64-bit state, 32-bit output, selectable stream.
+#[derive(Clone, Debug)]
+pub struct Rng {
+    state: u64,
+    inc: u64,
+}
+
+/// SplitMix64 finaliser: a cheap, well-mixed hash used to derive stream seeds.
+pub fn mix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+impl Rng {
+    /// A generator at `state` on stream `stream` (PCG's standard seeding).
+    pub fn new(state: u64, stream: u64) -> Self {
+        let mut r = Rng { state: 0, inc: (stream << 1) | 1 };
+        r.next_u32();
+        r.state = r.state.wrapping_add(state);
+        r.next_u32();
+        r
+    }
+
+    /// The stream for one pixel sample: independent of the order samples are taken in.
+    pub fn for_sample(seed: u64, pixel: u64, sample: u64) -> Self {
+        let s = mix64(seed ^ mix64(pixel.wrapping_mul(0x2545_f491_4f6c_dd1d) ^ mix64(sample)));
+        Rng::new(s, mix64(s ^ 0xda3e_39cb_94b9_5bdb))
+    }
+
+    /// The next 32 uniformly distributed bits.
+    #[inline]
+    pub fn next_u32(&mut self) -> u32 {
+        let old = self.state;
+        self.state = old
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(self.inc);
+        let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
+        let rot = (old >> 59) as u32;
+        xorshifted.rotate_right(rot)
+    }
+
+    /// A uniform float in [0, 1), with 24 bits of precision (never returns 1).
+    #[inline]
+    pub fn next_f32(&mut self) -> f32 {
+        (self.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
+    }
+
+    /// Two uniform floats in [0, 1)².
+    #[inline]
+    pub fn next_2d(&mut self) -> Vec2 {
+        let x = self.next_f32();
+        Vec2::new(x, self.next_f32())
+    }
+}
+
+/// Maps the unit square to the unit disk, preserving area (Shirley–Chiu concentric map).
+pub fn square_to_disk_concentric(u: Vec2) -> Vec2 {
+    let o = 2.0 * u - Vec2::ONE;
+    if o.x == 0.0 && o.y == 0.0 {
+        return Vec2::ZERO;
+    }
+    let (r, theta) = if o.x.abs() > o.y.abs() {
+        (o.x, std::f32::consts::FRAC_PI_4 * (o.y / o.x))
+    } else {
+        (
+            o.y,
+            std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (o.x / o.y),
+        )
+    };
+    Vec2::new(r * theta.cos(), r * theta.sin())
+}
+
+/// Cosine-weighted direction on the +z hemisphere; its pdf is `cos θ / π`.
+pub fn square_to_cosine_hemisphere(u: Vec2) -> Vec3 {
+    let d = square_to_disk_concentric(u);
+    let z = (1.0 - d.length_squared()).max(0.0).sqrt();
+    Vec3::new(d.x, d.y, z)
+}
+
+/// Density of [`square_to_cosine_hemisphere`] for a local direction.
+pub fn cosine_hemisphere_pdf(v: Vec3) -> f32 {
+    v.z.max(0.0) * FRAC_1_PI
+}
+
+/// Uniform direction on the unit sphere; its pdf is `1 / 4π`.
+pub fn square_to_uniform_sphere(u: Vec2) -> Vec3 {
+    let z = 1.0 - 2.0 * u.y;
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let phi = 2.0 * PI * u.x;
+    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+}
+
+/// Density of [`square_to_uniform_sphere`].
+pub const UNIFORM_SPHERE_PDF: f32 = 0.25 * FRAC_1_PI;
+
+/// Uniform barycentrics (b1, b2) on a triangle.
+pub fn square_to_triangle(u: Vec2) -> Vec2 {
+    let t = (1.0 - u.x).max(0.0).sqrt();
+    Vec2::new(1.0 - t, u.y * t)
+}
+
+/// Power heuristic (β = 2) weight of strategy `a` against `b` for multiple importance sampling.
+#[inline]
+pub fn mis_power(a: f32, b: f32) -> f32 {
+    let (a2, b2) = (a * a, b * b);
+    if a2 + b2 == 0.0 || !a2.is_finite() {
+        if a2.is_infinite() {
+            return 1.0;
+        }
+        return 0.0;
+    }
+    a2 / (a2 + b2)
+}
+
+/// A piecewise-constant 1D distribution over [0, 1): sampling by inverting its CDF.
+#[derive(Clone, Debug)]
+pub struct Distribution1D {
+    func: Vec<f32>,
+    cdf: Vec<f32>,
+    integral: f32,
+}
+
+impl Distribution1D {
+    /// Builds the distribution from non-negative bin weights (all-zero becomes uniform).
+    pub fn new(func: &[f32]) -> Self {
+        let n = func.len().max(1);
+        let mut cdf = vec![0.0f32; n + 1];
+        let mut acc = 0.0f64;
+        for (i, &f) in func.iter().enumerate() {
+            acc += f.max(0.0) as f64 / n as f64;
+            cdf[i + 1] = acc as f32;
+        }
+        let integral = acc as f32;
+        let mut func = func.iter().map(|f| f.max(0.0)).collect::<Vec<_>>();
+        if integral <= 0.0 {
+            func = vec![1.0; n];
+            for (i, c) in cdf.iter_mut().enumerate() {
+                *c = i as f32 / n as f32;
+            }
+        } else {
+            for c in cdf.iter_mut() {
+                *c /= integral;
+            }
+        }
+        cdf[n] = 1.0;
+        Distribution1D { func, cdf, integral: integral.max(0.0) }
+    }
+
+    /// Number of bins.
+    pub fn len(&self) -> usize {
+        self.func.len()
+    }
+
+    /// True when the distribution has no bins (never, by construction; for clippy's sake).
+    pub fn is_empty(&self) -> bool {
+        self.func.is_empty()
+    }
+
+    /// Mean of the bin weights (the integral of the function over [0, 1)).
+    pub fn integral(&self) -> f32 {
+        self.integral
+    }
+
+    /// Samples a bin: returns (bin, continuous position in [0, 1), density at that position).
+    pub fn sample(&self, u: f32) -> (usize, f32, f32) {
+        let n = self.func.len();
+        // Largest i with cdf[i] <= u.
+        let i = match self.cdf.partition_point(|&c| c <= u) {
+            0 => 0,
+            p => (p - 1).min(n - 1),
+        };
+        let du = u - self.cdf[i];
+        let width = self.cdf[i + 1] - self.cdf[i];
+        let frac = if width > 0.0 { (du / width).clamp(0.0, 1.0) } else { 0.5 };
+        let pos = ((i as f32 + frac) / n as f32).min(1.0 - f32::EPSILON);
+        (i, pos, self.pdf_bin(i))
+    }
+
+    /// Density (with respect to [0, 1)) of bin `i`.
+    pub fn pdf_bin(&self, i: usize) -> f32 {
+        if self.integral > 0.0 {
+            self.func[i] / self.integral
+        } else {
+            1.0
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pcg32_matches_reference_stream() {
+        // Reference output of pcg32_srandom(42, 54) from the PCG paper's demo program.
+        let mut r = Rng::new(42, 54);
+        let got: Vec<u32> = (0..3).map(|_| r.next_u32()).collect();
+        assert_eq!(got, vec![0xa15c02b7, 0x7b47f409, 0xba1d3330]);
+    }
+
+    #[test]
+    fn distribution_samples_proportionally() {
+        let d = Distribution1D::new(&[1.0, 3.0]);
+        assert_eq!(d.sample(0.2).0, 0);
+        assert_eq!(d.sample(0.3).0, 1);
+        assert!((d.pdf_bin(1) - 1.5).abs() < 1e-6);
+        assert!((d.integral() - 2.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn cosine_warp_stays_on_hemisphere() {
+        let mut r = Rng::new(1, 2);
+        for _ in 0..1000 {
+            let v = square_to_cosine_hemisphere(r.next_2d());
+            assert!((v.length() - 1.0).abs() < 1e-4 && v.z >= 0.0);
+        }
+    }
+}

@@ -1,0 +1,157 @@
+//! Scenes: what is rendered, loaded from weft's TOML, from OBJ or from glTF 2.0.
+
+pub mod description;
+pub mod frame;
+pub mod gltf;
+pub mod material;
+pub mod obj;
+pub mod shape;
+pub mod toml;
+pub mod transform;
+
+pub use material::{Material, Spectrum};
+pub use shape::{Mesh, ShapeRef, Sphere};
+
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::light::Light;
+use crate::texture::{FilterKind, ImageTexture};
+use std::path::Path;
+
+/// How samples are weighted into pixels.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PixelFilter {
+    /// One pixel wide: each sample counts only in the pixel it falls in.
+    #[default]
+    Box,
+    /// Mitsuba's Gaussian: standard deviation 0.5 pixel, radius 2 pixels.
+    Gaussian,
+}
+
+/// Which light transport estimator runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum IntegratorKind {
+    /// Surface albedo at the first hit; black on a miss.
+    Albedo,
+    /// Emission plus direct lighting (next-event estimation and BSDF sampling, MIS).
+    Direct,
+    /// Unidirectional path tracing with NEE, MIS and Russian roulette.
+    #[default]
+    Path,
+}
+
+/// Image settings.
+#[derive(Clone, Debug)]
+pub struct Film {
+    /// Pixels across.
+    pub width: u32,
+    /// Pixels down.
+    pub height: u32,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Reconstruction filter.
+    pub pixel_filter: PixelFilter,
+    /// Seed of every pixel's sample streams.
+    pub seed: u64,
+}
+
+impl Default for Film {
+    fn default() -> Self {
+        Film { width: 256, height: 144, spp: 16, pixel_filter: PixelFilter::Box, seed: 0 }
+    }
+}
+
+/// The integrator's settings.
+#[derive(Clone, Copy, Debug)]
+pub struct IntegratorSettings {
+    /// Estimator.
+    pub kind: IntegratorKind,
+    /// Longest path, counted as Mitsuba does (1 = emitters seen directly; −1 = unlimited).
+    pub max_depth: i32,
+}
+
+/// Settings given on the command line that take precedence over the file's.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Overrides {
+    /// Samples per pixel.
+    pub spp: Option<u32>,
+    /// Image size (width, height).
+    pub size: Option<(u32, u32)>,
+    /// Seed.
+    pub seed: Option<u64>,
+    /// Texture filter forced on every texture.
+    pub filter: Option<FilterKind>,
+}
+
+/// Everything a render needs except the acceleration structure.
+#[derive(Debug)]
+pub struct Scene {
+    /// Image settings.
+    pub film: Film,
+    /// The camera (built for `film`'s size).
+    pub camera: Camera,
+    /// Integrator settings.
+    pub integrator: IntegratorSettings,
+    /// Image textures, by index.
+    pub textures: Vec<ImageTexture>,
+    /// Materials, by index.
+    pub materials: Vec<Material>,
+    /// Triangle meshes in world space.
+    pub meshes: Vec<Mesh>,
+    /// Analytic spheres in world space.
+    pub spheres: Vec<Sphere>,
+    /// All lights, area lights included.
+    pub lights: Vec<Light>,
+    /// For each mesh, the index of its area light in `lights`.
+    pub mesh_lights: Vec<Option<usize>>,
+    /// For each sphere, the index of its area light in `lights`.
+    pub sphere_lights: Vec<Option<usize>>,
+    /// Index in `lights` of the environment (constant or map), if any.
+    pub environment: Option<usize>,
+    /// A filter forced on every texture (`weft render --filter`).
+    pub filter_override: Option<FilterKind>,
+    /// One-line notes for the user (defaults that were filled in).
+    pub notes: Vec<String>,
+}
+
+impl Scene {
+    /// Loads a scene by extension: `.toml`, `.obj`, `.gltf` or `.glb`.
+    pub fn load(path: &Path) -> Result<Scene> {
+        Self::load_with(path, &Overrides::default())
+    }
+
+    /// Loads a scene and applies command-line overrides before the camera is built.
+    pub fn load_with(path: &Path, o: &Overrides) -> Result<Scene> {
+        let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+        let desc = match ext.as_deref() {
+            Some("toml") => toml::load(path)?,
+            Some("obj") => obj::load_as_scene(path)?,
+            Some("gltf") | Some("glb") => gltf::load_as_scene(path)?,
+            _ => {
+                return Err(Error::file(
+                    path,
+                    "unknown scene type: expected .toml, .obj, .gltf or .glb",
+                ))
+            }
+        };
+        let mut desc = desc;
+        if let Some(spp) = o.spp {
+            desc.film.spp = spp;
+        }
+        if let Some((w, h)) = o.size {
+            desc.film.width = w;
+            desc.film.height = h;
+        }
+        if let Some(seed) = o.seed {
+            desc.film.seed = seed;
+        }
+        let mut scene = desc.build()?;
+        scene.filter_override = o.filter;
+        Ok(scene)
+    }
+
+    /// Total triangle count.
+    pub fn triangle_count(&self) -> usize {
+        self.meshes.iter().map(|m| m.indices.len()).sum()
+    }
+}

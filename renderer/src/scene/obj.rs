@@ -1,0 +1,105 @@
+//! Wavefront OBJ (with its MTL) through `tobj`: meshes, normals, uvs, and diffuse materials
+//! (`Kd`, `map_Kd`, and `Ke` as area emission). OBJ's `vt` v = 0 is the image's bottom row,
+//! which is weft's convention, so uvs are kept as they are.
+
+use super::description::Description;
+use super::{Material, Mesh, Spectrum};
+use crate::error::{Error, Result};
+use crate::texture::{FilterKind, Image, ImageTexture, Wrap};
+use glam::{Vec2, Vec3};
+use std::path::Path;
+use std::sync::Arc;
+
+/// Loads `path` into `d`; every mesh gets `material` if given, else its MTL material.
+pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> Result<()> {
+    let opts = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
+    let (models, mtls) = tobj::load_obj(path, &opts).map_err(|e| Error::file(path, format!("cannot load OBJ: {e}")))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    // MTL problems are not fatal in OBJ practice, but say so.
+    let mtls = mtls.unwrap_or_else(|e| {
+        d.notes.push(format!("{}: material library not loaded ({e}); using the default material", path.display()));
+        Vec::new()
+    });
+    let mut mtl_index = Vec::with_capacity(mtls.len());
+    let mut mtl_emission = Vec::with_capacity(mtls.len());
+    if material.is_none() {
+        for m in &mtls {
+            let albedo = match &m.diffuse_texture {
+                Some(tex) => {
+                    let image = Image::load(&dir.join(tex.replace('\\', "/")), None)?;
+                    d.textures.push(ImageTexture {
+                        image: Arc::new(image),
+                        wrap: Wrap::default(),
+                        filter: FilterKind::default(),
+                        max_anisotropy: 16.0,
+                    });
+                    Spectrum::Texture(d.textures.len() - 1)
+                }
+                None => Spectrum::Constant(Vec3::from(m.diffuse.unwrap_or([0.5; 3]))),
+            };
+            mtl_index.push(d.materials.len());
+            d.materials.push(Material::Diffuse { albedo });
+            let ke = m.unknown_param.get("Ke").and_then(|s| parse_rgb(s)).filter(|e| e.max_element() > 0.0);
+            mtl_emission.push(ke);
+        }
+    }
+    let default = || -> usize { 0 };
+    for model in models {
+        let mesh = &model.mesh;
+        let n = mesh.positions.len() / 3;
+        let positions: Vec<Vec3> = mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
+        let normals: Vec<Vec3> = if mesh.normals.len() == n * 3 {
+            mesh.normals.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2]).normalize_or_zero()).collect()
+        } else {
+            Vec::new()
+        };
+        let uvs: Vec<Vec2> = if mesh.texcoords.len() == n * 2 {
+            mesh.texcoords.chunks_exact(2).map(|p| Vec2::new(p[0], p[1])).collect()
+        } else {
+            Vec::new()
+        };
+        let indices: Vec<[u32; 3]> = mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+        if let Some(bad) = mesh.indices.iter().find(|&&i| i as usize >= n) {
+            return Err(Error::file(path, format!("object `{}` indexes vertex {} but has {n}", model.name, bad + 1)));
+        }
+        let (mat, emission) = match (material, mesh.material_id) {
+            (Some(m), _) => (m, None),
+            (None, Some(id)) if id < mtl_index.len() => (mtl_index[id], mtl_emission[id]),
+            (None, _) => {
+                if d.materials.is_empty() {
+                    d.materials.push(Material::default());
+                }
+                (default(), None)
+            }
+        };
+        d.meshes.push(Mesh {
+            name: format!("{}:{}", path.display(), model.name),
+            positions,
+            normals,
+            uvs,
+            indices,
+            material: mat,
+            emission,
+        });
+    }
+    if d.meshes.is_empty() {
+        return Err(Error::file(path, "OBJ has no faces"));
+    }
+    Ok(())
+}
+
+fn parse_rgb(s: &str) -> Option<Vec3> {
+    let v: Vec<f32> = s.split_whitespace().filter_map(|t| t.parse().ok()).collect();
+    match v.as_slice() {
+        [r, g, b] => Some(Vec3::new(*r, *g, *b)),
+        [g] => Some(Vec3::splat(*g)),
+        _ => None,
+    }
+}
+
+/// A whole scene from one OBJ: its meshes, a framing camera and a sky if it has no light.
+pub fn load_as_scene(path: &Path) -> Result<Description> {
+    let mut d = Description::new(path.to_owned());
+    load_into(path, &mut d, None)?;
+    Ok(d)
+}

@@ -1,0 +1,60 @@
+//! World-space geometry: triangle meshes and analytic spheres, each with a material and an
+//! optional area emission.
+
+use glam::{Vec2, Vec3};
+
+/// A triangle mesh in world space; winding is counter-clockwise seen from the front.
+#[derive(Clone, Debug, Default)]
+pub struct Mesh {
+    /// Name for messages (file and object).
+    pub name: String,
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Per-vertex shading normals, when the file has them.
+    pub normals: Vec<Vec3>,
+    /// Per-vertex texture coordinates (v = 0 at the image's bottom row), when present.
+    pub uvs: Vec<Vec2>,
+    /// Triangles as vertex indices.
+    pub indices: Vec<[u32; 3]>,
+    /// Index into the scene's materials.
+    pub material: usize,
+    /// Radiance emitted from the front side (counter-clockwise normal), if an area light.
+    pub emission: Option<Vec3>,
+}
+
+impl Mesh {
+    /// Vertices of triangle `i`.
+    #[inline]
+    pub fn triangle(&self, i: usize) -> [Vec3; 3] {
+        let [a, b, c] = self.indices[i];
+        [self.positions[a as usize], self.positions[b as usize], self.positions[c as usize]]
+    }
+
+    /// Area of triangle `i`.
+    pub fn triangle_area(&self, i: usize) -> f32 {
+        let [a, b, c] = self.triangle(i);
+        0.5 * (b - a).cross(c - a).length()
+    }
+}
+
+/// An analytic sphere; its normal points outwards (emission too).
+#[derive(Clone, Debug)]
+pub struct Sphere {
+    /// Centre.
+    pub center: Vec3,
+    /// Radius, > 0.
+    pub radius: f32,
+    /// Index into the scene's materials.
+    pub material: usize,
+    /// Radiance emitted outwards, if an area light.
+    pub emission: Option<Vec3>,
+}
+
+/// A shape of either kind, addressed by index within its list.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShapeRef {
+    /// `scene.meshes[i]`.
+    Mesh(usize),
+    /// `scene.spheres[i]`.
+    Sphere(usize),
+}

@@ -1,0 +1,129 @@
+//! Linear-space images: loading PNG, JPEG, TGA, HDR and EXR, decoding sRGB, texel access.
+
+use glam::{Vec2, Vec4};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// How stored values map to linear ones.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ColorSpace {
+    /// Values are sRGB-encoded (decoded on load); alpha is always linear.
+    Srgb,
+    /// Values are already linear.
+    Linear,
+}
+
+/// Why an image could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum ImageError {
+    /// The file does not exist or cannot be read.
+    #[error("{path}: cannot read image: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The file is not an image this module can decode.
+    #[error("{path}: cannot decode image: {msg}")]
+    Decode {
+        /// The file.
+        path: PathBuf,
+        /// The decoder's one-line reason.
+        msg: String,
+    },
+}
+
+/// A linear RGBA f32 image, row 0 at the top; `channels` records how many the file had.
+#[derive(Clone, Debug)]
+pub struct Image {
+    /// Width in texels.
+    pub width: usize,
+    /// Height in texels.
+    pub height: usize,
+    /// Channels in the source file (1–4); storage is always RGBA.
+    pub channels: usize,
+    /// Row-major RGBA texels.
+    pub texels: Vec<Vec4>,
+}
+
+/// sRGB transfer function, decoded to linear (IEC 61966-2-1).
+#[inline]
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// sRGB transfer function, encoding linear to display values.
+#[inline]
+pub fn linear_to_srgb(c: f32) -> f32 {
+    if c <= 0.003_130_8 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+impl Image {
+    /// A constant-colour image.
+    pub fn filled(width: usize, height: usize, c: Vec4) -> Self {
+        Image { width, height, channels: 4, texels: vec![c; width * height] }
+    }
+
+    /// Loads `path`; `space` overrides the default (sRGB for integer formats, linear for float).
+    pub fn load(path: &Path, space: Option<ColorSpace>) -> Result<Self, ImageError> {
+        let bytes = std::fs::read(path)
+            .map_err(|source| ImageError::Io { path: path.to_owned(), source })?;
+        Self::decode(&bytes, path, space)
+    }
+
+    /// Decodes an in-memory encoded image (`path` only names it in errors and picks the format
+    /// when the bytes do not).
+    pub fn decode(bytes: &[u8], path: &Path, space: Option<ColorSpace>) -> Result<Self, ImageError> {
+        let err = |msg: String| ImageError::Decode { path: path.to_owned(), msg };
+        let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes));
+        reader = reader.with_guessed_format().map_err(|e| err(e.to_string()))?;
+        if reader.format().is_none() {
+            if let Ok(f) = image::ImageFormat::from_path(path) {
+                reader.set_format(f);
+            }
+        }
+        let mut limits = image::Limits::default();
+        limits.max_alloc = Some(8 << 30);
+        reader.limits(limits);
+        let dynimg = reader.decode().map_err(|e| err(e.to_string()))?;
+        let float_format = matches!(
+            dynimg.color(),
+            image::ColorType::Rgb32F | image::ColorType::Rgba32F
+        );
+        let channels = dynimg.color().channel_count() as usize;
+        let space = space.unwrap_or(if float_format { ColorSpace::Linear } else { ColorSpace::Srgb });
+        let (width, height) = (dynimg.width() as usize, dynimg.height() as usize);
+        if width == 0 || height == 0 {
+            return Err(err("image has no texels".into()));
+        }
+        let rgba = dynimg.into_rgba32f();
+        let decode = |c: f32| if space == ColorSpace::Srgb { srgb_to_linear(c) } else { c };
+        let texels = rgba
+            .pixels()
+            .map(|p| Vec4::new(decode(p[0]), decode(p[1]), decode(p[2]), p[3]))
+            .collect();
+        Ok(Image { width, height, channels, texels })
+    }
+
+    /// Texel (x, y), both in range; row 0 is the top of the image.
+    #[inline]
+    pub fn texel(&self, x: usize, y: usize) -> Vec4 {
+        self.texels[y * self.width + x]
+    }
+
+    /// Continuous texel coordinates of `uv`: u = 0 is the left edge, v = 0 the bottom edge.
+    #[inline]
+    pub fn uv_to_texel(&self, uv: Vec2) -> (f32, f32) {
+        (uv.x * self.width as f32, (1.0 - uv.y) * self.height as f32)
+    }
+}

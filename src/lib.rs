@@ -1,0 +1,1 @@
+//! Root package: holds only the end-to-end tests in `tests/`.

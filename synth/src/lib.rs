@@ -1,0 +1,1 @@
+//! weft-synth: texture synthesis (filled in by the synthesis issues).

@@ -1,0 +1,69 @@
+//! Helpers shared by the end-to-end tests: write a scene, render it through the library.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use weft_render::accel::Accel;
+use weft_render::render::{render, RenderOptions, RenderOutput};
+use weft_render::scene::Scene;
+
+/// Writes `toml` as `name` in a fresh temporary directory and returns (dir, path).
+pub fn scene_file(name: &str, toml: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(name);
+    std::fs::write(&path, toml).unwrap();
+    (dir, path)
+}
+
+/// Loads and renders a scene file with default options.
+pub fn render_file(path: &Path) -> RenderOutput {
+    let scene = Scene::load(path).unwrap_or_else(|e| panic!("{e}"));
+    let accel = Accel::build(&scene);
+    render(&scene, &accel, &RenderOptions::default())
+}
+
+/// Mean RGB over a pixel rectangle [x0, x1) × [y0, y1).
+pub fn mean_rgb(out: &RenderOutput, x0: usize, x1: usize, y0: usize, y1: usize) -> [f64; 3] {
+    let mut acc = [0.0f64; 3];
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let p = out.rgb(x, y);
+            for c in 0..3 {
+                acc[c] += p[c] as f64;
+            }
+        }
+    }
+    let n = ((x1 - x0) * (y1 - y0)) as f64;
+    acc.map(|a| a / n)
+}
+
+/// Path of the `weft` binary, built once per test run with the test's own profile.
+///
+/// The binary belongs to the `weft-render` package, so Cargo does not build it for this
+/// package's tests by itself; this asks Cargo to, once (it is a no-op when up to date).
+pub fn weft_bin() -> PathBuf {
+    static BIN: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    BIN.get_or_init(|| {
+        let exe = std::env::current_exe().unwrap();
+        let profile_dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
+        let mut cmd = std::process::Command::new(env!("CARGO"));
+        cmd.args(["build", "-q", "-p", "weft-render", "--bin", "weft"]);
+        if !cfg!(debug_assertions) {
+            cmd.arg("--release");
+        }
+        let status = cmd.status().expect("cargo runs");
+        assert!(status.success(), "building the weft binary failed");
+        profile_dir.join("weft")
+    })
+    .clone()
+}
+
+/// Runs `weft` with `args`; returns (exit code, stdout, stderr).
+pub fn run_weft(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(weft_bin()).args(args).output().expect("weft runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
