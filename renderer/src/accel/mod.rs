@@ -85,6 +85,14 @@ fn intersect_sphere(center: Vec3A, radius: f32, ray: &BRay) -> f32 {
     }
 }
 
+/// Turns −0.0 direction components into +0.0: obvhs picks a slab's near side from the sign
+/// test `d < 0` but inverts with the sign bit, and the two disagree on −0.0, which made exactly
+/// axis-aligned rays miss everything.
+#[inline]
+fn positive_zeros(d: Vec3) -> Vec3A {
+    Vec3A::from(d) + Vec3A::ZERO
+}
+
 /// A closest-hit result: distance and primitive (BVH order).
 #[derive(Clone, Copy, Debug)]
 pub struct Hit {
@@ -158,7 +166,7 @@ impl Accel {
         if self.prims.is_empty() {
             return None;
         }
-        let r = BRay::new(ray.o.into(), ray.d.into(), 0.0, ray.tmax);
+        let r = BRay::new(ray.o.into(), positive_zeros(ray.d), 0.0, ray.tmax);
         let mut hit = RayHit::none();
         let found = match &self.tree {
             Tree::Bvh2(b) => b.ray_traverse(r, &mut hit, |r, i| self.prims[i].intersect(r)),
@@ -173,11 +181,39 @@ impl Accel {
         if self.prims.is_empty() {
             return false;
         }
-        let r = BRay::new(o.into(), d.into(), 0.0, tmax);
+        let r = BRay::new(o.into(), positive_zeros(d), 0.0, tmax);
         let miss = match &self.tree {
             Tree::Bvh2(b) => b.ray_traverse_miss(r, |r, i| self.prims[i].intersect(r)),
             Tree::CwBvh(b) => b.ray_traverse_miss(r, |r, i| self.prims[i].intersect(r)),
         };
         !miss
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::description::Description;
+    use crate::scene::Sphere;
+
+    fn scene_with_sphere() -> Scene {
+        let mut d = Description::new("t".into());
+        d.spheres.push(Sphere { center: Vec3::new(0.0, 0.0, -5.0), radius: 1.0, material: 0, emission: None });
+        d.spheres.push(Sphere { center: Vec3::new(50.0, 0.0, -5.0), radius: 1.0, material: 0, emission: None });
+        d.build().unwrap()
+    }
+
+    #[test]
+    fn both_layouts_find_hits_and_occlusion() {
+        let s = scene_with_sphere();
+        for layout in [BvhLayout::CwBvh, BvhLayout::Bvh2] {
+            let a = Accel::build_with(&s, layout);
+            let h = a.intersect(&Ray::new(Vec3::ZERO, -Vec3::Z)).expect("axis-aligned ray hits");
+            assert!((h.t - 4.0).abs() < 1e-5);
+            assert!(a.occluded(Vec3::ZERO, -Vec3::Z, f32::INFINITY), "{layout:?}");
+            assert!(a.occluded(Vec3::ZERO, -Vec3::Z, 10.0));
+            assert!(!a.occluded(Vec3::ZERO, -Vec3::Z, 3.5));
+            assert!(!a.occluded(Vec3::ZERO, Vec3::Z, f32::INFINITY));
+        }
     }
 }

@@ -89,12 +89,16 @@ impl Emitter for EnvMapLight {
     fn sample(&self, _p: Vec3, u: Vec2) -> Option<EmitterSample> {
         let (y, v, pdf_v) = self.rows.sample(u.y);
         let (_, uu, pdf_u) = self.cols[y].sample(u.x);
-        let sin_theta = (PI * v).sin();
-        if sin_theta <= 0.0 || pdf_u * pdf_v <= 0.0 {
+        if (PI * v).sin() <= 0.0 || pdf_u * pdf_v <= 0.0 {
             return None;
         }
         let wi = uv_to_direction(Vec2::new(uu, v));
-        let pdf = pdf_u * pdf_v / (2.0 * PI * PI * sin_theta);
+        // The density is recomputed from the direction, exactly as MIS will when a BSDF sample
+        // escapes: near the poles the round trip through acos would otherwise disagree.
+        let pdf = self.pdf(wi);
+        if pdf <= 0.0 {
+            return None;
+        }
         Some(EmitterSample { wi, dist: f32::INFINITY, weight: self.eval(wi) / pdf, pdf, delta: false })
     }
 }
@@ -122,8 +126,9 @@ mod tests {
         let n = 200_000;
         let mut acc = 0.0f64;
         for _ in 0..n {
-            let s = env.sample(Vec3::ZERO, rng.next_2d()).unwrap();
-            assert!((s.pdf - env.pdf(s.wi)).abs() <= 1e-3 * s.pdf);
+            // A sample exactly at a pole is refused; it contributes zero to the estimate.
+            let Some(s) = env.sample(Vec3::ZERO, rng.next_2d()) else { continue };
+            assert!((s.pdf - env.pdf(s.wi)).abs() <= 1e-3 * s.pdf, "{} {} {:?} {:?}", s.pdf, env.pdf(s.wi), s.wi, direction_to_uv(s.wi));
             acc += 1.0 / s.pdf as f64;
         }
         let est = acc / n as f64;
