@@ -118,9 +118,9 @@ mod tests {
 
     #[test]
     fn sampling_density_integrates_to_one_and_matches_pdf() {
-        // A map with one bright texel: the estimator E[f/pdf] of a constant 1 must be 4π.
-        let mut img = Image::filled(16, 8, Vec4::splat(0.1));
-        img.texels[3 * 16 + 5] = Vec4::splat(50.0);
+        // A map with one bright texel: E[1/pdf] is the measure of the sphere, 4π.
+        let mut img = Image::filled(16, 8, Vec4::splat(1.0));
+        img.texels[3 * 16 + 5] = Vec4::splat(5.0);
         let env = EnvMapLight::new(img, 1.0);
         let mut rng = crate::sampling::Rng::new(7, 1);
         let n = 200_000;
@@ -132,6 +132,6 @@ mod tests {
             acc += 1.0 / s.pdf as f64;
         }
         let est = acc / n as f64;
-        assert!((est - 4.0 * std::f64::consts::PI).abs() < 0.05, "{est}");
+        assert!((est - 4.0 * std::f64::consts::PI).abs() < 0.01, "{est}");
     }
 }
