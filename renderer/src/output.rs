@@ -74,7 +74,10 @@ fn write_exr(out: &RenderOutput, path: &Path) -> std::result::Result<(), String>
         })
         .collect();
     let channels = AnyChannels::sort(list.into());
-    let layer = Layer::new((out.width, out.height), LayerAttributes::default(), Encoding::FAST_LOSSLESS, channels);
+    // Increasing line order: with the default (unspecified) order the exr crate writes chunks as
+    // its compression threads finish them, and files would differ from run to run.
+    let encoding = Encoding { compression: Compression::ZIP16, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
+    let layer = Layer::new((out.width, out.height), LayerAttributes::default(), encoding, channels);
     Image::from_layer(layer).write().to_file(path).map_err(|e| e.to_string())
 }
 

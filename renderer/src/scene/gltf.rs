@@ -57,6 +57,7 @@ fn to_image(data: &gltf::image::Data, factor: Vec4, path: &Path) -> Result<Image
 /// Loads the default scene of `path` into `d`. `material` overrides every primitive's;
 /// `with_camera` takes the file's first camera (when `d` has none yet).
 pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>, with_camera: bool) -> Result<()> {
+    check_external_files(path)?;
     let (doc, buffers, images) =
         gltf::import(path).map_err(|e| Error::file(path, format!("cannot load glTF: {e}")))?;
     let scene = doc
@@ -181,6 +182,32 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>, with
     }
     if d.meshes.is_empty() {
         return Err(Error::file(path, "glTF scene has no triangle meshes"));
+    }
+    Ok(())
+}
+
+/// Names a missing external buffer or image, which `gltf::import` reports without its name.
+fn check_external_files(path: &Path) -> Result<()> {
+    let Ok(g) = gltf::Gltf::open(path) else { return Ok(()) }; // import reports the parse error
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let uris = g
+        .buffers()
+        .filter_map(|b| match b.source() {
+            gltf::buffer::Source::Uri(u) => Some(u.to_owned()),
+            _ => None,
+        })
+        .chain(g.images().filter_map(|i| match i.source() {
+            gltf::image::Source::Uri { uri, .. } => Some(uri.to_owned()),
+            _ => None,
+        }));
+    for uri in uris {
+        if uri.starts_with("data:") {
+            continue;
+        }
+        let file = dir.join(uri.replace("%20", " "));
+        if !file.exists() {
+            return Err(Error::file(path, format!("refers to `{uri}`, which does not exist ({})", file.display())));
+        }
     }
     Ok(())
 }
