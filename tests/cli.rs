@@ -12,14 +12,45 @@ fn output_is_bit_identical_across_thread_counts() {
     let mut files = Vec::new();
     for threads in ["1", "2", "3"] {
         let out = dir.path().join(format!("t{threads}.exr"));
-        let (code, _, err) = run_weft(&["render", SCENE, "-o", out.to_str().unwrap(), "--spp", "4", "--size", "96x54", "--threads", threads, "--aov", "albedo,normal,depth", "-q"]);
+        let (code, _, err) = run_weft(&[
+            "render",
+            SCENE,
+            "-o",
+            out.to_str().unwrap(),
+            "--spp",
+            "4",
+            "--size",
+            "96x54",
+            "--threads",
+            threads,
+            "--aov",
+            "albedo,normal,depth",
+            "-q",
+        ]);
         assert_eq!(code, 0, "{err}");
         files.push(std::fs::read(&out).unwrap());
     }
-    assert!(files[0] == files[1] && files[1] == files[2], "renders differ between thread counts");
+    assert!(
+        files[0] == files[1] && files[1] == files[2],
+        "renders differ between thread counts"
+    );
     // And a different seed gives a different image (the seed is really used).
     let out = dir.path().join("seed.exr");
-    let (code, _, _) = run_weft(&["render", SCENE, "-o", out.to_str().unwrap(), "--spp", "4", "--size", "96x54", "--seed", "7", "--aov", "albedo,normal,depth", "-q"]);
+    let (code, _, _) = run_weft(&[
+        "render",
+        SCENE,
+        "-o",
+        out.to_str().unwrap(),
+        "--spp",
+        "4",
+        "--size",
+        "96x54",
+        "--seed",
+        "7",
+        "--aov",
+        "albedo,normal,depth",
+        "-q",
+    ]);
     assert_eq!(code, 0);
     assert_ne!(std::fs::read(&out).unwrap(), files[0]);
 }
@@ -29,19 +60,46 @@ fn output_is_bit_identical_across_thread_counts() {
 fn exr_has_rgb_and_named_aov_layers() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("aov.exr");
-    let (code, _, err) = run_weft(&["render", SCENE, "-o", out.to_str().unwrap(), "--spp", "2", "--size", "64x36", "--aov", "albedo,normal,depth"]);
+    let (code, _, err) = run_weft(&[
+        "render",
+        SCENE,
+        "-o",
+        out.to_str().unwrap(),
+        "--spp",
+        "2",
+        "--size",
+        "64x36",
+        "--aov",
+        "albedo,normal,depth",
+    ]);
     assert_eq!(code, 0, "{err}");
     // The summary line reports time, samples/s and rays/s.
     assert!(err.contains("samples/s") && err.contains("rays/s"), "{err}");
     let img = exr::prelude::read_all_flat_layers_from_file(&out).unwrap();
     let layer = &img.layer_data[0];
-    let mut names: Vec<String> = layer.channel_data.list.iter().map(|c| c.name.to_string()).collect();
+    let mut names: Vec<String> = layer
+        .channel_data
+        .list
+        .iter()
+        .map(|c| c.name.to_string())
+        .collect();
     names.sort();
-    assert_eq!(names, ["B", "G", "R", "albedo.B", "albedo.G", "albedo.R", "depth.Z", "normal.X", "normal.Y", "normal.Z"]);
+    assert_eq!(
+        names,
+        [
+            "B", "G", "R", "albedo.B", "albedo.G", "albedo.R", "depth.Z", "normal.X", "normal.Y",
+            "normal.Z"
+        ]
+    );
     assert_eq!(layer.size.width(), 64);
     assert_eq!(layer.size.height(), 36);
     // Depth at the bottom centre pixel is the distance to the floor: positive and finite.
-    let depth = layer.channel_data.list.iter().find(|c| c.name.to_string() == "depth.Z").unwrap();
+    let depth = layer
+        .channel_data
+        .list
+        .iter()
+        .find(|c| c.name.to_string() == "depth.Z")
+        .unwrap();
     let v = depth.sample_data.value_by_flat_index(35 * 64 + 32).to_f32();
     assert!(v > 0.5 && v < 5.0, "depth {v}");
 }
@@ -76,7 +134,13 @@ irradiance = [3.14159265, 3.14159265, 3.14159265]
 "#,
     );
     let out = dir.path().join("o.png");
-    let (code, _, err) = run_weft(&["render", p.to_str().unwrap(), "-o", out.to_str().unwrap(), "-q"]);
+    let (code, _, err) = run_weft(&[
+        "render",
+        p.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
     assert_eq!(code, 0, "{err}");
     let img = image::open(&out).unwrap().to_rgb8();
     assert_eq!(img.get_pixel(4, 4).0, [124, 124, 124]);
@@ -89,9 +153,21 @@ fn obj_and_gltf_render_directly_with_defaults() {
     for scene in ["scenes/plane.obj", "scenes/box.gltf"] {
         let out = dir.path().join("o.exr");
         let path = format!("{}/{scene}", env!("CARGO_MANIFEST_DIR"));
-        let (code, _, err) = run_weft(&["render", &path, "-o", out.to_str().unwrap(), "--spp", "1", "--size", "32x32"]);
+        let (code, _, err) = run_weft(&[
+            "render",
+            &path,
+            "-o",
+            out.to_str().unwrap(),
+            "--spp",
+            "1",
+            "--size",
+            "32x32",
+        ]);
         assert_eq!(code, 0, "{scene}: {err}");
-        assert!(err.contains("no camera") || scene.ends_with(".gltf"), "{scene}: {err}");
+        assert!(
+            err.contains("no camera") || scene.ends_with(".gltf"),
+            "{scene}: {err}"
+        );
         assert!(err.contains("no lights"), "{scene}: {err}");
         assert!(out.exists());
     }

@@ -174,7 +174,11 @@ radiance = [1.0, 1.0, 1.0]
 #[test]
 fn mirror_shows_the_texel_it_should() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::copy(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/quadrants.png"), dir.path().join("q.png")).unwrap();
+    std::fs::copy(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/quadrants.png"),
+        dir.path().join("q.png"),
+    )
+    .unwrap();
     let path = dir.path().join("mirror.toml");
     std::fs::write(
         &path,
@@ -226,7 +230,10 @@ irradiance = [3.14159265, 3.14159265, 3.14159265]
         let got = out.rgb(x, y);
         for c in 0..3 {
             let want = r[c] * texel[c];
-            assert!((got[c] as f64 - want).abs() < 2e-3, "pixel ({x}, {y}): got {got:?}, want {texel:?} × {r:?}");
+            assert!(
+                (got[c] as f64 - want).abs() < 2e-3,
+                "pixel ({x}, {y}): got {got:?}, want {texel:?} × {r:?}"
+            );
         }
     }
 }

@@ -48,7 +48,14 @@ impl Camera {
             FovAxis::X => Vec2::new(t, t / aspect),
             FovAxis::Y => Vec2::new(t * aspect, t),
         };
-        Camera { eye, forward, right, up, tan_half, size: Vec2::new(width as f32, height as f32) }
+        Camera {
+            eye,
+            forward,
+            right,
+            up,
+            tan_half,
+            size: Vec2::new(width as f32, height as f32),
+        }
     }
 
     /// Unnormalised direction through continuous film position `p` (pixels).
@@ -64,7 +71,12 @@ impl Camera {
         let dy = self.direction(p + Vec2::Y).normalize();
         (
             Ray::new(self.eye, d),
-            RayDifferential { rx_o: self.eye, rx_d: dx, ry_o: self.eye, ry_d: dy },
+            RayDifferential {
+                rx_o: self.eye,
+                rx_d: dx,
+                ry_o: self.eye,
+                ry_d: dy,
+            },
         )
     }
 

@@ -55,8 +55,9 @@ pub struct RenderArgs {
     /// trilinear, ripmap, aniso, ewa or stochastic.
     #[arg(long, value_parser = |s: &str| s.parse::<FilterKind>())]
     pub filter: Option<FilterKind>,
-    /// BVH layout to trace with: cwbvh (8-wide, the default) or bvh2.
-    #[arg(long, value_parser = ["cwbvh", "bvh2"], default_value = "cwbvh")]
+    /// BVH layout to trace with: bvh2 (binary, the default: faster on this project's
+    /// benchmarks) or cwbvh (compressed 8-wide).
+    #[arg(long, value_parser = ["bvh2", "cwbvh"], default_value = "bvh2")]
     pub bvh: String,
     /// Do not print the progress bar or the summary line.
     #[arg(short, long)]
@@ -64,9 +65,14 @@ pub struct RenderArgs {
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("size `{s}` is not WIDTHxHEIGHT"))?;
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size `{s}` is not WIDTHxHEIGHT"))?;
     let parse = |v: &str| -> Result<u32, String> {
-        let n: u32 = v.trim().parse().map_err(|_| format!("size `{s}` is not WIDTHxHEIGHT"))?;
+        let n: u32 = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("size `{s}` is not WIDTHxHEIGHT"))?;
         if n == 0 || n > MAX_SIDE {
             return Err(format!("size `{s}`: each side must be in 1..={MAX_SIDE}"));
         }
@@ -79,16 +85,28 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
     let format = crate::output::format_of(&a.output)?;
     if a.aov.is_some_and(|x| x != Aovs::default()) && format != crate::output::Format::Exr {
-        return Err(Error::Usage(format!("{}: --aov needs an .exr output", a.output.display())));
+        return Err(Error::Usage(format!(
+            "{}: --aov needs an .exr output",
+            a.output.display()
+        )));
     }
-    let overrides = Overrides { spp: a.spp, size: a.size, seed: a.seed, filter: a.filter };
+    let overrides = Overrides {
+        spp: a.spp,
+        size: a.size,
+        seed: a.seed,
+        filter: a.filter,
+    };
     let scene = Scene::load_with(&a.scene, &overrides)?;
     if !a.quiet {
         for n in &scene.notes {
             eprintln!("note: {n}");
         }
     }
-    let layout = if a.bvh == "bvh2" { BvhLayout::Bvh2 } else { BvhLayout::CwBvh };
+    let layout = if a.bvh == "bvh2" {
+        BvhLayout::Bvh2
+    } else {
+        BvhLayout::CwBvh
+    };
     let accel = Accel::build_with(&scene, layout);
     let opts = RenderOptions {
         threads: a.threads.map(|t| t as usize),
@@ -109,7 +127,11 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
             secs,
             s.samples as f64 / secs / 1e6,
             s.rays as f64 / secs / 1e6,
-            if s.invalid_samples > 0 { format!(", {} NaN/inf samples dropped", s.invalid_samples) } else { String::new() }
+            if s.invalid_samples > 0 {
+                format!(", {} NaN/inf samples dropped", s.invalid_samples)
+            } else {
+                String::new()
+            }
         );
     }
     Ok(())

@@ -36,13 +36,21 @@ pub enum Error {
 impl Error {
     /// A whole-file error.
     pub fn file(file: &Path, msg: impl Into<String>) -> Self {
-        Error::File { file: file.to_owned(), msg: one_line(&msg.into()) }
+        Error::File {
+            file: file.to_owned(),
+            msg: one_line(&msg.into()),
+        }
     }
 
     /// An error at byte `offset` of `src` (the text of `file`).
     pub fn at_offset(file: &Path, src: &str, offset: usize, msg: impl Into<String>) -> Self {
         let (line, col) = line_col(src, offset);
-        Error::At { file: file.to_owned(), line, col, msg: one_line(&msg.into()) }
+        Error::At {
+            file: file.to_owned(),
+            line,
+            col,
+            msg: one_line(&msg.into()),
+        }
     }
 }
 

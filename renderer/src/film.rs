@@ -22,7 +22,11 @@ impl PixelFilter {
     pub fn eval_1d(self, x: f32) -> f32 {
         match self {
             PixelFilter::Box => {
-                if x.abs() <= 0.5 { 1.0 } else { 0.0 }
+                if x.abs() <= 0.5 {
+                    1.0
+                } else {
+                    0.0
+                }
             }
             PixelFilter::Gaussian => {
                 // Mitsuba 3's windowed Gaussian: stddev 0.5, cut at 4 stddev, minus its value there.
@@ -54,7 +58,11 @@ impl Aovs {
                 "albedo" => a.albedo = true,
                 "normal" => a.normal = true,
                 "depth" => a.depth = true,
-                other => return Err(format!("unknown AOV `{other}`, expected albedo, normal or depth")),
+                other => {
+                    return Err(format!(
+                        "unknown AOV `{other}`, expected albedo, normal or depth"
+                    ))
+                }
             }
         }
         Ok(a)
@@ -84,7 +92,13 @@ pub struct FilmBlock {
 impl FilmBlock {
     /// A zeroed block.
     pub fn new(y0: i64, rows: usize, width: usize, channels: usize) -> Self {
-        FilmBlock { y0, rows, width, channels, data: vec![0.0; rows * width * (channels + 1)] }
+        FilmBlock {
+            y0,
+            rows,
+            width,
+            channels,
+            data: vec![0.0; rows * width * (channels + 1)],
+        }
     }
 
     /// Splats `values` taken at film position `p` with `filter`.
@@ -134,7 +148,8 @@ impl FilmBlock {
             if y < 0 || y as usize >= self.rows {
                 continue;
             }
-            let dst = &mut self.data[y as usize * self.width * stride..(y as usize + 1) * self.width * stride];
+            let dst = &mut self.data
+                [y as usize * self.width * stride..(y as usize + 1) * self.width * stride];
             let src = &other.data[oy * other.width * stride..(oy + 1) * other.width * stride];
             for (d, s) in dst.iter_mut().zip(src) {
                 *d += s;

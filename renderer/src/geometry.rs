@@ -17,7 +17,11 @@ pub struct Ray {
 impl Ray {
     /// A ray with no far limit.
     pub fn new(o: Vec3, d: Vec3) -> Self {
-        Ray { o, d, tmax: f32::INFINITY }
+        Ray {
+            o,
+            d,
+            tmax: f32::INFINITY,
+        }
     }
 
     /// The point at distance `t`.

@@ -18,10 +18,18 @@ pub enum Format {
 
 /// The format for `path`'s extension, or an error naming it.
 pub fn format_of(path: &Path) -> Result<Format> {
-    match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .as_deref()
+    {
         Some("exr") => Ok(Format::Exr),
         Some("png") => Ok(Format::Png),
-        _ => Err(Error::file(path, "unknown output type: expected .exr or .png")),
+        _ => Err(Error::file(
+            path,
+            "unknown output type: expected .exr or .png",
+        )),
     }
 }
 
@@ -41,7 +49,10 @@ pub fn channel_names(out: &RenderOutput) -> Vec<&'static str> {
 }
 
 fn temp_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 
@@ -76,9 +87,21 @@ fn write_exr(out: &RenderOutput, path: &Path) -> std::result::Result<(), String>
     let channels = AnyChannels::sort(list.into());
     // Increasing line order: with the default (unspecified) order the exr crate writes chunks as
     // its compression threads finish them, and files would differ from run to run.
-    let encoding = Encoding { compression: Compression::ZIP16, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
-    let layer = Layer::new((out.width, out.height), LayerAttributes::default(), encoding, channels);
-    Image::from_layer(layer).write().to_file(path).map_err(|e| e.to_string())
+    let encoding = Encoding {
+        compression: Compression::ZIP16,
+        blocks: Blocks::ScanLines,
+        line_order: LineOrder::Increasing,
+    };
+    let layer = Layer::new(
+        (out.width, out.height),
+        LayerAttributes::default(),
+        encoding,
+        channels,
+    );
+    Image::from_layer(layer)
+        .write()
+        .to_file(path)
+        .map_err(|e| e.to_string())
 }
 
 fn write_png(out: &RenderOutput, path: &Path) -> std::result::Result<(), String> {

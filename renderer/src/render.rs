@@ -96,8 +96,10 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
     let bar = if opts.progress {
         let b = ProgressBar::with_draw_target(Some(n_bands as u64), ProgressDrawTarget::stderr());
         b.set_style(
-            ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {percent}% eta {eta}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {percent}% eta {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         b
     } else {
@@ -113,7 +115,12 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
             .map(|band| {
                 let y_start = band * BAND_ROWS;
                 let y_end = (y_start + BAND_ROWS).min(h);
-                let mut block = FilmBlock::new(y_start as i64 - margin as i64, y_end - y_start + 2 * margin, w, channels);
+                let mut block = FilmBlock::new(
+                    y_start as i64 - margin as i64,
+                    y_end - y_start + 2 * margin,
+                    w,
+                    channels,
+                );
                 let mut c = Counters::default();
                 let mut bad = 0u64;
                 let mut values = vec![0.0f32; channels];

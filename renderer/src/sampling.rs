@@ -26,7 +26,10 @@ pub fn mix64(mut z: u64) -> u64 {
 impl Rng {
     /// A generator at `state` on stream `stream` (PCG's standard seeding).
     pub fn new(state: u64, stream: u64) -> Self {
-        let mut r = Rng { state: 0, inc: (stream << 1) | 1 };
+        let mut r = Rng {
+            state: 0,
+            inc: (stream << 1) | 1,
+        };
         r.next_u32();
         r.state = r.state.wrapping_add(state);
         r.next_u32();
@@ -155,7 +158,11 @@ impl Distribution1D {
             }
         }
         cdf[n] = 1.0;
-        Distribution1D { func, cdf, integral: integral.max(0.0) }
+        Distribution1D {
+            func,
+            cdf,
+            integral: integral.max(0.0),
+        }
     }
 
     /// Number of bins.
@@ -183,7 +190,11 @@ impl Distribution1D {
         };
         let du = u - self.cdf[i];
         let width = self.cdf[i + 1] - self.cdf[i];
-        let frac = if width > 0.0 { (du / width).clamp(0.0, 1.0) } else { 0.5 };
+        let frac = if width > 0.0 {
+            (du / width).clamp(0.0, 1.0)
+        } else {
+            0.5
+        };
         let pos = ((i as f32 + frac) / n as f32).min(1.0 - f32::EPSILON);
         (i, pos, self.pdf_bin(i))
     }

@@ -1,1 +1,2 @@
+#![warn(missing_docs)]
 //! weft-synth: texture synthesis (filled in by the synthesis issues).

@@ -60,7 +60,10 @@ pub fn weft_bin() -> PathBuf {
 
 /// Runs `weft` with `args`; returns (exit code, stdout, stderr).
 pub fn run_weft(args: &[&str]) -> (i32, String, String) {
-    let out = std::process::Command::new(weft_bin()).args(args).output().expect("weft runs");
+    let out = std::process::Command::new(weft_bin())
+        .args(args)
+        .output()
+        .expect("weft runs");
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),

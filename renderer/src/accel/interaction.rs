@@ -55,8 +55,15 @@ impl SurfaceInteraction {
                 let ns = if m.normals.is_empty() {
                     ng
                 } else {
-                    let s = (m.normals[ia] * b0 + m.normals[ib] * b1 + m.normals[ic] * b2).normalize_or_zero();
-                    if s == Vec3::ZERO { ng } else if s.dot(ng) < 0.0 { -s } else { s }
+                    let s = (m.normals[ia] * b0 + m.normals[ib] * b1 + m.normals[ic] * b2)
+                        .normalize_or_zero();
+                    if s == Vec3::ZERO {
+                        ng
+                    } else if s.dot(ng) < 0.0 {
+                        -s
+                    } else {
+                        s
+                    }
                 };
                 let (uv, dpdu, dpdv) = if m.uvs.is_empty() {
                     (Vec2::new(b1, b2), e1, e2)
@@ -70,10 +77,25 @@ impl SurfaceInteraction {
                         (uv, f.s, f.t)
                     } else {
                         let r = 1.0 / det;
-                        ((uv), (e1 * d2.y - e2 * d1.y) * r, (e2 * d1.x - e1 * d2.x) * r)
+                        (
+                            (uv),
+                            (e1 * d2.y - e2 * d1.y) * r,
+                            (e2 * d1.x - e1 * d2.x) * r,
+                        )
                     }
                 };
-                SurfaceInteraction { p, t: hit.t, ng, ns, uv, dpdu, dpdv, material: m.material, light: scene.mesh_lights[mi], shape }
+                SurfaceInteraction {
+                    p,
+                    t: hit.t,
+                    ng,
+                    ns,
+                    uv,
+                    dpdu,
+                    dpdv,
+                    material: m.material,
+                    light: scene.mesh_lights[mi],
+                    shape,
+                }
             }
             ShapeRef::Sphere(si) => {
                 let s = &scene.spheres[si];
@@ -87,7 +109,18 @@ impl SurfaceInteraction {
                 let r_xy = (ng.x * ng.x + ng.y * ng.y).sqrt() * s.radius;
                 let dpdu = Vec3::new(-ng.y, ng.x, 0.0).normalize_or(Vec3::X) * (2.0 * PI * r_xy);
                 let dpdv = ng.cross(dpdu).normalize_or(Vec3::Y) * (-PI * s.radius);
-                SurfaceInteraction { p, t: hit.t, ng, ns: ng, uv, dpdu, dpdv, material: s.material, light: scene.sphere_lights[si], shape }
+                SurfaceInteraction {
+                    p,
+                    t: hit.t,
+                    ng,
+                    ns: ng,
+                    uv,
+                    dpdu,
+                    dpdv,
+                    material: s.material,
+                    light: scene.sphere_lights[si],
+                    shape,
+                }
             }
         }
     }
@@ -95,7 +128,9 @@ impl SurfaceInteraction {
     /// The texture footprint here for a ray with differentials (pbrt's tangent-plane method):
     /// the offset rays meet the tangent plane, and ∂uv/∂x, ∂uv/∂y follow from ∂p/∂u, ∂p/∂v.
     pub fn footprint(&self, diff: Option<&RayDifferential>) -> UvFootprint {
-        let Some(diff) = diff else { return UvFootprint::at(self.uv) };
+        let Some(diff) = diff else {
+            return UvFootprint::at(self.uv);
+        };
         let n = self.ng;
         let d = n.dot(self.p);
         let hit_plane = |o: Vec3, dir: Vec3| -> Option<Vec3> {
@@ -105,7 +140,10 @@ impl SurfaceInteraction {
             }
             Some(o + dir * ((d - n.dot(o)) / den))
         };
-        let (Some(px), Some(py)) = (hit_plane(diff.rx_o, diff.rx_d), hit_plane(diff.ry_o, diff.ry_d)) else {
+        let (Some(px), Some(py)) = (
+            hit_plane(diff.rx_o, diff.rx_d),
+            hit_plane(diff.ry_o, diff.ry_d),
+        ) else {
             return UvFootprint::at(self.uv);
         };
         let (dpdx, dpdy) = (px - self.p, py - self.p);
@@ -114,22 +152,31 @@ impl SurfaceInteraction {
         let ata01 = self.dpdu.dot(self.dpdv);
         let ata11 = self.dpdv.dot(self.dpdv);
         let det = ata00 * ata11 - ata01 * ata01;
-        if !(det.abs() > 1e-20) || !det.is_finite() {
+        if det.abs() <= 1e-20 || !det.is_finite() {
             return UvFootprint::at(self.uv);
         }
         let inv = 1.0 / det;
         let solve = |dp: Vec3| -> Vec2 {
             let (b0, b1) = (self.dpdu.dot(dp), self.dpdv.dot(dp));
             let v = Vec2::new(ata11 * b0 - ata01 * b1, ata00 * b1 - ata01 * b0) * inv;
-            if v.is_finite() { v } else { Vec2::ZERO }
+            if v.is_finite() {
+                v
+            } else {
+                Vec2::ZERO
+            }
         };
-        UvFootprint { uv: self.uv, duv_dx: solve(dpdx), duv_dy: solve(dpdy) }
+        UvFootprint {
+            uv: self.uv,
+            duv_dx: solve(dpdx),
+            duv_dy: solve(dpdy),
+        }
     }
 }
 
 impl Accel {
     /// Closest hit of `ray` turned into a [`SurfaceInteraction`].
     pub fn intersect_surface(&self, scene: &Scene, ray: &Ray) -> Option<SurfaceInteraction> {
-        self.intersect(ray).map(|h| SurfaceInteraction::new(scene, self, ray, h))
+        self.intersect(ray)
+            .map(|h| SurfaceInteraction::new(scene, self, ray, h))
     }
 }

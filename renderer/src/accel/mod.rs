@@ -15,16 +15,16 @@ use obvhs::bvh2::Bvh2;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray as BRay, RayHit};
 use obvhs::rt_triangle::RtTriangle;
-use obvhs::{BvhBuildParams, Boundable};
+use obvhs::{Boundable, BvhBuildParams};
 use std::time::Duration;
 
 /// Which of obvhs's BVH layouts to build.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BvhLayout {
-    /// Binary BVH with up to several primitives per leaf.
+    /// Binary BVH with up to several primitives per leaf: measured faster here (BENCHMARKS.md).
+    #[default]
     Bvh2,
     /// Compressed 8-wide BVH (Ylitie et al. 2017).
-    #[default]
     CwBvh,
 }
 
@@ -46,7 +46,10 @@ impl Boundable for Prim {
     fn aabb(&self) -> Aabb {
         match self {
             Prim::Tri(t) => t.aabb(),
-            Prim::Sphere { center, radius } => Aabb::new(*center - Vec3A::splat(*radius), *center + Vec3A::splat(*radius)),
+            Prim::Sphere { center, radius } => Aabb::new(
+                *center - Vec3A::splat(*radius),
+                *center + Vec3A::splat(*radius),
+            ),
         }
     }
 }
@@ -75,7 +78,16 @@ fn intersect_sphere(center: Vec3A, radius: f32, ray: &BRay) -> f32 {
     }
     let c = f.length_squared() - radius * radius;
     let q = b + b.signum() * disc.sqrt();
-    let (t0, t1) = if q == 0.0 { (0.0, 0.0) } else { let (a, b2) = (c / q, q); if a < b2 { (a, b2) } else { (b2, a) } };
+    let (t0, t1) = if q == 0.0 {
+        (0.0, 0.0)
+    } else {
+        let (a, b2) = (c / q, q);
+        if a < b2 {
+            (a, b2)
+        } else {
+            (b2, a)
+        }
+    };
     if t0 >= ray.tmin && t0 <= ray.tmax {
         t0
     } else if t1 >= ray.tmin && t1 <= ray.tmax {
@@ -134,7 +146,10 @@ impl Accel {
             }
         }
         for (si, s) in scene.spheres.iter().enumerate() {
-            prims.push(Prim::Sphere { center: s.center.into(), radius: s.radius });
+            prims.push(Prim::Sphere {
+                center: s.center.into(),
+                radius: s.radius,
+            });
             owners.push((ShapeRef::Sphere(si), 0));
         }
         let params = BvhBuildParams::medium_build();
@@ -157,7 +172,11 @@ impl Accel {
         };
         let prims_ordered = order.iter().map(|&i| prims[i as usize]).collect();
         let owners_ordered = order.iter().map(|&i| owners[i as usize]).collect();
-        Accel { tree, prims: prims_ordered, owners: owners_ordered }
+        Accel {
+            tree,
+            prims: prims_ordered,
+            owners: owners_ordered,
+        }
     }
 
     /// The closest intersection of `ray` with t in (0, ray.tmax), if any.
@@ -172,7 +191,10 @@ impl Accel {
             Tree::Bvh2(b) => b.ray_traverse(r, &mut hit, |r, i| self.prims[i].intersect(r)),
             Tree::CwBvh(b) => b.ray_traverse(r, &mut hit, |r, i| self.prims[i].intersect(r)),
         };
-        found.then_some(Hit { t: hit.t, prim: hit.primitive_id })
+        found.then_some(Hit {
+            t: hit.t,
+            prim: hit.primitive_id,
+        })
     }
 
     /// True when something blocks the segment from `o` along unit `d` before distance `tmax`.
@@ -198,8 +220,18 @@ mod tests {
 
     fn scene_with_sphere() -> Scene {
         let mut d = Description::new("t".into());
-        d.spheres.push(Sphere { center: Vec3::new(0.0, 0.0, -5.0), radius: 1.0, material: 0, emission: None });
-        d.spheres.push(Sphere { center: Vec3::new(50.0, 0.0, -5.0), radius: 1.0, material: 0, emission: None });
+        d.spheres.push(Sphere {
+            center: Vec3::new(0.0, 0.0, -5.0),
+            radius: 1.0,
+            material: 0,
+            emission: None,
+        });
+        d.spheres.push(Sphere {
+            center: Vec3::new(50.0, 0.0, -5.0),
+            radius: 1.0,
+            material: 0,
+            emission: None,
+        });
         d.build().unwrap()
     }
 
@@ -208,9 +240,14 @@ mod tests {
         let s = scene_with_sphere();
         for layout in [BvhLayout::CwBvh, BvhLayout::Bvh2] {
             let a = Accel::build_with(&s, layout);
-            let h = a.intersect(&Ray::new(Vec3::ZERO, -Vec3::Z)).expect("axis-aligned ray hits");
+            let h = a
+                .intersect(&Ray::new(Vec3::ZERO, -Vec3::Z))
+                .expect("axis-aligned ray hits");
             assert!((h.t - 4.0).abs() < 1e-5);
-            assert!(a.occluded(Vec3::ZERO, -Vec3::Z, f32::INFINITY), "{layout:?}");
+            assert!(
+                a.occluded(Vec3::ZERO, -Vec3::Z, f32::INFINITY),
+                "{layout:?}"
+            );
             assert!(a.occluded(Vec3::ZERO, -Vec3::Z, 10.0));
             assert!(!a.occluded(Vec3::ZERO, -Vec3::Z, 3.5));
             assert!(!a.occluded(Vec3::ZERO, Vec3::Z, f32::INFINITY));

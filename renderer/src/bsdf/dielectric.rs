@@ -15,7 +15,11 @@ pub struct Dielectric {
 /// Unpolarised Fresnel reflectance for cosine `cos_i` (signed: negative means from inside)
 /// and relative index `eta` = η_inside / η_outside. Returns (F, cos θt, η_t / η_i).
 pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> (f32, f32, f32) {
-    let (cos_i, eta) = if cos_i >= 0.0 { (cos_i, eta) } else { (-cos_i, 1.0 / eta) };
+    let (cos_i, eta) = if cos_i >= 0.0 {
+        (cos_i, eta)
+    } else {
+        (-cos_i, 1.0 / eta)
+    };
     let sin2_t = (1.0 - cos_i * cos_i).max(0.0) / (eta * eta);
     if sin2_t >= 1.0 {
         return (1.0, 0.0, eta);

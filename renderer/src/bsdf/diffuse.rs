@@ -34,7 +34,13 @@ impl Bsdf for Diffuse {
         if pdf <= 0.0 {
             return None;
         }
-        Some(BsdfSample { wo, weight: self.albedo, pdf, delta: false, eta: 1.0 })
+        Some(BsdfSample {
+            wo,
+            weight: self.albedo,
+            pdf,
+            delta: false,
+            eta: 1.0,
+        })
     }
     fn is_delta(&self) -> bool {
         false

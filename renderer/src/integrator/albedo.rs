@@ -9,13 +9,25 @@ use crate::sampling::Rng;
 pub struct AlbedoIntegrator;
 
 impl Integrator for AlbedoIntegrator {
-    fn sample(&self, ctx: &RenderContext, ray: Ray, diff: &RayDifferential, _rng: &mut Rng, c: &mut Counters) -> PathSample {
+    fn sample(
+        &self,
+        ctx: &RenderContext,
+        ray: Ray,
+        diff: &RayDifferential,
+        _rng: &mut Rng,
+        c: &mut Counters,
+    ) -> PathSample {
         c.rays += 1;
         let Some(si) = ctx.accel.intersect_surface(ctx.scene, &ray) else {
             return PathSample::default();
         };
         let fp = si.footprint(Some(diff));
         let albedo = surface_albedo(ctx.scene, &si, &fp);
-        PathSample { radiance: albedo, albedo, normal: si.ns, depth: si.t }
+        PathSample {
+            radiance: albedo,
+            albedo,
+            normal: si.ns,
+            depth: si.t,
+        }
     }
 }

@@ -51,15 +51,28 @@ pub struct RenderContext<'a> {
 /// A light transport estimator.
 pub trait Integrator: Sync {
     /// Estimates the radiance along camera ray `ray`.
-    fn sample(&self, ctx: &RenderContext, ray: Ray, diff: &RayDifferential, rng: &mut Rng, c: &mut Counters) -> PathSample;
+    fn sample(
+        &self,
+        ctx: &RenderContext,
+        ray: Ray,
+        diff: &RayDifferential,
+        rng: &mut Rng,
+        c: &mut Counters,
+    ) -> PathSample;
 }
 
 /// The integrator a scene asks for.
 pub fn from_scene(scene: &Scene) -> Box<dyn Integrator> {
     match scene.integrator.kind {
         IntegratorKind::Albedo => Box::new(AlbedoIntegrator),
-        IntegratorKind::Direct => Box::new(PathIntegrator { max_depth: 2, rr_depth: u32::MAX }),
-        IntegratorKind::Path => Box::new(PathIntegrator { max_depth: scene.integrator.max_depth, rr_depth: path::RR_DEPTH }),
+        IntegratorKind::Direct => Box::new(PathIntegrator {
+            max_depth: 2,
+            rr_depth: u32::MAX,
+        }),
+        IntegratorKind::Path => Box::new(PathIntegrator {
+            max_depth: scene.integrator.max_depth,
+            rr_depth: path::RR_DEPTH,
+        }),
     }
 }
 
@@ -69,23 +82,37 @@ pub fn eval_spectrum(scene: &Scene, s: Spectrum, fp: &UvFootprint) -> Vec3 {
         Spectrum::Constant(c) => c,
         Spectrum::Texture(i) => {
             let t = &scene.textures[i];
-            t.lookup(fp, scene.filter_override.unwrap_or(t.filter)).truncate()
+            t.lookup(fp, scene.filter_override.unwrap_or(t.filter))
+                .truncate()
         }
     }
 }
 
 /// The BSDF at a hit and its local frame. Diffuse and mirror are two-sided (the frame faces
 /// `wi`); a dielectric's frame keeps +z outside.
-pub fn surface_bsdf(scene: &Scene, si: &SurfaceInteraction, wi: Vec3, fp: &UvFootprint) -> (SurfaceBsdf, Frame) {
+pub fn surface_bsdf(
+    scene: &Scene,
+    si: &SurfaceInteraction,
+    wi: Vec3,
+    fp: &UvFootprint,
+) -> (SurfaceBsdf, Frame) {
     let mat = scene.materials[si.material];
     let toward = if wi.dot(si.ng) < 0.0 { -si.ns } else { si.ns };
     match mat {
         Material::Diffuse { albedo } => (
-            SurfaceBsdf::Diffuse(Diffuse { albedo: eval_spectrum(scene, albedo, fp) }),
+            SurfaceBsdf::Diffuse(Diffuse {
+                albedo: eval_spectrum(scene, albedo, fp),
+            }),
             Frame::from_normal(toward),
         ),
-        Material::Mirror { reflectance } => (SurfaceBsdf::Mirror(Mirror { reflectance }), Frame::from_normal(toward)),
-        Material::Dielectric { ior } => (SurfaceBsdf::Dielectric(Dielectric { ior }), Frame::from_normal(si.ns)),
+        Material::Mirror { reflectance } => (
+            SurfaceBsdf::Mirror(Mirror { reflectance }),
+            Frame::from_normal(toward),
+        ),
+        Material::Dielectric { ior } => (
+            SurfaceBsdf::Dielectric(Dielectric { ior }),
+            Frame::from_normal(si.ns),
+        ),
     }
 }
 

@@ -24,11 +24,26 @@ pub struct PathIntegrator {
 }
 
 impl Integrator for PathIntegrator {
-    fn sample(&self, ctx: &RenderContext, ray: Ray, diff: &RayDifferential, rng: &mut Rng, c: &mut Counters) -> PathSample {
+    fn sample(
+        &self,
+        ctx: &RenderContext,
+        ray: Ray,
+        diff: &RayDifferential,
+        rng: &mut Rng,
+        c: &mut Counters,
+    ) -> PathSample {
         let scene = ctx.scene;
         let n_lights = scene.lights.len();
-        let sel_pdf = if n_lights > 0 { 1.0 / n_lights as f32 } else { 0.0 };
-        let max_depth = if self.max_depth < 0 { u32::MAX } else { self.max_depth as u32 };
+        let sel_pdf = if n_lights > 0 {
+            1.0 / n_lights as f32
+        } else {
+            0.0
+        };
+        let max_depth = if self.max_depth < 0 {
+            u32::MAX
+        } else {
+            self.max_depth as u32
+        };
         let mut out = PathSample::default();
         let mut ray = ray;
         let mut throughput = Vec3::ONE;
@@ -42,7 +57,11 @@ impl Integrator for PathIntegrator {
                 if let Some(ei) = scene.environment {
                     let env = &scene.lights[ei];
                     if let Some(le) = env.environment_radiance(ray.d) {
-                        let w = if prev_delta { 1.0 } else { mis_power(prev_pdf, sel_pdf * env.environment_pdf(ray.d)) };
+                        let w = if prev_delta {
+                            1.0
+                        } else {
+                            mis_power(prev_pdf, sel_pdf * env.environment_pdf(ray.d))
+                        };
                         out.radiance += throughput * le * w;
                     }
                 }
@@ -60,7 +79,11 @@ impl Integrator for PathIntegrator {
                 let cos_l = si.ng.dot(wi);
                 if cos_l > 0.0 {
                     if let Light::Area(area) = &scene.lights[li] {
-                        let w = if prev_delta { 1.0 } else { mis_power(prev_pdf, sel_pdf * area.pdf(si.t, cos_l)) };
+                        let w = if prev_delta {
+                            1.0
+                        } else {
+                            mis_power(prev_pdf, sel_pdf * area.pdf(si.t, cos_l))
+                        };
                         out.radiance += throughput * area.radiance * w;
                     }
                 }
@@ -81,10 +104,18 @@ impl Integrator for PathIntegrator {
                     // Only diffuse is non-delta, and it only reflects: the light must be on wi's side.
                     if f != Vec3::ZERO && es.wi.dot(si.ng) * wi.dot(si.ng) > 0.0 {
                         let o = offset_origin(si.p, si.ng, es.wi);
-                        let tmax = if es.dist.is_finite() { es.dist * (1.0 - 2e-4) } else { f32::INFINITY };
+                        let tmax = if es.dist.is_finite() {
+                            es.dist * (1.0 - 2e-4)
+                        } else {
+                            f32::INFINITY
+                        };
                         c.rays += 1;
                         if !ctx.accel.occluded(o, es.wi, tmax) {
-                            let w = if es.delta { 1.0 } else { mis_power(es.pdf * sel_pdf, bsdf.pdf(wi_l, wo_l)) };
+                            let w = if es.delta {
+                                1.0
+                            } else {
+                                mis_power(es.pdf * sel_pdf, bsdf.pdf(wi_l, wo_l))
+                            };
                             out.radiance += throughput * f * es.weight * (w / sel_pdf);
                         }
                     }
@@ -97,7 +128,9 @@ impl Integrator for PathIntegrator {
             // BSDF sampling.
             let u1 = rng.next_f32();
             let u2 = rng.next_2d();
-            let Some(bs) = bsdf.sample(wi_l, u1, u2) else { break };
+            let Some(bs) = bsdf.sample(wi_l, u1, u2) else {
+                break;
+            };
             let wo = frame.to_world(bs.wo);
             // Reject directions that cross the geometric surface the wrong way (shading normals).
             let reflect = bs.wo.z * wi_l.z > 0.0;

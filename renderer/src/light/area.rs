@@ -45,7 +45,10 @@ impl AreaLight {
         AreaLight {
             radiance,
             area,
-            geometry: AreaGeometry::Triangles { tris, dist: Distribution1D::new(&areas) },
+            geometry: AreaGeometry::Triangles {
+                tris,
+                dist: Distribution1D::new(&areas),
+            },
         }
     }
 
@@ -54,7 +57,10 @@ impl AreaLight {
         AreaLight {
             radiance,
             area: 4.0 * std::f32::consts::PI * s.radius * s.radius,
-            geometry: AreaGeometry::Sphere { center: s.center, radius: s.radius },
+            geometry: AreaGeometry::Sphere {
+                center: s.center,
+                radius: s.radius,
+            },
         }
     }
 
@@ -98,6 +104,12 @@ impl Emitter for AreaLight {
         if pdf <= 0.0 || !pdf.is_finite() {
             return None;
         }
-        Some(EmitterSample { wi, dist, weight: self.radiance / pdf, pdf, delta: false })
+        Some(EmitterSample {
+            wi,
+            dist,
+            weight: self.radiance / pdf,
+            pdf,
+            delta: false,
+        })
     }
 }

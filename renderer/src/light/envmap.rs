@@ -22,7 +22,10 @@ pub struct EnvMapLight {
     cols: Vec<Distribution1D>,
 }
 
-const WRAP: Wrap = Wrap { u: WrapMode::Repeat, v: WrapMode::Clamp };
+const WRAP: Wrap = Wrap {
+    u: WrapMode::Repeat,
+    v: WrapMode::Clamp,
+};
 
 /// Direction → (u, v) in [0, 1)², Mitsuba's convention (see the module docs).
 pub fn direction_to_uv(d: Vec3) -> Vec2 {
@@ -56,7 +59,12 @@ impl EnvMapLight {
             row_weights.push(weights.iter().sum::<f32>() / w as f32);
             cols.push(d);
         }
-        EnvMapLight { rows: Distribution1D::new(&row_weights), cols, image, scale }
+        EnvMapLight {
+            rows: Distribution1D::new(&row_weights),
+            cols,
+            image,
+            scale,
+        }
     }
 
     /// Radiance arriving from direction `d` (pointing away from the scene).
@@ -99,7 +107,13 @@ impl Emitter for EnvMapLight {
         if pdf <= 0.0 {
             return None;
         }
-        Some(EmitterSample { wi, dist: f32::INFINITY, weight: self.eval(wi) / pdf, pdf, delta: false })
+        Some(EmitterSample {
+            wi,
+            dist: f32::INFINITY,
+            weight: self.eval(wi) / pdf,
+            pdf,
+            delta: false,
+        })
     }
 }
 
@@ -127,8 +141,17 @@ mod tests {
         let mut acc = 0.0f64;
         for _ in 0..n {
             // A sample exactly at a pole is refused; it contributes zero to the estimate.
-            let Some(s) = env.sample(Vec3::ZERO, rng.next_2d()) else { continue };
-            assert!((s.pdf - env.pdf(s.wi)).abs() <= 1e-3 * s.pdf, "{} {} {:?} {:?}", s.pdf, env.pdf(s.wi), s.wi, direction_to_uv(s.wi));
+            let Some(s) = env.sample(Vec3::ZERO, rng.next_2d()) else {
+                continue;
+            };
+            assert!(
+                (s.pdf - env.pdf(s.wi)).abs() <= 1e-3 * s.pdf,
+                "{} {} {:?} {:?}",
+                s.pdf,
+                env.pdf(s.wi),
+                s.wi,
+                direction_to_uv(s.wi)
+            );
             acc += 1.0 / s.pdf as f64;
         }
         let est = acc / n as f64;

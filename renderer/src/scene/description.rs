@@ -57,7 +57,10 @@ impl Description {
             source,
             film: Film::default(),
             camera: None,
-            integrator: IntegratorSettings { kind: Default::default(), max_depth: -1 },
+            integrator: IntegratorSettings {
+                kind: Default::default(),
+                max_depth: -1,
+            },
             textures: Vec::new(),
             materials: Vec::new(),
             meshes: Vec::new(),
@@ -80,7 +83,11 @@ impl Description {
             if let Some(t) = m.indices.iter().find(|t| t.iter().any(|&i| i >= n)) {
                 return Err(Error::file(
                     &self.source,
-                    format!("mesh `{}` indexes vertex {} of {n}", m.name, t.iter().max().unwrap()),
+                    format!(
+                        "mesh `{}` indexes vertex {} of {n}",
+                        m.name,
+                        t.iter().max().unwrap()
+                    ),
                 ));
             }
         }
@@ -89,7 +96,10 @@ impl Description {
             Some(c) => c,
             None => {
                 let Some(b) = bounds else {
-                    return Err(Error::file(&self.source, "scene has no geometry and no camera"));
+                    return Err(Error::file(
+                        &self.source,
+                        "scene has no geometry and no camera",
+                    ));
                 };
                 self.notes.push(format!(
                     "{}: no camera; framing the scene's bounding box",
@@ -105,7 +115,9 @@ impl Description {
                 "{}: no lights; adding a constant white sky of radiance 1",
                 self.source.display()
             ));
-            self.lights.push(Light::Constant(ConstantLight { radiance: Vec3::ONE }));
+            self.lights.push(Light::Constant(ConstantLight {
+                radiance: Vec3::ONE,
+            }));
         }
         let envs: Vec<usize> = self
             .lights
@@ -136,7 +148,9 @@ impl Description {
             }
         }
         let c = camera_spec;
-        if (c.target - c.eye).length_squared() == 0.0 || (c.target - c.eye).cross(c.up).length_squared() == 0.0 {
+        if (c.target - c.eye).length_squared() == 0.0
+            || (c.target - c.eye).cross(c.up).length_squared() == 0.0
+        {
             return Err(Error::file(
                 &self.source,
                 "camera: eye equals target, or up is parallel to the view direction",

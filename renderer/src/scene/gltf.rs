@@ -37,26 +37,54 @@ fn to_image(data: &gltf::image::Data, factor: Vec4, path: &Path) -> Result<Image
         R8G8 => 2,
         R8G8B8 => 3,
         R8G8B8A8 => 4,
-        other => return Err(Error::file(path, format!("unsupported glTF image format {other:?}"))),
+        other => {
+            return Err(Error::file(
+                path,
+                format!("unsupported glTF image format {other:?}"),
+            ))
+        }
     };
     if px.len() != w * h * ch || w == 0 || h == 0 {
-        return Err(Error::file(path, "glTF image has the wrong number of bytes"));
+        return Err(Error::file(
+            path,
+            "glTF image has the wrong number of bytes",
+        ));
     }
     let texels = px
         .chunks_exact(ch)
         .map(|c| {
             let g = |i: usize| srgb_to_linear(c[i.min(ch - 1)] as f32 / 255.0);
-            let rgb = if ch <= 2 { Vec3::splat(g(0)) } else { Vec3::new(g(0), g(1), g(2)) };
-            let a = if ch == 4 { c[3] as f32 / 255.0 } else if ch == 2 { c[1] as f32 / 255.0 } else { 1.0 };
+            let rgb = if ch <= 2 {
+                Vec3::splat(g(0))
+            } else {
+                Vec3::new(g(0), g(1), g(2))
+            };
+            let a = if ch == 4 {
+                c[3] as f32 / 255.0
+            } else if ch == 2 {
+                c[1] as f32 / 255.0
+            } else {
+                1.0
+            };
             Vec4::new(rgb.x, rgb.y, rgb.z, a) * factor
         })
         .collect();
-    Ok(Image { width: w, height: h, channels: ch, texels })
+    Ok(Image {
+        width: w,
+        height: h,
+        channels: ch,
+        texels,
+    })
 }
 
 /// Loads the default scene of `path` into `d`. `material` overrides every primitive's;
 /// `with_camera` takes the file's first camera (when `d` has none yet).
-pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>, with_camera: bool) -> Result<()> {
+pub fn load_into(
+    path: &Path,
+    d: &mut Description,
+    material: Option<usize>,
+    with_camera: bool,
+) -> Result<()> {
     check_external_files(path)?;
     let (doc, buffers, images) =
         gltf::import(path).map_err(|e| Error::file(path, format!("cannot load glTF: {e}")))?;
@@ -64,7 +92,7 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>, with
         .default_scene()
         .or_else(|| doc.scenes().next())
         .ok_or_else(|| Error::file(path, "glTF file has no scene"))?;
-    let mut materials: HashMap<Option<usize>, (usize, Option<[f32; 6]>, Option<Vec3>)> = HashMap::new();
+    let mut materials: HashMap<Option<usize>, GltfMaterial> = HashMap::new();
     let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
     let mut skipped = 0usize;
     let mut spots = 0usize;
@@ -81,7 +109,13 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>, with
                 let eye = xf.transform_point3(Vec3::ZERO);
                 let fwd = xf.transform_vector3(-Vec3::Z).normalize();
                 let up = xf.transform_vector3(Vec3::Y).normalize();
-                d.camera = Some(CameraSpec { eye, target: eye + fwd, up, fov: p.yfov().to_degrees(), fov_axis: FovAxis::Y });
+                d.camera = Some(CameraSpec {
+                    eye,
+                    target: eye + fwd,
+                    up,
+                    fov: p.yfov().to_degrees(),
+                    fov_axis: FovAxis::Y,
+                });
             }
         }
         if let Some(light) = node.light() {
@@ -90,14 +124,23 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>, with
             match light.kind() {
                 gltf::khr_lights_punctual::Kind::Directional => {
                     let dir = xf.transform_vector3(-Vec3::Z).normalize();
-                    d.lights.push(Light::Directional(DirectionalLight { direction: dir, irradiance: color }));
+                    d.lights.push(Light::Directional(DirectionalLight {
+                        direction: dir,
+                        irradiance: color,
+                    }));
                 }
                 gltf::khr_lights_punctual::Kind::Point => {
-                    d.lights.push(Light::Point(PointLight { position: pos, intensity: color }));
+                    d.lights.push(Light::Point(PointLight {
+                        position: pos,
+                        intensity: color,
+                    }));
                 }
                 gltf::khr_lights_punctual::Kind::Spot { .. } => {
                     spots += 1;
-                    d.lights.push(Light::Point(PointLight { position: pos, intensity: color }));
+                    d.lights.push(Light::Point(PointLight {
+                        position: pos,
+                        intensity: color,
+                    }));
                 }
             }
         }
@@ -111,19 +154,33 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>, with
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let positions: Vec<Vec3> = reader
                 .read_positions()
-                .ok_or_else(|| Error::file(path, format!("mesh `{}` has a primitive without positions", mesh.name().unwrap_or("?"))))?
+                .ok_or_else(|| {
+                    Error::file(
+                        path,
+                        format!(
+                            "mesh `{}` has a primitive without positions",
+                            mesh.name().unwrap_or("?")
+                        ),
+                    )
+                })?
                 .map(|p| xf.transform_point3(Vec3::from(p)))
                 .collect();
             let normals: Vec<Vec3> = reader
                 .read_normals()
-                .map(|it| it.map(|n| (nm * Vec3::from(n)).normalize_or_zero()).collect())
+                .map(|it| {
+                    it.map(|n| (nm * Vec3::from(n)).normalize_or_zero())
+                        .collect()
+                })
                 .unwrap_or_default();
             let indices: Vec<u32> = match reader.read_indices() {
                 Some(i) => i.into_u32().collect(),
                 None => (0..positions.len() as u32).collect(),
             };
-            if indices.len() % 3 != 0 {
-                return Err(Error::file(path, "glTF triangle primitive's index count is not a multiple of 3"));
+            if !indices.len().is_multiple_of(3) {
+                return Err(Error::file(
+                    path,
+                    "glTF triangle primitive's index count is not a multiple of 3",
+                ));
             }
             let mat = prim.material();
             let key = mat.index();
@@ -136,9 +193,14 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>, with
                 }
             };
             let (mat_index, uv_xf, emission) = entry;
-            let tex_coord_set = mat.pbr_metallic_roughness().base_color_texture().map_or(0, |t| {
-                t.texture_transform().and_then(|x| x.tex_coord()).unwrap_or(t.tex_coord())
-            });
+            let tex_coord_set = mat
+                .pbr_metallic_roughness()
+                .base_color_texture()
+                .map_or(0, |t| {
+                    t.texture_transform()
+                        .and_then(|x| x.tex_coord())
+                        .unwrap_or(t.tex_coord())
+                });
             let uvs: Vec<Vec2> = reader
                 .read_tex_coords(tex_coord_set)
                 .map(|it| {
@@ -161,24 +223,44 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>, with
                 .unwrap_or_default();
             let n = positions.len() as u32;
             if let Some(bad) = indices.iter().find(|&&i| i >= n) {
-                return Err(Error::file(path, format!("glTF index {bad} is out of range for {n} vertices")));
+                return Err(Error::file(
+                    path,
+                    format!("glTF index {bad} is out of range for {n} vertices"),
+                ));
             }
             d.meshes.push(Mesh {
                 name: format!("{}:{}", path.display(), mesh.name().unwrap_or("mesh")),
-                normals: if normals.len() == positions.len() { normals } else { Vec::new() },
-                uvs: if uvs.len() == positions.len() { uvs } else { Vec::new() },
+                normals: if normals.len() == positions.len() {
+                    normals
+                } else {
+                    Vec::new()
+                },
+                uvs: if uvs.len() == positions.len() {
+                    uvs
+                } else {
+                    Vec::new()
+                },
                 positions,
-                indices: indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+                indices: indices
+                    .chunks_exact(3)
+                    .map(|t| [t[0], t[1], t[2]])
+                    .collect(),
                 material: material.unwrap_or(mat_index),
                 emission,
             });
         }
     }
     if skipped > 0 {
-        d.notes.push(format!("{}: skipped {skipped} non-triangle primitives", path.display()));
+        d.notes.push(format!(
+            "{}: skipped {skipped} non-triangle primitives",
+            path.display()
+        ));
     }
     if spots > 0 {
-        d.notes.push(format!("{}: {spots} spot lights rendered as point lights (cones ignored)", path.display()));
+        d.notes.push(format!(
+            "{}: {spots} spot lights rendered as point lights (cones ignored)",
+            path.display()
+        ));
     }
     if d.meshes.is_empty() {
         return Err(Error::file(path, "glTF scene has no triangle meshes"));
@@ -188,7 +270,9 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>, with
 
 /// Names a missing external buffer or image, which `gltf::import` reports without its name.
 fn check_external_files(path: &Path) -> Result<()> {
-    let Ok(g) = gltf::Gltf::open(path) else { return Ok(()) }; // import reports the parse error
+    let Ok(g) = gltf::Gltf::open(path) else {
+        return Ok(());
+    }; // import reports the parse error
     let dir = path.parent().unwrap_or(Path::new("."));
     let uris = g
         .buffers()
@@ -206,11 +290,21 @@ fn check_external_files(path: &Path) -> Result<()> {
         }
         let file = dir.join(uri.replace("%20", " "));
         if !file.exists() {
-            return Err(Error::file(path, format!("refers to `{uri}`, which does not exist ({})", file.display())));
+            return Err(Error::file(
+                path,
+                format!(
+                    "refers to `{uri}`, which does not exist ({})",
+                    file.display()
+                ),
+            ));
         }
     }
     Ok(())
 }
+
+/// A converted glTF material: (material index, KHR_texture_transform as
+/// [offset x, offset y, rotation, scale x, scale y, unused], emission).
+type GltfMaterial = (usize, Option<[f32; 6]>, Option<Vec3>);
 
 /// The weft material for a glTF material: (index, KHR_texture_transform, emission).
 fn gltf_material(
@@ -218,7 +312,7 @@ fn gltf_material(
     images: &[gltf::image::Data],
     d: &mut Description,
     path: &Path,
-) -> Result<(usize, Option<[f32; 6]>, Option<Vec3>)> {
+) -> Result<GltfMaterial> {
     let pbr = mat.pbr_metallic_roughness();
     let factor = Vec4::from(pbr.base_color_factor());
     let mut uv_xf = None;
@@ -235,7 +329,10 @@ fn gltf_material(
             };
             d.textures.push(ImageTexture {
                 image: Arc::new(to_image(data, factor, path)?),
-                wrap: Wrap { u: wrap_mode(sampler.wrap_s()), v: wrap_mode(sampler.wrap_t()) },
+                wrap: Wrap {
+                    u: wrap_mode(sampler.wrap_s()),
+                    v: wrap_mode(sampler.wrap_t()),
+                },
                 filter,
                 max_anisotropy: 16.0,
             });
@@ -249,7 +346,11 @@ fn gltf_material(
     };
     let emissive = Vec3::from(mat.emissive_factor()) * mat.emissive_strength().unwrap_or(1.0);
     d.materials.push(Material::Diffuse { albedo });
-    Ok((d.materials.len() - 1, uv_xf, (emissive.max_element() > 0.0).then_some(emissive)))
+    Ok((
+        d.materials.len() - 1,
+        uv_xf,
+        (emissive.max_element() > 0.0).then_some(emissive),
+    ))
 }
 
 /// A whole scene from one glTF file: its meshes, camera and lights, with defaults if missing.

@@ -33,6 +33,8 @@ pub enum Material {
 
 impl Default for Material {
     fn default() -> Self {
-        Material::Diffuse { albedo: Spectrum::Constant(Vec3::splat(0.5)) }
+        Material::Diffuse {
+            albedo: Spectrum::Constant(Vec3::splat(0.5)),
+        }
     }
 }

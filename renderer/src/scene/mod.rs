@@ -57,7 +57,13 @@ pub struct Film {
 
 impl Default for Film {
     fn default() -> Self {
-        Film { width: 256, height: 144, spp: 16, pixel_filter: PixelFilter::Box, seed: 0 }
+        Film {
+            width: 256,
+            height: 144,
+            spp: 16,
+            pixel_filter: PixelFilter::Box,
+            seed: 0,
+        }
     }
 }
 
@@ -122,7 +128,10 @@ impl Scene {
 
     /// Loads a scene and applies command-line overrides before the camera is built.
     pub fn load_with(path: &Path, o: &Overrides) -> Result<Scene> {
-        let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase());
         let desc = match ext.as_deref() {
             Some("toml") => toml::load(path)?,
             Some("obj") => obj::load_as_scene(path)?,

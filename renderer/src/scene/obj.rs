@@ -12,12 +12,21 @@ use std::sync::Arc;
 
 /// Loads `path` into `d`; every mesh gets `material` if given, else its MTL material.
 pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> Result<()> {
-    let opts = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
-    let (models, mtls) = tobj::load_obj(path, &opts).map_err(|e| Error::file(path, format!("cannot load OBJ: {e}")))?;
+    let opts = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, mtls) = tobj::load_obj(path, &opts)
+        .map_err(|e| Error::file(path, format!("cannot load OBJ: {e}")))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     // MTL problems are not fatal in OBJ practice, but say so.
     let mtls = mtls.unwrap_or_else(|e| {
-        d.notes.push(format!("{}: material library not loaded ({e}); using the default material", path.display()));
+        d.notes.push(format!(
+            "{}: material library not loaded ({e}); using the default material",
+            path.display()
+        ));
         Vec::new()
     });
     let mut mtl_index = Vec::with_capacity(mtls.len());
@@ -39,7 +48,11 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
             };
             mtl_index.push(d.materials.len());
             d.materials.push(Material::Diffuse { albedo });
-            let ke = m.unknown_param.get("Ke").and_then(|s| parse_rgb(s)).filter(|e| e.max_element() > 0.0);
+            let ke = m
+                .unknown_param
+                .get("Ke")
+                .and_then(|s| parse_rgb(s))
+                .filter(|e| e.max_element() > 0.0);
             mtl_emission.push(ke);
         }
     }
@@ -47,20 +60,41 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
     for model in models {
         let mesh = &model.mesh;
         let n = mesh.positions.len() / 3;
-        let positions: Vec<Vec3> = mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
+        let positions: Vec<Vec3> = mesh
+            .positions
+            .chunks_exact(3)
+            .map(|p| Vec3::new(p[0], p[1], p[2]))
+            .collect();
         let normals: Vec<Vec3> = if mesh.normals.len() == n * 3 {
-            mesh.normals.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2]).normalize_or_zero()).collect()
+            mesh.normals
+                .chunks_exact(3)
+                .map(|p| Vec3::new(p[0], p[1], p[2]).normalize_or_zero())
+                .collect()
         } else {
             Vec::new()
         };
         let uvs: Vec<Vec2> = if mesh.texcoords.len() == n * 2 {
-            mesh.texcoords.chunks_exact(2).map(|p| Vec2::new(p[0], p[1])).collect()
+            mesh.texcoords
+                .chunks_exact(2)
+                .map(|p| Vec2::new(p[0], p[1]))
+                .collect()
         } else {
             Vec::new()
         };
-        let indices: Vec<[u32; 3]> = mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+        let indices: Vec<[u32; 3]> = mesh
+            .indices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect();
         if let Some(bad) = mesh.indices.iter().find(|&&i| i as usize >= n) {
-            return Err(Error::file(path, format!("object `{}` indexes vertex {} but has {n}", model.name, bad + 1)));
+            return Err(Error::file(
+                path,
+                format!(
+                    "object `{}` indexes vertex {} but has {n}",
+                    model.name,
+                    bad + 1
+                ),
+            ));
         }
         let (mat, emission) = match (material, mesh.material_id) {
             (Some(m), _) => (m, None),
@@ -89,7 +123,10 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
 }
 
 fn parse_rgb(s: &str) -> Option<Vec3> {
-    let v: Vec<f32> = s.split_whitespace().filter_map(|t| t.parse().ok()).collect();
+    let v: Vec<f32> = s
+        .split_whitespace()
+        .filter_map(|t| t.parse().ok())
+        .collect();
     match v.as_slice() {
         [r, g, b] => Some(Vec3::new(*r, *g, *b)),
         [g] => Some(Vec3::splat(*g)),

@@ -147,10 +147,20 @@ impl Ctx<'_> {
 }
 
 /// Rejects keys that are set but do not apply to this `type`.
-fn only(ctx: &Ctx, span: &Spanned<impl Sized>, table: &str, kind: &str, set: &[(&str, bool)], allowed: &[&str]) -> Result<()> {
+fn only(
+    ctx: &Ctx,
+    span: &Spanned<impl Sized>,
+    table: &str,
+    kind: &str,
+    set: &[(&str, bool)],
+    allowed: &[&str],
+) -> Result<()> {
     for (key, present) in set {
         if *present && !allowed.contains(key) {
-            return Err(ctx.at(span, format!("key `{key}` does not apply to {table} of type `{kind}`")));
+            return Err(ctx.at(
+                span,
+                format!("key `{key}` does not apply to {table} of type `{kind}`"),
+            ));
         }
     }
     Ok(())
@@ -164,7 +174,13 @@ fn vec3_finite(ctx: &Ctx, span: &Spanned<impl Sized>, what: &str, v: [f32; 3]) -
     Ok(v)
 }
 
-fn require<T: Copy>(ctx: &Ctx, span: &Spanned<impl Sized>, table: &str, key: &str, v: Option<T>) -> Result<T> {
+fn require<T: Copy>(
+    ctx: &Ctx,
+    span: &Spanned<impl Sized>,
+    table: &str,
+    key: &str,
+    v: Option<T>,
+) -> Result<T> {
     v.ok_or_else(|| ctx.at(span, format!("{table} needs key `{key}`")))
 }
 
@@ -176,7 +192,11 @@ pub fn parse(file: &Path, src: &str) -> Result<Description> {
         let inner = e.into_inner();
         let msg = inner.message().to_string();
         let table = table_of(&path);
-        let msg = if table.is_empty() { msg } else { format!("{msg} (in {table})") };
+        let msg = if table.is_empty() {
+            msg
+        } else {
+            format!("{msg} (in {table})")
+        };
         match inner.span() {
             Some(span) => Error::at_offset(file, src, span.start, msg),
             None => Error::file(file, msg),
@@ -189,7 +209,8 @@ pub fn parse(file: &Path, src: &str) -> Result<Description> {
 
 /// Loads and parses a scene file.
 pub fn load(path: &Path) -> Result<Description> {
-    let src = std::fs::read_to_string(path).map_err(|e| Error::file(path, format!("cannot read scene: {e}")))?;
+    let src = std::fs::read_to_string(path)
+        .map_err(|e| Error::file(path, format!("cannot read scene: {e}")))?;
     parse(path, &src)
 }
 
@@ -204,11 +225,21 @@ fn toml_error(file: &Path, src: &str, e: toml::de::Error) -> Error {
 fn table_of(path: &str) -> String {
     let parts: Vec<&str> = path.split('.').collect();
     if parts.len() <= 1 {
-        return if path.is_empty() || path == "." { String::new() } else { "the top level".into() };
+        return if path.is_empty() || path == "." {
+            String::new()
+        } else {
+            "the top level".into()
+        };
     }
     let head = parts[..parts.len() - 1].join(".");
     if let Some((name, idx)) = head.split_once('[') {
-        let idx: usize = idx.trim_end_matches(']').split(']').next().unwrap_or("0").parse().unwrap_or(0);
+        let idx: usize = idx
+            .trim_end_matches(']')
+            .split(']')
+            .next()
+            .unwrap_or("0")
+            .parse()
+            .unwrap_or(0);
         return format!("[[{name}]] #{}", idx + 1);
     }
     format!("[{head}]")
@@ -220,8 +251,13 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
         let side = |s: &Option<Spanned<i64>>, key: &str, default: u32| -> Result<u32> {
             match s {
                 None => Ok(default),
-                Some(v) if *v.get_ref() >= 1 && *v.get_ref() <= MAX_SIDE as i64 => Ok(*v.get_ref() as u32),
-                Some(v) => Err(ctx.at(v, format!("film {key} must be in 1..={MAX_SIDE}, got {}", v.get_ref()))),
+                Some(v) if *v.get_ref() >= 1 && *v.get_ref() <= MAX_SIDE as i64 => {
+                    Ok(*v.get_ref() as u32)
+                }
+                Some(v) => Err(ctx.at(
+                    v,
+                    format!("film {key} must be in 1..={MAX_SIDE}, got {}", v.get_ref()),
+                )),
             }
         };
         d.film.width = side(&film.width, "width", d.film.width)?;
@@ -237,7 +273,12 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
             d.film.pixel_filter = match pf.get_ref().as_str() {
                 "box" => PixelFilter::Box,
                 "gaussian" => PixelFilter::Gaussian,
-                other => return Err(ctx.at(pf, format!("unknown pixel_filter `{other}`, expected box or gaussian"))),
+                other => {
+                    return Err(ctx.at(
+                        pf,
+                        format!("unknown pixel_filter `{other}`, expected box or gaussian"),
+                    ))
+                }
             };
         }
         if let Some(seed) = film.seed {
@@ -247,41 +288,79 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
     if let Some(c) = &f.camera {
         if let Some(k) = &c.kind {
             if k.get_ref() != "perspective" {
-                return Err(ctx.at(k, format!("unknown camera type `{}`, expected perspective", k.get_ref())));
+                return Err(ctx.at(
+                    k,
+                    format!(
+                        "unknown camera type `{}`, expected perspective",
+                        k.get_ref()
+                    ),
+                ));
             }
         }
         let fov = match &c.fov {
             None => 60.0,
             Some(v) if *v.get_ref() > 0.0 && *v.get_ref() < 180.0 => *v.get_ref(),
-            Some(v) => return Err(ctx.at(v, format!("camera fov must be in (0, 180) degrees, got {}", v.get_ref()))),
+            Some(v) => {
+                return Err(ctx.at(
+                    v,
+                    format!(
+                        "camera fov must be in (0, 180) degrees, got {}",
+                        v.get_ref()
+                    ),
+                ))
+            }
         };
         let fov_axis = match &c.fov_axis {
             None => FovAxis::X,
             Some(a) => match a.get_ref().as_str() {
                 "x" => FovAxis::X,
                 "y" => FovAxis::Y,
-                other => return Err(ctx.at(a, format!("unknown fov_axis `{other}`, expected x or y"))),
+                other => {
+                    return Err(ctx.at(a, format!("unknown fov_axis `{other}`, expected x or y")))
+                }
             },
         };
-        let (eye, target, up) = (Vec3::from(c.eye), Vec3::from(c.target), Vec3::from(c.up.unwrap_or([0.0, 1.0, 0.0])));
+        let (eye, target, up) = (
+            Vec3::from(c.eye),
+            Vec3::from(c.target),
+            Vec3::from(c.up.unwrap_or([0.0, 1.0, 0.0])),
+        );
         if !(eye.is_finite() && target.is_finite() && up.is_finite()) {
-            return Err(Error::file(ctx.file, "[camera] eye, target and up must be finite"));
+            return Err(Error::file(
+                ctx.file,
+                "[camera] eye, target and up must be finite",
+            ));
         }
-        d.camera = Some(CameraSpec { eye, target, up, fov, fov_axis });
+        d.camera = Some(CameraSpec {
+            eye,
+            target,
+            up,
+            fov,
+            fov_axis,
+        });
     }
     if let Some(i) = &f.integrator {
         if let Some(k) = &i.kind {
-            d.integrator.kind = match k.get_ref().as_str() {
-                "albedo" => IntegratorKind::Albedo,
-                "direct" => IntegratorKind::Direct,
-                "path" => IntegratorKind::Path,
-                other => return Err(ctx.at(k, format!("unknown integrator type `{other}`, expected albedo, direct or path"))),
-            };
+            d.integrator.kind =
+                match k.get_ref().as_str() {
+                    "albedo" => IntegratorKind::Albedo,
+                    "direct" => IntegratorKind::Direct,
+                    "path" => IntegratorKind::Path,
+                    other => return Err(ctx.at(
+                        k,
+                        format!(
+                            "unknown integrator type `{other}`, expected albedo, direct or path"
+                        ),
+                    )),
+                };
         }
         if let Some(m) = &i.max_depth {
             let v = *m.get_ref();
-            if v == 0 || v < -1 || v > 1 << 16 {
-                return Err(ctx.at(m, format!("max_depth must be -1 (unlimited) or in 1..=65536, got {v}")));
+            if v == 0 || !(-1..=1 << 16).contains(&v) {
+                return Err(ctx.at(
+                    m,
+                    format!("max_depth must be -1 (unlimited) or in 1..=65536, got {v}"),
+                ));
             }
             d.integrator.max_depth = v as i32;
         }
@@ -293,7 +372,10 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
         let table = format!("[textures.{name}]");
         if let Some(k) = &tt.kind {
             if k != "image" {
-                return Err(ctx.at(t, format!("{table}: unknown texture type `{k}`, expected image")));
+                return Err(ctx.at(
+                    t,
+                    format!("{table}: unknown texture type `{k}`, expected image"),
+                ));
             }
         }
         let image = Image::load(&ctx.resolve(&tt.path), tt.color_space)?;
@@ -319,7 +401,11 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
     for (name, m) in &f.materials {
         let mt = m.get_ref();
         let table = format!("[materials.{name}]");
-        let set = [("albedo", mt.albedo.is_some()), ("reflectance", mt.reflectance.is_some()), ("ior", mt.ior.is_some())];
+        let set = [
+            ("albedo", mt.albedo.is_some()),
+            ("reflectance", mt.reflectance.is_some()),
+            ("ior", mt.ior.is_some()),
+        ];
         let mat = match mt.kind.as_str() {
             "diffuse" => {
                 only(ctx, m, &table, "diffuse", &set, &["albedo"])?;
@@ -357,12 +443,21 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
     for (i, s) in f.shapes.iter().enumerate() {
         let st = s.get_ref();
         let table = format!("[[shapes]] #{}", i + 1);
-        let set = [("path", st.path.is_some()), ("center", st.center.is_some()), ("radius", st.radius.is_some())];
+        let set = [
+            ("path", st.path.is_some()),
+            ("center", st.center.is_some()),
+            ("radius", st.radius.is_some()),
+        ];
         let xf = match &st.transform {
             None => Mat4::IDENTITY,
-            Some(t) => t.to_mat4().map_err(|e| ctx.at(s, format!("{table}: {e}")))?,
+            Some(t) => t
+                .to_mat4()
+                .map_err(|e| ctx.at(s, format!("{table}: {e}")))?,
         };
-        let emission = st.emission.map(|e| vec3_finite(ctx, s, "emission", e)).transpose()?;
+        let emission = st
+            .emission
+            .map(|e| vec3_finite(ctx, s, "emission", e))
+            .transpose()?;
         let mut material_of = |d: &mut Description| -> Result<Option<usize>> {
             match &st.material {
                 Some(n) => match material_index.get(n) {
@@ -398,8 +493,13 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
                 let center = vec3_finite(ctx, s, "center", st.center.unwrap_or([0.0; 3]))?;
                 let (scale, rot, trans) = xf.to_scale_rotation_translation();
                 let _ = rot;
-                if (scale.x - scale.y).abs() > 1e-4 * scale.x.abs() || (scale.x - scale.z).abs() > 1e-4 * scale.x.abs() {
-                    return Err(ctx.at(s, format!("{table}: a sphere's transform must scale uniformly")));
+                if (scale.x - scale.y).abs() > 1e-4 * scale.x.abs()
+                    || (scale.x - scale.z).abs() > 1e-4 * scale.x.abs()
+                {
+                    return Err(ctx.at(
+                        s,
+                        format!("{table}: a sphere's transform must scale uniformly"),
+                    ));
                 }
                 let _ = trans;
                 d.spheres.push(Sphere {
@@ -426,7 +526,14 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
                     }
                 }
             }
-            other => return Err(ctx.at(s, format!("{table}: unknown shape type `{other}`, expected obj, gltf, quad or sphere"))),
+            other => {
+                return Err(ctx.at(
+                    s,
+                    format!(
+                        "{table}: unknown shape type `{other}`, expected obj, gltf, quad or sphere"
+                    ),
+                ))
+            }
         }
     }
 
@@ -487,9 +594,19 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
 pub fn unit_quad(material: usize, emission: Option<Vec3>, name: String) -> Mesh {
     Mesh {
         name,
-        positions: vec![Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0), Vec3::new(-1.0, 1.0, 0.0)],
+        positions: vec![
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(-1.0, 1.0, 0.0),
+        ],
         normals: Vec::new(),
-        uvs: vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)],
+        uvs: vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ],
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material,
         emission,

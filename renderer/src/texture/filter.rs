@@ -46,8 +46,15 @@ impl FilterKind {
 
 impl FilterKind {
     /// Every accepted name, in the order of increasing quality the docs list them.
-    pub const NAMES: [&'static str; 7] =
-        ["point", "bilinear", "trilinear", "ripmap", "aniso", "ewa", "stochastic"];
+    pub const NAMES: [&'static str; 7] = [
+        "point",
+        "bilinear",
+        "trilinear",
+        "ripmap",
+        "aniso",
+        "ewa",
+        "stochastic",
+    ];
 
     /// The name the scene format uses for this filter.
     pub fn name(self) -> &'static str {

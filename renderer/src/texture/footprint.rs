@@ -16,6 +16,9 @@ pub struct UvFootprint {
 impl UvFootprint {
     /// A point lookup with no extent.
     pub fn at(uv: Vec2) -> Self {
-        UvFootprint { uv, ..Default::default() }
+        UvFootprint {
+            uv,
+            ..Default::default()
+        }
     }
 }

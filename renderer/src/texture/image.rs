@@ -71,22 +71,38 @@ pub fn linear_to_srgb(c: f32) -> f32 {
 impl Image {
     /// A constant-colour image.
     pub fn filled(width: usize, height: usize, c: Vec4) -> Self {
-        Image { width, height, channels: 4, texels: vec![c; width * height] }
+        Image {
+            width,
+            height,
+            channels: 4,
+            texels: vec![c; width * height],
+        }
     }
 
     /// Loads `path`; `space` overrides the default (sRGB for integer formats, linear for float).
     pub fn load(path: &Path, space: Option<ColorSpace>) -> Result<Self, ImageError> {
-        let bytes = std::fs::read(path)
-            .map_err(|source| ImageError::Io { path: path.to_owned(), source })?;
+        let bytes = std::fs::read(path).map_err(|source| ImageError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
         Self::decode(&bytes, path, space)
     }
 
     /// Decodes an in-memory encoded image (`path` only names it in errors and picks the format
     /// when the bytes do not).
-    pub fn decode(bytes: &[u8], path: &Path, space: Option<ColorSpace>) -> Result<Self, ImageError> {
-        let err = |msg: String| ImageError::Decode { path: path.to_owned(), msg };
+    pub fn decode(
+        bytes: &[u8],
+        path: &Path,
+        space: Option<ColorSpace>,
+    ) -> Result<Self, ImageError> {
+        let err = |msg: String| ImageError::Decode {
+            path: path.to_owned(),
+            msg,
+        };
         let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes));
-        reader = reader.with_guessed_format().map_err(|e| err(e.to_string()))?;
+        reader = reader
+            .with_guessed_format()
+            .map_err(|e| err(e.to_string()))?;
         if reader.format().is_none() {
             if let Ok(f) = image::ImageFormat::from_path(path) {
                 reader.set_format(f);
@@ -101,18 +117,33 @@ impl Image {
             image::ColorType::Rgb32F | image::ColorType::Rgba32F
         );
         let channels = dynimg.color().channel_count() as usize;
-        let space = space.unwrap_or(if float_format { ColorSpace::Linear } else { ColorSpace::Srgb });
+        let space = space.unwrap_or(if float_format {
+            ColorSpace::Linear
+        } else {
+            ColorSpace::Srgb
+        });
         let (width, height) = (dynimg.width() as usize, dynimg.height() as usize);
         if width == 0 || height == 0 {
             return Err(err("image has no texels".into()));
         }
         let rgba = dynimg.into_rgba32f();
-        let decode = |c: f32| if space == ColorSpace::Srgb { srgb_to_linear(c) } else { c };
+        let decode = |c: f32| {
+            if space == ColorSpace::Srgb {
+                srgb_to_linear(c)
+            } else {
+                c
+            }
+        };
         let texels = rgba
             .pixels()
             .map(|p| Vec4::new(decode(p[0]), decode(p[1]), decode(p[2]), p[3]))
             .collect();
-        Ok(Image { width, height, channels, texels })
+        Ok(Image {
+            width,
+            height,
+            channels,
+            texels,
+        })
     }
 
     /// Texel (x, y), both in range; row 0 is the top of the image.
