@@ -237,3 +237,50 @@ irradiance = [3.14159265, 3.14159265, 3.14159265]
         }
     }
 }
+
+/// An equirectangular map that varies only with azimuth lights an upward-facing albedo-1
+/// plane with radiance equal to the map's mean (∫ L(φ) cos θ dω / π over the upper
+/// hemisphere): exercises the map's importance sampling, its pdf in MIS, and its mapping.
+#[test]
+fn envmap_lighting_matches_its_analytic_integral() {
+    let dir = tempfile::tempdir().unwrap();
+    let cols = [4.0f32, 0.25, 1.0, 0.1, 2.5, 0.5, 8.0, 0.05];
+    let mean = cols.iter().sum::<f32>() as f64 / cols.len() as f64;
+    exr::prelude::write_rgb_file(dir.path().join("sky.exr"), 8, 4, |x, _y| (cols[x], cols[x], cols[x])).unwrap();
+    for integrator in ["direct", "path"] {
+        let path = dir.path().join("env.toml");
+        std::fs::write(
+            &path,
+            format!(
+                r#"
+[film]
+width = 16
+height = 16
+spp = 256
+[camera]
+eye = [0.0, 5.0, 0.0]
+target = [0.0, 0.0, 0.0]
+up = [0.0, 0.0, -1.0]
+fov = 20.0
+[integrator]
+type = "{integrator}"
+max_depth = 2
+[materials.white]
+type = "diffuse"
+albedo = [1.0, 1.0, 1.0]
+[[shapes]]
+type = "quad"
+material = "white"
+transform = {{ rotate = {{ axis = [1, 0, 0], angle = -90 }}, scale = 5.0 }}
+[[lights]]
+type = "envmap"
+path = "sky.exr"
+"#
+            ),
+        )
+        .unwrap();
+        let out = render_file(&path);
+        let m = mean_rgb(&out, 0, 16, 0, 16);
+        assert!((m[0] - mean).abs() < 0.01 * mean, "{integrator}: {m:?} vs {mean}");
+    }
+}

@@ -62,3 +62,27 @@ pub enum ShapeRef {
     /// `scene.spheres[i]`.
     Sphere(usize),
 }
+
+/// The quad shape: [−1, 1]² in the z = 0 plane facing +z, uv (0, 0) at (−1, −1) and (1, 1) at
+/// (1, 1), so an image shows upright seen from +z with +y up.
+pub fn unit_quad(material: usize, emission: Option<Vec3>, name: String) -> Mesh {
+    Mesh {
+        name,
+        positions: vec![
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(-1.0, 1.0, 0.0),
+        ],
+        normals: Vec::new(),
+        uvs: vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ],
+        indices: vec![[0, 1, 2], [0, 2, 3]],
+        material,
+        emission,
+    }
+}

@@ -2,13 +2,14 @@
 //! name the key, its table, and the line and column.
 
 use super::description::{CameraSpec, Description};
+use super::shape::unit_quad;
 use super::transform::{transform_mesh, TransformSpec};
-use super::{shape::Mesh, IntegratorKind, Material, PixelFilter, Spectrum, Sphere};
+use super::{IntegratorKind, Material, PixelFilter, Spectrum, Sphere};
 use crate::camera::FovAxis;
 use crate::error::{Error, Result};
 use crate::light::{ConstantLight, DirectionalLight, EnvMapLight, Light, PointLight};
 use crate::texture::{ColorSpace, FilterKind, Image, ImageTexture, Wrap, WrapMode};
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Mat4, Vec3};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -341,18 +342,19 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
     }
     if let Some(i) = &f.integrator {
         if let Some(k) = &i.kind {
-            d.integrator.kind =
-                match k.get_ref().as_str() {
-                    "albedo" => IntegratorKind::Albedo,
-                    "direct" => IntegratorKind::Direct,
-                    "path" => IntegratorKind::Path,
-                    other => return Err(ctx.at(
+            d.integrator.kind = match k.get_ref().as_str() {
+                "albedo" => IntegratorKind::Albedo,
+                "direct" => IntegratorKind::Direct,
+                "path" => IntegratorKind::Path,
+                other => {
+                    return Err(ctx.at(
                         k,
                         format!(
                             "unknown integrator type `{other}`, expected albedo, direct or path"
                         ),
-                    )),
-                };
+                    ))
+                }
+            };
         }
         if let Some(m) = &i.max_depth {
             let v = *m.get_ref();
@@ -587,28 +589,4 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
         d.lights.push(light);
     }
     Ok(d)
-}
-
-/// The quad shape: [−1, 1]² in the z = 0 plane facing +z, uv (0, 0) at (−1, −1) and (1, 1) at
-/// (1, 1), so an image shows upright seen from +z with +y up.
-pub fn unit_quad(material: usize, emission: Option<Vec3>, name: String) -> Mesh {
-    Mesh {
-        name,
-        positions: vec![
-            Vec3::new(-1.0, -1.0, 0.0),
-            Vec3::new(1.0, -1.0, 0.0),
-            Vec3::new(1.0, 1.0, 0.0),
-            Vec3::new(-1.0, 1.0, 0.0),
-        ],
-        normals: Vec::new(),
-        uvs: vec![
-            Vec2::new(0.0, 0.0),
-            Vec2::new(1.0, 0.0),
-            Vec2::new(1.0, 1.0),
-            Vec2::new(0.0, 1.0),
-        ],
-        indices: vec![[0, 1, 2], [0, 2, 3]],
-        material,
-        emission,
-    }
 }
