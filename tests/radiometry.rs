@@ -246,7 +246,10 @@ fn envmap_lighting_matches_its_analytic_integral() {
     let dir = tempfile::tempdir().unwrap();
     let cols = [4.0f32, 0.25, 1.0, 0.1, 2.5, 0.5, 8.0, 0.05];
     let mean = cols.iter().sum::<f32>() as f64 / cols.len() as f64;
-    exr::prelude::write_rgb_file(dir.path().join("sky.exr"), 8, 4, |x, _y| (cols[x], cols[x], cols[x])).unwrap();
+    exr::prelude::write_rgb_file(dir.path().join("sky.exr"), 8, 4, |x, _y| {
+        (cols[x], cols[x], cols[x])
+    })
+    .unwrap();
     for integrator in ["direct", "path"] {
         let path = dir.path().join("env.toml");
         std::fs::write(
@@ -281,6 +284,9 @@ path = "sky.exr"
         .unwrap();
         let out = render_file(&path);
         let m = mean_rgb(&out, 0, 16, 0, 16);
-        assert!((m[0] - mean).abs() < 0.01 * mean, "{integrator}: {m:?} vs {mean}");
+        assert!(
+            (m[0] - mean).abs() < 0.01 * mean,
+            "{integrator}: {m:?} vs {mean}"
+        );
     }
 }

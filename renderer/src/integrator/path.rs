@@ -44,6 +44,10 @@ impl Integrator for PathIntegrator {
         } else {
             self.max_depth as u32
         };
+        // Can a ray ever find emission by hitting something? Not with only point and
+        // directional lights; then the last bounce, which could only collect emission, is skipped.
+        let hittable_emitters =
+            scene.environment.is_some() || scene.lights.iter().any(|l| matches!(l, Light::Area(_)));
         let mut out = PathSample::default();
         let mut ray = ray;
         let mut throughput = Vec3::ONE;
@@ -124,6 +128,9 @@ impl Integrator for PathIntegrator {
                 // Keep the random stream aligned whatever the BSDF.
                 rng.next_f32();
                 rng.next_2d();
+            }
+            if !hittable_emitters && depth + 2 >= max_depth {
+                break;
             }
             // BSDF sampling.
             let u1 = rng.next_f32();
