@@ -59,6 +59,10 @@ pub struct RenderArgs {
     /// benchmarks) or cwbvh (compressed 8-wide).
     #[arg(long, value_parser = ["bvh2", "cwbvh"], default_value = "bvh2")]
     pub bvh: String,
+    /// After rendering, print per-filter texture statistics: lookups, texels read per lookup
+    /// (mean and max), probes per lookup, how often anisotropy was clamped, pyramid memory.
+    #[arg(long)]
+    pub stats: bool,
     /// Do not print the progress bar or the summary line.
     #[arg(short, long)]
     pub quiet: bool,
@@ -134,7 +138,39 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
             }
         );
     }
+    if a.stats {
+        eprint!("{}", stats_table(&scene, &out.stats.filters));
+    }
     Ok(())
+}
+
+/// The `--stats` table: one row per filter that made lookups, plus pyramid memory.
+pub fn stats_table(scene: &Scene, filters: &[crate::texture::FilterStats; 7]) -> String {
+    let mut s = String::from(
+        "filter      lookups  texels/lookup  max texels  probes/lookup  clamped  pyramid memory\n",
+    );
+    for (i, f) in filters.iter().enumerate() {
+        if f.lookups == 0 {
+            continue;
+        }
+        let name = FilterKind::NAMES[i];
+        let mem: usize = scene
+            .textures
+            .iter()
+            .filter(|t| scene.filter_override.unwrap_or(t.filter) as usize == i)
+            .map(|t| t.pyramid_bytes())
+            .sum();
+        s += &format!(
+            "{name:<10} {:>8} {:>14.2} {:>11} {:>14.2} {:>7.2}% {:>12.2} MiB\n",
+            f.lookups,
+            f.texels_per_lookup(),
+            f.max_texels,
+            f.probes as f64 / f.lookups as f64,
+            100.0 * f.clamped as f64 / f.lookups as f64,
+            mem as f64 / (1024.0 * 1024.0)
+        );
+    }
+    s
 }
 
 /// Parses arguments and runs; returns the process exit code (2 for any bad input).

@@ -39,6 +39,8 @@ pub struct RenderStats {
     pub rays: u64,
     /// Samples whose radiance was NaN or infinite and was dropped.
     pub invalid_samples: u64,
+    /// Texture lookup statistics per filter, indexed by `FilterKind as usize`.
+    pub filters: [crate::texture::FilterStats; 7],
 }
 
 /// A rendered image: `channels` interleaved floats per pixel (RGB, then AOVs in the order
@@ -175,6 +177,7 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
             samples: (w * h) as u64 * spp as u64,
             rays: totals.rays,
             invalid_samples: invalid,
+            filters: totals.filters,
         },
     }
 }

@@ -14,7 +14,7 @@ impl Integrator for AlbedoIntegrator {
         ctx: &RenderContext,
         ray: Ray,
         diff: &RayDifferential,
-        _rng: &mut Rng,
+        rng: &mut Rng,
         c: &mut Counters,
     ) -> PathSample {
         c.rays += 1;
@@ -22,7 +22,7 @@ impl Integrator for AlbedoIntegrator {
             return PathSample::default();
         };
         let fp = si.footprint(Some(diff));
-        let albedo = surface_albedo(ctx.scene, &si, &fp);
+        let albedo = surface_albedo(ctx.scene, &si, &fp, rng.next_2d(), c);
         PathSample {
             radiance: albedo,
             albedo,

@@ -11,8 +11,8 @@ use crate::bsdf::{Dielectric, Diffuse, Mirror, SurfaceBsdf};
 use crate::geometry::{Frame, Ray, RayDifferential};
 use crate::sampling::Rng;
 use crate::scene::{IntegratorKind, Material, Scene, Spectrum};
-use crate::texture::UvFootprint;
-use glam::Vec3;
+use crate::texture::{FilterStats, UvFootprint};
+use glam::{Vec2, Vec3};
 
 /// What one camera sample returns: radiance and the first hit's AOVs.
 #[derive(Clone, Copy, Debug, Default)]
@@ -27,16 +27,21 @@ pub struct PathSample {
     pub depth: f32,
 }
 
-/// Per-thread counters for the end-of-render summary.
+/// Per-thread counters for the end-of-render summary and `--stats`.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Counters {
     /// Rays traced (camera, bounce and shadow).
     pub rays: u64,
+    /// Texture lookup statistics per filter, indexed by `FilterKind as usize`.
+    pub filters: [FilterStats; 7],
 }
 
 impl std::ops::AddAssign for Counters {
     fn add_assign(&mut self, o: Self) {
         self.rays += o.rays;
+        for (a, b) in self.filters.iter_mut().zip(o.filters.iter()) {
+            a.merge(b);
+        }
     }
 }
 
@@ -76,33 +81,38 @@ pub fn from_scene(scene: &Scene) -> Box<dyn Integrator> {
     }
 }
 
-/// Evaluates a reflectance at a footprint.
-pub fn eval_spectrum(scene: &Scene, s: Spectrum, fp: &UvFootprint) -> Vec3 {
+/// Evaluates a reflectance at a footprint; `u` feeds stochastic filtering.
+pub fn eval_spectrum(
+    scene: &Scene,
+    s: Spectrum,
+    fp: &UvFootprint,
+    u: Vec2,
+    c: &mut Counters,
+) -> Vec3 {
     match s {
         Spectrum::Constant(c) => c,
         Spectrum::Texture(i) => {
             let t = &scene.textures[i];
-            t.lookup(fp, scene.filter_override.unwrap_or(t.filter))
+            let kind = scene.filter_override.unwrap_or(t.filter);
+            t.lookup(fp, kind, u, &mut c.filters[kind as usize])
                 .truncate()
         }
     }
 }
 
-/// The BSDF at a hit and its local frame. Diffuse and mirror are two-sided (the frame faces
-/// `wi`); a dielectric's frame keeps +z outside.
+/// The BSDF at a hit and its local frame, given the hit's [`surface_albedo`]. Diffuse and
+/// mirror are two-sided (the frame faces `wi`); a dielectric's frame keeps +z outside.
 pub fn surface_bsdf(
     scene: &Scene,
     si: &SurfaceInteraction,
     wi: Vec3,
-    fp: &UvFootprint,
+    albedo: Vec3,
 ) -> (SurfaceBsdf, Frame) {
     let mat = scene.materials[si.material];
     let toward = if wi.dot(si.ng) < 0.0 { -si.ns } else { si.ns };
     match mat {
-        Material::Diffuse { albedo } => (
-            SurfaceBsdf::Diffuse(Diffuse {
-                albedo: eval_spectrum(scene, albedo, fp),
-            }),
+        Material::Diffuse { .. } => (
+            SurfaceBsdf::Diffuse(Diffuse { albedo }),
             Frame::from_normal(toward),
         ),
         Material::Mirror { reflectance } => (
@@ -116,11 +126,17 @@ pub fn surface_bsdf(
     }
 }
 
-/// The albedo reported by the `albedo` integrator and AOV: diffuse albedo, mirror
-/// reflectance, and 1 for dielectrics (they neither absorb nor emit).
-pub fn surface_albedo(scene: &Scene, si: &SurfaceInteraction, fp: &UvFootprint) -> Vec3 {
+/// The albedo reported by the `albedo` integrator and AOV: diffuse albedo (one texture
+/// lookup), mirror reflectance, and 1 for dielectrics (they neither absorb nor emit).
+pub fn surface_albedo(
+    scene: &Scene,
+    si: &SurfaceInteraction,
+    fp: &UvFootprint,
+    u: Vec2,
+    c: &mut Counters,
+) -> Vec3 {
     match scene.materials[si.material] {
-        Material::Diffuse { albedo } => eval_spectrum(scene, albedo, fp),
+        Material::Diffuse { albedo } => eval_spectrum(scene, albedo, fp, u, c),
         Material::Mirror { reflectance } => reflectance,
         Material::Dielectric { .. } => Vec3::ONE,
     }

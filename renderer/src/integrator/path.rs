@@ -73,8 +73,9 @@ impl Integrator for PathIntegrator {
             };
             let wi = -ray.d;
             let fp = si.footprint(if depth == 0 { Some(diff) } else { None });
+            let albedo = surface_albedo(scene, &si, &fp, rng.next_2d(), c);
             if depth == 0 {
-                out.albedo = surface_albedo(scene, &si, &fp);
+                out.albedo = albedo;
                 out.normal = si.ns;
                 out.depth = si.t;
             }
@@ -95,7 +96,7 @@ impl Integrator for PathIntegrator {
             if depth + 1 >= max_depth {
                 break;
             }
-            let (bsdf, frame) = surface_bsdf(scene, &si, wi, &fp);
+            let (bsdf, frame) = surface_bsdf(scene, &si, wi, albedo);
             let wi_l = frame.to_local(wi);
             // Next-event estimation.
             if !bsdf.is_delta() && n_lights > 0 {

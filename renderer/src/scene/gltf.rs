@@ -335,6 +335,8 @@ fn gltf_material(
                 },
                 filter,
                 max_anisotropy: 16.0,
+                mip: None,
+                rip: None,
             });
             if let Some(t) = info.texture_transform() {
                 let (o, s) = (t.offset(), t.scale());

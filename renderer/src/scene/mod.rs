@@ -156,7 +156,19 @@ impl Scene {
         }
         let mut scene = desc.build()?;
         scene.filter_override = o.filter;
+        scene.prepare_textures();
         Ok(scene)
+    }
+
+    /// Builds, in parallel, the pyramids each texture's effective filter needs (once; a
+    /// texture's pyramids are shared by every material that uses it).
+    pub fn prepare_textures(&mut self) {
+        use rayon::prelude::*;
+        let o = self.filter_override;
+        self.textures.par_iter_mut().for_each(|t| {
+            let kind = o.unwrap_or(t.filter);
+            t.prepare(kind);
+        });
     }
 
     /// Total triangle count.

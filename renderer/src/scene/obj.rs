@@ -41,6 +41,8 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
                         wrap: Wrap::default(),
                         filter: FilterKind::default(),
                         max_anisotropy: 16.0,
+                        mip: None,
+                        rip: None,
                     });
                     Spectrum::Texture(d.textures.len() - 1)
                 }

@@ -396,6 +396,8 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
             wrap,
             filter: tt.filter.unwrap_or_default(),
             max_anisotropy,
+            mip: None,
+            rip: None,
         });
     }
 

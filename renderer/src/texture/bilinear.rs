@@ -1,7 +1,7 @@
 //! Bilinear interpolation of the four texels around a point on level 0 (no prefiltering).
 
-use super::{Image, TextureFilter, UvFootprint, Wrap};
-use glam::Vec4;
+use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint, Wrap};
+use glam::{Vec2, Vec4};
 
 /// Bilinear filter; texel centres sit at half-integer coordinates, as in Mitsuba and pbrt.
 pub struct Bilinear;
@@ -22,8 +22,15 @@ pub fn bilinear_at(image: &Image, wrap: Wrap, x: f32, y: f32) -> Vec4 {
 }
 
 impl TextureFilter for Bilinear {
-    fn lookup(&self, image: &Image, wrap: Wrap, fp: &UvFootprint) -> Vec4 {
-        let (x, y) = image.uv_to_texel(fp.uv);
-        bilinear_at(image, wrap, x, y)
+    fn lookup(
+        &self,
+        tex: &ImageTexture,
+        fp: &UvFootprint,
+        _u: Vec2,
+        stats: &mut FilterStats,
+    ) -> Vec4 {
+        stats.record(4, 1, false);
+        let (x, y) = tex.image.uv_to_texel(fp.uv);
+        bilinear_at(&tex.image, tex.wrap, x, y)
     }
 }

@@ -1,19 +1,30 @@
 //! The filter trait and the names a scene or `--filter` can ask for.
 
-use super::{bilinear::Bilinear, point::Point, Image, UvFootprint, Wrap};
-use glam::Vec4;
+use super::aniso::Aniso;
+use super::bilinear::Bilinear;
+use super::ewa::Ewa;
+use super::point::Point;
+use super::ripmap::Ripmap;
+use super::stochastic::Stochastic;
+use super::trilinear::Trilinear;
+use super::{FilterStats, ImageTexture, UvFootprint};
+use glam::{Vec2, Vec4};
 use serde::Deserialize;
 
 /// A texture filter: turns a footprint into one filtered RGBA value.
 pub trait TextureFilter: Sync {
-    /// Filtered linear RGBA of `image` over footprint `fp`.
-    fn lookup(&self, image: &Image, wrap: Wrap, fp: &UvFootprint) -> Vec4;
+    /// Filtered linear RGBA of `tex` over footprint `fp`; `u` is a uniform sample in [0, 1)²
+    /// (used only by stochastic filters); texels read are recorded in `stats`.
+    fn lookup(
+        &self,
+        tex: &ImageTexture,
+        fp: &UvFootprint,
+        u: Vec2,
+        stats: &mut FilterStats,
+    ) -> Vec4;
 }
 
 /// Every filter name the scene format accepts.
-///
-/// Until the texture-sampling work lands, the prefiltering kinds (`trilinear` … `stochastic`)
-/// fall back to bilinear lookups on level 0; `--stats` and the docs say so.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FilterKind {
@@ -22,15 +33,15 @@ pub enum FilterKind {
     /// Bilinear interpolation of level 0.
     #[default]
     Bilinear,
-    /// Mipmap, isotropic level selection (falls back to bilinear for now).
+    /// Mipmap, isotropic level selection, interpolated between levels (Williams 1983).
     Trilinear,
-    /// Ripmap, axis-aligned anisotropy (falls back to bilinear for now).
+    /// Ripmap: separate u and v levels, interpolated among the four nearest.
     Ripmap,
-    /// Feline-style anisotropic probes (falls back to bilinear for now).
+    /// Feline-style anisotropic probes along the major axis (McCormack et al. 1999).
     Aniso,
-    /// Elliptical weighted average (falls back to bilinear for now).
+    /// Elliptical weighted average with a Gaussian (Greene & Heckbert 1986; Heckbert 1989).
     Ewa,
-    /// Stochastic texture filtering (falls back to bilinear for now).
+    /// One texel per lookup drawn from the EWA weights (Pharr et al. 2024).
     Stochastic,
 }
 
@@ -39,8 +50,21 @@ impl FilterKind {
     pub fn filter(self) -> &'static dyn TextureFilter {
         match self {
             FilterKind::Point => &Point,
-            _ => &Bilinear,
+            FilterKind::Bilinear => &Bilinear,
+            FilterKind::Trilinear => &Trilinear,
+            FilterKind::Ripmap => &Ripmap,
+            FilterKind::Aniso => &Aniso,
+            FilterKind::Ewa => &Ewa,
+            FilterKind::Stochastic => &Stochastic,
         }
+    }
+
+    /// True for the filters that read a mipmap.
+    pub fn needs_mipmap(self) -> bool {
+        matches!(
+            self,
+            FilterKind::Trilinear | FilterKind::Aniso | FilterKind::Ewa | FilterKind::Stochastic
+        )
     }
 }
 

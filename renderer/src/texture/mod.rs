@@ -4,36 +4,87 @@
 //! be published as its own crate. A lookup takes a texture-space footprint (uv and its
 //! screen-space derivatives) and returns linear RGBA.
 
+pub mod aniso;
 pub mod bilinear;
+pub mod ellipse;
+pub mod ewa;
 pub mod filter;
 pub mod footprint;
 pub mod image;
 pub mod point;
+pub mod pyramid;
+pub mod resample;
+pub mod ripmap;
+pub mod stats;
+pub mod stochastic;
+pub mod trilinear;
 pub mod wrap;
 
 pub use filter::{FilterKind, TextureFilter};
 pub use footprint::UvFootprint;
 pub use image::{ColorSpace, Image, ImageError};
+pub use pyramid::{MipMap, RipMap};
+pub use stats::FilterStats;
 pub use wrap::{Wrap, WrapMode};
 
-use glam::Vec4;
+use glam::{Vec2, Vec4};
+use std::sync::Arc;
 
-/// An image with its wrap mode and filter: what a scene's `[textures.NAME]` becomes.
+/// An image with its wrap mode, filter and pyramids: what a scene's `[textures.NAME]` becomes.
 #[derive(Clone, Debug)]
 pub struct ImageTexture {
-    /// Linear-space texels.
-    pub image: std::sync::Arc<Image>,
+    /// Linear-space texels (level 0).
+    pub image: Arc<Image>,
     /// Wrap mode per axis.
     pub wrap: Wrap,
     /// Requested filter.
     pub filter: FilterKind,
     /// Cap on footprint eccentricity for anisotropic filters.
     pub max_anisotropy: f32,
+    /// The mipmap, once [`ImageTexture::prepare`] has built it.
+    pub mip: Option<Arc<MipMap>>,
+    /// The ripmap, once [`ImageTexture::prepare`] has built it.
+    pub rip: Option<Arc<RipMap>>,
 }
 
 impl ImageTexture {
-    /// Filtered linear RGBA at a footprint, using `filter` (the texture's own unless overridden).
-    pub fn lookup(&self, fp: &UvFootprint, filter: FilterKind) -> Vec4 {
-        filter.filter().lookup(&self.image, self.wrap, fp)
+    /// A texture with no pyramids built yet.
+    pub fn new(image: Image, wrap: Wrap, filter: FilterKind, max_anisotropy: f32) -> Self {
+        ImageTexture {
+            image: Arc::new(image),
+            wrap,
+            filter,
+            max_anisotropy,
+            mip: None,
+            rip: None,
+        }
+    }
+
+    /// Builds the pyramids `filter` needs, if not built already.
+    pub fn prepare(&mut self, filter: FilterKind) {
+        if filter.needs_mipmap() && self.mip.is_none() {
+            self.mip = Some(Arc::new(MipMap::build(&self.image, self.wrap)));
+        }
+        if filter == FilterKind::Ripmap && self.rip.is_none() {
+            self.rip = Some(Arc::new(RipMap::build(&self.image, self.wrap)));
+        }
+    }
+
+    /// Bytes held by the pyramids (level 0 included in each, as it is stored in each).
+    pub fn pyramid_bytes(&self) -> usize {
+        self.mip.as_ref().map_or(0, |m| m.memory_bytes())
+            + self.rip.as_ref().map_or(0, |r| r.memory_bytes())
+    }
+
+    /// Filtered linear RGBA at a footprint with `filter`; `u` is a uniform sample for the
+    /// stochastic filter. Falls back to bilinear when a needed pyramid was not prepared.
+    pub fn lookup(
+        &self,
+        fp: &UvFootprint,
+        filter: FilterKind,
+        u: Vec2,
+        stats: &mut FilterStats,
+    ) -> Vec4 {
+        filter.filter().lookup(self, fp, u, stats)
     }
 }

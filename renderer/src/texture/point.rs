@@ -1,13 +1,21 @@
 //! Nearest-texel lookup on level 0: no filtering at all, the aliasing baseline.
 
-use super::{Image, TextureFilter, UvFootprint, Wrap};
-use glam::Vec4;
+use super::{FilterStats, ImageTexture, TextureFilter, UvFootprint};
+use glam::{Vec2, Vec4};
 
 /// Nearest-texel filter.
 pub struct Point;
 
 impl TextureFilter for Point {
-    fn lookup(&self, image: &Image, wrap: Wrap, fp: &UvFootprint) -> Vec4 {
+    fn lookup(
+        &self,
+        tex: &ImageTexture,
+        fp: &UvFootprint,
+        _u: Vec2,
+        stats: &mut FilterStats,
+    ) -> Vec4 {
+        let (image, wrap) = (&*tex.image, tex.wrap);
+        stats.record(1, 1, false);
         let (x, y) = image.uv_to_texel(fp.uv);
         image.texel(
             wrap.u.apply(x.floor() as i64, image.width),

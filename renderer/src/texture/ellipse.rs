@@ -1,0 +1,90 @@
+//! The footprint ellipse of a lookup: the image of a unit circle under the screen-to-texel
+//! Jacobian (Heckbert 1989), with its eccentricity clamped for bounded cost.
+
+use super::UvFootprint;
+use glam::Vec2;
+
+/// A texel-space ellipse: centre and the two semi-axis vectors (major first).
+#[derive(Clone, Copy, Debug)]
+pub struct Ellipse {
+    /// Centre, in level-0 texel coordinates (y down, as image rows).
+    pub center: Vec2,
+    /// Major semi-axis vector, level-0 texels.
+    pub major: Vec2,
+    /// Minor semi-axis vector, level-0 texels.
+    pub minor: Vec2,
+    /// True when the minor axis was lengthened to respect the anisotropy cap.
+    pub clamped: bool,
+}
+
+impl Ellipse {
+    /// The ellipse of `fp` on a `w` × `h` image, eccentricity capped at `max_aniso`.
+    pub fn from_footprint(fp: &UvFootprint, w: usize, h: usize, max_aniso: f32) -> Self {
+        let (wf, hf) = (w as f32, h as f32);
+        // Texel space has y pointing down the rows, so v derivatives change sign.
+        let a = Vec2::new(fp.duv_dx.x * wf, -fp.duv_dx.y * hf);
+        let b = Vec2::new(fp.duv_dy.x * wf, -fp.duv_dy.y * hf);
+        let center = Vec2::new(fp.uv.x * wf, (1.0 - fp.uv.y) * hf);
+        // Semi-axes are the singular vectors of J = [a b]: eigenvectors of J·Jᵀ.
+        let m00 = a.x * a.x + b.x * b.x;
+        let m01 = a.x * a.y + b.x * b.y;
+        let m11 = a.y * a.y + b.y * b.y;
+        let tr = m00 + m11;
+        let disc = ((m00 - m11) * (m00 - m11) + 4.0 * m01 * m01).sqrt();
+        let l1 = (0.5 * (tr + disc)).max(0.0);
+        let l2 = (0.5 * (tr - disc)).max(0.0);
+        let dir = if m01.abs() > 1e-20 {
+            Vec2::new(l1 - m11, m01).normalize()
+        } else if m00 >= m11 {
+            Vec2::X
+        } else {
+            Vec2::Y
+        };
+        let (mut la, mut lb) = (l1.sqrt(), l2.sqrt());
+        if !(la.is_finite() && lb.is_finite()) {
+            la = 0.0;
+            lb = 0.0;
+        }
+        let mut clamped = false;
+        if lb * max_aniso < la {
+            lb = la / max_aniso;
+            clamped = true;
+        }
+        let perp = Vec2::new(-dir.y, dir.x);
+        Ellipse {
+            center,
+            major: dir * la,
+            minor: perp * lb,
+            clamped,
+        }
+    }
+
+    /// Length of the major semi-axis.
+    pub fn major_len(&self) -> f32 {
+        self.major.length()
+    }
+
+    /// Length of the minor semi-axis.
+    pub fn minor_len(&self) -> f32 {
+        self.minor.length()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axes_of_an_axis_aligned_footprint() {
+        let fp = UvFootprint {
+            uv: Vec2::splat(0.5),
+            duv_dx: Vec2::new(0.0, 0.1),
+            duv_dy: Vec2::new(0.02, 0.0),
+        };
+        let e = Ellipse::from_footprint(&fp, 100, 100, 16.0);
+        assert!((e.major_len() - 10.0).abs() < 1e-4 && (e.minor_len() - 2.0).abs() < 1e-4);
+        assert!(e.major.x.abs() < 1e-4 && !e.clamped);
+        let e = Ellipse::from_footprint(&fp, 100, 100, 4.0);
+        assert!(e.clamped && (e.minor_len() - 2.5).abs() < 1e-4);
+    }
+}

@@ -1,0 +1,138 @@
+//! Elliptical weighted average (Greene & Heckbert 1986; Heckbert 1989): a Gaussian over the
+//! footprint ellipse, evaluated on the two mipmap levels around the minor axis's level and
+//! blended. Eccentricity is clamped at `max_anisotropy` (the minor axis grows), which bounds
+//! the texels read; weights come from a lookup table indexed by r².
+
+use super::ellipse::Ellipse;
+use super::pyramid::{level_of, MipMap};
+use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint, Wrap};
+use glam::{Vec2, Vec4};
+use std::sync::OnceLock;
+
+/// Falloff of the Gaussian: weight = exp(−α r²) for r² < 1 (r = 1 on the ellipse).
+pub const ALPHA: f32 = 2.0;
+const LUT_SIZE: usize = 128;
+
+fn weight_lut() -> &'static [f32; LUT_SIZE] {
+    static LUT: OnceLock<[f32; LUT_SIZE]> = OnceLock::new();
+    LUT.get_or_init(|| {
+        let mut t = [0.0; LUT_SIZE];
+        for (i, w) in t.iter_mut().enumerate() {
+            let r2 = (i as f32 + 0.5) / LUT_SIZE as f32;
+            *w = (-ALPHA * r2).exp();
+        }
+        t
+    })
+}
+
+/// EWA filter.
+pub struct Ewa;
+
+/// The level-`l` ellipse: centre and semi-axes in that level's texels, each at least 1 long
+/// (a narrower ellipse could fall between texel centres).
+pub fn ellipse_at_level(e: &Ellipse, base: &Image, img: &Image) -> (Vec2, Vec2, Vec2) {
+    let s = Vec2::new(
+        img.width as f32 / base.width as f32,
+        img.height as f32 / base.height as f32,
+    );
+    let grow = |v: Vec2, fallback: Vec2| {
+        let v = v * s;
+        let l = v.length();
+        if l >= 1.0 {
+            v
+        } else if l > 0.0 {
+            v / l
+        } else {
+            fallback
+        }
+    };
+    let major = grow(e.major, Vec2::X);
+    let minor = grow(e.minor, Vec2::new(-major.y, major.x).normalize());
+    (e.center * s, major, minor)
+}
+
+/// Gaussian-weighted sum over the texels whose centres fall inside the ellipse on `img`.
+/// Returns (value, texels read).
+pub fn ewa_level(img: &Image, wrap: Wrap, c: Vec2, major: Vec2, minor: Vec2) -> (Vec4, u64) {
+    // Implicit form q·M·q < 1 with M = Σ axis axisᵀ / |axis|⁴.
+    let (la2, lb2) = (major.length_squared(), minor.length_squared());
+    let a = major.x * major.x / (la2 * la2) + minor.x * minor.x / (lb2 * lb2);
+    let b = 2.0 * (major.x * major.y / (la2 * la2) + minor.x * minor.y / (lb2 * lb2));
+    let cc = major.y * major.y / (la2 * la2) + minor.y * minor.y / (lb2 * lb2);
+    let ey = (major.y * major.y + minor.y * minor.y).sqrt();
+    let lut = weight_lut();
+    let mut acc = Vec4::ZERO;
+    let mut wsum = 0.0;
+    let mut n = 0;
+    let y0 = (c.y - ey - 0.5).ceil() as i64;
+    let y1 = (c.y + ey - 0.5).floor() as i64;
+    for y in y0..=y1 {
+        let dy = y as f32 + 0.5 - c.y;
+        // Row span: a dx² + b dy dx + cc dy² − 1 < 0.
+        let (qb, qc) = (b * dy, cc * dy * dy - 1.0);
+        let disc = qb * qb - 4.0 * a * qc;
+        if disc < 0.0 {
+            continue;
+        }
+        let sq = disc.sqrt();
+        let (dx0, dx1) = ((-qb - sq) / (2.0 * a), (-qb + sq) / (2.0 * a));
+        let x0 = (c.x + dx0 - 0.5).ceil() as i64;
+        let x1 = (c.x + dx1 - 0.5).floor() as i64;
+        let yy = wrap.v.apply(y, img.height);
+        for x in x0..=x1 {
+            let dx = x as f32 + 0.5 - c.x;
+            let r2 = a * dx * dx + b * dx * dy + cc * dy * dy;
+            if r2 >= 1.0 {
+                continue;
+            }
+            let w = lut[((r2 * LUT_SIZE as f32) as usize).min(LUT_SIZE - 1)];
+            acc += img.texel(wrap.u.apply(x, img.width), yy) * w;
+            wsum += w;
+            n += 1;
+        }
+    }
+    if wsum > 0.0 {
+        (acc / wsum, n)
+    } else {
+        let (x, y) = (c.x, c.y);
+        (super::bilinear::bilinear_at(img, wrap, x, y), 4)
+    }
+}
+
+/// The continuous level EWA uses for ellipse `e` on `mip`.
+pub fn ewa_level_of(e: &Ellipse, mip: &MipMap) -> f32 {
+    level_of(e.minor_len(), mip.levels.len())
+}
+
+impl TextureFilter for Ewa {
+    fn lookup(
+        &self,
+        tex: &ImageTexture,
+        fp: &UvFootprint,
+        u: Vec2,
+        stats: &mut FilterStats,
+    ) -> Vec4 {
+        let Some(mip) = &tex.mip else {
+            return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
+        };
+        let e = Ellipse::from_footprint(fp, tex.image.width, tex.image.height, tex.max_anisotropy);
+        let level = ewa_level_of(&e, mip);
+        let l0 = level.floor() as usize;
+        let f = level - l0 as f32;
+        let mut total = 0;
+        let mut eval = |l: usize| {
+            let img = &mip.levels[l];
+            let (c, ma, mi) = ellipse_at_level(&e, &tex.image, img);
+            let (v, n) = ewa_level(img, tex.wrap, c, ma, mi);
+            total += n;
+            v
+        };
+        let v = if f > 0.0 && l0 + 1 < mip.levels.len() {
+            eval(l0) * (1.0 - f) + eval(l0 + 1) * f
+        } else {
+            eval(l0)
+        };
+        stats.record(total, if f > 0.0 { 2 } else { 1 }, e.clamped);
+        v
+    }
+}

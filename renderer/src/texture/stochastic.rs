@@ -1,0 +1,54 @@
+//! Stochastic texture filtering (Pharr et al., "Filtering After Shading with Stochastic
+//! Texture Filtering", 2024): each lookup reads one texel, drawn from the EWA filter's
+//! Gaussian over the footprint ellipse, so that filtering converges with the pixel's samples
+//! at a fraction of the texel reads.
+//!
+//! With u = (u₀, u₁): u₀ first picks one of the two levels EWA would blend (with the blend's
+//! probability) and is then reused, rescaled, for the radius; the radius follows the truncated
+//! 2D Gaussian exp(−α r²) on r < 1 by inverting its CDF; u₁ gives the angle. The texel nearest
+//! the sampled point is read.
+
+use super::ellipse::Ellipse;
+use super::ewa::{ellipse_at_level, ewa_level_of, ALPHA};
+use super::{FilterStats, ImageTexture, TextureFilter, UvFootprint};
+use glam::{Vec2, Vec4};
+
+/// Stochastic EWA filter.
+pub struct Stochastic;
+
+impl TextureFilter for Stochastic {
+    fn lookup(
+        &self,
+        tex: &ImageTexture,
+        fp: &UvFootprint,
+        u: Vec2,
+        stats: &mut FilterStats,
+    ) -> Vec4 {
+        let Some(mip) = &tex.mip else {
+            return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
+        };
+        let e = Ellipse::from_footprint(fp, tex.image.width, tex.image.height, tex.max_anisotropy);
+        let level = ewa_level_of(&e, mip);
+        let l0 = level.floor() as usize;
+        let f = if l0 + 1 < mip.levels.len() {
+            level - l0 as f32
+        } else {
+            0.0
+        };
+        let (l, ur) = if u.x < f {
+            (l0 + 1, u.x / f)
+        } else {
+            (l0, (u.x - f) / (1.0 - f))
+        };
+        let img = &mip.levels[l];
+        let (c, major, minor) = ellipse_at_level(&e, &tex.image, img);
+        let r = (-(1.0 - ur.min(1.0 - 1e-7) * (1.0 - (-ALPHA).exp())).ln() / ALPHA).sqrt();
+        let phi = 2.0 * std::f32::consts::PI * u.y;
+        let p = c + major * (r * phi.cos()) + minor * (r * phi.sin());
+        stats.record(1, 1, e.clamped);
+        img.texel(
+            tex.wrap.u.apply(p.x.floor() as i64, img.width),
+            tex.wrap.v.apply(p.y.floor() as i64, img.height),
+        )
+    }
+}
