@@ -80,6 +80,26 @@ impl Camera {
         )
     }
 
+    /// The smallest angle (radians) between the rays of neighbouring pixels, over the image's
+    /// centre and corners: the spread a ray cone inherits after a diffuse bounce.
+    pub fn pixel_spread(&self) -> f32 {
+        let mut best = f32::INFINITY;
+        for p in [
+            Vec2::ZERO,
+            self.size * 0.5,
+            self.size - Vec2::ONE,
+            Vec2::new(self.size.x - 1.0, 0.0),
+            Vec2::new(0.0, self.size.y - 1.0),
+        ] {
+            let d = self.direction(p).normalize();
+            for q in [p + Vec2::X, p + Vec2::Y] {
+                let a = d.dot(self.direction(q).normalize()).clamp(-1.0, 1.0).acos();
+                best = best.min(a);
+            }
+        }
+        best
+    }
+
     /// Unit view direction.
     pub fn forward(&self) -> Vec3 {
         self.forward

@@ -92,8 +92,13 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
     let channels = opts.aovs.channels();
     let margin = (filter.radius() - 0.5).ceil() as usize;
     let integ = integrator::from_scene(scene);
-    let ctx = RenderContext { scene, accel };
+    // pbrt-v4's scale: footprints shrink with more samples per pixel, down to 1/8.
     let diff_scale = (1.0 / (spp as f32).sqrt()).max(0.125);
+    let ctx = RenderContext {
+        scene,
+        accel,
+        camera_spread: scene.camera.pixel_spread() * diff_scale,
+    };
     let n_bands = h.div_ceil(BAND_ROWS);
     let bar = if opts.progress {
         let b = ProgressBar::with_draw_target(Some(n_bands as u64), ProgressDrawTarget::stderr());

@@ -125,12 +125,9 @@ impl SurfaceInteraction {
         }
     }
 
-    /// The texture footprint here for a ray with differentials (pbrt's tangent-plane method):
-    /// the offset rays meet the tangent plane, and ∂uv/∂x, ∂uv/∂y follow from ∂p/∂u, ∂p/∂v.
-    pub fn footprint(&self, diff: Option<&RayDifferential>) -> UvFootprint {
-        let Some(diff) = diff else {
-            return UvFootprint::at(self.uv);
-        };
+    /// Where a ray's offset rays meet the tangent plane here: (∂p/∂x, ∂p/∂y), pbrt's
+    /// tangent-plane method.
+    pub fn dp_from_differential(&self, diff: &RayDifferential) -> Option<(Vec3, Vec3)> {
         let n = self.ng;
         let d = n.dot(self.p);
         let hit_plane = |o: Vec3, dir: Vec3| -> Option<Vec3> {
@@ -140,14 +137,15 @@ impl SurfaceInteraction {
             }
             Some(o + dir * ((d - n.dot(o)) / den))
         };
-        let (Some(px), Some(py)) = (
-            hit_plane(diff.rx_o, diff.rx_d),
-            hit_plane(diff.ry_o, diff.ry_d),
-        ) else {
-            return UvFootprint::at(self.uv);
-        };
-        let (dpdx, dpdy) = (px - self.p, py - self.p);
-        // Least squares for [dpdu dpdv] · (du, dv) = dp.
+        let px = hit_plane(diff.rx_o, diff.rx_d)?;
+        let py = hit_plane(diff.ry_o, diff.ry_d)?;
+        let (dx, dy) = (px - self.p, py - self.p);
+        (dx.is_finite() && dy.is_finite()).then_some((dx, dy))
+    }
+
+    /// The texture footprint for surface offsets ∂p/∂x and ∂p/∂y: ∂uv/∂x, ∂uv/∂y by least
+    /// squares against ∂p/∂u, ∂p/∂v.
+    pub fn footprint_from_dp(&self, dpdx: Vec3, dpdy: Vec3) -> UvFootprint {
         let ata00 = self.dpdu.dot(self.dpdu);
         let ata01 = self.dpdu.dot(self.dpdv);
         let ata11 = self.dpdv.dot(self.dpdv);
@@ -169,6 +167,23 @@ impl SurfaceInteraction {
             uv: self.uv,
             duv_dx: solve(dpdx),
             duv_dy: solve(dpdy),
+        }
+    }
+
+    /// The texture footprint here for a ray with differentials (none: a point lookup).
+    pub fn footprint(&self, diff: Option<&RayDifferential>) -> UvFootprint {
+        match diff.and_then(|d| self.dp_from_differential(d)) {
+            Some((dx, dy)) => self.footprint_from_dp(dx, dy),
+            None => UvFootprint::at(self.uv),
+        }
+    }
+
+    /// ∂n/∂p applied to a surface offset: the change of the shading normal along `dp`
+    /// (spheres: dp / r; flat and interpolated triangles are treated as flat).
+    pub fn dn(&self, scene: &Scene, dp: Vec3) -> Vec3 {
+        match self.shape {
+            ShapeRef::Sphere(i) => dp / scene.spheres[i].radius,
+            ShapeRef::Mesh(_) => Vec3::ZERO,
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Light transport estimators behind one trait: `albedo`, `direct` and `path`.
 
 pub mod albedo;
+pub mod footprint;
 pub mod path;
 
 pub use albedo::AlbedoIntegrator;
@@ -51,6 +52,9 @@ pub struct RenderContext<'a> {
     pub scene: &'a Scene,
     /// Its BVH.
     pub accel: &'a Accel,
+    /// Per-pixel spread (radians) of ray cones after diffuse bounces, already scaled like
+    /// the camera's differentials.
+    pub camera_spread: f32,
 }
 
 /// A light transport estimator.

@@ -5,6 +5,7 @@
 //! directly, 2 adds direct lighting, −1 is unlimited. The `direct` integrator is this one with
 //! `max_depth` = 2 and no roulette.
 
+use super::footprint::{propagate, uv_footprint, PathFootprint};
 use super::{surface_albedo, surface_bsdf, Counters, Integrator, PathSample, RenderContext};
 use crate::bsdf::Bsdf;
 use crate::geometry::{offset_origin, Ray, RayDifferential};
@@ -55,6 +56,7 @@ impl Integrator for PathIntegrator {
         let mut prev_pdf = 1.0f32;
         let mut prev_delta = true;
         let mut depth: u32 = 0;
+        let mut pfp = PathFootprint::Differential(*diff);
         loop {
             c.rays += 1;
             let Some(si) = ctx.accel.intersect_surface(scene, &ray) else {
@@ -72,7 +74,7 @@ impl Integrator for PathIntegrator {
                 break;
             };
             let wi = -ray.d;
-            let fp = si.footprint(if depth == 0 { Some(diff) } else { None });
+            let fp = uv_footprint(&pfp, &si, &ray);
             let albedo = surface_albedo(scene, &si, &fp, rng.next_2d(), c);
             if depth == 0 {
                 out.albedo = albedo;
@@ -145,6 +147,22 @@ impl Integrator for PathIntegrator {
             if (wo.dot(si.ng) * wi.dot(si.ng) > 0.0) != reflect {
                 break;
             }
+            let n_w = if frame.n.dot(wi) < 0.0 {
+                -frame.n
+            } else {
+                frame.n
+            };
+            pfp = propagate(
+                &pfp,
+                scene,
+                &si,
+                &ray,
+                wo,
+                n_w,
+                bs.eta,
+                bs.delta,
+                ctx.camera_spread,
+            );
             throughput *= bs.weight;
             eta *= bs.eta;
             prev_pdf = bs.pdf;

@@ -28,8 +28,8 @@ fn weight_lut() -> &'static [f32; LUT_SIZE] {
 /// EWA filter.
 pub struct Ewa;
 
-/// The level-`l` ellipse: centre and semi-axes in that level's texels, each at least 1 long
-/// (a narrower ellipse could fall between texel centres).
+/// The ellipse on level image `img`: centre and semi-axes in that level's texels, each at
+/// least 1 long (a narrower ellipse could fall between texel centres), the minor at most 2.
 pub fn ellipse_at_level(e: &Ellipse, base: &Image, img: &Image) -> (Vec2, Vec2, Vec2) {
     let s = Vec2::new(
         img.width as f32 / base.width as f32,
@@ -46,8 +46,15 @@ pub fn ellipse_at_level(e: &Ellipse, base: &Image, img: &Image) -> (Vec2, Vec2, 
             fallback
         }
     };
-    let major = grow(e.major, Vec2::X);
-    let minor = grow(e.minor, Vec2::new(-major.y, major.x).normalize());
+    let mut major = grow(e.major, Vec2::X);
+    let mut minor = grow(e.minor, Vec2::new(-major.y, major.x).normalize());
+    // Past the coarsest level the ellipse can stay large; its average is that level's, so
+    // shrink it (keeping its shape) rather than summing thousands of wrapped texels.
+    let lb = minor.length();
+    if lb > 2.0 {
+        major *= 2.0 / lb;
+        minor *= 2.0 / lb;
+    }
     (e.center * s, major, minor)
 }
 

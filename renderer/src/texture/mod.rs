@@ -20,6 +20,9 @@ pub mod stochastic;
 pub mod trilinear;
 pub mod wrap;
 
+#[cfg(test)]
+mod filter_tests;
+
 pub use filter::{FilterKind, TextureFilter};
 pub use footprint::UvFootprint;
 pub use image::{ColorSpace, Image, ImageError};
