@@ -25,6 +25,84 @@ pub struct Cli {
 pub enum Command {
     /// Render a scene (weft TOML, OBJ, or glTF 2.0 .gltf/.glb) to EXR or PNG.
     Render(RenderArgs),
+    /// Evaluate texture filters against a ground truth: images, FLIP maps, report.json and
+    /// report.html (RMSE, PSNR, SSIM, FLIP, time, texels per lookup, flicker).
+    Filters(FiltersArgs),
+}
+
+/// Arguments of `weft filters`.
+#[derive(clap::Args, Debug)]
+pub struct FiltersArgs {
+    /// Scene file (as for `weft render`); its spp is the filters' spp.
+    pub scene: PathBuf,
+    /// Folder for the report (created if missing; files in it are replaced).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Filters to compare, comma-separated (default: all seven).
+    #[arg(long, value_delimiter = ',', value_parser = |s: &str| s.parse::<FilterKind>())]
+    pub filters: Option<Vec<FilterKind>>,
+    /// Samples per pixel of the ground truth (box pixel filter, bilinear level-0 lookups).
+    #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u32).range(1..=MAX_SPP as i64))]
+    pub gt_spp: u32,
+    /// Frames of a camera dolly along the view direction (1% of the eye-target distance per
+    /// frame); above 1 adds a temporal flicker figure per filter.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub frames: u32,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+}
+
+/// Runs `weft filters` and prints its table.
+pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
+    let filters = a.filters.clone().unwrap_or_else(|| {
+        FilterKind::NAMES
+            .iter()
+            .map(|n| n.parse().unwrap())
+            .collect()
+    });
+    let opts = crate::evaluate::EvalOptions {
+        filters,
+        gt_spp: a.gt_spp,
+        frames: a.frames,
+        threads: a.threads.map(|t| t as usize),
+        progress: std::io::stderr().is_terminal(),
+    };
+    let r = crate::evaluate::evaluate(&a.scene, &a.out, &opts)?;
+    println!(
+        "{}: {}x{}, filters at {} spp, ground truth at {} spp ({:.1} s){}",
+        r.scene,
+        r.width,
+        r.height,
+        r.spp,
+        r.gt_spp,
+        r.gt_render_s,
+        if r.frames > 1 {
+            format!(", {} frames", r.frames)
+        } else {
+            String::new()
+        }
+    );
+    println!(
+        "{:<11} {:>9} {:>8} {:>7} {:>9} {:>9} {:>8} {:>13} {:>9}",
+        "filter", "RMSE", "PSNR", "SSIM", "FLIP", "FLIP p95", "time s", "texels/lookup", "flicker"
+    );
+    for x in &r.results {
+        println!(
+            "{:<11} {:>9.5} {:>8.2} {:>7.4} {:>9.4} {:>9.4} {:>8.2} {:>13.2} {:>9}",
+            x.filter,
+            x.rmse,
+            x.psnr,
+            x.ssim,
+            x.flip_mean,
+            x.flip_p95,
+            x.render_s,
+            x.texels_per_lookup,
+            x.flicker.map_or("-".into(), |f| format!("{f:.5}"))
+        );
+    }
+    println!("report: {}", a.out.join("report.html").display());
+    Ok(())
 }
 
 /// Arguments of `weft render`.
@@ -178,6 +256,7 @@ pub fn main() -> i32 {
     let cli = Cli::parse();
     let r = match &cli.command {
         Command::Render(a) => run_render(a),
+        Command::Filters(a) => run_filters(a),
     };
     match r {
         Ok(()) => 0,

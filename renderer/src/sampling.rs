@@ -66,6 +66,14 @@ impl Rng {
         let x = self.next_f32();
         Vec2::new(x, self.next_f32())
     }
+
+    /// Four uniform floats in [0, 1)⁴ (in x, y, z, w order).
+    #[inline]
+    pub fn next_4d(&mut self) -> glam::Vec4 {
+        let a = self.next_2d();
+        let b = self.next_2d();
+        glam::Vec4::new(a.x, a.y, b.x, b.y)
+    }
 }
 
 /// Maps the unit square to the unit disk, preserving area (Shirley–Chiu concentric map).

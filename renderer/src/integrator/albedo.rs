@@ -22,7 +22,7 @@ impl Integrator for AlbedoIntegrator {
             return PathSample::default();
         };
         let fp = si.footprint(Some(diff));
-        let albedo = surface_albedo(ctx.scene, &si, &fp, rng.next_2d(), c);
+        let albedo = surface_albedo(ctx.scene, &si, &fp, rng.next_4d(), c);
         PathSample {
             radiance: albedo,
             albedo,

@@ -13,7 +13,7 @@ use crate::geometry::{Frame, Ray, RayDifferential};
 use crate::sampling::Rng;
 use crate::scene::{IntegratorKind, Material, Scene, Spectrum};
 use crate::texture::{FilterStats, UvFootprint};
-use glam::{Vec2, Vec3};
+use glam::{Vec3, Vec4};
 
 /// What one camera sample returns: radiance and the first hit's AOVs.
 #[derive(Clone, Copy, Debug, Default)]
@@ -90,7 +90,7 @@ pub fn eval_spectrum(
     scene: &Scene,
     s: Spectrum,
     fp: &UvFootprint,
-    u: Vec2,
+    u: Vec4,
     c: &mut Counters,
 ) -> Vec3 {
     match s {
@@ -136,7 +136,7 @@ pub fn surface_albedo(
     scene: &Scene,
     si: &SurfaceInteraction,
     fp: &UvFootprint,
-    u: Vec2,
+    u: Vec4,
     c: &mut Counters,
 ) -> Vec3 {
     match scene.materials[si.material] {

@@ -75,7 +75,7 @@ impl Integrator for PathIntegrator {
             };
             let wi = -ray.d;
             let fp = uv_footprint(&pfp, &si, &ray);
-            let albedo = surface_albedo(scene, &si, &fp, rng.next_2d(), c);
+            let albedo = surface_albedo(scene, &si, &fp, rng.next_4d(), c);
             if depth == 0 {
                 out.albedo = albedo;
                 out.normal = si.ns;

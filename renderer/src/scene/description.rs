@@ -171,6 +171,7 @@ impl Description {
         Ok(Scene {
             film: self.film,
             camera,
+            camera_spec: c,
             integrator: self.integrator,
             textures: self.textures,
             materials: self.materials,

@@ -96,6 +96,8 @@ pub struct Scene {
     pub film: Film,
     /// The camera (built for `film`'s size).
     pub camera: Camera,
+    /// The camera as described, for rebuilding it (other sizes, dolly moves).
+    pub camera_spec: description::CameraSpec,
     /// Integrator settings.
     pub integrator: IntegratorSettings,
     /// Image textures, by index.
@@ -169,6 +171,20 @@ impl Scene {
             let kind = o.unwrap_or(t.filter);
             t.prepare(kind);
         });
+    }
+
+    /// Rebuilds the camera from `camera_spec` (after changing it or the film size).
+    pub fn rebuild_camera(&mut self) {
+        let c = self.camera_spec;
+        self.camera = Camera::look_at(
+            c.eye,
+            c.target,
+            c.up,
+            c.fov,
+            c.fov_axis,
+            self.film.width,
+            self.film.height,
+        );
     }
 
     /// Total triangle count.

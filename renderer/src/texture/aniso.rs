@@ -15,7 +15,7 @@ impl TextureFilter for Aniso {
         &self,
         tex: &ImageTexture,
         fp: &UvFootprint,
-        u: Vec2,
+        u: Vec4,
         stats: &mut FilterStats,
     ) -> Vec4 {
         let Some(mip) = &tex.mip else {

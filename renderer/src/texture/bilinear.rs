@@ -1,7 +1,7 @@
 //! Bilinear interpolation of the four texels around a point on level 0 (no prefiltering).
 
 use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint, Wrap};
-use glam::{Vec2, Vec4};
+use glam::Vec4;
 
 /// Bilinear filter; texel centres sit at half-integer coordinates, as in Mitsuba and pbrt.
 pub struct Bilinear;
@@ -26,7 +26,7 @@ impl TextureFilter for Bilinear {
         &self,
         tex: &ImageTexture,
         fp: &UvFootprint,
-        _u: Vec2,
+        _u: Vec4,
         stats: &mut FilterStats,
     ) -> Vec4 {
         stats.record(4, 1, false);

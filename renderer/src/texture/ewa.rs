@@ -29,8 +29,14 @@ fn weight_lut() -> &'static [f32; LUT_SIZE] {
 pub struct Ewa;
 
 /// The ellipse on level image `img`: centre and semi-axes in that level's texels, each at
-/// least 1 long (a narrower ellipse could fall between texel centres), the minor at most 2.
-pub fn ellipse_at_level(e: &Ellipse, base: &Image, img: &Image) -> (Vec2, Vec2, Vec2) {
+/// least `min_axis` long (EWA needs 1: a narrower ellipse could fall between texel centres),
+/// the minor at most 2.
+pub fn ellipse_at_level(
+    e: &Ellipse,
+    base: &Image,
+    img: &Image,
+    min_axis: f32,
+) -> (Vec2, Vec2, Vec2) {
     let s = Vec2::new(
         img.width as f32 / base.width as f32,
         img.height as f32 / base.height as f32,
@@ -38,12 +44,12 @@ pub fn ellipse_at_level(e: &Ellipse, base: &Image, img: &Image) -> (Vec2, Vec2, 
     let grow = |v: Vec2, fallback: Vec2| {
         let v = v * s;
         let l = v.length();
-        if l >= 1.0 {
+        if l >= min_axis {
             v
         } else if l > 0.0 {
-            v / l
+            v * (min_axis / l)
         } else {
-            fallback
+            fallback * min_axis
         }
     };
     let mut major = grow(e.major, Vec2::X);
@@ -116,7 +122,7 @@ impl TextureFilter for Ewa {
         &self,
         tex: &ImageTexture,
         fp: &UvFootprint,
-        u: Vec2,
+        u: Vec4,
         stats: &mut FilterStats,
     ) -> Vec4 {
         let Some(mip) = &tex.mip else {
@@ -129,7 +135,7 @@ impl TextureFilter for Ewa {
         let mut total = 0;
         let mut eval = |l: usize| {
             let img = &mip.levels[l];
-            let (c, ma, mi) = ellipse_at_level(&e, &tex.image, img);
+            let (c, ma, mi) = ellipse_at_level(&e, &tex.image, img, 1.0);
             let (v, n) = ewa_level(img, tex.wrap, c, ma, mi);
             total += n;
             v

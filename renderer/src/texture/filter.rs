@@ -8,18 +8,18 @@ use super::ripmap::Ripmap;
 use super::stochastic::Stochastic;
 use super::trilinear::Trilinear;
 use super::{FilterStats, ImageTexture, UvFootprint};
-use glam::{Vec2, Vec4};
+use glam::Vec4;
 use serde::Deserialize;
 
 /// A texture filter: turns a footprint into one filtered RGBA value.
 pub trait TextureFilter: Sync {
-    /// Filtered linear RGBA of `tex` over footprint `fp`; `u` is a uniform sample in [0, 1)²
+    /// Filtered linear RGBA of `tex` over footprint `fp`; `u` holds four uniform samples in [0, 1)
     /// (used only by stochastic filters); texels read are recorded in `stats`.
     fn lookup(
         &self,
         tex: &ImageTexture,
         fp: &UvFootprint,
-        u: Vec2,
+        u: Vec4,
         stats: &mut FilterStats,
     ) -> Vec4;
 }

@@ -29,7 +29,7 @@ fn fp_texels(w: usize, h: usize, x: f32, y: f32, dx: Vec2, dy: Vec2) -> UvFootpr
 }
 
 fn look(t: &ImageTexture, k: FilterKind, fp: &UvFootprint) -> f32 {
-    t.lookup(fp, k, Vec2::splat(0.5), &mut FilterStats::default())
+    t.lookup(fp, k, Vec4::splat(0.5), &mut FilterStats::default())
         .x
 }
 
@@ -88,7 +88,7 @@ fn ewa_reads_a_bounded_number_of_texels_at_anisotropy_16() {
         let major = Vec2::new(a.cos(), a.sin()) * 64.0;
         let minor = Vec2::new(-a.sin(), a.cos()) * 4.1;
         let fp = fp_texels(256, 256, 100.3, 77.7, major, minor);
-        t.lookup(&fp, FilterKind::Ewa, Vec2::ZERO, &mut s);
+        t.lookup(&fp, FilterKind::Ewa, Vec4::ZERO, &mut s);
     }
     assert!(s.texels_per_lookup() < 200.0, "{}", s.texels_per_lookup());
     assert_eq!(s.clamped, 0);
@@ -111,7 +111,7 @@ fn stochastic_converges_to_the_ewa_average() {
     let n = 20_000;
     let mean: f32 = (0..n)
         .map(|_| {
-            t.lookup(&fp, FilterKind::Stochastic, rng.next_2d(), &mut s)
+            t.lookup(&fp, FilterKind::Stochastic, rng.next_4d(), &mut s)
                 .x
         })
         .sum::<f32>()

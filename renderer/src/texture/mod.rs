@@ -30,7 +30,7 @@ pub use pyramid::{MipMap, RipMap};
 pub use stats::FilterStats;
 pub use wrap::{Wrap, WrapMode};
 
-use glam::{Vec2, Vec4};
+use glam::Vec4;
 use std::sync::Arc;
 
 /// An image with its wrap mode, filter and pyramids: what a scene's `[textures.NAME]` becomes.
@@ -85,7 +85,7 @@ impl ImageTexture {
         &self,
         fp: &UvFootprint,
         filter: FilterKind,
-        u: Vec2,
+        u: Vec4,
         stats: &mut FilterStats,
     ) -> Vec4 {
         filter.filter().lookup(self, fp, u, stats)

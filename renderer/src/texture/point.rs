@@ -1,7 +1,7 @@
 //! Nearest-texel lookup on level 0: no filtering at all, the aliasing baseline.
 
 use super::{FilterStats, ImageTexture, TextureFilter, UvFootprint};
-use glam::{Vec2, Vec4};
+use glam::Vec4;
 
 /// Nearest-texel filter.
 pub struct Point;
@@ -11,7 +11,7 @@ impl TextureFilter for Point {
         &self,
         tex: &ImageTexture,
         fp: &UvFootprint,
-        _u: Vec2,
+        _u: Vec4,
         stats: &mut FilterStats,
     ) -> Vec4 {
         let (image, wrap) = (&*tex.image, tex.wrap);

@@ -4,7 +4,7 @@
 
 use super::pyramid::level_of;
 use super::{FilterStats, ImageTexture, TextureFilter, UvFootprint};
-use glam::{Vec2, Vec4};
+use glam::Vec4;
 
 /// Ripmap filter.
 pub struct Ripmap;
@@ -14,7 +14,7 @@ impl TextureFilter for Ripmap {
         &self,
         tex: &ImageTexture,
         fp: &UvFootprint,
-        u: Vec2,
+        u: Vec4,
         stats: &mut FilterStats,
     ) -> Vec4 {
         let Some(rip) = &tex.rip else {

@@ -3,10 +3,12 @@
 //! Gaussian over the footprint ellipse, so that filtering converges with the pixel's samples
 //! at a fraction of the texel reads.
 //!
-//! With u = (u₀, u₁): u₀ first picks one of the two levels EWA would blend (with the blend's
-//! probability) and is then reused, rescaled, for the radius; the radius follows the truncated
-//! 2D Gaussian exp(−α r²) on r < 1 by inverting its CDF; u₁ gives the angle. The texel nearest
-//! the sampled point is read.
+//! With u = (u₀, u₁, u₂, u₃): u₀ first picks one of the two levels EWA would blend (with the
+//! blend's probability) and is then reused, rescaled, for the radius; the radius follows the
+//! truncated 2D Gaussian exp(−α r²) on r < 1 by inverting its CDF; u₁ gives the angle. At the
+//! sampled point, u₂ and u₃ pick one of the four surrounding texels with its bilinear weight
+//! (stochastic bilinear), so the expected value is the Gaussian over the bilinearly
+//! reconstructed level rather than over its blocky nearest-texel version.
 
 use super::ellipse::Ellipse;
 use super::ewa::{ellipse_at_level, ewa_level_of, ALPHA};
@@ -21,7 +23,7 @@ impl TextureFilter for Stochastic {
         &self,
         tex: &ImageTexture,
         fp: &UvFootprint,
-        u: Vec2,
+        u: Vec4,
         stats: &mut FilterStats,
     ) -> Vec4 {
         let Some(mip) = &tex.mip else {
@@ -41,14 +43,21 @@ impl TextureFilter for Stochastic {
             (l0, (u.x - f) / (1.0 - f))
         };
         let img = &mip.levels[l];
-        let (c, major, minor) = ellipse_at_level(&e, &tex.image, img);
+        // No minimum size: a point sample needs no texel centre inside the ellipse, and the
+        // stochastic bilinear step below already reconstructs between texels.
+        let (c, major, minor) = ellipse_at_level(&e, &tex.image, img, 0.0);
         let r = (-(1.0 - ur.min(1.0 - 1e-7) * (1.0 - (-ALPHA).exp())).ln() / ALPHA).sqrt();
         let phi = 2.0 * std::f32::consts::PI * u.y;
         let p = c + major * (r * phi.cos()) + minor * (r * phi.sin());
+        // Stochastic bilinear: texel x0 or x0 + 1 with probabilities (1 − fx, fx), same in y.
+        let q = p - Vec2::splat(0.5);
+        let (x0, y0) = (q.x.floor(), q.y.floor());
+        let x = x0 as i64 + (u.z < q.x - x0) as i64;
+        let y = y0 as i64 + (u.w < q.y - y0) as i64;
         stats.record(1, 1, e.clamped);
         img.texel(
-            tex.wrap.u.apply(p.x.floor() as i64, img.width),
-            tex.wrap.v.apply(p.y.floor() as i64, img.height),
+            tex.wrap.u.apply(x, img.width),
+            tex.wrap.v.apply(y, img.height),
         )
     }
 }

@@ -7,7 +7,7 @@
 use super::ellipse::Ellipse;
 use super::pyramid::level_of;
 use super::{FilterStats, ImageTexture, TextureFilter, UvFootprint};
-use glam::{Vec2, Vec4};
+use glam::Vec4;
 
 /// Trilinear filter.
 pub struct Trilinear;
@@ -17,7 +17,7 @@ impl TextureFilter for Trilinear {
         &self,
         tex: &ImageTexture,
         fp: &UvFootprint,
-        u: Vec2,
+        u: Vec4,
         stats: &mut FilterStats,
     ) -> Vec4 {
         let Some(mip) = &tex.mip else {

@@ -1,0 +1,289 @@
+//! The filter-quality evaluator behind `weft filters`: renders a ground truth and every
+//! requested filter on the same scene, measures each against the ground truth, and writes
+//! images, error maps, `report.json` and `report.html`.
+//!
+//! Ground truth: the scene at `gt_spp` samples per pixel, box pixel filter, `bilinear` level-0
+//! lookups — the integral of the (bilinearly reconstructed) texture over each pixel. Each filter
+//! renders at the scene's spp, also with the box pixel filter, so that errors measure texture
+//! filtering and not the pixel filter. With `frames` > 1 the camera dollies along its view
+//! direction by [`DOLLY_STEP`] of the eye–target distance per frame, and each filter gets a
+//! temporal flicker figure: the mean over pixels, channels and frame pairs of
+//! |Δt(filter) − Δt(ground truth)|, Δt being the change between consecutive frames.
+
+pub mod report;
+
+use crate::accel::Accel;
+use crate::error::{Error, Result};
+use crate::metrics;
+use crate::render::{render, RenderOptions, RenderOutput};
+use crate::scene::{Overrides, PixelFilter, Scene};
+use crate::texture::FilterKind;
+use serde::Serialize;
+use std::path::Path;
+
+/// Fraction of the eye–target distance the camera moves per frame with `--frames`.
+pub const DOLLY_STEP: f32 = 0.01;
+
+/// What to evaluate.
+#[derive(Clone, Debug)]
+pub struct EvalOptions {
+    /// Filters to compare.
+    pub filters: Vec<FilterKind>,
+    /// Samples per pixel of the ground truth.
+    pub gt_spp: u32,
+    /// Frames of the dolly (1: a single still).
+    pub frames: u32,
+    /// Worker threads (`None`: all cores).
+    pub threads: Option<usize>,
+    /// Show progress bars.
+    pub progress: bool,
+}
+
+/// One filter's figures against the ground truth (frame 0 for the still metrics).
+#[derive(Clone, Debug, Serialize)]
+pub struct FilterResult {
+    /// Filter name.
+    pub filter: String,
+    /// RMSE on linear RGB.
+    pub rmse: f64,
+    /// PSNR in dB, peak 1.
+    pub psnr: f64,
+    /// Mean SSIM on tonemapped luminance.
+    pub ssim: f64,
+    /// Mean FLIP on tonemapped images.
+    pub flip_mean: f64,
+    /// 95th percentile of FLIP.
+    pub flip_p95: f64,
+    /// Render time of frame 0, seconds.
+    pub render_s: f64,
+    /// Texels read per texture lookup (mean over the render).
+    pub texels_per_lookup: f64,
+    /// Most texels a single lookup read.
+    pub max_texels: u64,
+    /// Texture lookups made.
+    pub lookups: u64,
+    /// Temporal flicker against the ground truth, when more than one frame was rendered.
+    pub flicker: Option<f64>,
+}
+
+/// The whole evaluation, as written to `report.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    /// The scene file.
+    pub scene: String,
+    /// Image size.
+    pub width: usize,
+    /// Image size.
+    pub height: usize,
+    /// Samples per pixel of the filters' renders.
+    pub spp: u32,
+    /// Samples per pixel of the ground truth.
+    pub gt_spp: u32,
+    /// Frames rendered.
+    pub frames: u32,
+    /// Ground truth render time (frame 0), seconds.
+    pub gt_render_s: f64,
+    /// How SSIM and FLIP saw the images.
+    pub tonemap: String,
+    /// Per filter.
+    pub results: Vec<FilterResult>,
+}
+
+/// The RGB channels of a render, 3 floats per pixel.
+pub fn rgb(out: &RenderOutput) -> Vec<f32> {
+    let c = out.channels();
+    out.pixels
+        .chunks_exact(c)
+        .flat_map(|p| [p[0], p[1], p[2]])
+        .collect()
+}
+
+/// Renders `scene` (already set up) with `filter` forced on every texture.
+fn render_with(
+    scene: &mut Scene,
+    accel: &Accel,
+    filter: FilterKind,
+    spp: u32,
+    opts: &EvalOptions,
+) -> RenderOutput {
+    scene.filter_override = Some(filter);
+    scene.film.spp = spp;
+    render(
+        scene,
+        accel,
+        &RenderOptions {
+            threads: opts.threads,
+            aovs: Default::default(),
+            progress: opts.progress,
+        },
+    )
+}
+
+/// Loads a scene for evaluation: box pixel filter, pyramids for `filters` (and bilinear).
+pub fn load_for_evaluation(scene_path: &Path, filters: &[FilterKind]) -> Result<(Scene, Accel)> {
+    let mut scene = Scene::load_with(scene_path, &Overrides::default())?;
+    scene.film.pixel_filter = PixelFilter::Box;
+    for t in &mut scene.textures {
+        for f in filters.iter().copied().chain([FilterKind::Bilinear]) {
+            t.prepare(f);
+        }
+    }
+    let accel = Accel::build(&scene);
+    Ok((scene, accel))
+}
+
+/// Moves the camera of `scene` to dolly frame `k` from `base` (frame 0 is `base` itself).
+pub fn set_frame(scene: &mut Scene, base: &crate::scene::description::CameraSpec, k: u32) {
+    let step = (base.target - base.eye) * (DOLLY_STEP * k as f32);
+    scene.camera_spec.eye = base.eye + step;
+    scene.camera_spec.target = base.target + step;
+    scene.rebuild_camera();
+}
+
+/// Renders frame `k` of `scene` with `filter` at `spp`, as the evaluator does.
+pub fn render_frame(
+    scene: &mut Scene,
+    accel: &Accel,
+    base: &crate::scene::description::CameraSpec,
+    k: u32,
+    filter: FilterKind,
+    spp: u32,
+    threads: Option<usize>,
+) -> RenderOutput {
+    set_frame(scene, base, k);
+    render_with(
+        scene,
+        accel,
+        filter,
+        spp,
+        &EvalOptions {
+            filters: vec![],
+            gt_spp: 0,
+            frames: 1,
+            threads,
+            progress: false,
+        },
+    )
+}
+
+/// Runs the evaluation of `scene_path` into `out_dir` and returns the report.
+pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result<Report> {
+    if opts.filters.is_empty() {
+        return Err(Error::Usage("no filters to evaluate".into()));
+    }
+    std::fs::create_dir_all(out_dir)
+        .map_err(|e| Error::file(out_dir, format!("cannot create the report folder: {e}")))?;
+    let (mut scene, accel) = load_for_evaluation(scene_path, &opts.filters)?;
+    let spp = scene.film.spp;
+    let base = scene.camera_spec;
+    let (w, h) = (scene.film.width as usize, scene.film.height as usize);
+    let frames = opts.frames.max(1);
+    let mut gt_frames: Vec<Vec<f32>> = Vec::new();
+    let mut filter_frames: Vec<Vec<Vec<f32>>> = vec![Vec::new(); opts.filters.len()];
+    let mut first: Vec<(RenderOutput, f64)> = Vec::new();
+    let mut gt_first: Option<(RenderOutput, f64)> = None;
+    for k in 0..frames {
+        set_frame(&mut scene, &base, k);
+        let gt = render_with(&mut scene, &accel, FilterKind::Bilinear, opts.gt_spp, opts);
+        gt_frames.push(rgb(&gt));
+        if frames > 1 {
+            crate::output::write(&gt, &out_dir.join(format!("ground_truth_f{k}.exr")))?;
+        }
+        if k == 0 {
+            let t = gt.stats.wall.as_secs_f64();
+            gt_first = Some((gt, t));
+        }
+        for (i, &f) in opts.filters.iter().enumerate() {
+            let out = render_with(&mut scene, &accel, f, spp, opts);
+            filter_frames[i].push(rgb(&out));
+            if k == 0 {
+                let t = out.stats.wall.as_secs_f64();
+                first.push((out, t));
+            }
+        }
+    }
+    let (gt_out, gt_time) = gt_first.expect("frame 0 rendered");
+    let gt = &gt_frames[0];
+    crate::output::write(&gt_out, &out_dir.join("ground_truth.exr"))?;
+    crate::output::write(&gt_out, &out_dir.join("ground_truth.png"))?;
+    let mut results = Vec::new();
+    for (i, &f) in opts.filters.iter().enumerate() {
+        let (out, time) = &first[i];
+        let img = &filter_frames[i][0];
+        let fl = metrics::flip(gt, img, w, h);
+        let st = out.stats.filters[f as usize];
+        let flicker = (frames > 1).then(|| flicker(&gt_frames, &filter_frames[i]));
+        crate::output::write(out, &out_dir.join(format!("{}.exr", f.name())))?;
+        crate::output::write(out, &out_dir.join(format!("{}.png", f.name())))?;
+        report::write_error_map(
+            &fl.map,
+            w,
+            h,
+            &out_dir.join(format!("{}_flip.png", f.name())),
+        )?;
+        results.push(FilterResult {
+            filter: f.name().into(),
+            rmse: metrics::rmse(gt, img),
+            psnr: metrics::psnr(gt, img),
+            ssim: metrics::ssim(gt, img, w, h),
+            flip_mean: fl.mean,
+            flip_p95: fl.p95,
+            render_s: *time,
+            texels_per_lookup: st.texels_per_lookup(),
+            max_texels: st.max_texels,
+            lookups: st.lookups,
+            flicker,
+        });
+    }
+    let rep = Report {
+        scene: scene_path.display().to_string(),
+        width: w,
+        height: h,
+        spp,
+        gt_spp: opts.gt_spp,
+        frames,
+        gt_render_s: gt_time,
+        tonemap: "clamp to [0, 1], then sRGB encoding (8-bit for FLIP)".into(),
+        results,
+    };
+    report::write_json(&rep, &out_dir.join("report.json"))?;
+    report::write_html(&rep, out_dir)?;
+    Ok(rep)
+}
+
+/// Mean over pixels, channels and frame pairs of |Δt(filter) − Δt(ground truth)|.
+pub fn flicker(gt: &[Vec<f32>], test: &[Vec<f32>]) -> f64 {
+    let mut acc = 0.0f64;
+    let mut n = 0usize;
+    for k in 1..gt.len().min(test.len()) {
+        for i in 0..gt[k].len() {
+            let dg = gt[k][i] - gt[k - 1][i];
+            let dt = test[k][i] - test[k - 1][i];
+            acc += (dt - dg).abs() as f64;
+            n += 1;
+        }
+    }
+    acc / n.max(1) as f64
+}
+
+/// Loads an RGB EXR written by weft (or any RGB EXR) as (width, height, RGB floats).
+pub fn read_rgb_exr(path: &Path) -> Result<(usize, usize, Vec<f32>)> {
+    use exr::prelude::*;
+    let img = read_first_rgba_layer_from_file(
+        path,
+        |res, _| (res.width(), vec![0.0f32; res.width() * res.height() * 3]),
+        |(w, px), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+            let i = (pos.y() * *w + pos.x()) * 3;
+            px[i] = r;
+            px[i + 1] = g;
+            px[i + 2] = b;
+        },
+    )
+    .map_err(|e| crate::error::Error::file(path, format!("cannot read EXR: {e}")))?;
+    let size = img.layer_data.size;
+    Ok((
+        size.width(),
+        size.height(),
+        img.layer_data.channel_data.pixels.1,
+    ))
+}
