@@ -172,3 +172,85 @@ fn obj_and_gltf_render_directly_with_defaults() {
         assert!(out.exists());
     }
 }
+
+/// `weft filters` writes images, FLIP maps, report.json and report.html, and prints a table;
+/// `--frames` adds a flicker figure per filter.
+#[test]
+fn filters_evaluator_writes_its_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/filters/grazing.toml");
+    let out = dir.path().join("rep");
+    let (code, stdout, err) = run_weft(&[
+        "filters",
+        scene,
+        "--out",
+        out.to_str().unwrap(),
+        "--filters",
+        "bilinear,ewa",
+        "--gt-spp",
+        "32",
+        "--frames",
+        "2",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("ewa") && stdout.contains("report:"),
+        "{stdout}"
+    );
+    for f in [
+        "report.json",
+        "report.html",
+        "ground_truth.exr",
+        "ground_truth.png",
+        "ewa.png",
+        "ewa_flip.png",
+        "bilinear.exr",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let json = std::fs::read_to_string(out.join("report.json")).unwrap();
+    for key in [
+        "\"rmse\"",
+        "\"psnr\"",
+        "\"ssim\"",
+        "\"flip_mean\"",
+        "\"flip_p95\"",
+        "\"render_s\"",
+        "\"texels_per_lookup\"",
+        "\"flicker\"",
+    ] {
+        assert!(json.contains(key), "{key} missing from report.json");
+    }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("<svg") && html.contains("ewa_flip.png") && html.contains("tonemapping"));
+}
+
+/// `--stats` prints, per filter used, texels per lookup and pyramid memory.
+#[test]
+fn render_stats_report_texels_and_pyramid_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/filters/grazing.toml");
+    let out = dir.path().join("s.exr");
+    let (code, _, err) = run_weft(&[
+        "render",
+        scene,
+        "-o",
+        out.to_str().unwrap(),
+        "--spp",
+        "1",
+        "--filter",
+        "ewa",
+        "--stats",
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let row = err
+        .lines()
+        .find(|l| l.starts_with("ewa"))
+        .unwrap_or_else(|| panic!("{err}"));
+    let cols: Vec<&str> = row.split_whitespace().collect();
+    let texels: f64 = cols[2].parse().unwrap();
+    assert!(texels > 4.0 && texels < 40.0, "{row}");
+    // The 256² RGBA-float checker's mipmap: 256²·16 B · 4/3 ≈ 1.33 MiB.
+    assert!(row.contains("1.33 MiB"), "{row}");
+}

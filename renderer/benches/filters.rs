@@ -1,0 +1,85 @@
+//! Texture filter cost: ns per lookup for every filter at anisotropy 1, 4 and 16 on a 1024²
+//! texture (texels per lookup printed beside), and the pyramid build time for a 4096² RGBA
+//! texture. `cargo bench -p weft-render --bench filters`; figures in BENCHMARKS.md.
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use glam::{Vec2, Vec4};
+use weft_render::sampling::Rng;
+use weft_render::texture::{
+    FilterKind, FilterStats, Image, ImageTexture, MipMap, UvFootprint, Wrap,
+};
+
+/// A noise texture (hash per texel), so no filter can shortcut.
+fn noise(n: usize) -> Image {
+    let mut img = Image::filled(n, n, Vec4::ONE);
+    let mut r = Rng::new(5, 6);
+    for t in &mut img.texels {
+        *t = Vec4::new(r.next_f32(), r.next_f32(), r.next_f32(), 1.0);
+    }
+    img
+}
+
+/// 4096 footprints with random position and angle, minor axis 2 texels, major `aniso` × that.
+fn footprints(n: usize, aniso: f32) -> Vec<UvFootprint> {
+    let mut r = Rng::new(9, 10);
+    (0..4096)
+        .map(|_| {
+            let a = r.next_f32() * std::f32::consts::TAU;
+            let (s, c) = a.sin_cos();
+            let minor = 2.0 / n as f32;
+            UvFootprint {
+                uv: r.next_2d(),
+                duv_dx: Vec2::new(c, s) * minor * aniso,
+                duv_dy: Vec2::new(-s, c) * minor,
+            }
+        })
+        .collect()
+}
+
+fn lookups(c: &mut Criterion) {
+    let n = 1024;
+    let mut tex = ImageTexture::new(noise(n), Wrap::default(), FilterKind::Ewa, 16.0);
+    tex.prepare(FilterKind::Ewa);
+    tex.prepare(FilterKind::Ripmap);
+    for aniso in [1.0f32, 4.0, 16.0] {
+        let fps = footprints(n, aniso);
+        let mut g = c.benchmark_group(format!("lookup/aniso{aniso}"));
+        g.throughput(Throughput::Elements(fps.len() as u64));
+        for name in FilterKind::NAMES {
+            let kind: FilterKind = name.parse().unwrap();
+            let mut stats = FilterStats::default();
+            let mut rng = Rng::new(1, 1);
+            for fp in &fps {
+                tex.lookup(fp, kind, rng.next_4d(), &mut stats);
+            }
+            eprintln!(
+                "aniso {aniso:>2}: {name:<10} {:.2} texels/lookup",
+                stats.texels_per_lookup()
+            );
+            g.bench_function(name, |b| {
+                b.iter(|| {
+                    let mut s = FilterStats::default();
+                    let mut acc = Vec4::ZERO;
+                    for fp in &fps {
+                        acc += tex.lookup(fp, kind, Vec4::splat(0.37), &mut s);
+                    }
+                    acc
+                })
+            });
+        }
+        g.finish();
+    }
+}
+
+fn pyramid(c: &mut Criterion) {
+    let img = noise(4096);
+    let mut g = c.benchmark_group("pyramid");
+    g.sample_size(10);
+    g.bench_function("mipmap_4096_rgba_lanczos3", |b| {
+        b.iter(|| MipMap::build(&img, Wrap::default()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, lookups, pyramid);
+criterion_main!(benches);
