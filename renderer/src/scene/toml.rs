@@ -13,7 +13,6 @@ use glam::{Mat4, Vec3};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use toml::Spanned;
 
 /// Largest accepted image side, in pixels.
@@ -79,7 +78,8 @@ enum WrapT {
 struct TextureT {
     #[serde(rename = "type")]
     kind: Option<String>,
-    path: String,
+    path: Option<String>,
+    size: Option<u32>,
     color_space: Option<ColorSpace>,
     wrap: Option<WrapT>,
     filter: Option<FilterKind>,
@@ -372,33 +372,45 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
     for (name, t) in &f.textures {
         let tt = t.get_ref();
         let table = format!("[textures.{name}]");
-        if let Some(k) = &tt.kind {
-            if k != "image" {
-                return Err(ctx.at(
-                    t,
-                    format!("{table}: unknown texture type `{k}`, expected image"),
-                ));
-            }
-        }
-        let image = Image::load(&ctx.resolve(&tt.path), tt.color_space)?;
-        let wrap = match tt.wrap {
-            None => Wrap::default(),
-            Some(WrapT::Both(m)) => Wrap::both(m),
-            Some(WrapT::PerAxis([u, v])) => Wrap { u, v },
-        };
         let max_anisotropy = tt.max_anisotropy.unwrap_or(16.0);
         if !(max_anisotropy >= 1.0 && max_anisotropy.is_finite()) {
             return Err(ctx.at(t, format!("{table}: max_anisotropy must be ≥ 1")));
         }
+        let filter = tt.filter.unwrap_or_default();
+        let set = [
+            ("path", tt.path.is_some()),
+            ("size", tt.size.is_some()),
+            ("color_space", tt.color_space.is_some()),
+        ];
+        let texture = match tt.kind.as_deref().unwrap_or("image") {
+            "image" => {
+                only(ctx, t, &table, "image", &set, &["path", "color_space"])?;
+                let path = require(ctx, t, &table, "path", tt.path.as_deref())?;
+                let image = Image::load(&ctx.resolve(path), tt.color_space)?;
+                let wrap = match tt.wrap {
+                    None => Wrap::default(),
+                    Some(WrapT::Both(m)) => Wrap::both(m),
+                    Some(WrapT::PerAxis([u, v])) => Wrap { u, v },
+                };
+                ImageTexture::new(image, wrap, filter, max_anisotropy)
+            }
+            "levels" => {
+                only(ctx, t, &table, "levels", &set, &["size"])?;
+                let size = tt.size.unwrap_or(1024);
+                if !(1..=MAX_SIDE).contains(&size) {
+                    return Err(ctx.at(t, format!("{table}: size must be in 1..={MAX_SIDE}")));
+                }
+                ImageTexture::level_markers(size as usize, filter, max_anisotropy)
+            }
+            k => {
+                return Err(ctx.at(
+                    t,
+                    format!("{table}: unknown texture type `{k}`, expected image or levels"),
+                ));
+            }
+        };
         texture_index.insert(name.clone(), d.textures.len());
-        d.textures.push(ImageTexture {
-            image: Arc::new(image),
-            wrap,
-            filter: tt.filter.unwrap_or_default(),
-            max_anisotropy,
-            mip: None,
-            rip: None,
-        });
+        d.textures.push(texture);
     }
 
     let mut material_index = BTreeMap::new();

@@ -73,6 +73,20 @@ impl ImageTexture {
         }
     }
 
+    /// A level-marker texture (see [`MipMap::level_markers`]) of `size` × `size` texels.
+    pub fn level_markers(size: usize, filter: FilterKind, max_anisotropy: f32) -> Self {
+        let mip = MipMap::level_markers(size);
+        let image = mip.levels[0].clone();
+        ImageTexture {
+            image: Arc::new(image),
+            wrap: Wrap::default(),
+            filter,
+            max_anisotropy,
+            mip: Some(Arc::new(mip)),
+            rip: Some(Arc::new(RipMap::level_markers(size))),
+        }
+    }
+
     /// Bytes held by the pyramids (level 0 included in each, as it is stored in each).
     pub fn pyramid_bytes(&self) -> usize {
         self.mip.as_ref().map_or(0, |m| m.memory_bytes())

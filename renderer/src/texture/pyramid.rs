@@ -139,6 +139,55 @@ impl MipMap {
     }
 }
 
+/// Colour of level `k` of `n` in a level-marker pyramid: red = k / (n − 1), so that linear
+/// blending between levels keeps the fractional level readable; green = 1 − red; blue
+/// alternates so neighbouring levels stand apart on screen.
+pub fn level_marker_color(k: usize, n: usize) -> glam::Vec4 {
+    let r = k as f32 / (n.max(2) - 1) as f32;
+    glam::Vec4::new(r, 1.0 - r, (k % 2) as f32, 1.0)
+}
+
+/// The level a lookup of a level-marker texture read, from its red channel.
+pub fn level_from_marker(c: glam::Vec4, n: usize) -> f32 {
+    c.x * (n.max(2) - 1) as f32
+}
+
+impl MipMap {
+    /// A `size` × `size` pyramid whose level k is the constant [`level_marker_color`]: shows
+    /// which level each lookup reads (OpenImageIO's `testtex --filtertest` idea).
+    pub fn level_markers(size: usize) -> Self {
+        let n = level_count(size, size);
+        let mut levels = Vec::with_capacity(n);
+        let mut side = size;
+        for k in 0..n {
+            levels.push(Image::filled(side, side, level_marker_color(k, n)));
+            side = next_side(side);
+        }
+        MipMap { levels }
+    }
+}
+
+impl RipMap {
+    /// The ripmap counterpart of [`MipMap::level_markers`]: level (i, j) has the colour of
+    /// level min(i, j), the finer of its two reductions.
+    pub fn level_markers(size: usize) -> Self {
+        let n = level_count(size, size);
+        let mut levels = Vec::with_capacity(n * n);
+        let sides: Vec<usize> =
+            std::iter::successors(Some(size), |&s| (s > 1).then(|| next_side(s))).collect();
+        for (j, &h) in sides.iter().enumerate() {
+            for (i, &w) in sides.iter().enumerate() {
+                levels.push(Image::filled(w, h, level_marker_color(i.min(j), n)));
+            }
+        }
+        RipMap {
+            nu: sides.len(),
+            nv: sides.len(),
+            levels,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
