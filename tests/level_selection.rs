@@ -42,22 +42,27 @@ fn each_filter_reads_the_level_its_footprint_calls_for() {
                 (tri - want_tri).abs() < 0.05,
                 "trilinear e={e} a={a}: {tri} vs {want_tri}"
             );
-            for k in [FilterKind::Ewa, FilterKind::Aniso] {
-                let got = level_read(&t, k, &fp, Vec4::ZERO);
-                assert!(
-                    (got - want_aniso).abs() < 0.05,
-                    "{k:?} e={e} a={a}: {got} vs {want_aniso}"
-                );
-            }
-            // Stochastic picks one of the two levels; on average, the same level as EWA.
+            let got = level_read(&t, FilterKind::Aniso, &fp, Vec4::ZERO);
+            assert!(
+                (got - want_aniso).abs() < 0.05,
+                "aniso e={e} a={a}: {got} vs {want_aniso}"
+            );
+            // EWA reads LEVEL_BIAS levels coarser, leaving part of the minor axis to the pyramid.
+            let want_ewa = want_aniso + weft_render::texture::ewa::LEVEL_BIAS;
+            let got = level_read(&t, FilterKind::Ewa, &fp, Vec4::ZERO);
+            assert!(
+                (got - want_ewa).abs() < 0.05,
+                "ewa e={e} a={a}: {got} vs {want_ewa}"
+            );
+            // Stochastic picks one of EWA's two levels; on average, EWA's level.
             let mut rng = weft_render::sampling::Rng::new(a as u64, e as u64);
             let mean: f32 = (0..400)
                 .map(|_| level_read(&t, FilterKind::Stochastic, &fp, rng.next_4d()))
                 .sum::<f32>()
                 / 400.0;
             assert!(
-                (mean - want_aniso).abs() < 0.1,
-                "stochastic e={e} a={a}: {mean} vs {want_aniso}"
+                (mean - want_ewa).abs() < 0.1,
+                "stochastic e={e} a={a}: {mean} vs {want_ewa}"
             );
             for k in [FilterKind::Point, FilterKind::Bilinear] {
                 assert_eq!(

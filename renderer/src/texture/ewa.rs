@@ -1,7 +1,9 @@
 //! Elliptical weighted average (Greene & Heckbert 1986; Heckbert 1989): a Gaussian over the
 //! footprint ellipse, evaluated on the two mipmap levels around the minor axis's level and
 //! blended. Eccentricity is clamped at `max_anisotropy` (the minor axis grows), which bounds
-//! the texels read; weights come from a lookup table indexed by r².
+//! the texels read; weights come from a lookup table indexed by r². The level is chosen
+//! [`LEVEL_BIAS`] levels coarser than Heckbert's, and magnified footprints (smaller than a
+//! texel in every direction) are reconstructed bilinearly.
 
 use super::ellipse::Ellipse;
 use super::pyramid::{level_of, MipMap};
@@ -112,9 +114,18 @@ pub fn ewa_level(img: &Image, wrap: Wrap, c: Vec2, major: Vec2, minor: Vec2) -> 
     }
 }
 
+/// How many levels coarser than the one where the minor semi-axis spans one texel EWA reads.
+///
+/// Part of the filtering across the minor axis is left to the Lanczos pyramid. Measured on
+/// the three texture-filter scenes (RMSE against their 4096-spp ground truths) and the
+/// anisotropy-16 benchmark (texels per lookup): bias 0 gave 0.0212 / 0.0412 / 0.0432 at 109
+/// texels; 1.5 gives 0.0213 / 0.0398 / 0.0419 at 38 texels; 2 reaches 16 texels but loses
+/// 10% on the mirror scene. 1.5 is the best quality per texel read of the three.
+pub const LEVEL_BIAS: f32 = 1.5;
+
 /// The continuous level EWA uses for ellipse `e` on `mip`.
 pub fn ewa_level_of(e: &Ellipse, mip: &MipMap) -> f32 {
-    level_of(e.minor_len(), mip.levels.len())
+    level_of(e.minor_len() * LEVEL_BIAS.exp2(), mip.levels.len())
 }
 
 impl TextureFilter for Ewa {
@@ -129,6 +140,11 @@ impl TextureFilter for Ewa {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         };
         let e = Ellipse::from_footprint(fp, tex.image.width, tex.image.height, tex.max_anisotropy);
+        // Magnification (the whole ellipse within a texel): only reconstruction is left to do,
+        // and a Gaussian at least a texel wide would just blur.
+        if e.major_len() < 1.0 {
+            return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
+        }
         let level = ewa_level_of(&e, mip);
         let l0 = level.floor() as usize;
         let f = level - l0 as f32;
