@@ -28,6 +28,76 @@ pub enum Command {
     /// Evaluate texture filters against a ground truth: images, FLIP maps, report.json and
     /// report.html (RMSE, PSNR, SSIM, FLIP, time, texels per lookup, flicker).
     Filters(FiltersArgs),
+    /// Filter a list of footprints on one texture, for side-by-side comparisons with other
+    /// texture systems: reads CSV rows `u,v,dudx,dvdx,dudy,dvdy`, writes `r,g,b,texels`.
+    Lookup(LookupArgs),
+}
+
+/// Arguments of `weft lookup`.
+#[derive(clap::Args, Debug)]
+pub struct LookupArgs {
+    /// The texture (PNG, JPEG, TGA, HDR or EXR; 8-bit images are sRGB-decoded).
+    pub texture: PathBuf,
+    /// CSV of footprints, one per line: u,v,dudx,dvdx,dudy,dvdy (uv with v = 0 at the bottom).
+    #[arg(long)]
+    pub footprints: PathBuf,
+    /// Filter: point, bilinear, trilinear, ripmap, aniso, ewa or stochastic.
+    #[arg(long, value_parser = |s: &str| s.parse::<FilterKind>())]
+    pub filter: FilterKind,
+    /// Cap on footprint eccentricity.
+    #[arg(long, default_value_t = 16.0)]
+    pub max_anisotropy: f32,
+    /// Output CSV (r,g,b,texels per line).
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+/// Runs `weft lookup`.
+pub fn run_lookup(a: &LookupArgs) -> Result<(), Error> {
+    use crate::texture::{FilterStats, Image, ImageTexture, UvFootprint, Wrap};
+    let img = Image::load(&a.texture, None)?;
+    let mut tex = ImageTexture::new(img, Wrap::default(), a.filter, a.max_anisotropy.max(1.0));
+    tex.prepare(a.filter);
+    let text = std::fs::read_to_string(&a.footprints)
+        .map_err(|e| Error::file(&a.footprints, format!("cannot read: {e}")))?;
+    let mut out = String::new();
+    let mut rng = crate::sampling::Rng::new(0, 0);
+    for (i, line) in text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+    {
+        let v: Vec<f32> = line
+            .split(',')
+            .map(|x| x.trim().parse::<f32>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| Error::At {
+                file: a.footprints.clone(),
+                line: i + 1,
+                col: 1,
+                msg: "expected six numbers u,v,dudx,dvdx,dudy,dvdy".into(),
+            })?;
+        if v.len() != 6 {
+            return Err(Error::At {
+                file: a.footprints.clone(),
+                line: i + 1,
+                col: 1,
+                msg: format!("expected 6 numbers, got {}", v.len()),
+            });
+        }
+        let fp = UvFootprint {
+            uv: glam::Vec2::new(v[0], v[1]),
+            duv_dx: glam::Vec2::new(v[2], v[3]),
+            duv_dy: glam::Vec2::new(v[4], v[5]),
+        };
+        let mut st = FilterStats::default();
+        let c = tex.lookup(&fp, a.filter, rng.next_4d(), &mut st);
+        out += &format!("{},{},{},{}\n", c.x, c.y, c.z, st.texels);
+    }
+    let tmp = a.output.with_extension("tmp");
+    std::fs::write(&tmp, out)
+        .and_then(|_| std::fs::rename(&tmp, &a.output))
+        .map_err(|e| Error::file(&a.output, format!("cannot write: {e}")))
 }
 
 /// Arguments of `weft filters`.
@@ -257,6 +327,7 @@ pub fn main() -> i32 {
     let r = match &cli.command {
         Command::Render(a) => run_render(a),
         Command::Filters(a) => run_filters(a),
+        Command::Lookup(a) => run_lookup(a),
     };
     match r {
         Ok(()) => 0,

@@ -1,9 +1,8 @@
 //! Elliptical weighted average (Greene & Heckbert 1986; Heckbert 1989): a Gaussian over the
 //! footprint ellipse, evaluated on the two mipmap levels around the minor axis's level and
 //! blended. Eccentricity is clamped at `max_anisotropy` (the minor axis grows), which bounds
-//! the texels read; weights come from a lookup table indexed by r². The level is chosen
-//! [`LEVEL_BIAS`] levels coarser than Heckbert's, and magnified footprints (smaller than a
-//! texel in every direction) are reconstructed bilinearly.
+//! the texels read; weights come from a lookup table indexed by r². Magnified footprints
+//! (smaller than a texel in every direction) are reconstructed bilinearly.
 
 use super::ellipse::Ellipse;
 use super::pyramid::{level_of, MipMap};
@@ -116,12 +115,14 @@ pub fn ewa_level(img: &Image, wrap: Wrap, c: Vec2, major: Vec2, minor: Vec2) -> 
 
 /// How many levels coarser than the one where the minor semi-axis spans one texel EWA reads.
 ///
-/// Part of the filtering across the minor axis is left to the Lanczos pyramid. Measured on
-/// the three texture-filter scenes (RMSE against their 4096-spp ground truths) and the
-/// anisotropy-16 benchmark (texels per lookup): bias 0 gave 0.0212 / 0.0412 / 0.0432 at 109
-/// texels; 1.5 gives 0.0213 / 0.0398 / 0.0419 at 38 texels; 2 reaches 16 texels but loses
-/// 10% on the mirror scene. 1.5 is the best quality per texel read of the three.
-pub const LEVEL_BIAS: f32 = 1.5;
+/// Zero: Heckbert's choice. Measured against the exactly integrated ellipse
+/// (`renderer/benches/compare_oiio.py`, minor semi-axis 2 texels), bias 0 gives mean errors
+/// 0.0225 / 0.0068 / 0.0030 at eccentricity 1 / 4 / 16 reading 5 / 36 / 106 texels; bias 0.5
+/// gives 0.041 / 0.014 / 0.0045 at 6 / 19 / 75 texels, and 1.5 reaches 38 texels at
+/// eccentricity 16 but over-blurs isotropic footprints (0.105). On the 16-spp filter scenes
+/// the extra blur of a positive bias lowers RMSE slightly (it trades aliasing variance for
+/// bias), but a filter should compute its kernel, so fidelity wins.
+pub const LEVEL_BIAS: f32 = 0.0;
 
 /// The continuous level EWA uses for ellipse `e` on `mip`.
 pub fn ewa_level_of(e: &Ellipse, mip: &MipMap) -> f32 {

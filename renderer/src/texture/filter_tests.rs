@@ -90,7 +90,7 @@ fn ewa_reads_a_bounded_number_of_texels_at_anisotropy_16() {
         let fp = fp_texels(256, 256, 100.3, 77.7, major, minor);
         t.lookup(&fp, FilterKind::Ewa, Vec4::ZERO, &mut s);
     }
-    assert!(s.texels_per_lookup() < 45.0, "{}", s.texels_per_lookup());
+    assert!(s.texels_per_lookup() < 130.0, "{}", s.texels_per_lookup());
     assert_eq!(s.clamped, 0);
 }
 
