@@ -105,7 +105,7 @@ pub fn write_html(r: &Report, dir: &Path) -> Result<()> {
           table{border-collapse:collapse}td,th{padding:4px 10px;border-bottom:1px solid #ddd;text-align:right}\
           th:first-child,td:first-child{text-align:left}.grid{display:flex;flex-wrap:wrap;gap:16px}\
           figure{margin:0}figcaption{font-size:13px;text-align:center}img{image-rendering:pixelated;width:384px}\
-          .plots{display:flex;gap:24px;flex-wrap:wrap}</style></head><body>";
+          .plots{display:flex;gap:24px;flex-wrap:wrap}table.imgs td{border:none;text-align:center;font-size:13px;vertical-align:top}</style></head><body>";
     h += &format!(
         "<h1>Texture filters on {}</h1><p>{}×{} pixels; filters at {} spp, ground truth at {} spp (box pixel filter, bilinear level-0 lookups: the texture integrated over each pixel){}. SSIM and FLIP see the images after tonemapping: {}. RMSE and PSNR (peak 1) are on linear values.</p>",
         esc(&r.scene),
@@ -133,13 +133,14 @@ pub fn write_html(r: &Report, dir: &Path) -> Result<()> {
         |x| x.texels_per_lookup,
         |x| x.flip_mean,
     );
-    h += "</div><h2>Images</h2><div class=\"grid\"><figure><img src=\"ground_truth.png\" alt=\"ground truth\"><figcaption>ground truth</figcaption></figure></div>";
+    h += "</div><h2>Images</h2><p>Each row: the ground truth, the filter's render, and its FLIP error map. Click an image to open it at full size.</p><table class=\"imgs\">";
     for x in &r.results {
         h += &format!(
-            "<h3>{0}</h3><div class=\"grid\"><figure><img src=\"{0}.png\" alt=\"{0}\"><figcaption>{0}</figcaption></figure><figure><img src=\"{0}_flip.png\" alt=\"{0} FLIP error\"><figcaption>FLIP error (magma: black 0, yellow 1), mean {1:.4}</figcaption></figure></div>",
-            x.filter, x.flip_mean
+            "<tr><td><a href=\"ground_truth.png\"><img src=\"ground_truth.png\" alt=\"ground truth\"></a><div>ground truth</div></td><td><a href=\"{0}.png\"><img src=\"{0}.png\" alt=\"{0}\"></a><div><b>{0}</b>: RMSE {2:.5}, {3:.1} texels/lookup</div></td><td><a href=\"{0}_flip.png\"><img src=\"{0}_flip.png\" alt=\"{0} FLIP error\"></a><div>FLIP (magma: black 0, yellow 1), mean {1:.4}</div></td></tr>",
+            x.filter, x.flip_mean, x.rmse, x.texels_per_lookup
         );
     }
+    h += "</table>";
     h += "</body></html>\n";
     write_atomic(&dir.join("report.html"), h.as_bytes())
 }
