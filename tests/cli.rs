@@ -254,3 +254,73 @@ fn render_stats_report_texels_and_pyramid_memory() {
     // The 256² RGBA-float checker's mipmap: 256²·16 B · 4/3 ≈ 1.33 MiB.
     assert!(row.contains("1.33 MiB"), "{row}");
 }
+
+/// `weft export mitsuba` writes scene.xml with the conventions that keep the two renderers
+/// comparable, and every file it refers to.
+#[test]
+fn mitsuba_export_keeps_the_conventions() {
+    let dir = tempfile::tempdir().unwrap();
+    for (scene, filter) in [("default.toml", "gaussian"), ("cornell.toml", "box")] {
+        let out = dir.path().join(scene);
+        let path = format!("{}/scenes/{scene}", env!("CARGO_MANIFEST_DIR"));
+        let (code, _, err) = run_weft(&["export", "mitsuba", &path, out.to_str().unwrap()]);
+        assert_eq!(code, 0, "{err}");
+        let xml = std::fs::read_to_string(out.join("scene.xml")).unwrap();
+        for want in [
+            "component_format\" value=\"float32\"",
+            &format!("<rfilter type=\"{filter}\"/>"),
+            "fov_axis",
+            "<bsdf type=\"twosided\">",
+        ] {
+            assert!(xml.contains(want), "{scene}: `{want}` missing");
+        }
+        // Every referenced file exists.
+        for part in xml.split("name=\"filename\" value=\"").skip(1) {
+            let file = part.split('"').next().unwrap();
+            assert!(out.join(file).exists(), "{scene}: {file} missing");
+        }
+    }
+    let cornell = std::fs::read_to_string(dir.path().join("cornell.toml/scene.xml")).unwrap();
+    assert_eq!(cornell.matches("<emitter type=\"area\">").count(), 1);
+    assert!(cornell.contains("max_depth\" value=\"8\""));
+    let default = std::fs::read_to_string(dir.path().join("default.toml/scene.xml")).unwrap();
+    assert!(
+        default.contains("int_ior\" value=\"1.5\"") && default.contains("ext_ior\" value=\"1\"")
+    );
+    assert!(
+        default.contains("filter_type\" value=\"bilinear\""),
+        "non-Mitsuba filters export as bilinear"
+    );
+    // The checker is baked to a linear EXR of its own size; the floor keeps its 2 triangles.
+    let img =
+        exr::prelude::read_all_flat_layers_from_file(dir.path().join("default.toml/texture0.exr"))
+            .unwrap();
+    assert_eq!(
+        (
+            img.layer_data[0].size.width(),
+            img.layer_data[0].size.height()
+        ),
+        (256, 256)
+    );
+    let obj = std::fs::read_to_string(dir.path().join("default.toml/mesh0.obj")).unwrap();
+    assert_eq!(obj.lines().filter(|l| l.starts_with("f ")).count(), 2);
+    assert!(
+        obj.contains("vt 30 30"),
+        "uvs written as weft has them (Mitsuba flips OBJ v itself)"
+    );
+    // `--filter point` exports nearest lookups.
+    let out = dir.path().join("point");
+    let path = format!("{}/scenes/default.toml", env!("CARGO_MANIFEST_DIR"));
+    let (code, _, _) = run_weft(&[
+        "export",
+        "mitsuba",
+        &path,
+        out.to_str().unwrap(),
+        "--filter",
+        "point",
+    ]);
+    assert_eq!(code, 0);
+    assert!(std::fs::read_to_string(out.join("scene.xml"))
+        .unwrap()
+        .contains("filter_type\" value=\"nearest\""));
+}

@@ -31,6 +31,24 @@ pub enum Command {
     /// Filter a list of footprints on one texture, for side-by-side comparisons with other
     /// texture systems: reads CSV rows `u,v,dudx,dvdx,dudy,dvdy`, writes `r,g,b,texels`.
     Lookup(LookupArgs),
+    /// Export a scene for another renderer: `weft export mitsuba SCENE DIR` writes
+    /// DIR/scene.xml for Mitsuba 3 with its meshes (OBJ) and textures (EXR).
+    Export(ExportArgs),
+}
+
+/// Arguments of `weft export`.
+#[derive(clap::Args, Debug)]
+pub struct ExportArgs {
+    /// Target renderer: mitsuba (Mitsuba 3.x).
+    #[arg(value_parser = ["mitsuba"])]
+    pub format: String,
+    /// Scene file (as for `weft render`).
+    pub scene: PathBuf,
+    /// Folder to write scene.xml and its assets into (created if missing).
+    pub dir: PathBuf,
+    /// Texture filter to export for every texture (as `weft render --filter`).
+    #[arg(long, value_parser = |s: &str| s.parse::<FilterKind>())]
+    pub filter: Option<FilterKind>,
 }
 
 /// Arguments of `weft lookup`.
@@ -328,6 +346,14 @@ pub fn main() -> i32 {
         Command::Render(a) => run_render(a),
         Command::Filters(a) => run_filters(a),
         Command::Lookup(a) => run_lookup(a),
+        Command::Export(a) => Scene::load_with(
+            &a.scene,
+            &Overrides {
+                filter: a.filter,
+                ..Default::default()
+            },
+        )
+        .and_then(|scene| crate::export::mitsuba::export(&scene, &a.dir)),
     };
     match r {
         Ok(()) => 0,

@@ -10,6 +10,7 @@ pub mod camera;
 pub mod cli;
 pub mod error;
 pub mod evaluate;
+pub mod export;
 pub mod film;
 pub mod geometry;
 pub mod integrator;

@@ -67,6 +67,16 @@ impl EnvMapLight {
         }
     }
 
+    /// The map's texels (linear, row 0 = straight up).
+    pub fn image(&self) -> &Image {
+        &self.image
+    }
+
+    /// The factor the map's radiance is multiplied by.
+    pub fn scale(&self) -> f32 {
+        self.scale
+    }
+
     /// Radiance arriving from direction `d` (pointing away from the scene).
     pub fn eval(&self, d: Vec3) -> Vec3 {
         let uv = direction_to_uv(d);

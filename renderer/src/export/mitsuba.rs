@@ -1,0 +1,212 @@
+//! `weft export mitsuba`: writes a Mitsuba 3 scene (`scene.xml`) and every asset it needs,
+//! keeping weft's conventions where Mitsuba's defaults differ:
+//!
+//! - meshes are written as OBJ with weft's uvs; Mitsuba's OBJ loader flips v
+//!   (`flip_tex_coords`, default true), which maps OBJ's bottom-row v = 0 onto its top-row
+//!   image convention, so both renderers see the same texel;
+//! - textures are baked to linear float EXR (`raw` is irrelevant for float images), so sRGB
+//!   decoding and everything weft computed are identical; filters other than `point` export as
+//!   `bilinear`, which is what ground truths are made with;
+//! - the film is `hdrfilm` with `float32` components (Mitsuba's default is float16) and the
+//!   scene's pixel filter (Mitsuba's default is Gaussian);
+//! - `fov_axis` is written explicitly; diffuse and mirror are wrapped in `twosided` (weft's are
+//!   two-sided, Mitsuba's one-sided); dielectrics get `ext_ior` = 1 (vacuum, weft's outside);
+//! - area emitters stay one-sided, on the counter-clockwise side, as in both renderers;
+//! - `direct` exports as `path` with `max_depth` 2 (the same estimator), `albedo` as the `aov`
+//!   integrator's `albedo`.
+
+use crate::error::{Error, Result};
+use crate::light::Light;
+use crate::output;
+use crate::render::RenderOutput;
+use crate::scene::{IntegratorKind, Material, Mesh, PixelFilter, Scene, Spectrum};
+use crate::texture::{FilterKind, Image};
+use glam::Vec3;
+use std::fmt::Write as _;
+use std::path::Path;
+
+fn rgb(v: Vec3) -> String {
+    format!("{}, {}, {}", v.x, v.y, v.z)
+}
+
+fn vec_attrs(v: Vec3) -> String {
+    format!("x=\"{}\" y=\"{}\" z=\"{}\"", v.x, v.y, v.z)
+}
+
+/// Writes `img` (linear RGB) as a float EXR at `path`.
+fn write_exr(img: &Image, path: &Path) -> Result<()> {
+    let out = RenderOutput {
+        width: img.width,
+        height: img.height,
+        aovs: Default::default(),
+        pixels: img.texels.iter().flat_map(|t| [t.x, t.y, t.z]).collect(),
+        stats: Default::default(),
+    };
+    output::write(&out, path)
+}
+
+/// Writes `mesh` as an OBJ at `path` (positions, uvs and normals when present).
+fn write_obj(mesh: &Mesh, path: &Path) -> Result<()> {
+    let mut s = String::with_capacity(mesh.positions.len() * 40);
+    for p in &mesh.positions {
+        let _ = writeln!(s, "v {} {} {}", p.x, p.y, p.z);
+    }
+    for t in &mesh.uvs {
+        let _ = writeln!(s, "vt {} {}", t.x, t.y);
+    }
+    for n in &mesh.normals {
+        let _ = writeln!(s, "vn {} {} {}", n.x, n.y, n.z);
+    }
+    let (has_t, has_n) = (!mesh.uvs.is_empty(), !mesh.normals.is_empty());
+    for tri in &mesh.indices {
+        s.push('f');
+        for &i in tri {
+            let i = i + 1;
+            let _ = match (has_t, has_n) {
+                (true, true) => write!(s, " {i}/{i}/{i}"),
+                (true, false) => write!(s, " {i}/{i}"),
+                (false, true) => write!(s, " {i}//{i}"),
+                (false, false) => write!(s, " {i}"),
+            };
+        }
+        s.push('\n');
+    }
+    std::fs::write(path, s).map_err(|e| Error::file(path, format!("cannot write: {e}")))
+}
+
+fn bsdf_xml(scene: &Scene, m: &Material) -> String {
+    match m {
+        Material::Diffuse { albedo: Spectrum::Constant(c) } => format!(
+            "<bsdf type=\"twosided\"><bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf></bsdf>",
+            rgb(*c)
+        ),
+        Material::Diffuse { albedo: Spectrum::Texture(i) } => {
+            let t = &scene.textures[*i];
+            let kind = scene.filter_override.unwrap_or(t.filter);
+            let filter = if kind == FilterKind::Point { "nearest" } else { "bilinear" };
+            let wrap = match t.wrap.u {
+                crate::texture::WrapMode::Repeat => "repeat",
+                crate::texture::WrapMode::Clamp => "clamp",
+                crate::texture::WrapMode::Mirror => "mirror",
+            };
+            format!(
+                "<bsdf type=\"twosided\"><bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\">\
+                 <string name=\"filename\" value=\"texture{i}.exr\"/><string name=\"filter_type\" value=\"{filter}\"/>\
+                 <string name=\"wrap_mode\" value=\"{wrap}\"/></texture></bsdf></bsdf>"
+            )
+        }
+        Material::Mirror { reflectance } => format!(
+            "<bsdf type=\"twosided\"><bsdf type=\"conductor\"><string name=\"material\" value=\"none\"/>\
+             <rgb name=\"specular_reflectance\" value=\"{}\"/></bsdf></bsdf>",
+            rgb(*reflectance)
+        ),
+        Material::Dielectric { ior } => format!(
+            "<bsdf type=\"dielectric\"><float name=\"int_ior\" value=\"{ior}\"/><float name=\"ext_ior\" value=\"1\"/></bsdf>"
+        ),
+    }
+}
+
+/// Writes `scene` for Mitsuba 3 into `dir`: `scene.xml`, `meshK.obj`, `textureK.exr`, `envmap.exr`.
+pub fn export(scene: &Scene, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::file(dir, format!("cannot create: {e}")))?;
+    let mut x = String::from("<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<!-- written by weft export mitsuba -->\n<scene version=\"3.0.0\">\n");
+    let integ = match scene.integrator.kind {
+        IntegratorKind::Albedo => {
+            "<integrator type=\"aov\"><string name=\"aovs\" value=\"albedo:albedo\"/></integrator>"
+                .to_string()
+        }
+        IntegratorKind::Direct => {
+            "<integrator type=\"path\"><integer name=\"max_depth\" value=\"2\"/></integrator>"
+                .to_string()
+        }
+        IntegratorKind::Path => format!(
+            "<integrator type=\"path\"><integer name=\"max_depth\" value=\"{}\"/></integrator>",
+            scene.integrator.max_depth
+        ),
+    };
+    let _ = writeln!(x, "  {integ}");
+    let c = &scene.camera_spec;
+    let axis = match c.fov_axis {
+        crate::camera::FovAxis::X => "x",
+        crate::camera::FovAxis::Y => "y",
+    };
+    let rfilter = match scene.film.pixel_filter {
+        PixelFilter::Box => "box",
+        PixelFilter::Gaussian => "gaussian",
+    };
+    let _ = writeln!(
+        x,
+        "  <sensor type=\"perspective\">\n    <float name=\"fov\" value=\"{}\"/><string name=\"fov_axis\" value=\"{axis}\"/>\n    \
+         <transform name=\"to_world\"><lookat origin=\"{}\" target=\"{}\" up=\"{}\"/></transform>\n    \
+         <sampler type=\"independent\"><integer name=\"sample_count\" value=\"{}\"/><integer name=\"seed\" value=\"{}\"/></sampler>\n    \
+         <film type=\"hdrfilm\"><integer name=\"width\" value=\"{}\"/><integer name=\"height\" value=\"{}\"/>\
+         <string name=\"pixel_format\" value=\"rgb\"/><string name=\"component_format\" value=\"float32\"/><rfilter type=\"{rfilter}\"/></film>\n  </sensor>",
+        c.fov, rgb(c.eye), rgb(c.target), rgb(c.up), scene.film.spp, scene.film.seed % (1 << 31), scene.film.width, scene.film.height
+    );
+    for (i, t) in scene.textures.iter().enumerate() {
+        let used = scene
+            .materials
+            .iter()
+            .any(|m| matches!(m, Material::Diffuse { albedo: Spectrum::Texture(j) } if *j == i));
+        if used {
+            write_exr(&t.image, &dir.join(format!("texture{i}.exr")))?;
+        }
+    }
+    for (i, m) in scene.meshes.iter().enumerate() {
+        write_obj(m, &dir.join(format!("mesh{i}.obj")))?;
+        let emit = m.emission.map_or(String::new(), |e| {
+            format!(
+                "<emitter type=\"area\"><rgb name=\"radiance\" value=\"{}\"/></emitter>",
+                rgb(e)
+            )
+        });
+        let _ = writeln!(
+            x,
+            "  <shape type=\"obj\"><string name=\"filename\" value=\"mesh{i}.obj\"/>{}{emit}</shape>",
+            bsdf_xml(scene, &scene.materials[m.material])
+        );
+    }
+    for s in &scene.spheres {
+        let emit = s.emission.map_or(String::new(), |e| {
+            format!(
+                "<emitter type=\"area\"><rgb name=\"radiance\" value=\"{}\"/></emitter>",
+                rgb(e)
+            )
+        });
+        let _ = writeln!(
+            x,
+            "  <shape type=\"sphere\"><point name=\"center\" {}/><float name=\"radius\" value=\"{}\"/>{}{emit}</shape>",
+            vec_attrs(s.center),
+            s.radius,
+            bsdf_xml(scene, &scene.materials[s.material])
+        );
+    }
+    for l in &scene.lights {
+        match l {
+            Light::Point(p) => {
+                let _ = writeln!(x, "  <emitter type=\"point\"><point name=\"position\" {}/><rgb name=\"intensity\" value=\"{}\"/></emitter>", vec_attrs(p.position), rgb(p.intensity));
+            }
+            Light::Directional(d) => {
+                let _ = writeln!(x, "  <emitter type=\"directional\"><vector name=\"direction\" {}/><rgb name=\"irradiance\" value=\"{}\"/></emitter>", vec_attrs(d.direction), rgb(d.irradiance));
+            }
+            Light::Constant(c) => {
+                let _ = writeln!(
+                    x,
+                    "  <emitter type=\"constant\"><rgb name=\"radiance\" value=\"{}\"/></emitter>",
+                    rgb(c.radiance)
+                );
+            }
+            Light::EnvMap(e) => {
+                write_exr(e.image(), &dir.join("envmap.exr"))?;
+                let _ = writeln!(x, "  <emitter type=\"envmap\"><string name=\"filename\" value=\"envmap.exr\"/><float name=\"scale\" value=\"{}\"/></emitter>", e.scale());
+            }
+            Light::Area(_) => {} // written with its shape
+        }
+    }
+    x.push_str("</scene>\n");
+    let path = dir.join("scene.xml");
+    let tmp = dir.join(".scene.xml.tmp");
+    std::fs::write(&tmp, x)
+        .and_then(|_| std::fs::rename(&tmp, &path))
+        .map_err(|e| Error::file(&path, format!("cannot write: {e}")))
+}
