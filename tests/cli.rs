@@ -324,3 +324,83 @@ fn mitsuba_export_keeps_the_conventions() {
         .unwrap()
         .contains("filter_type\" value=\"nearest\""));
 }
+
+/// `weft compare` with variance layers: two seeds of the same scene pass the Welch test, a 2%
+/// brighter environment fails it (exit 1); the sphere fills the frame, so every pixel is a
+/// noisy estimate and the decision is purely statistical.
+#[test]
+fn compare_passes_the_null_and_detects_a_two_percent_bias() {
+    let scene = |radiance: f32| {
+        format!(
+            "[film]\nwidth = 24\nheight = 24\nspp = 4096\n[camera]\neye = [0.0, 0.0, 4.0]\ntarget = [0.0, 0.0, 0.0]\nfov = 20.0\n\
+             [integrator]\ntype = \"path\"\nmax_depth = 4\n[materials.m]\ntype = \"diffuse\"\nalbedo = [0.7, 0.5, 0.3]\n\
+             [[shapes]]\ntype = \"sphere\"\nmaterial = \"m\"\n[[lights]]\ntype = \"constant\"\nradiance = [{radiance}, {radiance}, {radiance}]\n"
+        )
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let (s1, s2) = (dir.path().join("a.toml"), dir.path().join("b.toml"));
+    std::fs::write(&s1, scene(1.0)).unwrap();
+    std::fs::write(&s2, scene(1.02)).unwrap();
+    let render = |s: &std::path::Path, seed: &str, out: &str| {
+        let o = dir.path().join(out);
+        let (code, _, err) = run_weft(&[
+            "render",
+            s.to_str().unwrap(),
+            "-o",
+            o.to_str().unwrap(),
+            "--aov",
+            "variance",
+            "--seed",
+            seed,
+            "-q",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        o
+    };
+    let a = render(&s1, "1", "a.exr");
+    let b = render(&s1, "2", "b.exr");
+    let c = render(&s2, "3", "c.exr");
+    let spp = ["--spp-a", "4096", "--spp-b", "4096"];
+    let (code, out, _) = run_weft(
+        &[
+            &["compare", a.to_str().unwrap(), b.to_str().unwrap()],
+            &spp[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "null test failed: {out}");
+    assert!(out.contains("PASS"), "{out}");
+    let (code, out, _) = run_weft(
+        &[
+            &[
+                "compare",
+                a.to_str().unwrap(),
+                c.to_str().unwrap(),
+                "--json",
+            ],
+            &spp[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 1, "2% bias not detected: {out}");
+    assert!(
+        out.contains("\"passed\": false") && out.contains("\"flip_mean\""),
+        "{out}"
+    );
+    // A Gaussian pixel filter shares samples between pixels: no variance layer then.
+    let g = dir.path().join("g.toml");
+    std::fs::write(
+        &g,
+        scene(1.0).replace("spp = 4096", "spp = 4\npixel_filter = \"gaussian\""),
+    )
+    .unwrap();
+    let (code, _, err) = run_weft(&[
+        "render",
+        g.to_str().unwrap(),
+        "-o",
+        dir.path().join("g.exr").to_str().unwrap(),
+        "--aov",
+        "variance",
+    ]);
+    assert_eq!(code, 2, "{err}");
+}

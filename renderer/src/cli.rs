@@ -34,6 +34,100 @@ pub enum Command {
     /// Export a scene for another renderer: `weft export mitsuba SCENE DIR` writes
     /// DIR/scene.xml for Mitsuba 3 with its meshes (OBJ) and textures (EXR).
     Export(ExportArgs),
+    /// Compare two EXR renders: RMSE, PSNR, SSIM and FLIP always; with variances (from
+    /// `--var-a/--var-b` files or `variance.R/G/B` layers) the per-pixel Welch t-test,
+    /// Šidák-corrected, passing when ≥ 99.75% of pixels pass. Exits 1 when that test fails.
+    Compare(CompareArgs),
+}
+
+/// Arguments of `weft compare`.
+#[derive(clap::Args, Debug)]
+pub struct CompareArgs {
+    /// First image (EXR, RGB channels).
+    pub a: PathBuf,
+    /// Second image (EXR, RGB channels; the reference for relative errors).
+    pub b: PathBuf,
+    /// Per-pixel variance of A's mean (EXR, RGB); default: A's variance.R/G/B layer if any.
+    #[arg(long)]
+    pub var_a: Option<PathBuf>,
+    /// Per-pixel variance of B's mean (EXR, RGB); default: B's variance.R/G/B layer if any.
+    #[arg(long)]
+    pub var_b: Option<PathBuf>,
+    /// Samples per pixel behind A (sets the Welch degrees of freedom).
+    #[arg(long, default_value_t = 1024)]
+    pub spp_a: u32,
+    /// Samples per pixel behind B.
+    #[arg(long, default_value_t = 1024)]
+    pub spp_b: u32,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn variance_of(image: &std::path::Path, file: &Option<PathBuf>) -> Result<Option<Vec<f32>>, Error> {
+    use crate::evaluate::{read_exr_channels, read_rgb_exr};
+    Ok(match file {
+        Some(f) => Some(read_rgb_exr(f)?.2),
+        None => read_exr_channels(image, ["variance.R", "variance.G", "variance.B"])?.map(|x| x.2),
+    })
+}
+
+/// Runs `weft compare`; returns whether the statistical test (if any) passed.
+pub fn run_compare(a: &CompareArgs) -> Result<bool, Error> {
+    use crate::evaluate::read_rgb_exr;
+    let (wa, ha, pa) = read_rgb_exr(&a.a)?;
+    let (wb, hb, pb) = read_rgb_exr(&a.b)?;
+    if (wa, ha) != (wb, hb) {
+        return Err(Error::Usage(format!(
+            "{} is {wa}x{ha} but {} is {wb}x{hb}",
+            a.a.display(),
+            a.b.display()
+        )));
+    }
+    let fl = crate::metrics::flip(&pb, &pa, wa, ha);
+    let mut j = serde_json::json!({
+        "a": a.a.display().to_string(), "b": b_str(&a.b),
+        "rmse": crate::metrics::rmse(&pa, &pb), "psnr": crate::metrics::psnr(&pa, &pb),
+        "ssim": crate::metrics::ssim(&pa, &pb, wa, ha), "flip_mean": fl.mean, "flip_p95": fl.p95,
+    });
+    let (va, vb) = (variance_of(&a.a, &a.var_a)?, variance_of(&a.b, &a.var_b)?);
+    let mut passed = true;
+    if let (Some(va), Some(vb)) = (&va, &vb) {
+        if va.len() != pa.len() || vb.len() != pb.len() {
+            return Err(Error::Usage(
+                "variance images differ in size from their renders".into(),
+            ));
+        }
+        let w = crate::metrics::welch::welch(&pa, va, a.spp_a as f64, &pb, vb, a.spp_b as f64);
+        passed = w.passed;
+        j["welch"] = serde_json::to_value(&w).unwrap_or_default();
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&j).unwrap_or_default());
+    } else {
+        println!(
+            "RMSE {:.6}  PSNR {:.2} dB  SSIM {:.4}  FLIP {:.4} (p95 {:.4})",
+            j["rmse"].as_f64().unwrap_or(0.0),
+            j["psnr"].as_f64().unwrap_or(0.0),
+            j["ssim"].as_f64().unwrap_or(0.0),
+            fl.mean,
+            fl.p95
+        );
+        match j.get("welch") {
+            Some(w) => println!(
+                "Welch t-test: {:.2}% of pixels pass (need 99.75%), mean relative error {:.4}: {}",
+                100.0 * w["pass_rate"].as_f64().unwrap_or(0.0),
+                w["mean_rel_error"].as_f64().unwrap_or(0.0),
+                if passed { "PASS" } else { "FAIL" }
+            ),
+            None => println!("no variances given: statistical test skipped"),
+        }
+    }
+    Ok(passed)
+}
+
+fn b_str(p: &std::path::Path) -> String {
+    p.display().to_string()
 }
 
 /// Arguments of `weft export`.
@@ -214,7 +308,8 @@ pub struct RenderArgs {
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
     /// Extra EXR layers, comma-separated: albedo (albedo.R/G/B), normal (normal.X/Y/Z),
-    /// depth (depth.Z, distance along the camera ray). EXR output only.
+    /// depth (depth.Z, distance along the camera ray), variance (variance.R/G/B: variance of
+    /// each pixel's mean from the sample moments; box pixel filter only). EXR output only.
     #[arg(long, value_parser = Aovs::parse)]
     pub aov: Option<Aovs>,
     /// Texture filter for every texture, overriding each texture's `filter`: point, bilinear,
@@ -267,6 +362,14 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
         filter: a.filter,
     };
     let scene = Scene::load_with(&a.scene, &overrides)?;
+    if a.aov.is_some_and(|x| x.variance)
+        && scene.film.pixel_filter != crate::scene::PixelFilter::Box
+    {
+        return Err(Error::Usage(format!(
+            "{}: --aov variance needs pixel_filter = \"box\" (a Gaussian shares samples between pixels)",
+            a.scene.display()
+        )));
+    }
     if !a.quiet {
         for n in &scene.notes {
             eprintln!("note: {n}");
@@ -346,6 +449,11 @@ pub fn main() -> i32 {
         Command::Render(a) => run_render(a),
         Command::Filters(a) => run_filters(a),
         Command::Lookup(a) => run_lookup(a),
+        Command::Compare(a) => match run_compare(a) {
+            Ok(true) => Ok(()),
+            Ok(false) => return 1,
+            Err(e) => Err(e),
+        },
         Command::Export(a) => Scene::load_with(
             &a.scene,
             &Overrides {

@@ -47,6 +47,9 @@ pub struct Aovs {
     pub normal: bool,
     /// First-hit distance (1 channel).
     pub depth: bool,
+    /// Per-pixel variance of the RGB mean, from the sample moments (3 channels; box pixel
+    /// filter only, where every sample counts once in one pixel).
+    pub variance: bool,
 }
 
 impl Aovs {
@@ -58,9 +61,10 @@ impl Aovs {
                 "albedo" => a.albedo = true,
                 "normal" => a.normal = true,
                 "depth" => a.depth = true,
+                "variance" => a.variance = true,
                 other => {
                     return Err(format!(
-                        "unknown AOV `{other}`, expected albedo, normal or depth"
+                        "unknown AOV `{other}`, expected albedo, normal, depth or variance"
                     ))
                 }
             }
@@ -70,7 +74,10 @@ impl Aovs {
 
     /// Channels per pixel: RGB plus the AOVs.
     pub fn channels(self) -> usize {
-        3 + 3 * self.albedo as usize + 3 * self.normal as usize + self.depth as usize
+        3 + 3 * self.albedo as usize
+            + 3 * self.normal as usize
+            + self.depth as usize
+            + 3 * self.variance as usize
     }
 }
 

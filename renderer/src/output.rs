@@ -45,6 +45,9 @@ pub fn channel_names(out: &RenderOutput) -> Vec<&'static str> {
     if out.aovs.depth {
         n.push("depth.Z");
     }
+    if out.aovs.variance {
+        n.extend(["variance.R", "variance.G", "variance.B"]);
+    }
     n
 }
 

@@ -156,6 +156,12 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                             }
                             if opts.aovs.depth {
                                 values[k] = r.depth;
+                                k += 1;
+                            }
+                            if opts.aovs.variance {
+                                // Second moments; turned into the variance of the mean below.
+                                let m2 = r.radiance * r.radiance;
+                                values[k..k + 3].copy_from_slice(&m2.to_array());
                             }
                             block.splat(filter, p, &values);
                         }
@@ -172,11 +178,23 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
         }
     }
     bar.finish_and_clear();
+    let mut pixels = film.resolve();
+    if opts.aovs.variance {
+        // var(mean) = (E[x²] − E[x]²) / (n − 1) for n samples per pixel (box filter).
+        let off = channels - 3;
+        let n = spp as f32;
+        for px in pixels.chunks_exact_mut(channels) {
+            for c in 0..3 {
+                let v = (px[off + c] - px[c] * px[c]).max(0.0);
+                px[off + c] = if spp > 1 { v / (n - 1.0) } else { 0.0 };
+            }
+        }
+    }
     RenderOutput {
         width: w,
         height: h,
         aovs: opts.aovs,
-        pixels: film.resolve(),
+        pixels,
         stats: RenderStats {
             wall: start.elapsed(),
             samples: (w * h) as u64 * spp as u64,

@@ -287,3 +287,37 @@ pub fn read_rgb_exr(path: &Path) -> Result<(usize, usize, Vec<f32>)> {
         img.layer_data.channel_data.pixels.1,
     ))
 }
+
+/// Reads three named channels (e.g. `variance.R/G/B`) of an EXR's first layer, interleaved;
+/// `Ok(None)` when the file lacks them.
+pub fn read_exr_channels(
+    path: &Path,
+    names: [&str; 3],
+) -> Result<Option<(usize, usize, Vec<f32>)>> {
+    use exr::prelude::*;
+    let img = read_all_flat_layers_from_file(path)
+        .map_err(|e| crate::error::Error::file(path, format!("cannot read EXR: {e}")))?;
+    let Some(layer) = img.layer_data.first() else {
+        return Ok(None);
+    };
+    let (w, h) = (layer.size.width(), layer.size.height());
+    let mut found = Vec::new();
+    for n in names {
+        match layer
+            .channel_data
+            .list
+            .iter()
+            .find(|c| c.name.to_string() == n)
+        {
+            Some(c) => found.push(&c.sample_data),
+            None => return Ok(None),
+        }
+    }
+    let mut px = vec![0.0f32; w * h * 3];
+    for (k, samples) in found.iter().enumerate() {
+        for i in 0..w * h {
+            px[i * 3 + k] = samples.value_by_flat_index(i).to_f32();
+        }
+    }
+    Ok(Some((w, h, px)))
+}

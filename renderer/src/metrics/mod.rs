@@ -4,6 +4,7 @@
 pub mod flip;
 pub mod rmse;
 pub mod ssim;
+pub mod welch;
 
 pub use flip::{flip, FlipScore};
 pub use rmse::{psnr, rmse};
