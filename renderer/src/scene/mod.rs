@@ -7,6 +7,7 @@ pub mod material;
 pub mod obj;
 pub mod shape;
 pub mod toml;
+mod toml_schema;
 pub mod transform;
 
 pub use material::{Material, Spectrum};
@@ -175,16 +176,7 @@ impl Scene {
 
     /// Rebuilds the camera from `camera_spec` (after changing it or the film size).
     pub fn rebuild_camera(&mut self) {
-        let c = self.camera_spec;
-        self.camera = Camera::look_at(
-            c.eye,
-            c.target,
-            c.up,
-            c.fov,
-            c.fov_axis,
-            self.film.width,
-            self.film.height,
-        );
+        self.camera = self.camera_spec.camera(self.film.width, self.film.height);
     }
 
     /// Total triangle count.

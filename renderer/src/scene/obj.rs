@@ -58,7 +58,8 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
             mtl_emission.push(ke);
         }
     }
-    let default = || -> usize { 0 };
+    // Created on first use for objects without a material of their own.
+    let mut default_material: Option<usize> = None;
     for model in models {
         let mesh = &model.mesh;
         let n = mesh.positions.len() / 3;
@@ -102,10 +103,11 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
             (Some(m), _) => (m, None),
             (None, Some(id)) if id < mtl_index.len() => (mtl_index[id], mtl_emission[id]),
             (None, _) => {
-                if d.materials.is_empty() {
+                let m = *default_material.get_or_insert_with(|| {
                     d.materials.push(Material::default());
-                }
-                (default(), None)
+                    d.materials.len() - 1
+                });
+                (m, None)
             }
         };
         d.meshes.push(Mesh {

@@ -3,14 +3,14 @@
 
 use super::description::{CameraSpec, Description};
 use super::shape::unit_quad;
-use super::transform::{transform_mesh, TransformSpec};
+use super::toml_schema::*;
+use super::transform::transform_mesh;
 use super::{IntegratorKind, Material, PixelFilter, Spectrum, Sphere};
 use crate::camera::FovAxis;
 use crate::error::{Error, Result};
 use crate::light::{ConstantLight, DirectionalLight, EnvMapLight, Light, PointLight};
-use crate::texture::{ColorSpace, FilterKind, Image, ImageTexture, Wrap, WrapMode};
+use crate::texture::{Image, ImageTexture, Wrap};
 use glam::{Mat4, Vec3};
-use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
@@ -19,117 +19,6 @@ use toml::Spanned;
 pub const MAX_SIDE: u32 = 16384;
 /// Largest accepted samples per pixel.
 pub const MAX_SPP: u32 = 1 << 20;
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct FileT {
-    film: Option<FilmT>,
-    camera: Option<CameraT>,
-    integrator: Option<IntegratorT>,
-    #[serde(default)]
-    textures: BTreeMap<String, Spanned<TextureT>>,
-    #[serde(default)]
-    materials: BTreeMap<String, Spanned<MaterialT>>,
-    #[serde(default)]
-    shapes: Vec<Spanned<ShapeT>>,
-    #[serde(default)]
-    lights: Vec<Spanned<LightT>>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct FilmT {
-    width: Option<Spanned<i64>>,
-    height: Option<Spanned<i64>>,
-    spp: Option<Spanned<i64>>,
-    pixel_filter: Option<Spanned<String>>,
-    seed: Option<u64>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CameraT {
-    #[serde(rename = "type")]
-    kind: Option<Spanned<String>>,
-    eye: [f32; 3],
-    target: [f32; 3],
-    up: Option<[f32; 3]>,
-    fov: Option<Spanned<f32>>,
-    fov_axis: Option<Spanned<String>>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct IntegratorT {
-    #[serde(rename = "type")]
-    kind: Option<Spanned<String>>,
-    max_depth: Option<Spanned<i64>>,
-}
-
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum WrapT {
-    Both(WrapMode),
-    PerAxis([WrapMode; 2]),
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TextureT {
-    #[serde(rename = "type")]
-    kind: Option<String>,
-    path: Option<String>,
-    size: Option<u32>,
-    color_space: Option<ColorSpace>,
-    wrap: Option<WrapT>,
-    filter: Option<FilterKind>,
-    max_anisotropy: Option<f32>,
-}
-
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum SpectrumT {
-    Name(String),
-    Rgb([f32; 3]),
-    Gray(f32),
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct MaterialT {
-    #[serde(rename = "type")]
-    kind: String,
-    albedo: Option<SpectrumT>,
-    reflectance: Option<[f32; 3]>,
-    ior: Option<f32>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ShapeT {
-    #[serde(rename = "type")]
-    kind: String,
-    path: Option<String>,
-    material: Option<String>,
-    emission: Option<[f32; 3]>,
-    transform: Option<TransformSpec>,
-    center: Option<[f32; 3]>,
-    radius: Option<f32>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct LightT {
-    #[serde(rename = "type")]
-    kind: String,
-    position: Option<[f32; 3]>,
-    intensity: Option<[f32; 3]>,
-    direction: Option<[f32; 3]>,
-    irradiance: Option<[f32; 3]>,
-    radiance: Option<[f32; 3]>,
-    path: Option<String>,
-    scale: Option<f32>,
-}
 
 /// Context for errors: the file, its text, and where relative paths start.
 struct Ctx<'a> {
@@ -474,41 +363,39 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
             .emission
             .map(|e| vec3_finite(ctx, s, "emission", e))
             .transpose()?;
-        let mut material_of = |d: &mut Description| -> Result<Option<usize>> {
-            match &st.material {
-                Some(n) => match material_index.get(n) {
-                    Some(&m) => Ok(Some(m)),
-                    None => Err(ctx.at(s, format!("{table}: material `{n}` is not defined"))),
-                },
-                None => Ok(None),
-            }
-            .map(|m| {
-                m.or_else(|| {
-                    Some(*default_material.get_or_insert_with(|| {
-                        d.materials.push(Material::default());
-                        d.materials.len() - 1
-                    }))
+        // The named material, if any; quads and spheres without one share a default grey.
+        let named = match &st.material {
+            Some(n) => match material_index.get(n) {
+                Some(&m) => Some(m),
+                None => return Err(ctx.at(s, format!("{table}: material `{n}` is not defined"))),
+            },
+            None => None,
+        };
+        let mut material_or_default = |d: &mut Description| {
+            named.unwrap_or_else(|| {
+                *default_material.get_or_insert_with(|| {
+                    d.materials.push(Material::default());
+                    d.materials.len() - 1
                 })
             })
         };
         match st.kind.as_str() {
             "quad" => {
                 only(ctx, s, &table, "quad", &set, &[])?;
-                let material = material_of(&mut d)?.unwrap();
+                let material = material_or_default(&mut d);
                 let mut mesh = unit_quad(material, emission, table.clone());
                 transform_mesh(&mut mesh, &xf);
                 d.meshes.push(mesh);
             }
             "sphere" => {
                 only(ctx, s, &table, "sphere", &set, &["center", "radius"])?;
-                let material = material_of(&mut d)?.unwrap();
+                let material = material_or_default(&mut d);
                 let radius = st.radius.unwrap_or(1.0);
                 if !(radius > 0.0 && radius.is_finite()) {
                     return Err(ctx.at(s, format!("{table}: radius must be positive")));
                 }
                 let center = vec3_finite(ctx, s, "center", st.center.unwrap_or([0.0; 3]))?;
-                let (scale, rot, trans) = xf.to_scale_rotation_translation();
-                let _ = rot;
+                let (scale, _, _) = xf.to_scale_rotation_translation();
                 if (scale.x - scale.y).abs() > 1e-4 * scale.x.abs()
                     || (scale.x - scale.z).abs() > 1e-4 * scale.x.abs()
                 {
@@ -517,7 +404,6 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
                         format!("{table}: a sphere's transform must scale uniformly"),
                     ));
                 }
-                let _ = trans;
                 d.spheres.push(Sphere {
                     center: xf.transform_point3(center),
                     radius: radius * scale.x.abs(),
@@ -528,7 +414,7 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
             "obj" | "gltf" => {
                 only(ctx, s, &table, &st.kind, &set, &["path"])?;
                 let path = ctx.resolve(require(ctx, s, &table, "path", st.path.as_deref())?);
-                let material = material_of(&mut d)?.filter(|_| st.material.is_some());
+                let material = named;
                 let before = d.meshes.len();
                 if st.kind == "obj" {
                     super::obj::load_into(&path, &mut d, material)?;

@@ -1,0 +1,119 @@
+//! The serde schema of weft's TOML scene files: one struct per table, every one rejecting
+//! unknown keys. Conversion into a [`super::description::Description`] is in `toml.rs`.
+
+use super::transform::TransformSpec;
+use crate::texture::{ColorSpace, FilterKind, WrapMode};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use toml::Spanned;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct FileT {
+    pub(super) film: Option<FilmT>,
+    pub(super) camera: Option<CameraT>,
+    pub(super) integrator: Option<IntegratorT>,
+    #[serde(default)]
+    pub(super) textures: BTreeMap<String, Spanned<TextureT>>,
+    #[serde(default)]
+    pub(super) materials: BTreeMap<String, Spanned<MaterialT>>,
+    #[serde(default)]
+    pub(super) shapes: Vec<Spanned<ShapeT>>,
+    #[serde(default)]
+    pub(super) lights: Vec<Spanned<LightT>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct FilmT {
+    pub(super) width: Option<Spanned<i64>>,
+    pub(super) height: Option<Spanned<i64>>,
+    pub(super) spp: Option<Spanned<i64>>,
+    pub(super) pixel_filter: Option<Spanned<String>>,
+    pub(super) seed: Option<u64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct CameraT {
+    #[serde(rename = "type")]
+    pub(super) kind: Option<Spanned<String>>,
+    pub(super) eye: [f32; 3],
+    pub(super) target: [f32; 3],
+    pub(super) up: Option<[f32; 3]>,
+    pub(super) fov: Option<Spanned<f32>>,
+    pub(super) fov_axis: Option<Spanned<String>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct IntegratorT {
+    #[serde(rename = "type")]
+    pub(super) kind: Option<Spanned<String>>,
+    pub(super) max_depth: Option<Spanned<i64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+pub(super) enum WrapT {
+    Both(WrapMode),
+    PerAxis([WrapMode; 2]),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct TextureT {
+    #[serde(rename = "type")]
+    pub(super) kind: Option<String>,
+    pub(super) path: Option<String>,
+    pub(super) size: Option<u32>,
+    pub(super) color_space: Option<ColorSpace>,
+    pub(super) wrap: Option<WrapT>,
+    pub(super) filter: Option<FilterKind>,
+    pub(super) max_anisotropy: Option<f32>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+pub(super) enum SpectrumT {
+    Name(String),
+    Rgb([f32; 3]),
+    Gray(f32),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct MaterialT {
+    #[serde(rename = "type")]
+    pub(super) kind: String,
+    pub(super) albedo: Option<SpectrumT>,
+    pub(super) reflectance: Option<[f32; 3]>,
+    pub(super) ior: Option<f32>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ShapeT {
+    #[serde(rename = "type")]
+    pub(super) kind: String,
+    pub(super) path: Option<String>,
+    pub(super) material: Option<String>,
+    pub(super) emission: Option<[f32; 3]>,
+    pub(super) transform: Option<TransformSpec>,
+    pub(super) center: Option<[f32; 3]>,
+    pub(super) radius: Option<f32>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct LightT {
+    #[serde(rename = "type")]
+    pub(super) kind: String,
+    pub(super) position: Option<[f32; 3]>,
+    pub(super) intensity: Option<[f32; 3]>,
+    pub(super) direction: Option<[f32; 3]>,
+    pub(super) irradiance: Option<[f32; 3]>,
+    pub(super) radiance: Option<[f32; 3]>,
+    pub(super) path: Option<String>,
+    pub(super) scale: Option<f32>,
+}
