@@ -74,14 +74,12 @@ pub trait Integrator: Sync {
 pub fn from_scene(scene: &Scene) -> Box<dyn Integrator> {
     match scene.integrator.kind {
         IntegratorKind::Albedo => Box::new(AlbedoIntegrator),
-        IntegratorKind::Direct => Box::new(PathIntegrator {
-            max_depth: 2,
-            rr_depth: u32::MAX,
-        }),
-        IntegratorKind::Path => Box::new(PathIntegrator {
-            max_depth: scene.integrator.max_depth,
-            rr_depth: path::RR_DEPTH,
-        }),
+        IntegratorKind::Direct => Box::new(PathIntegrator::new(scene, 2, u32::MAX)),
+        IntegratorKind::Path => Box::new(PathIntegrator::new(
+            scene,
+            scene.integrator.max_depth,
+            path::RR_DEPTH,
+        )),
     }
 }
 

@@ -11,6 +11,7 @@ use crate::bsdf::Bsdf;
 use crate::geometry::{offset_origin, Ray, RayDifferential};
 use crate::light::Light;
 use crate::sampling::{mis_power, Rng};
+use crate::scene::Scene;
 use glam::Vec3;
 
 /// Depth from which Russian roulette may end paths.
@@ -22,6 +23,22 @@ pub struct PathIntegrator {
     pub max_depth: i32,
     /// Depth at which Russian roulette starts.
     pub rr_depth: u32,
+    /// Whether a ray can find emission by hitting something (an area light or an
+    /// environment). Without, the last bounce, which could only collect emission, is skipped.
+    pub hittable_emitters: bool,
+}
+
+impl PathIntegrator {
+    /// The path tracer for `scene` with the given depth limits.
+    pub fn new(scene: &Scene, max_depth: i32, rr_depth: u32) -> Self {
+        let hittable_emitters =
+            scene.environment.is_some() || scene.lights.iter().any(|l| matches!(l, Light::Area(_)));
+        PathIntegrator {
+            max_depth,
+            rr_depth,
+            hittable_emitters,
+        }
+    }
 }
 
 impl Integrator for PathIntegrator {
@@ -45,10 +62,6 @@ impl Integrator for PathIntegrator {
         } else {
             self.max_depth as u32
         };
-        // Can a ray ever find emission by hitting something? Not with only point and
-        // directional lights; then the last bounce, which could only collect emission, is skipped.
-        let hittable_emitters =
-            scene.environment.is_some() || scene.lights.iter().any(|l| matches!(l, Light::Area(_)));
         let mut out = PathSample::default();
         let mut ray = ray;
         let mut throughput = Vec3::ONE;
@@ -132,7 +145,7 @@ impl Integrator for PathIntegrator {
                 rng.next_f32();
                 rng.next_2d();
             }
-            if !hittable_emitters && depth + 2 >= max_depth {
+            if !self.hittable_emitters && depth + 2 >= max_depth {
                 break;
             }
             // BSDF sampling.
