@@ -86,7 +86,7 @@ pub fn run_compare(a: &CompareArgs) -> Result<bool, Error> {
     }
     let fl = crate::metrics::flip(&pb, &pa, wa, ha);
     let mut j = serde_json::json!({
-        "a": a.a.display().to_string(), "b": b_str(&a.b),
+        "a": a.a.display().to_string(), "b": a.b.display().to_string(),
         "rmse": crate::metrics::rmse(&pa, &pb), "psnr": crate::metrics::psnr(&pa, &pb),
         "ssim": crate::metrics::ssim(&pa, &pb, wa, ha), "flip_mean": fl.mean, "flip_p95": fl.p95,
     });
@@ -124,10 +124,6 @@ pub fn run_compare(a: &CompareArgs) -> Result<bool, Error> {
         }
     }
     Ok(passed)
-}
-
-fn b_str(p: &std::path::Path) -> String {
-    p.display().to_string()
 }
 
 /// Arguments of `weft export`.

@@ -104,17 +104,19 @@ fn render_with(
     accel: &Accel,
     filter: FilterKind,
     spp: u32,
-    opts: &EvalOptions,
+    threads: Option<usize>,
+    progress: bool,
 ) -> RenderOutput {
     scene.filter_override = Some(filter);
     scene.film.spp = spp;
+    let aovs = Default::default();
     render(
         scene,
         accel,
         &RenderOptions {
-            threads: opts.threads,
-            aovs: Default::default(),
-            progress: opts.progress,
+            threads,
+            aovs,
+            progress,
         },
     )
 }
@@ -151,19 +153,7 @@ pub fn render_frame(
     threads: Option<usize>,
 ) -> RenderOutput {
     set_frame(scene, base, k);
-    render_with(
-        scene,
-        accel,
-        filter,
-        spp,
-        &EvalOptions {
-            filters: vec![],
-            gt_spp: 0,
-            frames: 1,
-            threads,
-            progress: false,
-        },
-    )
+    render_with(scene, accel, filter, spp, threads, false)
 }
 
 /// Runs the evaluation of `scene_path` into `out_dir` and returns the report.
@@ -184,7 +174,14 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
     let mut gt_first: Option<(RenderOutput, f64)> = None;
     for k in 0..frames {
         set_frame(&mut scene, &base, k);
-        let gt = render_with(&mut scene, &accel, FilterKind::Bilinear, opts.gt_spp, opts);
+        let gt = render_with(
+            &mut scene,
+            &accel,
+            FilterKind::Bilinear,
+            opts.gt_spp,
+            opts.threads,
+            opts.progress,
+        );
         gt_frames.push(rgb(&gt));
         if frames > 1 {
             crate::output::write(&gt, &out_dir.join(format!("ground_truth_f{k}.exr")))?;
@@ -194,7 +191,7 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
             gt_first = Some((gt, t));
         }
         for (i, &f) in opts.filters.iter().enumerate() {
-            let out = render_with(&mut scene, &accel, f, spp, opts);
+            let out = render_with(&mut scene, &accel, f, spp, opts.threads, opts.progress);
             filter_frames[i].push(rgb(&out));
             if k == 0 {
                 let t = out.stats.wall.as_secs_f64();
@@ -268,24 +265,8 @@ pub fn flicker(gt: &[Vec<f32>], test: &[Vec<f32>]) -> f64 {
 
 /// Loads an RGB EXR written by weft (or any RGB EXR) as (width, height, RGB floats).
 pub fn read_rgb_exr(path: &Path) -> Result<(usize, usize, Vec<f32>)> {
-    use exr::prelude::*;
-    let img = read_first_rgba_layer_from_file(
-        path,
-        |res, _| (res.width(), vec![0.0f32; res.width() * res.height() * 3]),
-        |(w, px), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
-            let i = (pos.y() * *w + pos.x()) * 3;
-            px[i] = r;
-            px[i + 1] = g;
-            px[i + 2] = b;
-        },
-    )
-    .map_err(|e| crate::error::Error::file(path, format!("cannot read EXR: {e}")))?;
-    let size = img.layer_data.size;
-    Ok((
-        size.width(),
-        size.height(),
-        img.layer_data.channel_data.pixels.1,
-    ))
+    read_exr_channels(path, ["R", "G", "B"])?
+        .ok_or_else(|| crate::error::Error::file(path, "EXR has no R, G and B channels"))
 }
 
 /// Reads three named channels (e.g. `variance.R/G/B`) of an EXR's first layer, interleaved;

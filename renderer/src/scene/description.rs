@@ -25,6 +25,21 @@ pub struct CameraSpec {
     pub fov_axis: FovAxis,
 }
 
+impl CameraSpec {
+    /// The camera this describes, for an image of `width` × `height` pixels.
+    pub fn camera(&self, width: u32, height: u32) -> Camera {
+        Camera::look_at(
+            self.eye,
+            self.target,
+            self.up,
+            self.fov,
+            self.fov_axis,
+            width,
+            height,
+        )
+    }
+}
+
 /// A scene as loaded, before defaults.
 #[derive(Debug)]
 pub struct Description {
@@ -156,15 +171,7 @@ impl Description {
                 "camera: eye equals target, or up is parallel to the view direction",
             ));
         }
-        let camera = Camera::look_at(
-            c.eye,
-            c.target,
-            c.up,
-            c.fov,
-            c.fov_axis,
-            self.film.width,
-            self.film.height,
-        );
+        let camera = c.camera(self.film.width, self.film.height);
         if self.materials.is_empty() {
             self.materials.push(Material::default());
         }
