@@ -290,3 +290,25 @@ path = "sky.exr"
         );
     }
 }
+
+/// An OBJ shape without a material (and no .mtl) gets the default 0.5 grey, not whichever
+/// material the scene happens to define first.
+#[test]
+fn obj_without_material_gets_the_default_grey() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("q.obj"),
+        "v -5 -5 0\nv 5 -5 0\nv 5 5 0\nv -5 5 0\nf 1 2 3\nf 1 3 4\n",
+    )
+    .unwrap();
+    let path = dir.path().join("s.toml");
+    std::fs::write(
+        &path,
+        "[film]\nwidth = 8\nheight = 8\nspp = 1\n[camera]\neye = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\n\
+         [integrator]\ntype = \"albedo\"\n[materials.red]\ntype = \"diffuse\"\nalbedo = [1.0, 0.0, 0.0]\n\
+         [[shapes]]\ntype = \"obj\"\npath = \"q.obj\"\n",
+    )
+    .unwrap();
+    let out = render_file(&path);
+    assert_eq!(out.rgb(4, 4), [0.5, 0.5, 0.5]);
+}
