@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """weft's texture filters against OpenImageIO's TextureSystem on the same footprints.
 
-For footprints with random position and orientation, minor semi-axis 2 texels and eccentricity
-1, 4 and 16 on a 1024^2 float texture of mixed sinusoids, it compares each filter's result with
+For footprints with random position and orientation, minor semi-axis log-uniform in [1, 8]
+texels and eccentricity 1, 4 and 16, and for the footprints of the grazing filter scene, on a 1024^2 float texture of mixed sinusoids, it compares each filter's result with
 the exactly integrated ellipse: the EWA Gaussian exp(-2 r^2), r < 1 on the footprint ellipse,
 integrated over the bilinearly reconstructed level 0 by 64^2 stratified samples per footprint.
 It reports the mean absolute error and texels read per lookup. weft counts its texel reads;
@@ -56,6 +56,54 @@ def exact(img, c, a, b, k=64):
     return (v * w[:, None]).sum(0) / w.sum()
 
 
+def grazing_ellipses(rng, n):
+    """Footprints of scenes/filters/grazing.toml's floor, one random sample position in each of
+    n random pixels that see it: the 256x144 camera 0.3 m above the y = 0 plane looking at
+    (0, 0, -6) with a 60-degree horizontal fov; the floor's uvs tile every 4 m. The checker of
+    that scene has 256^2 texels per tile; this texture has 1024^2, so a tile here spans 16 m to
+    keep texels per metre, and so texels per footprint, the scene's. Differentials are scaled
+    by 1/4, the renderer's max(1/8, 1/sqrt(spp)) at the scene's 16 spp."""
+    w, h, eye = 256, 144, np.array([0.0, 0.3, 0.0])
+    fwd = np.array([0.0, -0.3, -6.0]); fwd /= np.linalg.norm(fwd)
+    right = np.cross(fwd, [0.0, 1.0, 0.0]); right /= np.linalg.norm(right)
+    up = np.cross(right, fwd)
+    tx = math.tan(math.radians(30.0)); ty = tx * h / w
+    def texel(px, py):
+        d = fwd + (2 * px / w - 1) * tx * right - (2 * py / h - 1) * ty * up
+        t = -eye[1] / d[1]
+        p = eye + t * d
+        return np.array([(p[0] + 200) / 16.0 * N, (p[2] + 200) / 16.0 * N])  # y down = +z
+    out = []
+    while len(out) < n:
+        px, py = rng.random() * w, rng.random() * h
+        d_y = fwd[1] - (2 * py / h - 1) * ty * up[1]
+        if d_y > -1e-3:  # at or above the horizon
+            continue
+        c, e = texel(px, py), 1e-3
+        a = (texel(px + e, py) - c) / e * 0.25
+        b = (texel(px, py + e) - c) / e * 0.25
+        out.append((c % N, a, b))
+    return out
+
+
+def footprint_sets(rng, n):
+    """(name, [(centre, axis a, axis b)]) in texel units (y down): eccentricity 1, 4 and 16
+    with random position and angle and a minor semi-axis log-uniform in [1, 8] texels (so the
+    mipmap level's fraction is uniform, not pinned to a level boundary), then the grazing
+    scene's footprints."""
+    for ecc in [1, 4, 16]:
+        ell = []
+        for _ in range(n):
+            u, v = rng.random(2)
+            ang = rng.random() * 2 * math.pi
+            minor = 2.0 ** (rng.random() * 3)
+            a = np.array([math.cos(ang), math.sin(ang)]) * minor * ecc
+            b = np.array([-math.sin(ang), math.cos(ang)]) * minor
+            ell.append((np.array([u * N, (1 - v) * N]), a, b))
+        yield f"ecc {ecc}", ell
+    yield "grazing", grazing_ellipses(rng, n)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=2000, help="footprints per eccentricity")
@@ -80,32 +128,29 @@ def main():
     opt.swrap = opt.twrap = oiio.Wrap.Periodic
     rng = np.random.default_rng(1)
     rows = []
-    print(f"OpenImageIO {oiio.__version__}; {args.n} footprints per eccentricity; minor semi-axis 2 texels")
-    print(f"{'ecc':>4} {'filter':<14} {'mean |err|':>11} {'texels/lookup':>14}")
-    for ecc in [1, 4, 16]:
+    print(f"OpenImageIO {oiio.__version__}; {args.n} footprints per set")
+    print(f"{'set':>8} {'filter':<14} {'mean |err|':>11} {'texels/lookup':>14}")
+    for name, ellipses in footprint_sets(rng, args.n):
+        ecc = name
         fps, ref = [], []
-        for _ in range(args.n):
-            u, v = rng.random(2)
-            ang = rng.random() * 2 * math.pi
-            a = np.array([math.cos(ang), math.sin(ang)]) * 2.0 * ecc  # texel units, y down
-            b = np.array([-math.sin(ang), math.cos(ang)]) * 2.0
-            c = np.array([u * N, (1 - v) * N])
+        for c, a, b in ellipses:
             ref.append(exact(img, c, a, b))
+            u, v = c[0] / N, 1 - c[1] / N
             # uv derivatives (v up): du = dx / N, dv = -dy / N.
             fps.append((u, v, a[0] / N, -a[1] / N, b[0] / N, -b[1] / N))
         ref = np.array(ref)
-        csv = os.path.join(tmp, f"fp{ecc}.csv")
+        csv = os.path.join(tmp, f"fp_{ecc.replace(' ', '')}.csv")
         with open(csv, "w") as f:
             f.write("".join(",".join("%.9g" % x for x in fp) + "\n" for fp in fps))
         for filt in ["trilinear", "aniso", "ewa"]:
-            out = os.path.join(tmp, f"out_{filt}_{ecc}.csv")
+            out = os.path.join(tmp, f"out_{filt}_{ecc.replace(' ', '')}.csv")
             r = subprocess.run([WEFT, "lookup", flat, "--footprints", csv, "--filter", filt, "-o", out], capture_output=True, text=True)
             if r.returncode != 0:
                 sys.exit(r.stderr)
             res = np.loadtxt(out, delimiter=",", ndmin=2)
             err = np.abs(res[:, :3] - ref).mean()
-            rows.append({"ecc": ecc, "renderer": "weft", "filter": filt, "mean_abs_error": float(err), "texels_per_lookup": float(res[:, 3].mean())})
-            print(f"{ecc:>4} {'weft ' + filt:<14} {err:>11.5f} {res[:, 3].mean():>14.2f}")
+            rows.append({"set": ecc, "renderer": "weft", "filter": filt, "mean_abs_error": float(err), "texels_per_lookup": float(res[:, 3].mean())})
+            print(f"{ecc:>8} {'weft ' + filt:<14} {err:>11.5f} {res[:, 3].mean():>14.2f}")
         ts.reset_stats()
         vals = []
         for (u, v, dudx, dvdx, dudy, dvdy) in fps:
@@ -116,8 +161,8 @@ def main():
         m = re.search(r"Average anisotropic probes\s*:\s*([0-9.]+)", stats)
         probes = float(m.group(1)) if m else float("nan")
         err = np.abs(vals - ref).mean()
-        rows.append({"ecc": ecc, "renderer": "openimageio", "filter": "aniso", "mean_abs_error": float(err), "texels_per_lookup": probes * 8, "probes_per_lookup": probes})
-        print(f"{ecc:>4} {'OIIO aniso':<14} {err:>11.5f} {probes * 8:>14.2f}  ({probes:.2f} probes)")
+        rows.append({"set": ecc, "renderer": "openimageio", "filter": "aniso", "mean_abs_error": float(err), "texels_per_lookup": probes * 8, "probes_per_lookup": probes})
+        print(f"{ecc:>8} {'OIIO aniso':<14} {err:>11.5f} {probes * 8:>14.2f}  ({probes:.2f} probes)")
     if args.json:
         json.dump({"openimageio": oiio.__version__, "rows": rows}, open(args.json, "w"), indent=1)
 

@@ -19,14 +19,16 @@ fn noise(n: usize) -> Image {
     img
 }
 
-/// 4096 footprints with random position and angle, minor axis 2 texels, major `aniso` × that.
+/// 4096 footprints with random position and angle, minor semi-axis log-uniform in [1, 8]
+/// texels (a uniform mipmap-level fraction, not one pinned to a level boundary), major
+/// `aniso` × that.
 fn footprints(n: usize, aniso: f32) -> Vec<UvFootprint> {
     let mut r = Rng::new(9, 10);
     (0..4096)
         .map(|_| {
             let a = r.next_f32() * std::f32::consts::TAU;
             let (s, c) = a.sin_cos();
-            let minor = 2.0 / n as f32;
+            let minor = (3.0 * r.next_f32()).exp2() / n as f32;
             UvFootprint {
                 uv: r.next_2d(),
                 duv_dx: Vec2::new(c, s) * minor * aniso,

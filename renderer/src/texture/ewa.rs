@@ -116,13 +116,17 @@ pub fn ewa_level(img: &Image, wrap: Wrap, c: Vec2, major: Vec2, minor: Vec2) -> 
 /// How many levels coarser than the one where the minor semi-axis spans one texel EWA reads.
 ///
 /// Zero: Heckbert's choice. Measured against the exactly integrated ellipse
-/// (`renderer/benches/compare_oiio.py`, minor semi-axis 2 texels), bias 0 gives mean errors
-/// 0.0225 / 0.0068 / 0.0030 at eccentricity 1 / 4 / 16 reading 5 / 36 / 106 texels; bias 0.5
-/// gives 0.041 / 0.014 / 0.0045 at 6 / 19 / 75 texels, and 1.5 reaches 38 texels at
-/// eccentricity 16 but over-blurs isotropic footprints (0.105). On the 16-spp filter scenes
-/// the extra blur of a positive bias lowers RMSE slightly (it trades aliasing variance for
-/// bias), but a filter should compute its kernel, so fidelity wins.
+/// (`renderer/benches/compare_oiio.py`, minor semi-axis log-uniform in [1, 8] texels), bias 0
+/// gives mean errors 0.018 / 0.0054 / 0.0023 at eccentricity 1 / 4 / 16 reading 10 / 36 / 145
+/// texels. With the minor semi-axis fixed at 2 texels, bias 0.5 gave 0.041 / 0.014 / 0.0045 at
+/// 6 / 19 / 75 texels, and 1.5 reached 38 texels at eccentricity 16 but over-blurred isotropic
+/// footprints (0.105). On the 16-spp filter scenes the extra blur of a positive bias lowers
+/// RMSE slightly (it trades aliasing variance for bias), but a filter should compute its
+/// kernel, so fidelity wins.
 pub const LEVEL_BIAS: f32 = 0.0;
+
+/// Below this weight a mipmap level is left out of the blend (see `lookup`).
+const LEVEL_EPSILON: f32 = 1.0 / 1024.0;
 
 /// The continuous level EWA uses for ellipse `e` on `mip`.
 pub fn ewa_level_of(e: &Ellipse, mip: &MipMap) -> f32 {
@@ -147,8 +151,17 @@ impl TextureFilter for Ewa {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         }
         let level = ewa_level_of(&e, mip);
-        let l0 = level.floor() as usize;
-        let f = level - l0 as f32;
+        let mut l0 = level.floor() as usize;
+        let mut f = level - l0 as f32;
+        // A level weighted below 1/1024 changes the result by less than 0.1% of the difference
+        // between the two levels, yet costs up to 4× the other level's reads (the finer one):
+        // without this, footprints whose level is an integer up to rounding read both.
+        if f < LEVEL_EPSILON {
+            f = 0.0;
+        } else if f > 1.0 - LEVEL_EPSILON && l0 + 1 < mip.levels.len() {
+            l0 += 1;
+            f = 0.0;
+        }
         let mut total = 0;
         let mut eval = |l: usize| {
             let img = &mip.levels[l];
