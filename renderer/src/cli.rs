@@ -5,7 +5,7 @@ use crate::error::Error;
 use crate::film::Aovs;
 use crate::render::{render, RenderOptions};
 use crate::scene::toml::{MAX_SIDE, MAX_SPP};
-use crate::scene::{Overrides, Scene};
+use crate::scene::{Overrides, PixelFilter, Scene};
 use crate::texture::FilterKind;
 use clap::{Parser, Subcommand};
 use std::io::IsTerminal;
@@ -38,6 +38,33 @@ pub enum Command {
     /// `--var-a/--var-b` files or `variance.R/G/B` layers) the per-pixel Welch t-test,
     /// Šidák-corrected, passing when ≥ 99.75% of pixels pass. Exits 1 when that test fails.
     Compare(CompareArgs),
+    /// Render every scene in the reference manifest (reference/references.toml), compare each
+    /// with its reference by the Welch test, write an HTML report; exits 1 when any fails.
+    /// `--update` re-renders the references instead.
+    Regress(RegressArgs),
+}
+
+/// Arguments of `weft regress`.
+#[derive(clap::Args, Debug)]
+pub struct RegressArgs {
+    /// Folder the manifest's scene paths are relative to.
+    #[arg(long, default_value = "scenes")]
+    pub scenes: PathBuf,
+    /// Folder with references.toml and the references (NAME.exr, NAME.var.exr, NAME.json).
+    #[arg(long, default_value = "reference")]
+    pub reference: PathBuf,
+    /// Folder for the report (index.html, report.json, images); created if missing.
+    #[arg(long, default_value = "regress-report")]
+    pub report: PathBuf,
+    /// Only these references, comma-separated names (e.g. cornell,filters/grazing).
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<String>,
+    /// Re-render the references at their spp and seed (overwrites them) instead of checking.
+    #[arg(long)]
+    pub update: bool,
+    /// Worker threads (default: one per core); images do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
 }
 
 /// Arguments of `weft compare`.
@@ -115,10 +142,13 @@ pub fn run_compare(a: &CompareArgs) -> Result<bool, Error> {
         );
         match j.get("welch") {
             Some(w) => println!(
-                "Welch t-test: {:.2}% of pixels pass (need 99.75%), mean relative error {:.4}: {}",
+                "Welch t-test: {:.2}% of pixels pass (need 99.75%), mean relative error {:.4}: {}\n\
+                 image-mean z {:+.2} (informative here; `weft regress` also fails beyond ±{})",
                 100.0 * w["pass_rate"].as_f64().unwrap_or(0.0),
                 w["mean_rel_error"].as_f64().unwrap_or(0.0),
-                if passed { "PASS" } else { "FAIL" }
+                if passed { "PASS" } else { "FAIL" },
+                w["mean_z"].as_f64().unwrap_or(0.0),
+                crate::metrics::welch::MEAN_Z_LIMIT
             ),
             None => println!("no variances given: statistical test skipped"),
         }
@@ -139,6 +169,20 @@ pub struct ExportArgs {
     /// Texture filter to export for every texture (as `weft render --filter`).
     #[arg(long, value_parser = |s: &str| s.parse::<FilterKind>())]
     pub filter: Option<FilterKind>,
+    /// Pixel filter to export, overriding [film] pixel_filter (as `weft render --pixel-filter`).
+    #[arg(long, value_parser = parse_pixel_filter)]
+    pub pixel_filter: Option<PixelFilter>,
+}
+
+/// Parses `box` or `gaussian`.
+pub fn parse_pixel_filter(s: &str) -> Result<PixelFilter, String> {
+    match s {
+        "box" => Ok(PixelFilter::Box),
+        "gaussian" => Ok(PixelFilter::Gaussian),
+        _ => Err(format!(
+            "unknown pixel filter `{s}`, expected box or gaussian"
+        )),
+    }
 }
 
 /// Arguments of `weft lookup`.
@@ -312,6 +356,10 @@ pub struct RenderArgs {
     /// trilinear, ripmap, aniso, ewa or stochastic.
     #[arg(long, value_parser = |s: &str| s.parse::<FilterKind>())]
     pub filter: Option<FilterKind>,
+    /// Pixel filter, overriding [film] pixel_filter: box (one pixel wide) or gaussian
+    /// (Mitsuba's, standard deviation 0.5 pixel).
+    #[arg(long, value_parser = parse_pixel_filter)]
+    pub pixel_filter: Option<PixelFilter>,
     /// BVH layout to trace with: bvh2 (binary, the default: faster on this project's
     /// benchmarks) or cwbvh (compressed 8-wide).
     #[arg(long, value_parser = ["bvh2", "cwbvh"], default_value = "bvh2")]
@@ -356,11 +404,10 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
         size: a.size,
         seed: a.seed,
         filter: a.filter,
+        pixel_filter: a.pixel_filter,
     };
     let scene = Scene::load_with(&a.scene, &overrides)?;
-    if a.aov.is_some_and(|x| x.variance)
-        && scene.film.pixel_filter != crate::scene::PixelFilter::Box
-    {
+    if a.aov.is_some_and(|x| x.variance) && scene.film.pixel_filter != PixelFilter::Box {
         return Err(Error::Usage(format!(
             "{}: --aov variance needs pixel_filter = \"box\" (a Gaussian shares samples between pixels)",
             a.scene.display()
@@ -450,10 +497,27 @@ pub fn main() -> i32 {
             Ok(false) => return 1,
             Err(e) => Err(e),
         },
+        Command::Regress(a) => {
+            let o = crate::regress::RegressOptions {
+                scenes: a.scenes.clone(),
+                reference: a.reference.clone(),
+                report: a.report.clone(),
+                only: a.only.clone(),
+                update: a.update,
+                threads: a.threads.map(|t| t as usize),
+                progress: std::io::stderr().is_terminal(),
+            };
+            match crate::regress::run(&o) {
+                Ok(true) => Ok(()),
+                Ok(false) => return 1,
+                Err(e) => Err(e),
+            }
+        }
         Command::Export(a) => Scene::load_with(
             &a.scene,
             &Overrides {
                 filter: a.filter,
+                pixel_filter: a.pixel_filter,
                 ..Default::default()
             },
         )

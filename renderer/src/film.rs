@@ -50,6 +50,23 @@ pub struct Aovs {
     /// Per-pixel variance of the RGB mean, from the sample moments (3 channels; box pixel
     /// filter only, where every sample counts once in one pixel).
     pub variance: bool,
+    /// Per-pixel variance of the CIE XYZ mean (3 channels, after `variance`; box filter
+    /// only): Mitsuba 3's `moment` integrator records moments in XYZ, and an RGB variance
+    /// cannot be converted without the channels' covariances.
+    pub variance_xyz: bool,
+}
+
+/// Linear sRGB (Rec. 709 primaries, D65) to CIE XYZ, rows X, Y, Z: Mitsuba 3's coefficients.
+pub const SRGB_TO_XYZ: [[f64; 3]; 3] = [
+    [0.412453, 0.357580, 0.180423],
+    [0.212671, 0.715160, 0.072169],
+    [0.019334, 0.119193, 0.950227],
+];
+
+/// [`SRGB_TO_XYZ`] applied to `c`.
+pub fn srgb_to_xyz(c: glam::Vec3) -> glam::Vec3 {
+    let m = |r: [f64; 3]| (r[0] * c.x as f64 + r[1] * c.y as f64 + r[2] * c.z as f64) as f32;
+    glam::Vec3::new(m(SRGB_TO_XYZ[0]), m(SRGB_TO_XYZ[1]), m(SRGB_TO_XYZ[2]))
 }
 
 impl Aovs {
@@ -62,9 +79,10 @@ impl Aovs {
                 "normal" => a.normal = true,
                 "depth" => a.depth = true,
                 "variance" => a.variance = true,
+                "variance_xyz" => a.variance_xyz = true,
                 other => {
                     return Err(format!(
-                        "unknown AOV `{other}`, expected albedo, normal, depth or variance"
+                        "unknown AOV `{other}`, expected albedo, normal, depth, variance or variance_xyz"
                     ))
                 }
             }
@@ -78,6 +96,7 @@ impl Aovs {
             + 3 * self.normal as usize
             + self.depth as usize
             + 3 * self.variance as usize
+            + 3 * self.variance_xyz as usize
     }
 }
 
@@ -92,8 +111,9 @@ pub struct FilmBlock {
     pub width: usize,
     /// Values per pixel excluding the weight.
     pub channels: usize,
-    /// (channels + 1) floats per pixel.
-    pub data: Vec<f32>,
+    /// (channels + 1) sums per pixel, in f64: an f32 sum of a million samples loses four
+    /// digits, and the variance layer's E[x²] − E[x]² cancels the rest.
+    pub data: Vec<f64>,
 }
 
 impl FilmBlock {
@@ -118,7 +138,7 @@ impl FilmBlock {
             }
             let i = (y as usize * self.width + x as usize) * stride;
             for (d, v) in self.data[i..i + self.channels].iter_mut().zip(values) {
-                *d += v;
+                *d += *v as f64;
             }
             self.data[i + self.channels] += 1.0;
             return;
@@ -140,9 +160,9 @@ impl FilmBlock {
                 }
                 let i = (((y - self.y0) as usize) * self.width + x as usize) * stride;
                 for (d, v) in self.data[i..i + self.channels].iter_mut().zip(values) {
-                    *d += w * v;
+                    *d += (w * v) as f64;
                 }
-                self.data[i + self.channels] += w;
+                self.data[i + self.channels] += w as f64;
             }
         }
     }
@@ -165,7 +185,7 @@ impl FilmBlock {
     }
 
     /// Normalised channel values per pixel (zero where no weight landed).
-    pub fn resolve(&self) -> Vec<f32> {
+    pub fn resolve(&self) -> Vec<f64> {
         let stride = self.channels + 1;
         let mut out = Vec::with_capacity(self.rows * self.width * self.channels);
         for px in self.data.chunks_exact(stride) {

@@ -17,6 +17,7 @@ pub mod integrator;
 pub mod light;
 pub mod metrics;
 pub mod output;
+pub mod regress;
 pub mod render;
 pub mod sampling;
 pub mod scene;

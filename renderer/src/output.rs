@@ -48,6 +48,9 @@ pub fn channel_names(out: &RenderOutput) -> Vec<&'static str> {
     if out.aovs.variance {
         n.extend(["variance.R", "variance.G", "variance.B"]);
     }
+    if out.aovs.variance_xyz {
+        n.extend(["variance_xyz.X", "variance_xyz.Y", "variance_xyz.Z"]);
+    }
     n
 }
 
@@ -73,6 +76,19 @@ pub fn write(out: &RenderOutput, path: &Path) -> Result<()> {
         return Err(Error::file(path, format!("cannot write image: {msg}")));
     }
     Ok(())
+}
+
+/// Writes a `width` × `height` RGB float image (row-major, 3 floats per pixel) as EXR or PNG
+/// by `path`'s extension, atomically as [`write`] does.
+pub fn write_rgb(width: usize, height: usize, rgb: Vec<f32>, path: &Path) -> Result<()> {
+    let out = RenderOutput {
+        width,
+        height,
+        aovs: Default::default(),
+        pixels: rgb,
+        stats: Default::default(),
+    };
+    write(&out, path)
 }
 
 fn write_exr(out: &RenderOutput, path: &Path) -> std::result::Result<(), String> {

@@ -162,6 +162,11 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                                 // Second moments; turned into the variance of the mean below.
                                 let m2 = r.radiance * r.radiance;
                                 values[k..k + 3].copy_from_slice(&m2.to_array());
+                                k += 3;
+                            }
+                            if opts.aovs.variance_xyz {
+                                let xyz = crate::film::srgb_to_xyz(r.radiance);
+                                values[k..k + 3].copy_from_slice(&(xyz * xyz).to_array());
                             }
                             block.splat(filter, p, &values);
                         }
@@ -179,17 +184,33 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
     }
     bar.finish_and_clear();
     let mut pixels = film.resolve();
-    if opts.aovs.variance {
-        // var(mean) = (E[x²] − E[x]²) / (n − 1) for n samples per pixel (box filter).
-        let off = channels - 3;
-        let n = spp as f32;
-        for px in pixels.chunks_exact_mut(channels) {
+    // var(mean) = (E[x²] − E[x]²) / (n − 1) for n samples per pixel (box filter), in f64.
+    let n = spp as f64;
+    let to_var = |m2: f64, m1: f64| {
+        if spp > 1 {
+            (m2 - m1 * m1).max(0.0) / (n - 1.0)
+        } else {
+            0.0
+        }
+    };
+    let xyz_off = channels - 3;
+    let rgb_off = xyz_off - 3 * opts.aovs.variance_xyz as usize;
+    for px in pixels.chunks_exact_mut(channels) {
+        if opts.aovs.variance_xyz {
+            // The XYZ mean is the matrix applied to the RGB mean (linear), in f64.
+            let (r, g, b) = (px[0], px[1], px[2]);
+            let m1 = crate::film::SRGB_TO_XYZ.map(|row| row[0] * r + row[1] * g + row[2] * b);
             for c in 0..3 {
-                let v = (px[off + c] - px[c] * px[c]).max(0.0);
-                px[off + c] = if spp > 1 { v / (n - 1.0) } else { 0.0 };
+                px[xyz_off + c] = to_var(px[xyz_off + c], m1[c]);
+            }
+        }
+        if opts.aovs.variance {
+            for c in 0..3 {
+                px[rgb_off + c] = to_var(px[rgb_off + c], px[c]);
             }
         }
     }
+    let pixels: Vec<f32> = pixels.into_iter().map(|v| v as f32).collect();
     RenderOutput {
         width: w,
         height: h,

@@ -101,14 +101,17 @@ impl SurfaceInteraction {
                 let s = &scene.spheres[si];
                 let ng = (p - s.center).normalize_or_zero();
                 let p = s.center + ng * s.radius;
-                // Spherical uv: u = φ / 2π around +z, v = θ / π from +z.
+                // Spherical uv as Mitsuba's `sphere` shows an image: u = φ / 2π around +z and
+                // the image's top row at the +z pole. weft's lookups put v = 0 on the bottom
+                // row (OBJ's convention; Mitsuba's is the top row), so v = 1 − θ / π.
                 let phi = ng.y.atan2(ng.x);
                 let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
                 let theta = ng.z.clamp(-1.0, 1.0).acos();
-                let uv = Vec2::new(phi / (2.0 * PI), theta / PI);
+                let uv = Vec2::new(phi / (2.0 * PI), 1.0 - theta / PI);
                 let r_xy = (ng.x * ng.x + ng.y * ng.y).sqrt() * s.radius;
                 let dpdu = Vec3::new(-ng.y, ng.x, 0.0).normalize_or(Vec3::X) * (2.0 * PI * r_xy);
-                let dpdv = ng.cross(dpdu).normalize_or(Vec3::Y) * (-PI * s.radius);
+                // ∂p/∂v = −π ∂p/∂θ, and ng × (∂p/∂u direction) is −∂p/∂θ's direction.
+                let dpdv = ng.cross(dpdu).normalize_or(Vec3::Y) * (PI * s.radius);
                 SurfaceInteraction {
                     p,
                     t: hit.t,

@@ -253,4 +253,28 @@ mod tests {
             assert!(!a.occluded(Vec3::ZERO, Vec3::Z, f32::INFINITY));
         }
     }
+
+    /// Mitsuba's sphere uv: u = φ/2π from +x towards +y; the image's top row at the +z pole.
+    /// weft's lookups put v = 0 on the bottom row, so the +z pole is v = 1 here.
+    #[test]
+    fn sphere_uv_is_mitsubas() {
+        let s = scene_with_sphere();
+        let a = Accel::build(&s);
+        let centre = Vec3::new(0.0, 0.0, -5.0);
+        let hit = |from: Vec3| {
+            let d = (centre - from).normalize();
+            a.intersect_surface(&s, &Ray::new(from, d)).unwrap().uv
+        };
+        // Seen from +z (the ray runs down −z, hitting the +z pole): top row.
+        assert!((hit(Vec3::new(0.0, 1e-3, 0.0)).y - 1.0).abs() < 1e-3);
+        // From +y: φ = π/2, on the equator.
+        let uv = hit(centre + Vec3::new(0.0, 5.0, 0.0));
+        assert!(
+            (uv.x - 0.25).abs() < 1e-4 && (uv.y - 0.5).abs() < 1e-4,
+            "{uv:?}"
+        );
+        // From +x: φ = 0 (u wraps to 0 or 1).
+        let uv = hit(centre + Vec3::new(5.0, 0.0, 1e-4));
+        assert!(uv.x.min(1.0 - uv.x) < 1e-3, "{uv:?}");
+    }
 }

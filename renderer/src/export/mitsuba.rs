@@ -13,12 +13,13 @@
 //!   two-sided, Mitsuba's one-sided); dielectrics get `ext_ior` = 1 (vacuum, weft's outside);
 //! - area emitters stay one-sided, on the counter-clockwise side, as in both renderers;
 //! - `direct` exports as `path` with `max_depth` 2 (the same estimator), `albedo` as the `aov`
-//!   integrator's `albedo`.
+//!   integrator's `albedo`; `path` writes `rr_depth` (weft's Russian roulette starts where
+//!   Mitsuba's default does, at depth 5, with the same survival rule);
+//! - spheres are Mitsuba's analytic `sphere`, whose uv weft reproduces (image top row at +z).
 
 use crate::error::{Error, Result};
 use crate::light::Light;
 use crate::output;
-use crate::render::RenderOutput;
 use crate::scene::{IntegratorKind, Material, Mesh, PixelFilter, Scene, Spectrum};
 use crate::texture::{FilterKind, Image};
 use glam::Vec3;
@@ -35,14 +36,8 @@ fn vec_attrs(v: Vec3) -> String {
 
 /// Writes `img` (linear RGB) as a float EXR at `path`.
 fn write_exr(img: &Image, path: &Path) -> Result<()> {
-    let out = RenderOutput {
-        width: img.width,
-        height: img.height,
-        aovs: Default::default(),
-        pixels: img.texels.iter().flat_map(|t| [t.x, t.y, t.z]).collect(),
-        stats: Default::default(),
-    };
-    output::write(&out, path)
+    let rgb = img.texels.iter().flat_map(|t| [t.x, t.y, t.z]).collect();
+    output::write_rgb(img.width, img.height, rgb, path)
 }
 
 /// Writes `mesh` as an OBJ at `path` (positions, uvs and normals when present).
@@ -120,8 +115,9 @@ pub fn export(scene: &Scene, dir: &Path) -> Result<()> {
                 .to_string()
         }
         IntegratorKind::Path => format!(
-            "<integrator type=\"path\"><integer name=\"max_depth\" value=\"{}\"/></integrator>",
-            scene.integrator.max_depth
+            "<integrator type=\"path\"><integer name=\"max_depth\" value=\"{}\"/><integer name=\"rr_depth\" value=\"{}\"/></integrator>",
+            scene.integrator.max_depth,
+            crate::integrator::path::RR_DEPTH
         ),
     };
     let _ = writeln!(x, "  {integ}");

@@ -15,7 +15,7 @@ use crate::scene::Scene;
 use glam::Vec3;
 
 /// Depth from which Russian roulette may end paths.
-pub const RR_DEPTH: u32 = 3;
+pub const RR_DEPTH: u32 = 5;
 
 /// Path tracer settings.
 pub struct PathIntegrator {

@@ -3,8 +3,11 @@
 //! Mapping (Mitsuba 3's): a world direction d has u = atan2(d.x, −d.z) / 2π (wrapped into
 //! [0, 1)) and v = acos(d.y) / π, with v = 0 the image's top row. So the image's centre column
 //! looks down −z, a quarter to the right looks down +x, and the top row is straight up.
-//! Radiance is bilinearly interpolated; sampling picks a texel from a piecewise-constant
-//! 2D distribution (marginal over rows, conditional within a row).
+//! Radiance is bilinearly interpolated as Mitsuba's `envmap` does: column centres at
+//! u = (x + ½)/W (wrapping), but rows at v = y/(H − 1), so the first row is the north pole
+//! and the last the south pole. Sampling picks a cell of a W × H grid over (u, v) from a
+//! piecewise-constant 2D distribution (marginal over rows, conditional within a row) whose
+//! weights are the cell's mean radiance luminance × sin θ.
 
 use super::{Emitter, EmitterSample};
 use crate::sampling::Distribution1D;
@@ -41,6 +44,14 @@ pub fn uv_to_direction(uv: Vec2) -> Vec3 {
     Vec3::new(st * phi.sin(), theta.cos(), -st * phi.cos())
 }
 
+/// The map's bilinear interpolation at `uv` with Mitsuba's placement (module docs).
+fn interpolate(image: &Image, uv: Vec2) -> Vec3 {
+    // `bilinear_at` puts texel centres at half-integers; Mitsuba's rows are at v (H − 1).
+    let x = uv.x * image.width as f32;
+    let y = uv.y * (image.height as f32 - 1.0).max(0.0) + 0.5;
+    bilinear_at(image, WRAP, x, y).truncate()
+}
+
 impl EnvMapLight {
     /// Builds the map and its sampling distributions; `scale` multiplies the radiance.
     pub fn new(image: Image, scale: f32) -> Self {
@@ -51,8 +62,19 @@ impl EnvMapLight {
             let sin_theta = (PI * (y as f32 + 0.5) / h as f32).sin();
             let weights: Vec<f32> = (0..w)
                 .map(|x| {
-                    let c = image.texel(x, y);
-                    (0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z).max(0.0) * sin_theta
+                    // The cell's mean luminance from 3 × 3 points of the interpolated map.
+                    let mut lum = 0.0;
+                    for j in 0..3 {
+                        for i in 0..3 {
+                            let uv = Vec2::new(
+                                (x as f32 + (i as f32 + 0.5) / 3.0) / w as f32,
+                                (y as f32 + (j as f32 + 0.5) / 3.0) / h as f32,
+                            );
+                            let c = interpolate(&image, uv);
+                            lum += (0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z).max(0.0);
+                        }
+                    }
+                    lum / 9.0 * sin_theta
                 })
                 .collect();
             let d = Distribution1D::new(&weights);
@@ -79,14 +101,7 @@ impl EnvMapLight {
 
     /// Radiance arriving from direction `d` (pointing away from the scene).
     pub fn eval(&self, d: Vec3) -> Vec3 {
-        let uv = direction_to_uv(d);
-        let c = bilinear_at(
-            &self.image,
-            WRAP,
-            uv.x * self.image.width as f32,
-            uv.y * self.image.height as f32,
-        );
-        c.truncate() * self.scale
+        interpolate(&self.image, direction_to_uv(d)) * self.scale
     }
 
     /// Solid-angle density of [`Emitter::sample`] returning `d`.
@@ -138,6 +153,23 @@ mod tests {
         assert!((uv_to_direction(direction_to_uv(d)) - d).length() < 1e-5);
         assert!((direction_to_uv(Vec3::X).x - 0.25).abs() < 1e-6);
         assert!(direction_to_uv(Vec3::Y).y < 1e-6);
+    }
+
+    /// Mitsuba's row placement: row y at v = y / (H − 1), the first row straight up.
+    #[test]
+    fn rows_sit_where_mitsubas_do() {
+        let mut img = Image::filled(4, 4, Vec4::ZERO);
+        for y in 0..4 {
+            for x in 0..4 {
+                img.texels[y * 4 + x] = Vec4::splat(y as f32);
+            }
+        }
+        let env = EnvMapLight::new(img, 1.0);
+        assert!(env.eval(Vec3::Y).x.abs() < 1e-5);
+        assert!((env.eval(-Vec3::Y).x - 3.0).abs() < 1e-5);
+        // 45° from the zenith: v = 1/4, so y = 3/4 between rows 0 and 1.
+        let d = Vec3::new(0.0, 1.0, -1.0).normalize();
+        assert!((env.eval(d).x - 0.75).abs() < 1e-4, "{}", env.eval(d).x);
     }
 
     #[test]

@@ -88,6 +88,9 @@ pub struct Overrides {
     pub seed: Option<u64>,
     /// Texture filter forced on every texture.
     pub filter: Option<FilterKind>,
+    /// Pixel filter forced on the film (references use `box`: per-pixel variance needs
+    /// pixels that share no samples).
+    pub pixel_filter: Option<PixelFilter>,
 }
 
 /// Everything a render needs except the acceleration structure.
@@ -156,6 +159,9 @@ impl Scene {
         }
         if let Some(seed) = o.seed {
             desc.film.seed = seed;
+        }
+        if let Some(f) = o.pixel_filter {
+            desc.film.pixel_filter = f;
         }
         let mut scene = desc.build()?;
         scene.filter_override = o.filter;

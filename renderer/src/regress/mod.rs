@@ -1,0 +1,352 @@
+//! `weft regress`: renders every scene of the reference manifest, compares it with its
+//! reference by the per-pixel Welch test (the one Mitsuba 3 runs on itself), and writes an
+//! HTML report; `--update` re-renders the references themselves.
+//!
+//! A reference `NAME` is three files in the reference folder: `NAME.exr` (the mean, RGB),
+//! `NAME.var.exr` (per-pixel variance of that mean, RGB, from the sample moments) and
+//! `NAME.json` (how it was made: spp, seed, size, seconds, weft's version). A fourth,
+//! `NAME.xyzvar.exr`, holds the variance of the mean in CIE XYZ (in its R, G, B channels) for
+//! `reference/crosscheck.py`: Mitsuba's `moment` integrator records XYZ moments.
+
+pub mod manifest;
+pub mod report;
+
+use crate::accel::Accel;
+use crate::error::{Error, Result};
+use crate::evaluate::read_rgb_exr;
+use crate::film::Aovs;
+use crate::metrics::welch::{same_renderer_mean_z, welch_map, WelchResult, MEAN_Z_LIMIT};
+use crate::render::{render, RenderOptions};
+use crate::scene::{Overrides, PixelFilter, Scene};
+pub use manifest::Entry;
+use std::path::{Path, PathBuf};
+
+/// What `NAME.json` records about a reference.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct RefInfo {
+    /// The scene file, relative to the scenes folder.
+    pub scene: String,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Seed.
+    pub seed: u64,
+    /// Image size.
+    pub width: usize,
+    /// Image size.
+    pub height: usize,
+    /// Render time, seconds (render loop only).
+    pub seconds: f64,
+    /// Worker threads used.
+    pub threads: usize,
+    /// The weft version that rendered it.
+    pub weft: String,
+    /// Texture-filter override, if any.
+    pub filter: Option<String>,
+}
+
+/// One scene rendered: the mean image, the variance of its mean, and timing.
+pub struct Rendered {
+    /// Width.
+    pub width: usize,
+    /// Height.
+    pub height: usize,
+    /// RGB means.
+    pub mean: Vec<f32>,
+    /// RGB variances of the means.
+    pub var: Vec<f32>,
+    /// CIE XYZ variances of the means (for the Mitsuba cross-check).
+    pub var_xyz: Vec<f32>,
+    /// Render time, seconds.
+    pub seconds: f64,
+}
+
+/// Renders `e` from `scenes` at (`spp`, `seed`) with the variance layer and the box filter.
+pub fn render_entry(
+    scenes: &Path,
+    e: &Entry,
+    spp: u32,
+    seed: u64,
+    threads: Option<usize>,
+    progress: bool,
+) -> Result<Rendered> {
+    let o = Overrides {
+        spp: Some(spp),
+        seed: Some(seed),
+        filter: e.filter,
+        pixel_filter: Some(PixelFilter::Box),
+        ..Default::default()
+    };
+    let scene = Scene::load_with(&scenes.join(&e.path), &o)?;
+    let accel = Accel::build(&scene);
+    let aovs = Aovs {
+        variance: true,
+        variance_xyz: true,
+        ..Default::default()
+    };
+    let out = render(
+        &scene,
+        &accel,
+        &RenderOptions {
+            threads,
+            aovs,
+            progress,
+        },
+    );
+    let c = out.channels(); // RGB, variance, variance_xyz
+    let (mut mean, mut var, mut var_xyz) = (Vec::new(), Vec::new(), Vec::new());
+    for px in out.pixels.chunks_exact(c) {
+        mean.extend_from_slice(&px[..3]);
+        var.extend_from_slice(&px[3..6]);
+        var_xyz.extend_from_slice(&px[6..9]);
+    }
+    Ok(Rendered {
+        width: out.width,
+        height: out.height,
+        mean,
+        var,
+        var_xyz,
+        seconds: out.stats.wall.as_secs_f64(),
+    })
+}
+
+/// The three files of reference `name` in `dir`.
+pub fn reference_files(dir: &Path, name: &str) -> (PathBuf, PathBuf, PathBuf) {
+    (
+        dir.join(format!("{name}.exr")),
+        dir.join(format!("{name}.var.exr")),
+        dir.join(format!("{name}.json")),
+    )
+}
+
+/// Renders reference `e` at its spp and seed and writes its three files.
+pub fn update(
+    scenes: &Path,
+    refs: &Path,
+    e: &Entry,
+    threads: Option<usize>,
+    progress: bool,
+) -> Result<RefInfo> {
+    let r = render_entry(scenes, e, e.spp, e.seed, threads, progress)?;
+    let (img, var, json) = reference_files(refs, &e.name);
+    if let Some(parent) = img.parent() {
+        std::fs::create_dir_all(parent)
+            .map_err(|err| Error::file(parent, format!("cannot create folder: {err}")))?;
+    }
+    let info = RefInfo {
+        scene: e.path.clone(),
+        spp: e.spp,
+        seed: e.seed,
+        width: r.width,
+        height: r.height,
+        seconds: r.seconds,
+        threads: threads.unwrap_or_else(rayon::current_num_threads),
+        weft: env!("CARGO_PKG_VERSION").into(),
+        filter: e.filter.map(|f| f.name().to_string()),
+    };
+    crate::output::write_rgb(r.width, r.height, r.mean, &img)?;
+    crate::output::write_rgb(r.width, r.height, r.var, &var)?;
+    let xyz = refs.join(format!("{}.xyzvar.exr", e.name));
+    crate::output::write_rgb(r.width, r.height, r.var_xyz, &xyz)?;
+    report::write_atomic(
+        &json,
+        serde_json::to_string_pretty(&info)
+            .unwrap_or_default()
+            .as_bytes(),
+    )?;
+    Ok(info)
+}
+
+/// Reads `NAME.json`.
+pub fn read_info(path: &Path) -> Result<RefInfo> {
+    let s = std::fs::read_to_string(path).map_err(|e| {
+        Error::file(
+            path,
+            format!("cannot read reference info ({e}); make it with `weft regress --update`"),
+        )
+    })?;
+    serde_json::from_str(&s).map_err(|e| Error::file(path, format!("bad reference info: {e}")))
+}
+
+/// The outcome of one scene's regression.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Outcome {
+    /// Reference name.
+    pub name: String,
+    /// Scene file under the scenes folder.
+    pub scene: String,
+    /// Passed the Welch test (false also when it could not run; see `problem`).
+    pub passed: bool,
+    /// Why the comparison could not run (missing or mismatched reference), if so.
+    pub problem: Option<String>,
+    /// The Welch test's result.
+    pub welch: Option<WelchResult>,
+    /// The image-mean z score with the reference's per-sample variance
+    /// ([`same_renderer_mean_z`]); beyond ±[`MEAN_Z_LIMIT`] the scene fails.
+    pub mean_z: f64,
+    /// RMSE against the reference.
+    pub rmse: f64,
+    /// PSNR, dB.
+    pub psnr: f64,
+    /// SSIM.
+    pub ssim: f64,
+    /// Mean FLIP (8-bit sRGB, clamped).
+    pub flip_mean: f64,
+    /// Samples per pixel of the new render and of the reference.
+    pub spp: (u32, u32),
+    /// Render time of the new render and of the reference, seconds.
+    pub seconds: (f64, f64),
+    /// Image size.
+    pub size: (usize, usize),
+}
+
+/// Renders `e` at its test spp and compares it with its reference; writes the report images
+/// into `report_dir`.
+pub fn check(
+    scenes: &Path,
+    refs: &Path,
+    report_dir: &Path,
+    e: &Entry,
+    threads: Option<usize>,
+    progress: bool,
+) -> Result<Outcome> {
+    let mut o = Outcome {
+        name: e.name.clone(),
+        scene: e.path.clone(),
+        passed: false,
+        problem: None,
+        welch: None,
+        mean_z: 0.0,
+        rmse: 0.0,
+        psnr: 0.0,
+        ssim: 0.0,
+        flip_mean: 0.0,
+        spp: (e.test_spp, 0),
+        seconds: (0.0, 0.0),
+        size: (0, 0),
+    };
+    let r = render_entry(scenes, e, e.test_spp, e.test_seed, threads, progress)?;
+    o.seconds.0 = r.seconds;
+    o.size = (r.width, r.height);
+    let (img, var, json) = reference_files(refs, &e.name);
+    let reference = (|| -> Result<_> {
+        let info = read_info(&json)?;
+        let (w, h, mean) = read_rgb_exr(&img)?;
+        let (wv, hv, v) = read_rgb_exr(&var)?;
+        if (w, h) != (r.width, r.height) || (wv, hv) != (w, h) {
+            return Err(Error::file(
+                &img,
+                format!(
+                    "reference is {w}x{h} (variance {wv}x{hv}) but the scene renders {}x{}; run `weft regress --update`",
+                    r.width, r.height
+                ),
+            ));
+        }
+        Ok((info, mean, v))
+    })();
+    let (info, mean, v) = match reference {
+        Ok(x) => x,
+        Err(err) => {
+            o.problem = Some(err.to_string());
+            report::write_images(report_dir, &e.name, &r, None, None)?;
+            return Ok(o);
+        }
+    };
+    o.spp.1 = info.spp;
+    o.seconds.1 = info.seconds;
+    let (w, failed) = welch_map(
+        &r.mean,
+        &r.var,
+        e.test_spp as f64,
+        &mean,
+        &v,
+        info.spp as f64,
+    );
+    // Mitsuba's per-pixel rule, and the image mean within MEAN_Z_LIMIT standard errors: the
+    // per-pixel rule alone lets a global bias of tens of percent through on noisy pixels.
+    o.mean_z = same_renderer_mean_z(&r.mean, e.test_spp as f64, &mean, &v, info.spp as f64);
+    o.passed = w.passed && o.mean_z.abs() <= MEAN_Z_LIMIT;
+    o.welch = Some(w);
+    o.rmse = crate::metrics::rmse(&r.mean, &mean);
+    o.psnr = crate::metrics::psnr(&r.mean, &mean);
+    o.ssim = crate::metrics::ssim(&r.mean, &mean, r.width, r.height);
+    o.flip_mean = crate::metrics::flip(&mean, &r.mean, r.width, r.height).mean;
+    report::write_images(report_dir, &e.name, &r, Some(&mean), Some(&failed))?;
+    Ok(o)
+}
+
+/// Options of a regression run (`weft regress`).
+pub struct RegressOptions {
+    /// Folder the manifest's scene paths are relative to.
+    pub scenes: PathBuf,
+    /// Folder with `references.toml` and the references.
+    pub reference: PathBuf,
+    /// Folder for the report.
+    pub report: PathBuf,
+    /// Only these reference names (all when empty).
+    pub only: Vec<String>,
+    /// Re-render the references instead of checking against them.
+    pub update: bool,
+    /// Worker threads.
+    pub threads: Option<usize>,
+    /// Progress bars.
+    pub progress: bool,
+}
+
+/// Runs `weft regress`; returns whether every scene passed (always true for `--update`).
+pub fn run(o: &RegressOptions) -> Result<bool> {
+    let entries = manifest::load(&o.reference)?;
+    for n in &o.only {
+        if !entries.iter().any(|e| &e.name == n) {
+            return Err(Error::Usage(format!(
+                "--only: `{n}` is not in {}",
+                o.reference.join(manifest::FILE_NAME).display()
+            )));
+        }
+    }
+    let chosen: Vec<&Entry> = entries
+        .iter()
+        .filter(|e| o.only.is_empty() || o.only.contains(&e.name))
+        .collect();
+    if o.update {
+        for e in chosen {
+            let i = update(&o.scenes, &o.reference, e, o.threads, o.progress)?;
+            eprintln!(
+                "{}: {}x{} at {} spp in {:.1} s → {}",
+                e.name,
+                i.width,
+                i.height,
+                i.spp,
+                i.seconds,
+                reference_files(&o.reference, &e.name).0.display()
+            );
+        }
+        return Ok(true);
+    }
+    std::fs::create_dir_all(&o.report)
+        .map_err(|err| Error::file(&o.report, format!("cannot create folder: {err}")))?;
+    let mut outcomes = Vec::new();
+    for e in chosen {
+        let r = check(&o.scenes, &o.reference, &o.report, e, o.threads, o.progress)?;
+        let what = match (&r.problem, &r.welch) {
+            (Some(p), _) => format!("FAIL: {p}"),
+            (None, Some(w)) => format!(
+                "{}: {:.3}% of pixels pass, image-mean z {:+.2}, mean relative error {:.4}",
+                if r.passed { "pass" } else { "FAIL" },
+                100.0 * w.pass_rate,
+                r.mean_z,
+                w.mean_rel_error
+            ),
+            _ => String::new(),
+        };
+        eprintln!("{:<24} {what}", e.name);
+        outcomes.push(r);
+    }
+    report::write(&o.report, &outcomes)?;
+    let passed = outcomes.iter().filter(|x| x.passed).count();
+    eprintln!(
+        "{passed} of {} scenes pass; report: {}",
+        outcomes.len(),
+        o.report.join("index.html").display()
+    );
+    Ok(passed == outcomes.len())
+}
