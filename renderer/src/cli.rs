@@ -42,6 +42,13 @@ pub enum Command {
     /// with its reference by the Welch test, write an HTML report; exits 1 when any fails.
     /// `--update` re-renders the references instead.
     Regress(RegressArgs),
+    /// Synthesize a texture from an exemplar (weft-synth): `weft synth quilt EXEMPLAR -o OUT
+    /// --size WxH [--seed S] [--tileable] [method options]`.
+    #[command(subcommand)]
+    Synth(crate::synth_cli::Method),
+    /// Measure a synthesized texture against its exemplar: coherence and completeness (mean,
+    /// p95, p99), exact copies, histogram and spectrum distances, seam energy.
+    SynthEval(crate::synth_cli::EvalArgs),
 }
 
 /// Arguments of `weft regress`.
@@ -497,6 +504,8 @@ pub fn main() -> i32 {
             Ok(false) => return 1,
             Err(e) => Err(e),
         },
+        Command::Synth(m) => crate::synth_cli::run_synth(m),
+        Command::SynthEval(a) => crate::synth_cli::run_eval(a),
         Command::Regress(a) => {
             let o = crate::regress::RegressOptions {
                 scenes: a.scenes.clone(),

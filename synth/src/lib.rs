@@ -1,2 +1,19 @@
 #![warn(missing_docs)]
-//! weft-synth: texture synthesis (filled in by the synthesis issues).
+//! weft-synth: texture synthesis from exemplars and procedures, and the metrics that judge it.
+//!
+//! Images are [`Image`]s: f32, any channel count, so stacks of maps (albedo + normal +
+//! roughness) are synthesized jointly and stay aligned. Every exemplar method implements
+//! [`Synthesizer`]; every result is bit-identical for a seed whatever the thread count.
+//! This crate never depends on the renderer.
+
+pub mod cut;
+pub mod error;
+pub mod fft;
+pub mod image;
+pub mod method;
+pub mod metrics;
+pub mod quilt;
+
+pub use error::{Error, Result};
+pub use image::Image;
+pub use method::{Options, Synthesizer};

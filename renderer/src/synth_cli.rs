@@ -1,0 +1,246 @@
+//! `weft synth` and `weft synth-eval`: the command line of the weft-synth crate.
+
+use crate::error::Error;
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use weft_synth::{metrics, quilt::Quilt, Image, Options, Synthesizer};
+
+/// Synthesis methods (`weft synth METHOD`).
+#[derive(Subcommand, Debug)]
+pub enum Method {
+    /// Image quilting (Efros & Freeman 2001): blocks in raster order joined along minimum-error
+    /// boundary cuts, each chosen among the candidates within (1 + tolerance) of the best overlap.
+    Quilt {
+        /// Common options.
+        #[command(flatten)]
+        common: Common,
+        /// Block side in pixels.
+        #[arg(long, default_value_t = 32)]
+        patch: usize,
+        /// Overlap between blocks in pixels (default: patch / 6).
+        #[arg(long)]
+        overlap: Option<usize>,
+        /// Candidates within (1 + tolerance) × the best overlap error are chosen uniformly.
+        #[arg(long, default_value_t = 0.1)]
+        tolerance: f32,
+    },
+}
+
+/// Options every method takes.
+#[derive(Args, Debug)]
+pub struct Common {
+    /// The exemplar (PNG 8/16-bit, JPEG or EXR); more than one (comma-separated, same size)
+    /// makes a stack synthesized jointly, written as OUT's stem plus `_1`, `_2`, … for the rest.
+    #[arg(value_delimiter = ',', required = true)]
+    pub exemplar: Vec<PathBuf>,
+    /// Output image: .png (8-bit, or 16-bit with --16bit) or .exr (32-bit float).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Output size as WIDTHxHEIGHT.
+    #[arg(long, value_parser = parse_size)]
+    pub size: (usize, usize),
+    /// Seed of every random choice: the same seed gives bit-identical output on any thread count.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Make the output wrap without a seam.
+    #[arg(long)]
+    pub tileable: bool,
+    /// Write 16-bit PNG instead of 8-bit.
+    #[arg(long = "16bit")]
+    pub sixteen_bit: bool,
+    /// Worker threads (default: one per core); the output does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+    /// Do not draw the progress bar.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// `weft synth-eval`'s arguments.
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// The exemplar.
+    pub exemplar: PathBuf,
+    /// The synthesized image (same channel count).
+    pub result: PathBuf,
+    /// Block step of a patch-based result, for the seam energy across its block boundaries.
+    #[arg(long)]
+    pub grid: Option<usize>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_size(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("size `{s}` is not WIDTHxHEIGHT with sides 1 to 16384");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let p = |v: &str| {
+        v.trim()
+            .parse::<usize>()
+            .ok()
+            .filter(|n| (1..=16384).contains(n))
+    };
+    Ok((p(w).ok_or_else(bad)?, p(h).ok_or_else(bad)?))
+}
+
+fn synth_error(e: weft_synth::Error) -> Error {
+    match e {
+        weft_synth::Error::File { file, msg } => Error::File { file, msg },
+        weft_synth::Error::Param(m) => Error::Usage(m),
+    }
+}
+
+fn load_stack(paths: &[PathBuf]) -> Result<(Image, Vec<usize>), Error> {
+    let maps: Vec<Image> = paths
+        .iter()
+        .map(|p| Image::load(p).map_err(synth_error))
+        .collect::<Result<_, _>>()?;
+    let widths = maps.iter().map(|m| m.channels).collect();
+    Ok((Image::stack(&maps).map_err(synth_error)?, widths))
+}
+
+/// Output path of map `k` of a stack: OUT itself, then OUT's stem + `_k`.
+pub fn stack_output(out: &Path, k: usize) -> PathBuf {
+    if k == 0 {
+        return out.to_owned();
+    }
+    let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("out");
+    let ext = out.extension().and_then(|s| s.to_str()).unwrap_or("png");
+    out.with_file_name(format!("{stem}_{k}.{ext}"))
+}
+
+/// Runs `weft synth METHOD …`.
+pub fn run_synth(m: &Method) -> Result<(), Error> {
+    let common = match m {
+        Method::Quilt { common, .. } => common,
+    };
+    let method: Box<dyn Synthesizer> = match m {
+        Method::Quilt {
+            patch,
+            overlap,
+            tolerance,
+            ..
+        } => Box::new(Quilt {
+            patch: *patch,
+            overlap: *overlap,
+            tolerance: *tolerance,
+        }),
+    };
+    // Refuse a bad output path before the work, not after.
+    let ext = common
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if !matches!(ext.as_deref(), Some("png") | Some("exr")) {
+        return Err(Error::file(
+            &common.output,
+            "unknown output type: expected .png or .exr",
+        ));
+    }
+    let (ex, widths) = load_stack(&common.exemplar)?;
+    let bar = if !common.quiet && std::io::stderr().is_terminal() {
+        let b = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {percent}% eta {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
+    let opts = Options {
+        seed: common.seed,
+        tileable: common.tileable,
+        progress: Some(&progress),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(common.threads.unwrap_or(0) as usize)
+        .build()
+        .map_err(|e| Error::Usage(format!("cannot start threads: {e}")))?;
+    let start = std::time::Instant::now();
+    let out = pool
+        .install(|| method.synthesize(&ex, common.size.0, common.size.1, &opts))
+        .map_err(synth_error)?;
+    bar.finish_and_clear();
+    let mut from = 0;
+    for (k, &n) in widths.iter().enumerate() {
+        out.channels_range(from, n)
+            .save(&stack_output(&common.output, k), common.sixteen_bit)
+            .map_err(synth_error)?;
+        from += n;
+    }
+    if !common.quiet {
+        eprintln!(
+            "{}: {}x{} by {} in {:.3} s",
+            common.output.display(),
+            out.width,
+            out.height,
+            method.name(),
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+/// Runs `weft synth-eval`.
+pub fn run_eval(a: &EvalArgs) -> Result<(), Error> {
+    let ex = Image::load(&a.exemplar).map_err(synth_error)?;
+    let res = Image::load(&a.result).map_err(synth_error)?;
+    if ex.channels != res.channels {
+        return Err(Error::Usage(format!(
+            "{} has {} channels but {} has {}",
+            a.exemplar.display(),
+            ex.channels,
+            a.result.display(),
+            res.channels
+        )));
+    }
+    if ex.width < metrics::PATCH
+        || ex.height < metrics::PATCH
+        || res.width < metrics::PATCH
+        || res.height < metrics::PATCH
+    {
+        return Err(Error::Usage(format!(
+            "both images must be at least {0}x{0}",
+            metrics::PATCH
+        )));
+    }
+    let m = metrics::evaluate(&ex, &res, a.grid);
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&m).unwrap_or_default());
+        return Ok(());
+    }
+    let s = |x: &metrics::Spread| format!("mean {:.4}  p95 {:.4}  p99 {:.4}", x.mean, x.p95, x.p99);
+    println!("coherence     {}", s(&m.coherence));
+    println!("completeness  {}", s(&m.completeness));
+    println!(
+        "exact copies  {:.2}% of output patches",
+        100.0 * m.exact_copy_fraction
+    );
+    println!(
+        "histogram W1  {}",
+        m.histogram_w1
+            .iter()
+            .map(|v| format!("{v:.4}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    println!(
+        "spectrum      {:.4} (RMS log10 power difference)",
+        m.spectrum_distance
+    );
+    if let Some(e) = m.seam_energy {
+        println!("seam energy   {e:.3} (block boundaries / elsewhere; 1 = invisible)");
+    }
+    println!(
+        "wrap seam     {:.3} gradient, {:.3} coherence (across the wrap / interior; 1 = seamless)",
+        m.wrap_seam_energy, m.wrap_coherence_ratio
+    );
+    Ok(())
+}

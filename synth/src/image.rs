@@ -1,0 +1,236 @@
+//! The image type of weft-synth: f32 samples, any number of channels, row-major, interleaved.
+//! Values stay in the file's encoding (an 8-bit sRGB PNG becomes 0–1 sRGB values), so an
+//! exemplar round-trips unchanged; synthesis copies and blends values and needs no decoding.
+
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// An image of `channels` f32 values per pixel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// Values per pixel.
+    pub channels: usize,
+    /// `width × height × channels` values, row-major, channels interleaved.
+    pub data: Vec<f32>,
+}
+
+impl Image {
+    /// A zero image.
+    pub fn new(width: usize, height: usize, channels: usize) -> Self {
+        Image {
+            width,
+            height,
+            channels,
+            data: vec![0.0; width * height * channels],
+        }
+    }
+
+    /// Index of pixel (x, y)'s first channel.
+    #[inline]
+    pub fn index(&self, x: usize, y: usize) -> usize {
+        (y * self.width + x) * self.channels
+    }
+
+    /// Pixel (x, y)'s channels.
+    #[inline]
+    pub fn pixel(&self, x: usize, y: usize) -> &[f32] {
+        let i = self.index(x, y);
+        &self.data[i..i + self.channels]
+    }
+
+    /// Pixel (x, y)'s channels, mutable.
+    #[inline]
+    pub fn pixel_mut(&mut self, x: usize, y: usize) -> &mut [f32] {
+        let i = self.index(x, y);
+        let c = self.channels;
+        &mut self.data[i..i + c]
+    }
+
+    /// Channel `c` as its own single-channel plane.
+    pub fn plane(&self, c: usize) -> Vec<f32> {
+        self.data
+            .iter()
+            .skip(c)
+            .step_by(self.channels)
+            .copied()
+            .collect()
+    }
+
+    /// The images' channels side by side, as one stack (all must share a size).
+    pub fn stack(images: &[Image]) -> Result<Image> {
+        let first = images
+            .first()
+            .ok_or_else(|| Error::Param("an empty stack of images".into()))?;
+        if images
+            .iter()
+            .any(|i| (i.width, i.height) != (first.width, first.height))
+        {
+            return Err(Error::Param(
+                "the maps of a stack must share one size".into(),
+            ));
+        }
+        let channels = images.iter().map(|i| i.channels).sum();
+        let mut out = Image::new(first.width, first.height, channels);
+        for p in 0..first.width * first.height {
+            let mut k = p * channels;
+            for i in images {
+                let src = &i.data[p * i.channels..(p + 1) * i.channels];
+                out.data[k..k + i.channels].copy_from_slice(src);
+                k += i.channels;
+            }
+        }
+        Ok(out)
+    }
+
+    /// Channels `[from, from + n)` as an image (to split a synthesized stack into its maps).
+    pub fn channels_range(&self, from: usize, n: usize) -> Image {
+        let mut out = Image::new(self.width, self.height, n);
+        for p in 0..self.width * self.height {
+            out.data[p * n..(p + 1) * n].copy_from_slice(
+                &self.data[p * self.channels + from..p * self.channels + from + n],
+            );
+        }
+        out
+    }
+
+    /// Loads PNG (8- or 16-bit), JPEG or EXR; 8/16-bit values map to 0–1.
+    pub fn load(path: &Path) -> Result<Image> {
+        let bad = |msg: String| Error::File {
+            file: path.to_owned(),
+            msg,
+        };
+        let img = image::ImageReader::open(path)
+            .map_err(|e| bad(format!("cannot open: {e}")))?
+            .with_guessed_format()
+            .map_err(|e| bad(format!("cannot read: {e}")))?
+            .decode()
+            .map_err(|e| bad(format!("cannot decode image: {e}")))?;
+        let (w, h) = (img.width() as usize, img.height() as usize);
+        if w == 0 || h == 0 {
+            return Err(bad("the image is empty".into()));
+        }
+        let channels = img.color().channel_count() as usize;
+        let data: Vec<f32> = match channels {
+            1 => img.to_luma32f().into_raw(),
+            2 => img.to_luma_alpha32f().into_raw(),
+            3 => img.into_rgb32f().into_raw(),
+            _ => img.into_rgba32f().into_raw(),
+        };
+        let channels = channels.min(4);
+        Ok(Image {
+            width: w,
+            height: h,
+            channels,
+            data,
+        })
+    }
+
+    /// Writes PNG (8-bit, or 16-bit with `sixteen_bit`) or EXR (32-bit float) by extension,
+    /// through a temporary file so a failure leaves any older file alone. PNG and EXR take 1–4
+    /// channels; a wider stack must be split first.
+    pub fn save(&self, path: &Path, sixteen_bit: bool) -> Result<()> {
+        let bad = |msg: String| Error::File {
+            file: path.to_owned(),
+            msg,
+        };
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .unwrap_or_default();
+        if !(1..=4).contains(&self.channels) {
+            return Err(bad(format!(
+                "{} channels: an image file holds 1 to 4",
+                self.channels
+            )));
+        }
+        let (w, h) = (self.width as u32, self.height as u32);
+        // Everything goes through RGBA f32, from which `image` converts to the target format.
+        let dynamic = |data: &[f32]| -> image::DynamicImage {
+            let f = image::Rgba32FImage::from_fn(w, h, |x, y| {
+                let i = ((y * w + x) as usize) * self.channels;
+                let px = &data[i..i + self.channels];
+                match self.channels {
+                    1 => image::Rgba([px[0], px[0], px[0], 1.0]),
+                    2 => image::Rgba([px[0], px[0], px[0], px[1]]),
+                    3 => image::Rgba([px[0], px[1], px[2], 1.0]),
+                    _ => image::Rgba([px[0], px[1], px[2], px[3]]),
+                }
+            });
+            image::DynamicImage::ImageRgba32F(f)
+        };
+        let img = dynamic(&self.data);
+        let out = match (ext.as_str(), self.channels, sixteen_bit) {
+            ("png", 1, false) => image::DynamicImage::ImageLuma8(img.to_luma8()),
+            ("png", 1, true) => image::DynamicImage::ImageLuma16(img.to_luma16()),
+            ("png", 2, false) => image::DynamicImage::ImageLumaA8(img.to_luma_alpha8()),
+            ("png", 2, true) => image::DynamicImage::ImageLumaA16(img.to_luma_alpha16()),
+            ("png", 3, false) => image::DynamicImage::ImageRgb8(img.to_rgb8()),
+            ("png", 3, true) => image::DynamicImage::ImageRgb16(img.to_rgb16()),
+            ("png", _, false) => image::DynamicImage::ImageRgba8(img.to_rgba8()),
+            ("png", _, true) => image::DynamicImage::ImageRgba16(img.to_rgba16()),
+            ("exr", 1..=3, _) => image::DynamicImage::ImageRgb32F(img.to_rgb32f()),
+            ("exr", _, _) => img,
+            _ => return Err(bad("unknown output type: expected .png or .exr".into())),
+        };
+        let tmp = path.with_extension(format!("tmp.{ext}"));
+        out.save(&tmp)
+            .and_then(|_| std::fs::rename(&tmp, path).map_err(image::ImageError::IoError))
+            .map_err(|e| {
+                let _ = std::fs::remove_file(&tmp);
+                bad(format!("cannot write: {e}"))
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stacks_split_back_into_their_maps() {
+        let mut a = Image::new(3, 2, 3);
+        let mut b = Image::new(3, 2, 1);
+        for (i, v) in a.data.iter_mut().enumerate() {
+            *v = i as f32;
+        }
+        for (i, v) in b.data.iter_mut().enumerate() {
+            *v = -(i as f32);
+        }
+        let s = Image::stack(&[a.clone(), b.clone()]).unwrap();
+        assert_eq!(s.channels, 4);
+        assert_eq!(s.pixel(1, 1), &[12.0, 13.0, 14.0, -4.0]);
+        assert_eq!(s.channels_range(0, 3), a);
+        assert_eq!(s.channels_range(3, 1), b);
+    }
+
+    #[test]
+    fn png_16_bit_round_trips_closer_than_8_bit() {
+        let dir = std::env::temp_dir().join(format!("weft-synth-img-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut a = Image::new(4, 4, 3);
+        for (i, v) in a.data.iter_mut().enumerate() {
+            *v = (i as f32 * 0.01234) % 1.0;
+        }
+        for (bits16, tol) in [(false, 0.5 / 255.0 + 1e-6), (true, 0.5 / 65535.0 + 1e-6)] {
+            let p = dir.join(if bits16 { "a16.png" } else { "a8.png" });
+            a.save(&p, bits16).unwrap();
+            let b = Image::load(&p).unwrap();
+            let err = a
+                .data
+                .iter()
+                .zip(&b.data)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f32::max);
+            assert!(err <= tol, "{bits16}: {err}");
+        }
+        let p = dir.join("a.exr");
+        a.save(&p, false).unwrap();
+        assert_eq!(Image::load(&p).unwrap().data, a.data);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,38 @@
+//! The trait every exemplar-based synthesis method implements, and the options they share.
+
+use crate::{Image, Result};
+
+/// What every method takes besides its own parameters.
+#[derive(Clone, Copy, Default)]
+pub struct Options<'a> {
+    /// Seed of every random choice; the output is bit-identical for a seed on any thread count.
+    pub seed: u64,
+    /// Make the output wrap without a seam (its right edge continues into its left, its bottom
+    /// into its top).
+    pub tileable: bool,
+    /// Called with the fraction done, from 0 to 1, as the work proceeds.
+    pub progress: Option<&'a (dyn Fn(f32) + Sync)>,
+}
+
+impl Options<'_> {
+    /// Reports progress `f` (0–1) if anyone listens.
+    pub fn report(&self, f: f32) {
+        if let Some(p) = self.progress {
+            p(f.clamp(0.0, 1.0));
+        }
+    }
+}
+
+/// A texture synthesis method: an output of the requested size resembling the exemplar.
+pub trait Synthesizer: Sync {
+    /// The method's command-line name.
+    fn name(&self) -> &'static str;
+    /// Synthesizes a `width` × `height` image with the exemplar's channels.
+    fn synthesize(
+        &self,
+        exemplar: &Image,
+        width: usize,
+        height: usize,
+        o: &Options,
+    ) -> Result<Image>;
+}

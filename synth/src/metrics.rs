@@ -1,0 +1,440 @@
+//! Quality metrics of a synthesized texture against its exemplar:
+//!
+//! - bidirectional similarity (Simakov et al. 2008): *coherence*, the distance from each output
+//!   patch to its nearest exemplar patch (is everything in the output from the exemplar?), and
+//!   *completeness*, the reverse (is everything in the exemplar in the output?), as means and
+//!   95th / 99th percentiles, since seams and broken structure live in the tail;
+//! - the exact-copy fraction: output patches found verbatim in the exemplar;
+//! - per-channel histogram Wasserstein-1 distance;
+//! - the distance between radially averaged log power spectra;
+//! - seam energy: the gradient across block boundaries (a grid of the given step) and across
+//!   the wrap, each relative to the gradient elsewhere (1 means invisible).
+//!
+//! Patch distance: root mean square difference per value over 7 × 7 patches (all channels).
+//! Nearest neighbours come from a kd-tree (kiddo) over the patches' 16 leading principal
+//! components, re-ranked exactly over the 16 nearest there: exact in practice for textures,
+//! and a few seconds instead of hours for a 512² output.
+
+use crate::fft::Correlator;
+use crate::Image;
+use kiddo::{KdTree, SquaredEuclidean};
+use nalgebra::{DMatrix, SymmetricEigen};
+use rayon::prelude::*;
+use rustfft::num_complex::Complex;
+use rustfft::FftPlanner;
+
+/// Side of the patches the similarity metrics compare.
+pub const PATCH: usize = 7;
+const DIMS: usize = 16;
+const RERANK: usize = 16;
+
+/// Mean and tail of a distribution of distances.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Spread {
+    /// Mean.
+    pub mean: f64,
+    /// 95th percentile.
+    pub p95: f64,
+    /// 99th percentile.
+    pub p99: f64,
+}
+
+impl Spread {
+    fn of(mut v: Vec<f64>) -> Self {
+        if v.is_empty() {
+            return Spread::default();
+        }
+        v.sort_by(f64::total_cmp);
+        let q = |p: f64| v[((p * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)];
+        Spread {
+            mean: v.iter().sum::<f64>() / v.len() as f64,
+            p95: q(0.95),
+            p99: q(0.99),
+        }
+    }
+}
+
+/// Every metric of [`evaluate`].
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Metrics {
+    /// Output → exemplar nearest-patch distances.
+    pub coherence: Spread,
+    /// Exemplar → output nearest-patch distances.
+    pub completeness: Spread,
+    /// Fraction of output patches found verbatim (distance < 1e-6) in the exemplar.
+    pub exact_copy_fraction: f64,
+    /// Wasserstein-1 distance between the value histograms, per channel.
+    pub histogram_w1: Vec<f64>,
+    /// RMS difference of the radially averaged log10 power spectra (mean over channels).
+    pub spectrum_distance: f64,
+    /// Mean |gradient| across the block grid over the mean elsewhere (`None` without a grid).
+    pub seam_energy: Option<f64>,
+    /// Mean |gradient| across the wrap (right edge to left, bottom to top) over the interior's.
+    /// On regular textures a single line of pixel pairs depends on where the structure falls
+    /// (a mortar edge is a legitimate gradient); `wrap_coherence_ratio` does not.
+    pub wrap_seam_energy: f64,
+    /// Mean coherence of the patches that straddle the wrap over that of the patches that
+    /// straddle the middle row and column: a seam makes patches the exemplar does not have
+    /// (1 means the wrap is as good as any interior line).
+    pub wrap_coherence_ratio: f64,
+}
+
+/// `img` rolled by half its size, so that its wrap seams cross its middle.
+fn rolled(img: &Image) -> Image {
+    let (w, h) = (img.width, img.height);
+    let mut out = Image::new(w, h, img.channels);
+    for y in 0..h {
+        for x in 0..w {
+            let src = img.pixel((x + w / 2) % w, (y + h / 2) % h).to_vec();
+            out.pixel_mut(x, y).copy_from_slice(&src);
+        }
+    }
+    out
+}
+
+/// The patches of `img` (stride 1) whose window crosses pixel column `cx` or row `cy` seams,
+/// i.e. contains both `cx − 1` and `cx` (or rows `cy − 1` and `cy`).
+fn straddling(img: &Image, cx: usize, cy: usize) -> Vec<Vec<f32>> {
+    let mut out = Vec::new();
+    for y in 0..=img.height - PATCH {
+        for x in 0..=img.width - PATCH {
+            let across_x = x < cx && cx < x + PATCH;
+            let across_y = y < cy && cy < y + PATCH;
+            if !(across_x || across_y) {
+                continue;
+            }
+            let mut p = Vec::with_capacity(PATCH * PATCH * img.channels);
+            for j in 0..PATCH {
+                let i = img.index(x, y + j);
+                p.extend_from_slice(&img.data[i..i + PATCH * img.channels]);
+            }
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// The 7 × 7 patches of `img` with top-left corners on a `stride` grid, flattened.
+fn patches(img: &Image, stride: usize) -> Vec<Vec<f32>> {
+    let mut out = Vec::new();
+    if img.width < PATCH || img.height < PATCH {
+        return out;
+    }
+    for y in (0..=img.height - PATCH).step_by(stride) {
+        for x in (0..=img.width - PATCH).step_by(stride) {
+            let mut p = Vec::with_capacity(PATCH * PATCH * img.channels);
+            for j in 0..PATCH {
+                let i = img.index(x, y + j);
+                p.extend_from_slice(&img.data[i..i + PATCH * img.channels]);
+            }
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// The top principal axes of a patch set (rows of a DIMS × d matrix) and its mean.
+fn pca(set: &[Vec<f32>]) -> (Vec<f32>, Vec<Vec<f32>>) {
+    let d = set[0].len();
+    let n = set.len() as f64;
+    let mut mean = vec![0.0f64; d];
+    for p in set {
+        for (m, &v) in mean.iter_mut().zip(p) {
+            *m += v as f64 / n;
+        }
+    }
+    let mut cov = DMatrix::<f64>::zeros(d, d);
+    for p in set {
+        let c: Vec<f64> = p.iter().zip(&mean).map(|(&v, m)| v as f64 - m).collect();
+        for a in 0..d {
+            if c[a] == 0.0 {
+                continue;
+            }
+            for b in a..d {
+                cov[(a, b)] += c[a] * c[b];
+            }
+        }
+    }
+    for a in 0..d {
+        for b in 0..a {
+            cov[(a, b)] = cov[(b, a)];
+        }
+    }
+    let eig = SymmetricEigen::new(cov);
+    let mut order: Vec<usize> = (0..d).collect();
+    order.sort_by(|&a, &b| {
+        eig.eigenvalues[b]
+            .total_cmp(&eig.eigenvalues[a])
+            .then(a.cmp(&b))
+    });
+    let axes = order
+        .iter()
+        .take(DIMS)
+        .map(|&k| {
+            eig.eigenvectors
+                .column(k)
+                .iter()
+                .map(|&v| v as f32)
+                .collect()
+        })
+        .collect();
+    (mean.iter().map(|&m| m as f32).collect(), axes)
+}
+
+fn project(p: &[f32], mean: &[f32], axes: &[Vec<f32>]) -> [f32; DIMS] {
+    let mut q = [0.0f32; DIMS];
+    for (k, a) in axes.iter().enumerate() {
+        q[k] = p
+            .iter()
+            .zip(mean)
+            .zip(a)
+            .map(|((&v, &m), &w)| (v - m) * w)
+            .sum();
+    }
+    q
+}
+
+fn rms(a: &[f32], b: &[f32]) -> f64 {
+    let s: f64 = a.iter().zip(b).map(|(x, y)| ((x - y) as f64).powi(2)).sum();
+    (s / a.len() as f64).sqrt()
+}
+
+/// Distance from each query patch to its nearest patch of `set`.
+fn nearest(set: &[Vec<f32>], queries: &[Vec<f32>]) -> Vec<f64> {
+    if set.is_empty() || queries.is_empty() {
+        return Vec::new();
+    }
+    let (mean, axes) = pca(set);
+    let mut tree: KdTree<f32, DIMS> = KdTree::new();
+    for (i, p) in set.iter().enumerate() {
+        tree.add(&project(p, &mean, &axes), i as u64);
+    }
+    queries
+        .par_iter()
+        .map(|q| {
+            let pq = project(q, &mean, &axes);
+            tree.nearest_n::<SquaredEuclidean>(&pq, RERANK.min(set.len()))
+                .iter()
+                .map(|nn| rms(q, &set[nn.item as usize]))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
+/// Wasserstein-1 distance between two samples of values, from 1024 quantiles.
+fn wasserstein1(mut a: Vec<f32>, mut b: Vec<f32>) -> f64 {
+    a.sort_by(f32::total_cmp);
+    b.sort_by(f32::total_cmp);
+    let q = |v: &[f32], t: f64| {
+        v[((t * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)] as f64
+    };
+    let n = 1024;
+    (0..n)
+        .map(|i| {
+            let t = (i as f64 + 0.5) / n as f64;
+            (q(&a, t) - q(&b, t)).abs()
+        })
+        .sum::<f64>()
+        / n as f64
+}
+
+/// Radially averaged log10 power spectrum of one plane, in 32 bins up to Nyquist.
+fn radial_log_spectrum(plane: &[f32], w: usize, h: usize) -> Vec<f64> {
+    let mean = plane.iter().map(|&v| v as f64).sum::<f64>() / plane.len() as f64;
+    let mut d: Vec<Complex<f64>> = plane
+        .iter()
+        .map(|&v| Complex::new(v as f64 - mean, 0.0))
+        .collect();
+    let mut planner = FftPlanner::new();
+    let (row, col) = (planner.plan_fft_forward(w), planner.plan_fft_forward(h));
+    for r in d.chunks_mut(w) {
+        row.process(r);
+    }
+    let mut c = vec![Complex::default(); h];
+    for x in 0..w {
+        for y in 0..h {
+            c[y] = d[y * w + x];
+        }
+        col.process(&mut c);
+        for y in 0..h {
+            d[y * w + x] = c[y];
+        }
+    }
+    const BINS: usize = 32;
+    let (mut sum, mut cnt) = (vec![0.0f64; BINS], vec![0usize; BINS]);
+    for y in 0..h {
+        for x in 0..w {
+            let fy = (y.min(h - y)) as f64 / h as f64;
+            let fx = (x.min(w - x)) as f64 / w as f64;
+            let r = (fx * fx + fy * fy).sqrt() / 0.5;
+            if r <= 0.0 || r >= 1.0 {
+                continue;
+            }
+            let k = ((r * BINS as f64) as usize).min(BINS - 1);
+            sum[k] += d[y * w + x].norm_sqr() / (w * h) as f64;
+            cnt[k] += 1;
+        }
+    }
+    (0..BINS)
+        .map(|k| (sum[k] / cnt[k].max(1) as f64 + 1e-12).log10())
+        .collect()
+}
+
+/// Mean |difference| between horizontally and vertically adjacent pixels, split by whether
+/// the pair straddles a seam: (across seams, elsewhere).
+fn gradient_split(
+    img: &Image,
+    is_seam_x: impl Fn(usize) -> bool,
+    is_seam_y: impl Fn(usize) -> bool,
+    wrap: bool,
+) -> (f64, f64) {
+    let (w, h) = (img.width, img.height);
+    let (mut s, mut ns, mut o, mut no) = (0.0f64, 0usize, 0.0f64, 0usize);
+    let diff = |a: &[f32], b: &[f32]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs() as f64)
+            .sum::<f64>()
+            / a.len() as f64
+    };
+    for y in 0..h {
+        for x in 0..w {
+            let xn = if x + 1 < w {
+                Some(x + 1)
+            } else if wrap {
+                Some(0)
+            } else {
+                None
+            };
+            if let Some(xn) = xn {
+                let g = diff(img.pixel(x, y), img.pixel(xn, y));
+                if is_seam_x(x) {
+                    (s, ns) = (s + g, ns + 1);
+                } else {
+                    (o, no) = (o + g, no + 1);
+                }
+            }
+            let yn = if y + 1 < h {
+                Some(y + 1)
+            } else if wrap {
+                Some(0)
+            } else {
+                None
+            };
+            if let Some(yn) = yn {
+                let g = diff(img.pixel(x, y), img.pixel(x, yn));
+                if is_seam_y(y) {
+                    (s, ns) = (s + g, ns + 1);
+                } else {
+                    (o, no) = (o + g, no + 1);
+                }
+            }
+        }
+    }
+    (s / ns.max(1) as f64, o / no.max(1) as f64)
+}
+
+/// Every metric of `result` against `exemplar`; `grid` is the block step of a patch method
+/// (seams between pixel k·step − 1 and k·step), if known.
+pub fn evaluate(exemplar: &Image, result: &Image, grid: Option<usize>) -> Metrics {
+    assert_eq!(exemplar.channels, result.channels, "channel counts differ");
+    let ex = patches(exemplar, 1);
+    let out = patches(result, 2);
+    let coh = nearest(&ex, &out);
+    let exact = coh.iter().filter(|&&d| d < 1e-6).count() as f64 / coh.len().max(1) as f64;
+    let comp = nearest(&patches(result, 1), &patches(exemplar, 2));
+    let histogram_w1 = (0..exemplar.channels)
+        .map(|c| wasserstein1(exemplar.plane(c), result.plane(c)))
+        .collect();
+    let spectrum_distance = (0..exemplar.channels)
+        .map(|c| {
+            let a = radial_log_spectrum(&exemplar.plane(c), exemplar.width, exemplar.height);
+            let b = radial_log_spectrum(&result.plane(c), result.width, result.height);
+            (a.iter().zip(&b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
+        })
+        .sum::<f64>()
+        / exemplar.channels as f64;
+    let seam_energy = grid.filter(|&s| s > 1).map(|s| {
+        let (a, b) = gradient_split(result, |x| (x + 1) % s == 0, |y| (y + 1) % s == 0, false);
+        a / b.max(1e-12)
+    });
+    let (w, h) = (result.width, result.height);
+    let (a, b) = gradient_split(result, |x| x + 1 == w, |y| y + 1 == h, true);
+    let r = rolled(result);
+    let across = nearest(&ex, &straddling(&r, w - w / 2, h - h / 2));
+    let middle = nearest(&ex, &straddling(result, w / 2, h / 2));
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let wrap_coherence_ratio = mean(&across) / mean(&middle).max(1e-12);
+    Metrics {
+        coherence: Spread::of(coh),
+        completeness: Spread::of(comp),
+        exact_copy_fraction: exact,
+        histogram_w1,
+        spectrum_distance,
+        seam_energy,
+        wrap_seam_energy: a / b.max(1e-12),
+        wrap_coherence_ratio,
+    }
+}
+
+// The correlator is the exact alternative to the kd-tree for one query; the tests use it to
+// check the tree's answers.
+#[doc(hidden)]
+pub fn exact_nearest(exemplar: &Image, patch: &[f32]) -> f64 {
+    let corr = Correlator::new(
+        &exemplar.data,
+        exemplar.width,
+        exemplar.height,
+        exemplar.channels,
+    );
+    let ssd = corr.ssd(patch, &[1.0; PATCH * PATCH], PATCH, PATCH);
+    let mut best = f64::INFINITY;
+    for y in 0..=exemplar.height - PATCH {
+        for x in 0..=exemplar.width - PATCH {
+            best = best.min(ssd[y * exemplar.width + x]);
+        }
+    }
+    (best / patch.len() as f64).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn noise(w: usize, h: usize, seed: u32) -> Image {
+        let mut img = Image::new(w, h, 3);
+        let mut s = seed;
+        for v in &mut img.data {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            *v = (s >> 8) as f32 / 16_777_216.0;
+        }
+        img
+    }
+
+    #[test]
+    fn a_copy_is_coherent_complete_and_exact() {
+        let ex = noise(40, 40, 1);
+        let m = evaluate(&ex, &ex.clone(), None);
+        assert!(m.coherence.p99 < 1e-6 && m.completeness.p99 < 1e-6, "{m:?}");
+        assert!((m.exact_copy_fraction - 1.0).abs() < 1e-9);
+        assert!(m.histogram_w1.iter().all(|&d| d < 1e-9) && m.spectrum_distance < 1e-9);
+    }
+
+    #[test]
+    fn unrelated_noise_is_far_and_the_tree_agrees_with_exact_search() {
+        let ex = noise(40, 40, 1);
+        let other = noise(40, 40, 2);
+        let m = evaluate(&ex, &other, None);
+        assert!(
+            m.coherence.mean > 0.2 && m.exact_copy_fraction == 0.0,
+            "{m:?}"
+        );
+        // Spot-check the kd-tree against the exact FFT search on a few patches.
+        let qs = patches(&other, 9);
+        let tree = nearest(&patches(&ex, 1), &qs);
+        for (q, d) in qs.iter().zip(&tree).take(8) {
+            let e = exact_nearest(&ex, q);
+            assert!(*d >= e - 1e-9 && *d <= e * 1.15, "tree {d} exact {e}");
+        }
+    }
+}

@@ -1,0 +1,235 @@
+//! weft-synth from the command line: image quilting is deterministic across thread counts,
+//! beats random patch tiling on the metrics that see seams and broken structure, tiles
+//! without a seam with `--tileable`, keeps the maps of a stack aligned, and refuses bad input.
+
+mod common;
+
+use common::run_weft;
+use std::path::{Path, PathBuf};
+use weft_synth::{metrics, Image};
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// Recorded margins: quilting's p99 coherence is at most this fraction of random tiling's on
+/// the brick exemplar, its block-boundary seam energy at most this fraction.
+const COHERENCE_P99_RATIO: f64 = 0.8;
+const SEAM_RATIO: f64 = 0.8;
+/// A tileable output's wrap coherence ratio is within this of 1.
+const WRAP_MARGIN: f64 = 0.5;
+
+fn exemplar() -> PathBuf {
+    Path::new(ROOT).join("scenes/textures/bricks_color.png")
+}
+
+/// Random non-overlapping `b`-pixel blocks of the exemplar: the baseline every method must beat.
+fn random_tiling(ex: &Image, w: usize, h: usize, b: usize, seed: u32) -> Image {
+    let mut out = Image::new(w, h, ex.channels);
+    let mut s = seed;
+    let mut next = |n: usize| {
+        s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        (s >> 8) as usize % n
+    };
+    for by in (0..h).step_by(b) {
+        for bx in (0..w).step_by(b) {
+            let (sx, sy) = (next(ex.width - b + 1), next(ex.height - b + 1));
+            for j in 0..b.min(h - by) {
+                for i in 0..b.min(w - bx) {
+                    out.pixel_mut(bx + i, by + j)
+                        .copy_from_slice(ex.pixel(sx + i, sy + j));
+                }
+            }
+        }
+    }
+    out
+}
+
+fn quilt(out: &Path, extra: &[&str]) -> (i32, String) {
+    let ex = exemplar();
+    let mut args = vec![
+        "synth",
+        "quilt",
+        ex.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "192x192",
+        "--patch",
+        "32",
+        "--seed",
+        "5",
+        "-q",
+    ];
+    args.extend_from_slice(extra);
+    let (code, _, err) = run_weft(&args);
+    (code, err)
+}
+
+#[test]
+fn deterministic_across_thread_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a.png");
+    let b = dir.path().join("b.png");
+    assert_eq!(quilt(&a, &["--threads", "1"]).0, 0);
+    assert_eq!(quilt(&b, &["--threads", "2"]).0, 0);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+}
+
+#[test]
+fn quilting_beats_random_tiling() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("q.png");
+    let (code, err) = quilt(&out, &[]);
+    assert_eq!(code, 0, "{err}");
+    let ex = Image::load(&exemplar()).unwrap();
+    let q = Image::load(&out).unwrap();
+    // Quilting's blocks start every patch − overlap = 27 pixels; the baseline's every 32.
+    let mq = metrics::evaluate(&ex, &q, Some(27));
+    let r = random_tiling(&ex, 192, 192, 32, 9);
+    let mr = metrics::evaluate(&ex, &r, Some(32));
+    assert!(
+        mq.coherence.p99 <= COHERENCE_P99_RATIO * mr.coherence.p99,
+        "coherence p99: quilt {} vs random {}",
+        mq.coherence.p99,
+        mr.coherence.p99
+    );
+    let (sq, sr) = (mq.seam_energy.unwrap(), mr.seam_energy.unwrap());
+    assert!(
+        sq <= SEAM_RATIO * sr,
+        "seam energy: quilt {sq} vs random {sr}"
+    );
+}
+
+#[test]
+fn tileable_output_wraps_without_a_seam() {
+    let dir = tempfile::tempdir().unwrap();
+    let plain = dir.path().join("p.png");
+    let tiled = dir.path().join("t.png");
+    assert_eq!(quilt(&plain, &[]).0, 0);
+    assert_eq!(quilt(&tiled, &["--tileable"]).0, 0);
+    let ex = Image::load(&exemplar()).unwrap();
+    let mp = metrics::evaluate(&ex, &Image::load(&plain).unwrap(), None);
+    let mt = metrics::evaluate(&ex, &Image::load(&tiled).unwrap(), None);
+    // The wrap of a tileable quilt is as coherent as its interior (within the recorded
+    // margin); a plain quilt's wrap is a seam.
+    assert!(
+        (mt.wrap_coherence_ratio - 1.0).abs() <= WRAP_MARGIN,
+        "tileable wrap coherence ratio {}",
+        mt.wrap_coherence_ratio
+    );
+    assert!(
+        mp.wrap_coherence_ratio > 1.0 + 2.0 * WRAP_MARGIN,
+        "plain {} tileable {}",
+        mp.wrap_coherence_ratio,
+        mt.wrap_coherence_ratio
+    );
+}
+
+#[test]
+fn stacked_maps_stay_aligned() {
+    // A second map that is a function of the first (its inverse) must still be after synthesis.
+    let dir = tempfile::tempdir().unwrap();
+    let ex = Image::load(&exemplar()).unwrap();
+    let mut inv = ex.clone();
+    for v in &mut inv.data {
+        *v = 1.0 - *v;
+    }
+    let inv_path = dir.path().join("inv.png");
+    inv.save(&inv_path, true).unwrap();
+    let out = dir.path().join("s.png");
+    let stack = format!("{},{}", exemplar().display(), inv_path.display());
+    let (code, _, err) = run_weft(&[
+        "synth",
+        "quilt",
+        &stack,
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "128x128",
+        "--patch",
+        "24",
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let a = Image::load(&out).unwrap();
+    let b = Image::load(&dir.path().join("s_1.png")).unwrap();
+    let worst = a
+        .data
+        .iter()
+        .zip(&b.data)
+        .map(|(x, y)| (x + y - 1.0).abs())
+        .fold(0.0, f32::max);
+    assert!(worst <= 1.0 / 255.0 + 1e-6, "maps drifted apart: {worst}");
+}
+
+#[test]
+fn bad_input_gets_one_line_and_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.png");
+    let o = out.to_str().unwrap();
+    let corrupt = dir.path().join("corrupt.png");
+    std::fs::write(&corrupt, b"not a png").unwrap();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec![
+                "synth".into(),
+                "quilt".into(),
+                "/nonexistent.png".into(),
+                "-o".into(),
+                o.into(),
+                "--size".into(),
+                "64x64".into(),
+            ],
+            "nonexistent.png",
+        ),
+        (
+            vec![
+                "synth".into(),
+                "quilt".into(),
+                corrupt.display().to_string(),
+                "-o".into(),
+                o.into(),
+                "--size".into(),
+                "64x64".into(),
+            ],
+            "corrupt.png",
+        ),
+        (
+            vec![
+                "synth".into(),
+                "quilt".into(),
+                exemplar().display().to_string(),
+                "-o".into(),
+                o.into(),
+                "--size".into(),
+                "64x64".into(),
+                "--patch".into(),
+                "4096".into(),
+            ],
+            "patch 4096",
+        ),
+        (
+            vec![
+                "synth".into(),
+                "quilt".into(),
+                exemplar().display().to_string(),
+                "-o".into(),
+                o.into(),
+                "--size".into(),
+                "0x64".into(),
+            ],
+            "size",
+        ),
+    ];
+    for (args, what) in cases {
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (code, _, err) = run_weft(&a);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(what), "{args:?}: {err}");
+        assert_eq!(
+            err.lines().filter(|l| l.starts_with("error")).count(),
+            1,
+            "{args:?}: {err}"
+        );
+        assert!(!out.exists(), "a failed run wrote its output");
+    }
+}
