@@ -188,10 +188,29 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
     Ok(())
 }
 
+/// `img` with only `channels` channels when the others carry nothing: an opaque alpha, or grey
+/// written as RGB(A). Other tools write RGBA for RGB (or grey) input.
+fn conform(img: Image, channels: usize) -> Image {
+    let c = img.channels;
+    if c <= channels {
+        return img;
+    }
+    let px = |p: usize| &img.data[p * c..(p + 1) * c];
+    let n = img.width * img.height;
+    let opaque = (c == 2 || c == 4) && (0..n).all(|p| px(p)[c - 1] >= 0.999);
+    let grey = c >= 3 && (0..n).all(|p| px(p)[0] == px(p)[1] && px(p)[1] == px(p)[2]);
+    match (channels, opaque, grey) {
+        (3, true, _) if c == 4 => img.channels_range(0, 3),
+        (1, _, true) if c == 3 || opaque => img.channels_range(0, 1),
+        (1, true, _) if c == 2 => img.channels_range(0, 1),
+        _ => img,
+    }
+}
+
 /// Runs `weft synth-eval`.
 pub fn run_eval(a: &EvalArgs) -> Result<(), Error> {
     let ex = Image::load(&a.exemplar).map_err(synth_error)?;
-    let res = Image::load(&a.result).map_err(synth_error)?;
+    let res = conform(Image::load(&a.result).map_err(synth_error)?, ex.channels);
     if ex.channels != res.channels {
         return Err(Error::Usage(format!(
             "{} has {} channels but {} has {}",

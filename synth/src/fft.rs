@@ -1,8 +1,9 @@
 //! Sums of squared differences between one masked template and every window of an exemplar,
 //! by FFT cross-correlation: for mask M and template T,
 //! SSD(y, x) = Σ M·S(y+i, x+j) − 2 Σ_c Σ M·T_c·E_c(y+i, x+j) + Σ M·T², with S = Σ_c E_c².
-//! The exemplar's spectra are computed once; each query costs one forward transform per
-//! channel plus the mask's, and a single inverse (the terms combine in the frequency domain).
+//! The exemplar's spectra are computed once; each query costs one forward transform per two
+//! kernels (the channels' and the mask's, paired as real and imaginary parts) and a single
+//! inverse (the terms combine in the frequency domain).
 //! Written here because no crate offers masked 2D correlation; the transforms are rustfft's.
 
 use rayon::prelude::*;
@@ -10,28 +11,45 @@ use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftPlanner};
 use std::sync::Arc;
 
-type C64 = Complex<f64>;
+/// The transforms run in f32: twice the speed of f64, and SSD errors around 1e-6 of the
+/// exemplar's energy, far below the differences the tolerance compares.
+type F = f32;
+type C64 = Complex<F>;
+
+/// The smallest n' ≥ n whose prime factors are 2, 3 and 5: rustfft is several times faster
+/// on such sizes than on primes (a 239-pixel exemplar transforms as 240).
+fn smooth_size(n: usize) -> usize {
+    (n.max(1)..)
+        .find(|&m| {
+            let mut k = m;
+            for p in [2, 3, 5] {
+                while k % p == 0 {
+                    k /= p;
+                }
+            }
+            k == 1
+        })
+        .unwrap_or(n)
+}
 
 /// Precomputed spectra of one exemplar, for [`Correlator::ssd`].
 pub struct Correlator {
+    /// Exemplar size.
+    ew: usize,
+    eh: usize,
+    /// Transform size (zero-padded to smooth sizes; windows never reach the padding's wrap).
     w: usize,
     h: usize,
     channels: usize,
-    row_fwd: Arc<dyn Fft<f64>>,
-    row_inv: Arc<dyn Fft<f64>>,
-    col_fwd: Arc<dyn Fft<f64>>,
-    col_inv: Arc<dyn Fft<f64>>,
+    row_fwd: Arc<dyn Fft<F>>,
+    row_inv: Arc<dyn Fft<F>>,
+    col_fwd: Arc<dyn Fft<F>>,
+    col_inv: Arc<dyn Fft<F>>,
     /// FFT of each channel, then of S = Σ_c E_c².
     spectra: Vec<Vec<C64>>,
 }
 
-fn transform(
-    data: &mut [C64],
-    w: usize,
-    h: usize,
-    row: &Arc<dyn Fft<f64>>,
-    col: &Arc<dyn Fft<f64>>,
-) {
+fn transform(data: &mut [C64], w: usize, h: usize, row: &Arc<dyn Fft<F>>, col: &Arc<dyn Fft<F>>) {
     // Rows in parallel, then columns (through a transpose), each independent: deterministic.
     data.par_chunks_mut(w).for_each(|r| row.process(r));
     let mut t = vec![C64::default(); w * h];
@@ -50,14 +68,20 @@ fn transform(
 
 impl Correlator {
     /// Spectra of the `w` × `h` exemplar with `channels` interleaved values per pixel.
-    pub fn new(exemplar: &[f32], w: usize, h: usize, channels: usize) -> Self {
+    pub fn new(exemplar: &[f32], ew: usize, eh: usize, channels: usize) -> Self {
+        let (w, h) = (smooth_size(ew), smooth_size(eh));
         let mut planner = FftPlanner::new();
         let (row_fwd, row_inv) = (planner.plan_fft_forward(w), planner.plan_fft_inverse(w));
         let (col_fwd, col_inv) = (planner.plan_fft_forward(h), planner.plan_fft_inverse(h));
         let mut spectra = Vec::with_capacity(channels + 1);
         for c in 0..=channels {
             let mut d: Vec<C64> = (0..w * h)
-                .map(|p| {
+                .map(|q| {
+                    let (x, y) = (q % w, q / w);
+                    if x >= ew || y >= eh {
+                        return C64::default();
+                    }
+                    let p = y * ew + x;
                     let v = if c < channels {
                         exemplar[p * channels + c] as f64
                     } else {
@@ -66,13 +90,15 @@ impl Correlator {
                             .map(|&v| (v as f64) * (v as f64))
                             .sum()
                     };
-                    C64::new(v, 0.0)
+                    C64::new(v as F, 0.0)
                 })
                 .collect();
             transform(&mut d, w, h, &row_fwd, &col_fwd);
             spectra.push(d);
         }
         Correlator {
+            ew,
+            eh,
             w,
             h,
             channels,
@@ -86,41 +112,66 @@ impl Correlator {
 
     /// SSD of the `bw` × `bh` template (interleaved like the exemplar) under `mask` (1 where a
     /// pixel counts, 0 elsewhere) against the window at every top-left (x, y); entry
-    /// `y * w + x` is valid for x ≤ w − bw and y ≤ h − bh (others wrap around).
+    /// `y * w + x` (w the exemplar's width) is valid for x ≤ w − bw and y ≤ h − bh.
     pub fn ssd(&self, template: &[f32], mask: &[f32], bw: usize, bh: usize) -> Vec<f64> {
         let (w, h, ch) = (self.w, self.h, self.channels);
-        let mut acc = vec![C64::default(); w * h];
+        // Kernels: M·T_c (gain −2, against E_c) for each channel, and M (gain 1, against S).
+        // Two real kernels share one complex transform (real and imaginary parts), separated
+        // afterwards by conjugate symmetry: K_a[k] = (Z[k] + Z*[−k]) / 2,
+        // K_b[k] = (Z[k] − Z*[−k]) / 2i.
         let mut t_energy = 0.0f64;
-        for c in 0..=ch {
-            // Kernel: M·T_c for the cross terms, M for the S term.
-            let mut k = vec![C64::default(); w * h];
-            for y in 0..bh {
-                for x in 0..bw {
-                    let m = mask[y * bw + x] as f64;
-                    if m == 0.0 {
-                        continue;
-                    }
-                    let v = if c < ch {
-                        let t = template[(y * bw + x) * ch + c] as f64;
-                        t_energy += m * t * t;
-                        m * t
-                    } else {
-                        m
-                    };
-                    k[y * w + x] = C64::new(v, 0.0);
+        let kernel = |c: usize, y: usize, x: usize| -> f64 {
+            let m = mask[y * bw + x] as f64;
+            if c < ch {
+                m * template[(y * bw + x) * ch + c] as f64
+            } else {
+                m
+            }
+        };
+        for y in 0..bh {
+            for x in 0..bw {
+                let m = mask[y * bw + x] as f64;
+                for c in 0..ch {
+                    let t = template[(y * bw + x) * ch + c] as f64;
+                    t_energy += m * t * t;
                 }
             }
-            transform(&mut k, w, h, &self.row_fwd, &self.col_fwd);
-            let gain = if c < ch { -2.0 } else { 1.0 };
-            acc.par_iter_mut()
-                .zip(&self.spectra[c])
-                .zip(&k)
-                .for_each(|((a, e), kk)| *a += e * kk.conj() * gain);
+        }
+        let gain = |c: usize| if c < ch { -2.0 } else { 1.0 };
+        let mut acc = vec![C64::default(); w * h];
+        let mut z = vec![C64::default(); w * h];
+        for pair in (0..=ch).collect::<Vec<_>>().chunks(2) {
+            z.iter_mut().for_each(|v| *v = C64::default());
+            for y in 0..bh {
+                for x in 0..bw {
+                    let im = pair.get(1).map_or(0.0, |&c| kernel(c, y, x));
+                    z[y * w + x] = C64::new(kernel(pair[0], y, x) as F, im as F);
+                }
+            }
+            transform(&mut z, w, h, &self.row_fwd, &self.col_fwd);
+            let (ca, cb) = (pair[0], pair.get(1).copied());
+            let (sa, sb) = (&self.spectra[ca], cb.map(|c| &self.spectra[c]));
+            let (ga, gb) = (gain(ca), cb.map_or(0.0, gain));
+            let zr = &z;
+            acc.par_chunks_mut(w).enumerate().for_each(|(ky, row)| {
+                let ny = (h - ky) % h;
+                for (kx, a) in row.iter_mut().enumerate() {
+                    let k = ky * w + kx;
+                    let zc = zr[ny * w + (w - kx) % w].conj();
+                    let ka = (zr[k] + zc) * 0.5;
+                    *a += sa[k] * ka.conj() * ga as F;
+                    if let Some(sb) = sb {
+                        let kb = (zr[k] - zc) * C64::new(0.0, -0.5);
+                        *a += sb[k] * kb.conj() * gb as F;
+                    }
+                }
+            });
         }
         transform(&mut acc, w, h, &self.row_inv, &self.col_inv);
         let norm = 1.0 / (w * h) as f64;
-        acc.iter()
-            .map(|v| (v.re * norm + t_energy).max(0.0))
+        let (ew, eh) = (self.ew, self.eh);
+        (0..ew * eh)
+            .map(|p| (acc[(p / ew) * w + p % ew].re as f64 * norm + t_energy).max(0.0))
             .collect()
     }
 }
@@ -128,6 +179,14 @@ impl Correlator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn smooth_sizes() {
+        assert_eq!(
+            (smooth_size(239), smooth_size(160), smooth_size(7)),
+            (240, 160, 8)
+        );
+    }
 
     #[test]
     fn matches_a_direct_sum() {
@@ -154,7 +213,7 @@ mod tests {
                     }
                 }
                 assert!(
-                    (got[y * w + x] - s).abs() < 1e-9,
+                    (got[y * w + x] - s).abs() < 1e-5,
                     "({x},{y}): {} vs {s}",
                     got[y * w + x]
                 );

@@ -205,17 +205,32 @@ fn nearest(set: &[Vec<f32>], queries: &[Vec<f32>]) -> Vec<f64> {
         return Vec::new();
     }
     let (mean, axes) = pca(set);
+    // Kiddo's leaves cannot split many points at one position (flat regions give thousands of
+    // identical patches), so the tree holds each distinct projection once, standing for the
+    // group of patches that share it.
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut seen: std::collections::HashMap<[u32; DIMS], usize> = Default::default();
     let mut tree: KdTree<f32, DIMS> = KdTree::new();
     for (i, p) in set.iter().enumerate() {
-        tree.add(&project(p, &mean, &axes), i as u64);
+        let q = project(p, &mean, &axes);
+        let key = q.map(f32::to_bits);
+        match seen.get(&key) {
+            Some(&g) => groups[g].push(i),
+            None => {
+                seen.insert(key, groups.len());
+                tree.add(&q, groups.len() as u64);
+                groups.push(vec![i]);
+            }
+        }
     }
     queries
         .par_iter()
         .map(|q| {
             let pq = project(q, &mean, &axes);
-            tree.nearest_n::<SquaredEuclidean>(&pq, RERANK.min(set.len()))
+            tree.nearest_n::<SquaredEuclidean>(&pq, RERANK.min(groups.len()))
                 .iter()
-                .map(|nn| rms(q, &set[nn.item as usize]))
+                .flat_map(|nn| groups[nn.item as usize].iter())
+                .map(|&i| rms(q, &set[i]))
                 .fold(f64::INFINITY, f64::min)
         })
         .collect()
