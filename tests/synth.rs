@@ -233,3 +233,61 @@ fn bad_input_gets_one_line_and_exit_2() {
         assert!(!out.exists(), "a failed run wrote its output");
     }
 }
+
+#[test]
+fn procedural_kinds_from_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    for kind in weft_synth::procedural::Kind::NAMES {
+        let a = dir.path().join(format!("{kind}_a.png"));
+        let b = dir.path().join(format!("{kind}_b.exr"));
+        let (code, _, err) = run_weft(&[
+            "procedural",
+            kind,
+            "-o",
+            a.to_str().unwrap(),
+            "--size",
+            "64x48",
+            "--seed",
+            "4",
+            "--tileable",
+        ]);
+        assert_eq!(code, 0, "{kind}: {err}");
+        let (code, _, err) = run_weft(&[
+            "procedural",
+            kind,
+            "-o",
+            b.to_str().unwrap(),
+            "--size",
+            "64x48",
+            "--seed",
+            "4",
+            "--tileable",
+        ]);
+        assert_eq!(code, 0, "{kind}: {err}");
+        // EXR holds RGB: a one-channel image is written as grey.
+        let (pa, pb) = (Image::load(&a).unwrap(), Image::load(&b).unwrap().channels_range(0, 1));
+        assert_eq!((pa.width, pa.height, pa.channels), (64, 48, 1));
+        // The PNG is the EXR quantised to 8 bits: the same texture, deterministically.
+        let worst = pa
+            .data
+            .iter()
+            .zip(&pb.data)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f32::max);
+        assert!(worst <= 0.5 / 255.0 + 1e-6, "{kind}: {worst}");
+    }
+    let o = dir.path().join("bad.png");
+    let (code, _, err) = run_weft(&[
+        "procedural",
+        "fbm",
+        "-o",
+        o.to_str().unwrap(),
+        "--size",
+        "64x64",
+        "--tileable",
+        "--frequency",
+        "7.5",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("integer frequency") && !o.exists(), "{err}");
+}

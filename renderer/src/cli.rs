@@ -49,6 +49,9 @@ pub enum Command {
     /// Measure a synthesized texture against its exemplar: coherence and completeness (mean,
     /// p95, p99), exact copies, histogram and spectrum distances, seam energy.
     SynthEval(crate::synth_cli::EvalArgs),
+    /// Make a procedural texture (weft-synth): Perlin noise, fBm, turbulence, marble, wood,
+    /// Worley cells or a diamond-square heightmap, seeded, tileable on request.
+    Procedural(crate::synth_cli::ProceduralArgs),
 }
 
 /// Arguments of `weft regress`.
@@ -506,6 +509,7 @@ pub fn main() -> i32 {
         },
         Command::Synth(m) => crate::synth_cli::run_synth(m),
         Command::SynthEval(a) => crate::synth_cli::run_eval(a),
+        Command::Procedural(a) => crate::synth_cli::run_procedural(a),
         Command::Regress(a) => {
             let o = crate::regress::RegressOptions {
                 scenes: a.scenes.clone(),

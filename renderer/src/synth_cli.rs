@@ -263,3 +263,81 @@ pub fn run_eval(a: &EvalArgs) -> Result<(), Error> {
     );
     Ok(())
 }
+
+/// `weft procedural`'s arguments.
+#[derive(Args, Debug)]
+pub struct ProceduralArgs {
+    /// perlin, fbm, turbulence, marble, wood, worley or diamond-square.
+    #[arg(value_parser = weft_synth::procedural::Kind::NAMES)]
+    pub kind: String,
+    /// Output image: .png (8-bit, or 16-bit with --16bit) or .exr; one channel, values in 0–1.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Output size as WIDTHxHEIGHT.
+    #[arg(long, value_parser = parse_size)]
+    pub size: (usize, usize),
+    /// Seed of the permutation table and feature points.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Make the output wrap without a seam (needs an integer frequency and lacunarity).
+    #[arg(long)]
+    pub tileable: bool,
+    /// Lattice cells across the image.
+    #[arg(long, default_value_t = 8.0)]
+    pub frequency: f64,
+    /// Octaves of fbm, turbulence, marble and wood.
+    #[arg(long, default_value_t = 5)]
+    pub octaves: u32,
+    /// Amplitude ratio between octaves.
+    #[arg(long, default_value_t = 0.5)]
+    pub persistence: f64,
+    /// Frequency ratio between octaves.
+    #[arg(long, default_value_t = 2.0)]
+    pub lacunarity: f64,
+    /// Marble: stripes across the image.
+    #[arg(long, default_value_t = 4.0)]
+    pub stripes: f64,
+    /// Wood: rings from the centre to the edge.
+    #[arg(long, default_value_t = 6.0)]
+    pub rings: f64,
+    /// Marble / wood: how far turbulence / fBm bends the pattern (default 4 for marble, 0.5 for wood).
+    #[arg(long)]
+    pub distortion: Option<f64>,
+    /// Diamond-square: displacement decay per level, in (0, 1).
+    #[arg(long, default_value_t = 0.55)]
+    pub roughness: f64,
+    /// Write 16-bit PNG instead of 8-bit.
+    #[arg(long = "16bit")]
+    pub sixteen_bit: bool,
+}
+
+/// Runs `weft procedural`.
+pub fn run_procedural(a: &ProceduralArgs) -> Result<(), Error> {
+    use weft_synth::procedural::{Kind, Procedural};
+    let kind = Kind::parse(&a.kind).map_err(synth_error)?;
+    let mut p = Procedural::new(kind, a.seed);
+    p.tileable = a.tileable;
+    p.frequency = a.frequency;
+    p.octaves = a.octaves;
+    p.persistence = a.persistence;
+    p.lacunarity = a.lacunarity;
+    p.stripes = a.stripes;
+    p.rings = a.rings;
+    if let Some(d) = a.distortion {
+        p.distortion = d;
+    }
+    p.roughness = a.roughness;
+    let ext = a
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if !matches!(ext.as_deref(), Some("png") | Some("exr")) {
+        return Err(Error::file(
+            &a.output,
+            "unknown output type: expected .png or .exr",
+        ));
+    }
+    let img = p.image(a.size.0, a.size.1).map_err(synth_error)?;
+    img.save(&a.output, a.sixteen_bit).map_err(synth_error)
+}

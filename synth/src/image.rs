@@ -131,7 +131,8 @@ impl Image {
 
     /// Writes PNG (8-bit, or 16-bit with `sixteen_bit`) or EXR (32-bit float) by extension,
     /// through a temporary file so a failure leaves any older file alone. PNG and EXR take 1–4
-    /// channels; a wider stack must be split first.
+    /// channels (EXR stores RGB or RGBA: one or two channels are written as grey); a wider
+    /// stack must be split first.
     pub fn save(&self, path: &Path, sixteen_bit: bool) -> Result<()> {
         let bad = |msg: String| Error::File {
             file: path.to_owned(),

@@ -12,6 +12,8 @@ pub mod fft;
 pub mod image;
 pub mod method;
 pub mod metrics;
+pub mod noise;
+pub mod procedural;
 pub mod quilt;
 
 pub use error::{Error, Result};
