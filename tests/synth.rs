@@ -265,7 +265,10 @@ fn procedural_kinds_from_the_command_line() {
         ]);
         assert_eq!(code, 0, "{kind}: {err}");
         // EXR holds RGB: a one-channel image is written as grey.
-        let (pa, pb) = (Image::load(&a).unwrap(), Image::load(&b).unwrap().channels_range(0, 1));
+        let (pa, pb) = (
+            Image::load(&a).unwrap(),
+            Image::load(&b).unwrap().channels_range(0, 1),
+        );
         assert_eq!((pa.width, pa.height, pa.channels), (64, 48, 1));
         // The PNG is the EXR quantised to 8 bits: the same texture, deterministically.
         let worst = pa
@@ -290,4 +293,62 @@ fn procedural_kinds_from_the_command_line() {
     ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("integer frequency") && !o.exists(), "{err}");
+}
+
+#[test]
+fn synth_and_procedural_textures_in_scenes() {
+    // A copy of scenes/synth.toml with its exemplar, so the cache lands in a fresh folder.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("textures")).unwrap();
+    std::fs::copy(exemplar(), dir.path().join("textures/bricks_color.png")).unwrap();
+    let scene = dir.path().join("synth.toml");
+    std::fs::copy(Path::new(ROOT).join("scenes/synth.toml"), &scene).unwrap();
+    let render = |out: &str| {
+        let o = dir.path().join(out);
+        let (code, _, err) = run_weft(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            o.to_str().unwrap(),
+            "--spp",
+            "4",
+            "-q",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        std::fs::read(o).unwrap()
+    };
+    let first = render("a.exr");
+    let cache: Vec<_> = std::fs::read_dir(dir.path().join(".weft-cache"))
+        .unwrap()
+        .collect();
+    assert_eq!(cache.len(), 1, "one synthesized texture cached");
+    // The second load reads the cache, and renders the same image bit for bit.
+    assert_eq!(render("b.exr"), first);
+    // A key of another texture type is an error naming the table, line and column.
+    let bad = std::fs::read_to_string(&scene)
+        .unwrap()
+        .replace("pattern = \"marble\"", "pattern = \"marble\"\npatch = 3");
+    std::fs::write(&scene, bad).unwrap();
+    let (code, _, err) = run_weft(&["render", scene.to_str().unwrap(), "-o", "/tmp/never.exr"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("synth.toml:")
+            && err.contains("`patch` does not apply")
+            && err.contains("procedural"),
+        "{err}"
+    );
+    let bad = std::fs::read_to_string(&scene)
+        .unwrap()
+        .replace("patch = 3\n", "")
+        .replace(
+            "exemplar = \"textures/bricks_color.png\"",
+            "exemplar = \"textures/missing.png\"",
+        );
+    std::fs::write(&scene, bad).unwrap();
+    let (code, _, err) = run_weft(&["render", scene.to_str().unwrap(), "-o", "/tmp/never.exr"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("missing.png") && err.lines().count() == 1,
+        "{err}"
+    );
 }

@@ -6,6 +6,7 @@ pub mod gltf;
 pub mod material;
 pub mod obj;
 pub mod shape;
+pub mod synth_texture;
 pub mod toml;
 mod toml_schema;
 pub mod transform;

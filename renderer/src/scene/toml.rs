@@ -270,17 +270,101 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
             ("path", tt.path.is_some()),
             ("size", tt.size.is_some()),
             ("color_space", tt.color_space.is_some()),
+            ("method", tt.method.is_some()),
+            ("exemplar", tt.exemplar.is_some()),
+            ("pattern", tt.pattern.is_some()),
+            ("resolution", tt.resolution.is_some()),
+            ("seed", tt.seed.is_some()),
+            ("tileable", tt.tileable.is_some()),
+            ("patch", tt.patch.is_some()),
+            ("overlap", tt.overlap.is_some()),
+            ("tolerance", tt.tolerance.is_some()),
+            ("frequency", tt.frequency.is_some()),
+            ("octaves", tt.octaves.is_some()),
+            ("persistence", tt.persistence.is_some()),
+            ("lacunarity", tt.lacunarity.is_some()),
         ];
+        let wrap = match tt.wrap {
+            None => Wrap::default(),
+            Some(WrapT::Both(m)) => Wrap::both(m),
+            Some(WrapT::PerAxis([u, v])) => Wrap { u, v },
+        };
+        let resolution = || -> Result<(usize, usize)> {
+            let [w, h] = tt.resolution.unwrap_or([512, 512]);
+            if !(1..=MAX_SIDE).contains(&w) || !(1..=MAX_SIDE).contains(&h) {
+                return Err(ctx.at(
+                    t,
+                    format!("{table}: resolution sides must be in 1..={MAX_SIDE}"),
+                ));
+            }
+            Ok((w as usize, h as usize))
+        };
+        // Errors from weft-synth name the table; give them this file's line and column too.
+        let here = |e: Error| match e {
+            Error::Usage(m) => ctx.at(t, m),
+            e => e,
+        };
         let texture = match tt.kind.as_deref().unwrap_or("image") {
             "image" => {
                 only(ctx, t, &table, "image", &set, &["path", "color_space"])?;
                 let path = require(ctx, t, &table, "path", tt.path.as_deref())?;
                 let image = Image::load(&ctx.resolve(path), tt.color_space)?;
-                let wrap = match tt.wrap {
-                    None => Wrap::default(),
-                    Some(WrapT::Both(m)) => Wrap::both(m),
-                    Some(WrapT::PerAxis([u, v])) => Wrap { u, v },
+                ImageTexture::new(image, wrap, filter, max_anisotropy)
+            }
+            "synth" => {
+                let keys = [
+                    "method",
+                    "exemplar",
+                    "resolution",
+                    "seed",
+                    "tileable",
+                    "patch",
+                    "overlap",
+                    "tolerance",
+                    "color_space",
+                ];
+                only(ctx, t, &table, "synth", &set, &keys)?;
+                let exemplar = require(ctx, t, &table, "exemplar", tt.exemplar.as_deref())?;
+                let d = weft_synth::quilt::Quilt::default();
+                let spec = super::synth_texture::SynthSpec {
+                    exemplar: ctx.resolve(exemplar),
+                    method: tt.method.as_deref().unwrap_or("quilt"),
+                    resolution: resolution()?,
+                    seed: tt.seed.unwrap_or(0),
+                    tileable: tt.tileable.unwrap_or(false),
+                    quilt: weft_synth::quilt::Quilt {
+                        patch: tt.patch.map_or(d.patch, |p| p as usize),
+                        overlap: tt.overlap.map(|o| o as usize),
+                        tolerance: tt.tolerance.unwrap_or(d.tolerance),
+                    },
+                    color_space: tt.color_space,
+                    cache: super::synth_texture::cache_dir(&ctx.dir),
                 };
+                let image = super::synth_texture::synthesized(&spec, &table).map_err(here)?;
+                ImageTexture::new(image, wrap, filter, max_anisotropy)
+            }
+            "procedural" => {
+                let keys = [
+                    "pattern",
+                    "resolution",
+                    "seed",
+                    "tileable",
+                    "frequency",
+                    "octaves",
+                    "persistence",
+                    "lacunarity",
+                ];
+                only(ctx, t, &table, "procedural", &set, &keys)?;
+                let name = require(ctx, t, &table, "pattern", tt.pattern.as_deref())?;
+                let kind = super::synth_texture::pattern(name, &table).map_err(here)?;
+                let mut p = weft_synth::procedural::Procedural::new(kind, tt.seed.unwrap_or(0));
+                p.tileable = tt.tileable.unwrap_or(false);
+                p.frequency = tt.frequency.unwrap_or(p.frequency);
+                p.octaves = tt.octaves.unwrap_or(p.octaves);
+                p.persistence = tt.persistence.unwrap_or(p.persistence);
+                p.lacunarity = tt.lacunarity.unwrap_or(p.lacunarity);
+                let image =
+                    super::synth_texture::procedural(&p, resolution()?, &table).map_err(here)?;
                 ImageTexture::new(image, wrap, filter, max_anisotropy)
             }
             "levels" => {
@@ -294,7 +378,7 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
             k => {
                 return Err(ctx.at(
                     t,
-                    format!("{table}: unknown texture type `{k}`, expected image or levels"),
+                    format!("{table}: unknown texture type `{k}`, expected image, levels, synth or procedural"),
                 ));
             }
         };

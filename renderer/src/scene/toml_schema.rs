@@ -71,6 +71,20 @@ pub(super) struct TextureT {
     pub(super) wrap: Option<WrapT>,
     pub(super) filter: Option<FilterKind>,
     pub(super) max_anisotropy: Option<f32>,
+    // `synth` and `procedural` textures.
+    pub(super) method: Option<String>,
+    pub(super) exemplar: Option<String>,
+    pub(super) pattern: Option<String>,
+    pub(super) resolution: Option<[u32; 2]>,
+    pub(super) seed: Option<u64>,
+    pub(super) tileable: Option<bool>,
+    pub(super) patch: Option<u32>,
+    pub(super) overlap: Option<u32>,
+    pub(super) tolerance: Option<f32>,
+    pub(super) frequency: Option<f64>,
+    pub(super) octaves: Option<u32>,
+    pub(super) persistence: Option<f64>,
+    pub(super) lacunarity: Option<f64>,
 }
 
 #[derive(Deserialize)]

@@ -1,0 +1,159 @@
+//! Scene textures made by weft-synth: `type = "synth"` (an exemplar-based method, synthesized
+//! when the scene loads and cached by content hash) and `type = "procedural"` (a 2D pattern
+//! rendered at the given resolution). Both become ordinary image textures, so every filter,
+//! the pyramids and the Mitsuba exporter (which bakes them to EXR) treat them alike.
+
+use crate::error::{Error, Result};
+use crate::texture::image::{srgb_to_linear, ColorSpace, Image};
+use glam::Vec4;
+use std::path::{Path, PathBuf};
+use weft_synth::procedural::{Kind, Procedural};
+use weft_synth::quilt::Quilt;
+use weft_synth::{Options, Synthesizer};
+
+/// FNV-1a, 64-bit: a stable content hash for cache names (std's hasher may change between
+/// Rust releases, which would orphan every cache entry). Hand-written: eight lines.
+fn fnv1a(parts: &[&[u8]]) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for p in parts {
+        for &b in *p {
+            h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+        h = (h ^ 0xff).wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+/// A weft-synth image (values in the exemplar's encoding) as a linear texture image.
+fn to_texture(img: &weft_synth::Image, space: ColorSpace) -> Image {
+    let dec = |v: f32| {
+        if space == ColorSpace::Srgb {
+            srgb_to_linear(v)
+        } else {
+            v
+        }
+    };
+    let c = img.channels;
+    let texels = img
+        .data
+        .chunks_exact(c)
+        .map(|p| match c {
+            1 => Vec4::new(dec(p[0]), dec(p[0]), dec(p[0]), 1.0),
+            2 => Vec4::new(dec(p[0]), dec(p[0]), dec(p[0]), p[1]),
+            3 => Vec4::new(dec(p[0]), dec(p[1]), dec(p[2]), 1.0),
+            _ => Vec4::new(dec(p[0]), dec(p[1]), dec(p[2]), p[3]),
+        })
+        .collect();
+    Image {
+        width: img.width,
+        height: img.height,
+        channels: c.min(4),
+        texels,
+    }
+}
+
+/// What a `synth` texture asks for.
+pub struct SynthSpec<'a> {
+    /// The exemplar file.
+    pub exemplar: PathBuf,
+    /// Method name (`quilt`).
+    pub method: &'a str,
+    /// Output size.
+    pub resolution: (usize, usize),
+    /// Seed.
+    pub seed: u64,
+    /// Wrap without a seam.
+    pub tileable: bool,
+    /// Quilting's block side, overlap and tolerance.
+    pub quilt: Quilt,
+    /// The exemplar's encoding (sRGB for 8/16-bit files unless `color_space = "linear"`).
+    pub color_space: Option<ColorSpace>,
+    /// Folder of cached results (created on demand; a failure to write it is not an error).
+    pub cache: PathBuf,
+}
+
+/// Synthesizes (or reads from the cache) a `synth` texture; `table` names it in errors.
+pub fn synthesized(spec: &SynthSpec, table: &str) -> Result<Image> {
+    let bytes = std::fs::read(&spec.exemplar).map_err(|e| {
+        Error::file(
+            &spec.exemplar,
+            format!("{table}: cannot read exemplar: {e}"),
+        )
+    })?;
+    let float = spec
+        .exemplar
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("exr") || e.eq_ignore_ascii_case("hdr"));
+    let space = spec.color_space.unwrap_or(if float {
+        ColorSpace::Linear
+    } else {
+        ColorSpace::Srgb
+    });
+    let method: Box<dyn Synthesizer> = match spec.method {
+        "quilt" => Box::new(spec.quilt),
+        m => {
+            return Err(Error::Usage(format!(
+                "{table}: unknown synthesis method `{m}`, expected quilt"
+            )))
+        }
+    };
+    let params = format!(
+        "{} {:?} {} {} {:?}",
+        spec.method, spec.resolution, spec.seed, spec.tileable, spec.quilt
+    );
+    let key = fnv1a(&[
+        &bytes,
+        params.as_bytes(),
+        env!("CARGO_PKG_VERSION").as_bytes(),
+    ]);
+    let cached = spec.cache.join(format!("synth-{key:016x}.exr"));
+    if let Ok(img) = weft_synth::Image::load(&cached) {
+        return Ok(to_texture(&img, space));
+    }
+    let ex = weft_synth::Image::load(&spec.exemplar)
+        .map_err(|e| Error::Usage(format!("{table}: {e}")))?;
+    let opts = Options {
+        seed: spec.seed,
+        tileable: spec.tileable,
+        progress: None,
+    };
+    let out = method
+        .synthesize(&ex, spec.resolution.0, spec.resolution.1, &opts)
+        .map_err(|e| Error::Usage(format!("{table}: {e}")))?;
+    if out.channels <= 4 && std::fs::create_dir_all(&spec.cache).is_ok() {
+        let _ = out.save(&cached, false);
+    }
+    Ok(to_texture(&out, space))
+}
+
+/// A `procedural` texture's image (values linear, grey).
+pub fn procedural(p: &Procedural, resolution: (usize, usize), table: &str) -> Result<Image> {
+    let img = p
+        .image(resolution.0, resolution.1)
+        .map_err(|e| Error::Usage(format!("{table}: {e}")))?;
+    Ok(to_texture(&img, ColorSpace::Linear))
+}
+
+/// Parses a procedural pattern name.
+pub fn pattern(name: &str, table: &str) -> Result<Kind> {
+    Kind::parse(name).map_err(|e| Error::Usage(format!("{table}: {e}")))
+}
+
+/// The cache folder of the scene in `dir`.
+pub fn cache_dir(dir: &Path) -> PathBuf {
+    dir.join(".weft-cache")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fnv_is_stable() {
+        // Published FNV-1a 64 test vector for "a" (before the part separator).
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        h = (h ^ b'a' as u64).wrapping_mul(0x0100_0000_01b3);
+        assert_eq!(h, 0xaf63_dc4c_8601_ec8c);
+        assert_ne!(fnv1a(&[b"ab", b"c"]), fnv1a(&[b"a", b"bc"]));
+    }
+}
