@@ -352,3 +352,46 @@ fn synth_and_procedural_textures_in_scenes() {
         "{err}"
     );
 }
+
+/// Tile-blend on scikit-image's gravel (a stochastic texture, its domain) against random
+/// tiling with blocks of its cell size: lower p99 coherence and seam energy by recorded
+/// margins, and the exemplar's histogram kept.
+const TILE_BLEND_COHERENCE_P99_RATIO: f64 = 0.95; // measured 0.93 (0.0857 vs 0.0919)
+const TILE_BLEND_SEAM_RATIO: f64 = 0.5; // measured 0.31 (0.97 vs 3.11)
+
+#[test]
+fn tile_blend_beats_random_tiling_on_gravel() {
+    let dir = tempfile::tempdir().unwrap();
+    let ex_path = Path::new(ROOT).join("scenes/textures/gravel.png");
+    let out = dir.path().join("tb.png");
+    let (code, _, err) = run_weft(&[
+        "synth",
+        "tile-blend",
+        ex_path.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "256x256",
+        "--tile",
+        "64",
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let ex = Image::load(&ex_path).unwrap();
+    let tb = Image::load(&out).unwrap();
+    let mt = metrics::evaluate(&ex, &tb, Some(64));
+    let mr = metrics::evaluate(&ex, &random_tiling(&ex, 256, 256, 64, 3), Some(64));
+    assert!(
+        mt.coherence.p99 <= TILE_BLEND_COHERENCE_P99_RATIO * mr.coherence.p99,
+        "{} vs {}",
+        mt.coherence.p99,
+        mr.coherence.p99
+    );
+    let (st, sr) = (mt.seam_energy.unwrap(), mr.seam_energy.unwrap());
+    assert!(st <= TILE_BLEND_SEAM_RATIO * sr, "seam {st} vs {sr}");
+    assert!(
+        mt.histogram_w1[0] < 0.01,
+        "histogram W1 {}",
+        mt.histogram_w1[0]
+    );
+}

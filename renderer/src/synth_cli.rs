@@ -26,6 +26,17 @@ pub enum Method {
         #[arg(long, default_value_t = 0.1)]
         tolerance: f32,
     },
+    /// Tiling and blending with the histogram-preserving operator (Heitz & Neyret 2018):
+    /// random offsets on a triangle lattice, blended in Gaussianized space; for stochastic
+    /// textures, O(1) per pixel.
+    TileBlend {
+        /// Common options.
+        #[command(flatten)]
+        common: Common,
+        /// Lattice cell side in exemplar pixels (default: a quarter of the exemplar's smaller side).
+        #[arg(long)]
+        tile: Option<usize>,
+    },
 }
 
 /// Options every method takes.
@@ -114,7 +125,7 @@ pub fn stack_output(out: &Path, k: usize) -> PathBuf {
 /// Runs `weft synth METHOD …`.
 pub fn run_synth(m: &Method) -> Result<(), Error> {
     let common = match m {
-        Method::Quilt { common, .. } => common,
+        Method::Quilt { common, .. } | Method::TileBlend { common, .. } => common,
     };
     let method: Box<dyn Synthesizer> = match m {
         Method::Quilt {
@@ -127,6 +138,9 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
             overlap: *overlap,
             tolerance: *tolerance,
         }),
+        Method::TileBlend { tile, .. } => {
+            Box::new(weft_synth::tile_blend::TileBlend { tile: *tile })
+        }
     };
     // Refuse a bad output path before the work, not after.
     let ext = common

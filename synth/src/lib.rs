@@ -15,6 +15,7 @@ pub mod metrics;
 pub mod noise;
 pub mod procedural;
 pub mod quilt;
+pub mod tile_blend;
 
 pub use error::{Error, Result};
 pub use image::Image;

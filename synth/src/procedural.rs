@@ -312,7 +312,11 @@ fn diamond_square(seed: u64, width: usize, height: usize, roughness: f64) -> Ima
         }
         // Square step: edge midpoints from their four diamond neighbours (wrapping).
         for y in (0..n).step_by(half) {
-            let x0 = if (y / half).is_multiple_of(2) { half } else { 0 };
+            let x0 = if (y / half).is_multiple_of(2) {
+                half
+            } else {
+                0
+            };
             for x in (x0..n).step_by(step) {
                 let avg = (g[at(x + n - half, y)]
                     + g[at(x + half, y)]

@@ -66,6 +66,8 @@ pub struct SynthSpec<'a> {
     pub tileable: bool,
     /// Quilting's block side, overlap and tolerance.
     pub quilt: Quilt,
+    /// Tile-blend's lattice cell side.
+    pub tile: Option<usize>,
     /// The exemplar's encoding (sRGB for 8/16-bit files unless `color_space = "linear"`).
     pub color_space: Option<ColorSpace>,
     /// Folder of cached results (created on demand; a failure to write it is not an error).
@@ -98,8 +100,8 @@ pub fn synthesized(spec: &SynthSpec, table: &str) -> Result<Image> {
         }
     };
     let params = format!(
-        "{} {:?} {} {} {:?}",
-        spec.method, spec.resolution, spec.seed, spec.tileable, spec.quilt
+        "{} {:?} {} {} {:?} {:?}",
+        spec.method, spec.resolution, spec.seed, spec.tileable, spec.quilt, spec.tile
     );
     let key = fnv1a(&[
         &bytes,

@@ -279,6 +279,7 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
             ("patch", tt.patch.is_some()),
             ("overlap", tt.overlap.is_some()),
             ("tolerance", tt.tolerance.is_some()),
+            ("tile", tt.tile.is_some()),
             ("frequency", tt.frequency.is_some()),
             ("octaves", tt.octaves.is_some()),
             ("persistence", tt.persistence.is_some()),
@@ -337,6 +338,7 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
                         overlap: tt.overlap.map(|o| o as usize),
                         tolerance: tt.tolerance.unwrap_or(d.tolerance),
                     },
+                    tile: tt.tile.map(|t| t as usize),
                     color_space: tt.color_space,
                     cache: super::synth_texture::cache_dir(&ctx.dir),
                 };

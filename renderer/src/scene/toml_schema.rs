@@ -81,6 +81,7 @@ pub(super) struct TextureT {
     pub(super) patch: Option<u32>,
     pub(super) overlap: Option<u32>,
     pub(super) tolerance: Option<f32>,
+    pub(super) tile: Option<u32>,
     pub(super) frequency: Option<f64>,
     pub(super) octaves: Option<u32>,
     pub(super) persistence: Option<f64>,
