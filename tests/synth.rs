@@ -395,3 +395,45 @@ fn tile_blend_beats_random_tiling_on_gravel() {
         mt.histogram_w1[0]
     );
 }
+
+#[test]
+fn solid_textures_render_and_refuse_2d_keys_and_export() {
+    let scene = Path::new(ROOT).join("scenes/solid.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.exr");
+    let (code, _, err) = run_weft(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--spp",
+        "2",
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = run_weft(&[
+        "export",
+        "mitsuba",
+        scene.to_str().unwrap(),
+        dir.path().join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("solid"), "{err}");
+    let bad = std::fs::read_to_string(&scene).unwrap().replace(
+        "solid = true\nscale = 0.8",
+        "solid = true\nscale = 0.8\nresolution = [64, 64]",
+    );
+    let bad_path = dir.path().join("bad.toml");
+    std::fs::write(&bad_path, bad).unwrap();
+    let (code, _, err) = run_weft(&[
+        "render",
+        bad_path.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("bad.toml:") && err.contains("no resolution"),
+        "{err}"
+    );
+}

@@ -71,6 +71,8 @@ fn write_obj(mesh: &Mesh, path: &Path) -> Result<()> {
 
 fn bsdf_xml(scene: &Scene, m: &Material) -> String {
     match m {
+        // Checked before writing anything (see `export`); Mitsuba has no 3D procedural texture.
+        Material::Diffuse { albedo: Spectrum::Solid(_) } => String::new(),
         Material::Diffuse { albedo: Spectrum::Constant(c) } => format!(
             "<bsdf type=\"twosided\"><bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf></bsdf>",
             rgb(*c)
@@ -103,6 +105,18 @@ fn bsdf_xml(scene: &Scene, m: &Material) -> String {
 
 /// Writes `scene` for Mitsuba 3 into `dir`: `scene.xml`, `meshK.obj`, `textureK.exr`, `envmap.exr`.
 pub fn export(scene: &Scene, dir: &Path) -> Result<()> {
+    if scene.materials.iter().any(|m| {
+        matches!(
+            m,
+            Material::Diffuse {
+                albedo: Spectrum::Solid(_)
+            }
+        )
+    }) {
+        return Err(Error::Usage(
+            "this scene has a solid (3D procedural) texture, which Mitsuba 3 cannot evaluate; it cannot be exported".into(),
+        ));
+    }
     std::fs::create_dir_all(dir).map_err(|e| Error::file(dir, format!("cannot create: {e}")))?;
     let mut x = String::from("<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<!-- written by weft export mitsuba -->\n<scene version=\"3.0.0\">\n");
     let integ = match scene.integrator.kind {

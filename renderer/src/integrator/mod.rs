@@ -93,6 +93,8 @@ pub fn eval_spectrum(
 ) -> Vec3 {
     match s {
         Spectrum::Constant(c) => c,
+        // Solid textures need the hit point: `surface_albedo` evaluates them.
+        Spectrum::Solid(_) => Vec3::splat(0.5),
         Spectrum::Texture(i) => {
             let t = &scene.textures[i];
             let kind = scene.filter_override.unwrap_or(t.filter);
@@ -138,6 +140,14 @@ pub fn surface_albedo(
     c: &mut Counters,
 ) -> Vec3 {
     match scene.materials[si.material] {
+        Material::Diffuse {
+            albedo: Spectrum::Solid(i),
+        } => {
+            // The footprint in world units: the uv differentials through ∂p/∂u and ∂p/∂v.
+            let dx = si.dpdu * fp.duv_dx.x + si.dpdv * fp.duv_dx.y;
+            let dy = si.dpdu * fp.duv_dy.x + si.dpdv * fp.duv_dy.y;
+            scene.solids[i].eval(si.p, dx.length().max(dy.length()))
+        }
         Material::Diffuse { albedo } => eval_spectrum(scene, albedo, fp, u, c),
         Material::Mirror { reflectance } => reflectance,
         Material::Dielectric { .. } => Vec3::ONE,

@@ -53,6 +53,8 @@ pub struct Description {
     pub integrator: IntegratorSettings,
     /// Image textures.
     pub textures: Vec<ImageTexture>,
+    /// Solid (3D procedural) textures.
+    pub solids: Vec<super::synth_texture::SolidTexture>,
     /// Materials.
     pub materials: Vec<Material>,
     /// Meshes (world space).
@@ -77,6 +79,7 @@ impl Description {
                 max_depth: -1,
             },
             textures: Vec::new(),
+            solids: Vec::new(),
             materials: Vec::new(),
             meshes: Vec::new(),
             spheres: Vec::new(),
@@ -181,6 +184,7 @@ impl Description {
             camera_spec: c,
             integrator: self.integrator,
             textures: self.textures,
+            solids: self.solids,
             materials: self.materials,
             meshes: self.meshes,
             spheres: self.spheres,

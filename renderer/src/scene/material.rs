@@ -9,6 +9,8 @@ pub enum Spectrum {
     Constant(Vec3),
     /// Index into the scene's textures.
     Texture(usize),
+    /// Index into the scene's solid (3D procedural) textures, evaluated at the hit point.
+    Solid(usize),
 }
 
 /// One of the scene's materials.

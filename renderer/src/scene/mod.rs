@@ -107,6 +107,8 @@ pub struct Scene {
     pub integrator: IntegratorSettings,
     /// Image textures, by index.
     pub textures: Vec<ImageTexture>,
+    /// Solid (3D procedural) textures, by index.
+    pub solids: Vec<synth_texture::SolidTexture>,
     /// Materials, by index.
     pub materials: Vec<Material>,
     /// Triangle meshes in world space.

@@ -136,6 +136,35 @@ pub fn procedural(p: &Procedural, resolution: (usize, usize), table: &str) -> Re
     Ok(to_texture(&img, ColorSpace::Linear))
 }
 
+/// A solid (3D) procedural texture: evaluated at the world-space hit point × `scale`, with
+/// the octaves a footprint could not resolve left out (faded, not cut), so that distant or
+/// grazing surfaces do not alias.
+#[derive(Clone, Debug)]
+pub struct SolidTexture {
+    procedural: Procedural,
+    perlin: weft_synth::noise::Perlin,
+    scale: f32,
+}
+
+impl SolidTexture {
+    /// The texture of `p` at world point × `scale`.
+    pub fn new(p: Procedural, scale: f32) -> Self {
+        SolidTexture {
+            perlin: weft_synth::noise::Perlin::new(p.seed),
+            procedural: p,
+            scale,
+        }
+    }
+
+    /// Grey albedo at world point `p` for a footprint `width` world units wide.
+    pub fn eval(&self, p: glam::Vec3, width: f32) -> glam::Vec3 {
+        let s = self.scale as f64;
+        let octaves = self.procedural.octaves_for_footprint(width as f64 * s);
+        let q = [p.x as f64 * s, p.y as f64 * s, p.z as f64 * s];
+        glam::Vec3::splat(self.procedural.eval3(&self.perlin, q, octaves) as f32)
+    }
+}
+
 /// Parses a procedural pattern name.
 pub fn pattern(name: &str, table: &str) -> Result<Kind> {
     Kind::parse(name).map_err(|e| Error::Usage(format!("{table}: {e}")))
@@ -149,6 +178,20 @@ pub fn cache_dir(dir: &Path) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wide_footprints_drop_octaves() {
+        let mut p = Procedural::new(Kind::Fbm, 2);
+        p.octaves = 6;
+        let t = SolidTexture::new(p.clone(), 2.0);
+        let mut one = p;
+        one.octaves = 1;
+        let t1 = SolidTexture::new(one, 2.0);
+        let x = glam::Vec3::new(0.31, 0.77, -0.2);
+        // A footprint of a whole unit resolves only the first octave.
+        assert_eq!(t.eval(x, 1.0), t1.eval(x, 0.0));
+        assert_ne!(t.eval(x, 0.0), t1.eval(x, 0.0));
+    }
 
     #[test]
     fn fnv_is_stable() {

@@ -280,6 +280,8 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
             ("overlap", tt.overlap.is_some()),
             ("tolerance", tt.tolerance.is_some()),
             ("tile", tt.tile.is_some()),
+            ("solid", tt.solid.is_some()),
+            ("scale", tt.scale.is_some()),
             ("frequency", tt.frequency.is_some()),
             ("octaves", tt.octaves.is_some()),
             ("persistence", tt.persistence.is_some()),
@@ -355,16 +357,43 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
                     "octaves",
                     "persistence",
                     "lacunarity",
+                    "solid",
+                    "scale",
                 ];
                 only(ctx, t, &table, "procedural", &set, &keys)?;
-                let name = require(ctx, t, &table, "pattern", tt.pattern.as_deref())?;
-                let kind = super::synth_texture::pattern(name, &table).map_err(here)?;
+                let pattern = require(ctx, t, &table, "pattern", tt.pattern.as_deref())?;
+                let kind = super::synth_texture::pattern(pattern, &table).map_err(here)?;
                 let mut p = weft_synth::procedural::Procedural::new(kind, tt.seed.unwrap_or(0));
                 p.tileable = tt.tileable.unwrap_or(false);
                 p.frequency = tt.frequency.unwrap_or(p.frequency);
                 p.octaves = tt.octaves.unwrap_or(p.octaves);
                 p.persistence = tt.persistence.unwrap_or(p.persistence);
                 p.lacunarity = tt.lacunarity.unwrap_or(p.lacunarity);
+                if tt.solid == Some(true) {
+                    if tt.resolution.is_some() || tt.tileable.is_some() {
+                        return Err(ctx.at(
+                            t,
+                            format!("{table}: a solid texture has no resolution or tiling"),
+                        ));
+                    }
+                    if kind == weft_synth::procedural::Kind::DiamondSquare {
+                        return Err(
+                            ctx.at(t, format!("{table}: diamond-square has no solid (3D) form"))
+                        );
+                    }
+                    p.check().map_err(|e| ctx.at(t, format!("{table}: {e}")))?;
+                    let scale = tt.scale.unwrap_or(1.0);
+                    if !(scale > 0.0 && scale.is_finite()) {
+                        return Err(ctx.at(t, format!("{table}: scale must be positive")));
+                    }
+                    texture_index.insert(name.clone(), Spectrum::Solid(d.solids.len()));
+                    d.solids
+                        .push(super::synth_texture::SolidTexture::new(p, scale));
+                    continue;
+                }
+                if tt.scale.is_some() {
+                    return Err(ctx.at(t, format!("{table}: scale applies to solid textures only")));
+                }
                 let image =
                     super::synth_texture::procedural(&p, resolution()?, &table).map_err(here)?;
                 ImageTexture::new(image, wrap, filter, max_anisotropy)
@@ -384,7 +413,7 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
                 ));
             }
         };
-        texture_index.insert(name.clone(), d.textures.len());
+        texture_index.insert(name.clone(), Spectrum::Texture(d.textures.len()));
         d.textures.push(texture);
     }
 
@@ -405,7 +434,7 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
                     Some(SpectrumT::Rgb(c)) => Spectrum::Constant(vec3_finite(ctx, m, "albedo", *c)?),
                     Some(SpectrumT::Gray(g)) => Spectrum::Constant(vec3_finite(ctx, m, "albedo", [*g; 3])?),
                     Some(SpectrumT::Name(n)) => match texture_index.get(n) {
-                        Some(&i) => Spectrum::Texture(i),
+                        Some(&s) => s,
                         None => return Err(ctx.at(m, format!("{table}: albedo names texture `{n}`, which is not defined"))),
                     },
                 };

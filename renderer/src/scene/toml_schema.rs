@@ -82,6 +82,8 @@ pub(super) struct TextureT {
     pub(super) overlap: Option<u32>,
     pub(super) tolerance: Option<f32>,
     pub(super) tile: Option<u32>,
+    pub(super) solid: Option<bool>,
+    pub(super) scale: Option<f32>,
     pub(super) frequency: Option<f64>,
     pub(super) octaves: Option<u32>,
     pub(super) persistence: Option<f64>,
