@@ -28,6 +28,22 @@ pub struct RenderOptions {
     pub progress: bool,
 }
 
+/// weft's progress bar on stderr for `len` steps (hidden unless `show`), shared by every
+/// long-running command.
+pub fn progress_bar(show: bool, len: u64) -> ProgressBar {
+    if !show {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+    b.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {wide_bar} {percent}% eta {eta}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    b
+}
+
 /// Figures for the end-of-render summary line.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct RenderStats {
@@ -100,18 +116,7 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
         camera_spread: scene.camera.pixel_spread() * diff_scale,
     };
     let n_bands = h.div_ceil(BAND_ROWS);
-    let bar = if opts.progress {
-        let b = ProgressBar::with_draw_target(Some(n_bands as u64), ProgressDrawTarget::stderr());
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {wide_bar} {percent}% eta {eta}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let bar = progress_bar(opts.progress, n_bands as u64);
     let mut film = FilmBlock::new(0, h, w, channels);
     let mut totals = Counters::default();
     let mut invalid = 0u64;

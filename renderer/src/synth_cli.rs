@@ -2,7 +2,6 @@
 
 use crate::error::Error;
 use clap::{Args, Subcommand};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use weft_synth::{metrics, quilt::Quilt, Image, Options, Synthesizer};
@@ -155,18 +154,7 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
         ));
     }
     let (ex, widths) = load_stack(&common.exemplar)?;
-    let bar = if !common.quiet && std::io::stderr().is_terminal() {
-        let b = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {wide_bar} {percent}% eta {eta}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let bar = crate::render::progress_bar(!common.quiet && std::io::stderr().is_terminal(), 1000);
     let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
     let opts = Options {
         seed: common.seed,

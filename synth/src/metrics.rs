@@ -103,15 +103,20 @@ fn straddling(img: &Image, cx: usize, cy: usize) -> Vec<Vec<f32>> {
             if !(across_x || across_y) {
                 continue;
             }
-            let mut p = Vec::with_capacity(PATCH * PATCH * img.channels);
-            for j in 0..PATCH {
-                let i = img.index(x, y + j);
-                p.extend_from_slice(&img.data[i..i + PATCH * img.channels]);
-            }
-            out.push(p);
+            out.push(patch_at(img, x, y));
         }
     }
     out
+}
+
+/// The 7 × 7 patch of `img` with top-left corner (x, y), flattened.
+fn patch_at(img: &Image, x: usize, y: usize) -> Vec<f32> {
+    let mut p = Vec::with_capacity(PATCH * PATCH * img.channels);
+    for j in 0..PATCH {
+        let i = img.index(x, y + j);
+        p.extend_from_slice(&img.data[i..i + PATCH * img.channels]);
+    }
+    p
 }
 
 /// The 7 × 7 patches of `img` with top-left corners on a `stride` grid, flattened.
@@ -122,12 +127,7 @@ fn patches(img: &Image, stride: usize) -> Vec<Vec<f32>> {
     }
     for y in (0..=img.height - PATCH).step_by(stride) {
         for x in (0..=img.width - PATCH).step_by(stride) {
-            let mut p = Vec::with_capacity(PATCH * PATCH * img.channels);
-            for j in 0..PATCH {
-                let i = img.index(x, y + j);
-                p.extend_from_slice(&img.data[i..i + PATCH * img.channels]);
-            }
-            out.push(p);
+            out.push(patch_at(img, x, y));
         }
     }
     out

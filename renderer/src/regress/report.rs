@@ -12,16 +12,7 @@ use std::path::Path;
 /// Gain of the difference map: |new − reference| × this, shown in sRGB.
 pub const DIFF_GAIN: f32 = 8.0;
 
-/// Writes `bytes` to `path` through a temporary file, so a failure leaves the old file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes)
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            Error::file(path, format!("cannot write: {e}"))
-        })
-}
+pub use crate::evaluate::report::write_atomic;
 
 /// File stem of scene `name`'s images in the report folder (`filters/grazing` → `filters__grazing`).
 pub fn stem(name: &str) -> String {
