@@ -9,6 +9,7 @@ pub mod shape;
 pub mod synth_texture;
 pub mod toml;
 mod toml_schema;
+mod toml_texture;
 pub mod transform;
 
 pub use material::{Material, Spectrum};

@@ -1,0 +1,180 @@
+//! The `[textures.NAME]` tables of a TOML scene: image files, level markers, and the textures
+//! weft-synth makes (`synth`, `procedural`, and solid `procedural`), each turned into an image
+//! texture or a solid texture, with the same key checks and line:column errors as the rest.
+
+use super::description::Description;
+use super::toml::{only, require, Ctx, MAX_SIDE};
+use super::toml_schema::{TextureT, WrapT};
+use super::Spectrum;
+use crate::error::{Error, Result};
+use crate::texture::{Image, ImageTexture, Wrap};
+use std::collections::BTreeMap;
+use toml::Spanned;
+
+/// Converts every texture table into `d`; returns each name's reflectance source.
+pub(super) fn textures(
+    ctx: &Ctx,
+    tables: &BTreeMap<String, Spanned<TextureT>>,
+    d: &mut Description,
+) -> Result<BTreeMap<String, Spectrum>> {
+    let mut texture_index = BTreeMap::new();
+    for (name, t) in tables {
+        let tt = t.get_ref();
+        let table = format!("[textures.{name}]");
+        let max_anisotropy = tt.max_anisotropy.unwrap_or(16.0);
+        if !(max_anisotropy >= 1.0 && max_anisotropy.is_finite()) {
+            return Err(ctx.at(t, format!("{table}: max_anisotropy must be ≥ 1")));
+        }
+        let filter = tt.filter.unwrap_or_default();
+        let set = [
+            ("path", tt.path.is_some()),
+            ("size", tt.size.is_some()),
+            ("color_space", tt.color_space.is_some()),
+            ("method", tt.method.is_some()),
+            ("exemplar", tt.exemplar.is_some()),
+            ("pattern", tt.pattern.is_some()),
+            ("resolution", tt.resolution.is_some()),
+            ("seed", tt.seed.is_some()),
+            ("tileable", tt.tileable.is_some()),
+            ("patch", tt.patch.is_some()),
+            ("overlap", tt.overlap.is_some()),
+            ("tolerance", tt.tolerance.is_some()),
+            ("tile", tt.tile.is_some()),
+            ("solid", tt.solid.is_some()),
+            ("scale", tt.scale.is_some()),
+            ("frequency", tt.frequency.is_some()),
+            ("octaves", tt.octaves.is_some()),
+            ("persistence", tt.persistence.is_some()),
+            ("lacunarity", tt.lacunarity.is_some()),
+        ];
+        let wrap = match tt.wrap {
+            None => Wrap::default(),
+            Some(WrapT::Both(m)) => Wrap::both(m),
+            Some(WrapT::PerAxis([u, v])) => Wrap { u, v },
+        };
+        let resolution = || -> Result<(usize, usize)> {
+            let [w, h] = tt.resolution.unwrap_or([512, 512]);
+            if !(1..=MAX_SIDE).contains(&w) || !(1..=MAX_SIDE).contains(&h) {
+                return Err(ctx.at(
+                    t,
+                    format!("{table}: resolution sides must be in 1..={MAX_SIDE}"),
+                ));
+            }
+            Ok((w as usize, h as usize))
+        };
+        // Errors from weft-synth name the table; give them this file's line and column too.
+        let here = |e: Error| match e {
+            Error::Usage(m) => ctx.at(t, m),
+            e => e,
+        };
+        let texture = match tt.kind.as_deref().unwrap_or("image") {
+            "image" => {
+                only(ctx, t, &table, "image", &set, &["path", "color_space"])?;
+                let path = require(ctx, t, &table, "path", tt.path.as_deref())?;
+                let image = Image::load(&ctx.resolve(path), tt.color_space)?;
+                ImageTexture::new(image, wrap, filter, max_anisotropy)
+            }
+            "synth" => {
+                let keys = [
+                    "method",
+                    "exemplar",
+                    "resolution",
+                    "seed",
+                    "tileable",
+                    "patch",
+                    "overlap",
+                    "tolerance",
+                    "color_space",
+                ];
+                only(ctx, t, &table, "synth", &set, &keys)?;
+                let exemplar = require(ctx, t, &table, "exemplar", tt.exemplar.as_deref())?;
+                let d = weft_synth::quilt::Quilt::default();
+                let spec = super::synth_texture::SynthSpec {
+                    exemplar: ctx.resolve(exemplar),
+                    method: tt.method.as_deref().unwrap_or("quilt"),
+                    resolution: resolution()?,
+                    seed: tt.seed.unwrap_or(0),
+                    tileable: tt.tileable.unwrap_or(false),
+                    quilt: weft_synth::quilt::Quilt {
+                        patch: tt.patch.map_or(d.patch, |p| p as usize),
+                        overlap: tt.overlap.map(|o| o as usize),
+                        tolerance: tt.tolerance.unwrap_or(d.tolerance),
+                    },
+                    tile: tt.tile.map(|t| t as usize),
+                    color_space: tt.color_space,
+                    cache: super::synth_texture::cache_dir(&ctx.dir),
+                };
+                let image = super::synth_texture::synthesized(&spec, &table).map_err(here)?;
+                ImageTexture::new(image, wrap, filter, max_anisotropy)
+            }
+            "procedural" => {
+                let keys = [
+                    "pattern",
+                    "resolution",
+                    "seed",
+                    "tileable",
+                    "frequency",
+                    "octaves",
+                    "persistence",
+                    "lacunarity",
+                    "solid",
+                    "scale",
+                ];
+                only(ctx, t, &table, "procedural", &set, &keys)?;
+                let pattern = require(ctx, t, &table, "pattern", tt.pattern.as_deref())?;
+                let kind = super::synth_texture::pattern(pattern, &table).map_err(here)?;
+                let mut p = weft_synth::procedural::Procedural::new(kind, tt.seed.unwrap_or(0));
+                p.tileable = tt.tileable.unwrap_or(false);
+                p.frequency = tt.frequency.unwrap_or(p.frequency);
+                p.octaves = tt.octaves.unwrap_or(p.octaves);
+                p.persistence = tt.persistence.unwrap_or(p.persistence);
+                p.lacunarity = tt.lacunarity.unwrap_or(p.lacunarity);
+                if tt.solid == Some(true) {
+                    if tt.resolution.is_some() || tt.tileable.is_some() {
+                        return Err(ctx.at(
+                            t,
+                            format!("{table}: a solid texture has no resolution or tiling"),
+                        ));
+                    }
+                    if kind == weft_synth::procedural::Kind::DiamondSquare {
+                        return Err(
+                            ctx.at(t, format!("{table}: diamond-square has no solid (3D) form"))
+                        );
+                    }
+                    p.check().map_err(|e| ctx.at(t, format!("{table}: {e}")))?;
+                    let scale = tt.scale.unwrap_or(1.0);
+                    if !(scale > 0.0 && scale.is_finite()) {
+                        return Err(ctx.at(t, format!("{table}: scale must be positive")));
+                    }
+                    texture_index.insert(name.clone(), Spectrum::Solid(d.solids.len()));
+                    d.solids
+                        .push(super::synth_texture::SolidTexture::new(p, scale));
+                    continue;
+                }
+                if tt.scale.is_some() {
+                    return Err(ctx.at(t, format!("{table}: scale applies to solid textures only")));
+                }
+                let image =
+                    super::synth_texture::procedural(&p, resolution()?, &table).map_err(here)?;
+                ImageTexture::new(image, wrap, filter, max_anisotropy)
+            }
+            "levels" => {
+                only(ctx, t, &table, "levels", &set, &["size"])?;
+                let size = tt.size.unwrap_or(1024);
+                if !(1..=MAX_SIDE).contains(&size) {
+                    return Err(ctx.at(t, format!("{table}: size must be in 1..={MAX_SIDE}")));
+                }
+                ImageTexture::level_markers(size as usize, filter, max_anisotropy)
+            }
+            k => {
+                return Err(ctx.at(
+                    t,
+                    format!("{table}: unknown texture type `{k}`, expected image, levels, synth or procedural"),
+                ));
+            }
+        };
+        texture_index.insert(name.clone(), Spectrum::Texture(d.textures.len()));
+        d.textures.push(texture);
+    }
+    Ok(texture_index)
+}
