@@ -25,6 +25,31 @@ pub enum Method {
         #[arg(long, default_value_t = 0.1)]
         tolerance: f32,
     },
+    /// Graphcut textures (Kwatra et al. 2003): patches keep the region a max-flow/min-cut of the
+    /// gradient-normalised seam cost gives them, old seams can be cut through, and refinement
+    /// passes re-place patches over the costliest seams.
+    Graphcut {
+        /// Common options.
+        #[command(flatten)]
+        common: Common,
+        /// How each patch is chosen: random (a random block), entire (the whole exemplar at the
+        /// best-matching output translation) or sub-patch (the block best matching the output
+        /// region it covers).
+        #[arg(long, default_value = "sub-patch")]
+        placement: weft_synth::graphcut::Placement,
+        /// Block side in pixels for random and sub-patch (default: a third of the exemplar's
+        /// smaller side); entire always uses the whole exemplar.
+        #[arg(long)]
+        patch: Option<usize>,
+        /// Matching temperature: translations are drawn with probability ∝ exp(−C / (k σ²)),
+        /// C the mean squared overlap difference, σ² the exemplar's variance; smaller is greedier.
+        #[arg(long, default_value_t = 0.01)]
+        k: f32,
+        /// Refinement passes over the costliest seams (default: as many as patches fit in the
+        /// output; 0 turns refinement off).
+        #[arg(long)]
+        refine: Option<usize>,
+    },
     /// Tiling and blending with the histogram-preserving operator (Heitz & Neyret 2018):
     /// random offsets on a triangle lattice, blended in Gaussianized space; for stochastic
     /// textures, O(1) per pixel.
@@ -124,7 +149,9 @@ pub fn stack_output(out: &Path, k: usize) -> PathBuf {
 /// Runs `weft synth METHOD …`.
 pub fn run_synth(m: &Method) -> Result<(), Error> {
     let common = match m {
-        Method::Quilt { common, .. } | Method::TileBlend { common, .. } => common,
+        Method::Quilt { common, .. }
+        | Method::Graphcut { common, .. }
+        | Method::TileBlend { common, .. } => common,
     };
     let method: Box<dyn Synthesizer> = match m {
         Method::Quilt {
@@ -136,6 +163,18 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
             patch: *patch,
             overlap: *overlap,
             tolerance: *tolerance,
+        }),
+        Method::Graphcut {
+            placement,
+            patch,
+            k,
+            refine,
+            ..
+        } => Box::new(weft_synth::graphcut::Graphcut {
+            placement: *placement,
+            patch: *patch,
+            k: *k,
+            refine: *refine,
         }),
         Method::TileBlend { tile, .. } => {
             Box::new(weft_synth::tile_blend::TileBlend { tile: *tile })

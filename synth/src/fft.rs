@@ -18,7 +18,7 @@ type C64 = Complex<F>;
 
 /// The smallest n' ≥ n whose prime factors are 2, 3 and 5: rustfft is several times faster
 /// on such sizes than on primes (a 239-pixel exemplar transforms as 240).
-fn smooth_size(n: usize) -> usize {
+pub fn smooth_size(n: usize) -> usize {
     (n.max(1)..)
         .find(|&m| {
             let mut k = m;
@@ -49,7 +49,13 @@ pub struct Correlator {
     spectra: Vec<Vec<C64>>,
 }
 
-fn transform(data: &mut [C64], w: usize, h: usize, row: &Arc<dyn Fft<F>>, col: &Arc<dyn Fft<F>>) {
+pub(crate) fn transform(
+    data: &mut [C64],
+    w: usize,
+    h: usize,
+    row: &Arc<dyn Fft<F>>,
+    col: &Arc<dyn Fft<F>>,
+) {
     // Rows in parallel, then columns (through a transpose), each independent: deterministic.
     data.par_chunks_mut(w).for_each(|r| row.process(r));
     let mut t = vec![C64::default(); w * h];
@@ -176,6 +182,124 @@ impl Correlator {
     }
 }
 
+/// Sums of squared differences between a whole exemplar and a partly filled canvas at every
+/// translation, for graphcut textures' entire-patch matching: for canvas O under mask M,
+/// SSD(t) = Σ_q M(t+q)·|O(t+q) − E(q)|² over the exemplar's pixels q, and the overlap
+/// N(t) = Σ_q M(t+q). The domain is circular (a torus canvas, or one padded by the caller).
+pub struct Overlay {
+    w: usize,
+    h: usize,
+    channels: usize,
+    row_fwd: Arc<dyn Fft<F>>,
+    row_inv: Arc<dyn Fft<F>>,
+    col_fwd: Arc<dyn Fft<F>>,
+    col_inv: Arc<dyn Fft<F>>,
+    /// Conjugated spectra of the exemplar's indicator, each channel, and Σ_c E_c².
+    spectra: Vec<Vec<C64>>,
+}
+
+impl Overlay {
+    /// Spectra of the `ew` × `eh` exemplar laid at the origin of a `w` × `h` circular domain.
+    pub fn new(
+        exemplar: &[f32],
+        ew: usize,
+        eh: usize,
+        channels: usize,
+        w: usize,
+        h: usize,
+    ) -> Self {
+        let mut planner = FftPlanner::new();
+        let (row_fwd, row_inv) = (planner.plan_fft_forward(w), planner.plan_fft_inverse(w));
+        let (col_fwd, col_inv) = (planner.plan_fft_forward(h), planner.plan_fft_inverse(h));
+        let plane = |c: usize| -> Vec<C64> {
+            let mut d = vec![C64::default(); w * h];
+            for y in 0..eh.min(h) {
+                for x in 0..ew.min(w) {
+                    let px = &exemplar[(y * ew + x) * channels..(y * ew + x + 1) * channels];
+                    let v = match c {
+                        0 => 1.0,
+                        c if c <= channels => px[c - 1] as f64,
+                        _ => px.iter().map(|&v| (v as f64).powi(2)).sum(),
+                    };
+                    d[y * w + x] = C64::new(v as F, 0.0);
+                }
+            }
+            transform(&mut d, w, h, &row_fwd, &col_fwd);
+            d.iter_mut().for_each(|v| *v = v.conj());
+            d
+        };
+        let spectra = (0..channels + 2).map(plane).collect();
+        Overlay {
+            w,
+            h,
+            channels,
+            row_fwd,
+            row_inv,
+            col_fwd,
+            col_inv,
+            spectra,
+        }
+    }
+
+    /// For the `w` × `h` canvas (interleaved channels) under `mask`, SSD(t) and N(t) at every
+    /// translation t = (x, y) of the exemplar's origin, entry `y * w + x`.
+    pub fn costs(&self, canvas: &[f32], mask: &[f32]) -> (Vec<f64>, Vec<f64>) {
+        let (w, h, ch) = (self.w, self.h, self.channels);
+        // Canvas planes, in the order they meet the exemplar's spectra: M (against the
+        // indicator for N, and against Σ E² for the SSD), M·O_c (gain −2 against E_c), M·|O|²
+        // (against the indicator).
+        let value = |plane: usize, p: usize| -> F {
+            let m = mask[p];
+            let px = &canvas[p * ch..(p + 1) * ch];
+            match plane {
+                0 => m,
+                c if c <= ch => m * px[c - 1],
+                _ => m * px.iter().map(|v| v * v).sum::<F>(),
+            }
+        };
+        let mut acc = vec![C64::default(); w * h];
+        let planes: Vec<usize> = (0..ch + 2).collect();
+        let mut z = vec![C64::default(); w * h];
+        for pair in planes.chunks(2) {
+            z.par_iter_mut().enumerate().for_each(|(p, v)| {
+                let im = pair.get(1).map_or(0.0, |&c| value(c, p));
+                *v = C64::new(value(pair[0], p), im);
+            });
+            transform(&mut z, w, h, &self.row_fwd, &self.col_fwd);
+            let zr = &z;
+            acc.par_chunks_mut(w).enumerate().for_each(|(ky, row)| {
+                let ny = (h - ky) % h;
+                for (kx, a) in row.iter_mut().enumerate() {
+                    let k = ky * w + kx;
+                    let zc = zr[ny * w + (w - kx) % w].conj();
+                    let parts = [(zr[k] + zc) * 0.5, (zr[k] - zc) * C64::new(0.0, -0.5)];
+                    for (&plane, f) in pair.iter().zip(parts) {
+                        // Real part of the result: the SSD; imaginary part: the overlap N.
+                        *a += match plane {
+                            0 => {
+                                f * self.spectra[ch + 1][k]
+                                    + f * self.spectra[0][k] * C64::new(0.0, 1.0)
+                            }
+                            c if c <= ch => f * self.spectra[c][k] * -2.0,
+                            _ => f * self.spectra[0][k],
+                        };
+                    }
+                }
+            });
+        }
+        transform(&mut acc, w, h, &self.row_inv, &self.col_inv);
+        let norm = 1.0 / (w * h) as f64;
+        acc.iter()
+            .map(|v| {
+                (
+                    (v.re as f64 * norm).max(0.0),
+                    (v.im as f64 * norm).round().max(0.0),
+                )
+            })
+            .unzip()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -217,6 +341,37 @@ mod tests {
                     "({x},{y}): {} vs {s}",
                     got[y * w + x]
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn overlay_matches_a_direct_sum() {
+        let (ew, eh, ch, w, h) = (5, 4, 2, 12, 10);
+        let ex: Vec<f32> = (0..ew * eh * ch)
+            .map(|i| ((i * 7919) % 101) as f32 / 101.0)
+            .collect();
+        let canvas: Vec<f32> = (0..w * h * ch)
+            .map(|i| ((i * 31) % 17) as f32 / 17.0)
+            .collect();
+        let mask: Vec<f32> = (0..w * h).map(|i| (i % 3 != 1) as u8 as f32).collect();
+        let (ssd, n) = Overlay::new(&ex, ew, eh, ch, w, h).costs(&canvas, &mask);
+        for ty in 0..h {
+            for tx in 0..w {
+                let (mut s, mut c) = (0.0f64, 0.0f64);
+                for y in 0..eh {
+                    for x in 0..ew {
+                        let p = ((ty + y) % h) * w + (tx + x) % w;
+                        c += mask[p] as f64;
+                        for k in 0..ch {
+                            let d = canvas[p * ch + k] as f64 - ex[(y * ew + x) * ch + k] as f64;
+                            s += mask[p] as f64 * d * d;
+                        }
+                    }
+                }
+                let i = ty * w + tx;
+                assert!((ssd[i] - s).abs() < 1e-4, "({tx},{ty}): {} vs {s}", ssd[i]);
+                assert_eq!(n[i], c);
             }
         }
     }

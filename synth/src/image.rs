@@ -179,13 +179,54 @@ impl Image {
             _ => return Err(bad("unknown output type: expected .png or .exr".into())),
         };
         let tmp = path.with_extension(format!("tmp.{ext}"));
-        out.save(&tmp)
-            .and_then(|_| std::fs::rename(&tmp, path).map_err(image::ImageError::IoError))
+        let written = if ext == "exr" {
+            write_exr(&out, &tmp)
+        } else {
+            out.save(&tmp).map_err(|e| e.to_string())
+        };
+        written
+            .and_then(|_| std::fs::rename(&tmp, path).map_err(|e| e.to_string()))
             .map_err(|e| {
                 let _ = std::fs::remove_file(&tmp);
                 bad(format!("cannot write: {e}"))
             })
     }
+}
+
+/// Writes an RGB or RGBA float image as EXR in increasing line order: the image crate's
+/// encoder leaves the order unspecified and writes chunks as its threads finish them, so the
+/// same pixels would give different files from run to run.
+fn write_exr(img: &image::DynamicImage, path: &Path) -> std::result::Result<(), String> {
+    use exr::prelude::*;
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let (data, names): (Vec<f32>, &[&str]) = match img {
+        image::DynamicImage::ImageRgb32F(b) => (b.as_raw().clone(), &["R", "G", "B"]),
+        other => (other.to_rgba32f().into_raw(), &["R", "G", "B", "A"]),
+    };
+    let c = names.len();
+    let list: Vec<AnyChannel<FlatSamples>> = names
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            let samples = data.iter().skip(k).step_by(c).copied().collect();
+            AnyChannel::new(*name, FlatSamples::F32(samples))
+        })
+        .collect();
+    let encoding = Encoding {
+        compression: Compression::ZIP16,
+        blocks: Blocks::ScanLines,
+        line_order: LineOrder::Increasing,
+    };
+    let layer = Layer::new(
+        (w, h),
+        LayerAttributes::default(),
+        encoding,
+        AnyChannels::sort(list.into()),
+    );
+    exr::prelude::Image::from_layer(layer)
+        .write()
+        .to_file(path)
+        .map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

@@ -9,12 +9,15 @@
 pub mod cut;
 pub mod error;
 pub mod fft;
+pub mod graphcut;
 pub mod image;
+pub mod maxflow;
 pub mod method;
 pub mod metrics;
 pub mod noise;
 pub mod procedural;
 pub mod quilt;
+pub mod seam;
 pub mod tile_blend;
 
 pub use error::{Error, Result};

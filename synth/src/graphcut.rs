@@ -1,0 +1,739 @@
+//! Graphcut textures (Kwatra et al. 2003): patches of the exemplar are laid over the output and
+//! each keeps the region that a minimum cut chooses, the cut minimising the gradient-normalised
+//! seam cost ([`crate::seam`]) by max-flow ([`crate::maxflow`]). Pixels already cut from
+//! different patches keep their seam as a seam node, so a later patch can replace the old
+//! seam (paying for its part of it) or leave it. After the output is covered, refinement
+//! passes place patches over the windows of highest seam cost, keeping a placement only if it
+//! lowers the seams it touches.
+//!
+//! Parameters: `placement` — `random` (a random block of the exemplar), `entire` (the whole
+//! exemplar, at the output translation whose overlap matches best) or `sub-patch` (a block of
+//! the exemplar whose content matches best the output region it will cover); matching draws
+//! translation t with probability ∝ exp(−C(t) / (k σ²)), C the mean squared difference over
+//! the overlap and σ² the exemplar's variance; `patch` — the block side for `random` and
+//! `sub-patch` (default: a third of the exemplar's smaller side; `entire` always uses the
+//! whole exemplar); `k` (default 0.01; smaller is greedier); `refine` — refinement passes
+//! (default: as many as patches fit in the output). While filling, each patch covers the first
+//! uncovered pixel in scan order, which it holds a quarter patch in from its top-left corner
+//! (`random`, `sub-patch`) or anywhere in its top-left quadrant (`entire`). With `tileable`
+//! the output is a torus; it must be larger than the patch.
+
+use crate::fft::{smooth_size, Correlator, Overlay};
+use crate::maxflow::{FlowGraph, INFINITE, SINK, SOURCE};
+use crate::seam::SeamCost;
+use crate::{Error, Image, Options, Result, Synthesizer};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+/// How graphcut chooses each new patch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Placement {
+    /// A random block of the exemplar.
+    Random,
+    /// The whole exemplar, at a translation matched against the output.
+    Entire,
+    /// A block of the exemplar matched against the output region it covers.
+    #[default]
+    SubPatch,
+}
+
+impl std::str::FromStr for Placement {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "random" => Ok(Placement::Random),
+            "entire" => Ok(Placement::Entire),
+            "sub-patch" => Ok(Placement::SubPatch),
+            _ => Err(format!(
+                "unknown placement `{s}`, expected random, entire or sub-patch"
+            )),
+        }
+    }
+}
+
+/// Graphcut textures' parameters.
+#[derive(Clone, Copy, Debug)]
+pub struct Graphcut {
+    /// How each patch is chosen.
+    pub placement: Placement,
+    /// Block side for `random` and `sub-patch` (`None`: a third of the exemplar's smaller side).
+    pub patch: Option<usize>,
+    /// Matching temperature: translations are drawn ∝ exp(−C / (k σ²)).
+    pub k: f32,
+    /// Refinement passes after the output is covered (`None`: as many as patches fit in it).
+    pub refine: Option<usize>,
+}
+
+impl Default for Graphcut {
+    fn default() -> Self {
+        Graphcut {
+            placement: Placement::default(),
+            patch: None,
+            k: 0.01,
+            refine: None,
+        }
+    }
+}
+
+/// Seam costs are quantised to integers for the flow: 1/4096 of a unit cost.
+const SCALE: f64 = 4096.0;
+/// Marks an uncovered output pixel's source.
+const UNFILLED: [i32; 2] = [i32::MIN, i32::MIN];
+
+/// The output under construction: values, and for each pixel the exemplar pixel it shows.
+struct Canvas {
+    w: usize,
+    h: usize,
+    torus: bool,
+    img: Image,
+    src: Vec<[i32; 2]>,
+    /// Per pixel, the placement that last put it in a box, and its index in that box.
+    stamp: Vec<u32>,
+    slot: Vec<u32>,
+    generation: u32,
+}
+
+/// A patch placed over the output: its box, and the exemplar pixel its top-left shows.
+struct Placed {
+    x0: usize,
+    y0: usize,
+    bw: usize,
+    bh: usize,
+    sx: i32,
+    sy: i32,
+}
+
+const DIRS: [[i32; 2]; 4] = [[1, 0], [0, 1], [-1, 0], [0, -1]];
+
+impl Canvas {
+    fn new(w: usize, h: usize, ch: usize, torus: bool) -> Self {
+        Canvas {
+            w,
+            h,
+            torus,
+            img: Image::new(w, h, ch),
+            src: vec![UNFILLED; w * h],
+            stamp: vec![0; w * h],
+            slot: vec![0; w * h],
+            generation: 0,
+        }
+    }
+
+    fn filled(&self, p: usize) -> bool {
+        self.src[p] != UNFILLED
+    }
+
+    /// The pixel at `p` + `d`, wrapping on a torus.
+    fn step(&self, p: usize, d: [i32; 2]) -> Option<usize> {
+        let (x, y) = (
+            (p % self.w) as i64 + d[0] as i64,
+            (p / self.w) as i64 + d[1] as i64,
+        );
+        let (w, h) = (self.w as i64, self.h as i64);
+        if self.torus {
+            return Some((y.rem_euclid(h) * w + x.rem_euclid(w)) as usize);
+        }
+        ((0..w).contains(&x) && (0..h).contains(&y)).then_some((y * w + x) as usize)
+    }
+
+    /// The box's pixels in box order (row-major), as canvas indices.
+    fn box_pixels(&self, b: &Placed) -> Vec<usize> {
+        (0..b.bh)
+            .flat_map(|j| (0..b.bw).map(move |i| (i, j)))
+            .map(|(i, j)| ((b.y0 + j) % self.h) * self.w + (b.x0 + i) % self.w)
+            .collect()
+    }
+
+    /// Seam cost between `p` and `q` = `p` + `d` as they stand (0 within one patch).
+    fn seam(&self, cost: &SeamCost, p: usize, q: usize, d: [i32; 2]) -> f64 {
+        let (a, b) = (self.src[p], self.src[q]);
+        if a == UNFILLED || b == UNFILLED || b == [a[0] + d[0], a[1] + d[1]] {
+            return 0.0;
+        }
+        cost.cost(a, [b[0] - d[0], b[1] - d[1]], d)
+    }
+
+    /// Total seam cost of the pairs touching the given pixels.
+    fn seams_around(&self, cost: &SeamCost, pixels: &[usize]) -> f64 {
+        let mut pairs: Vec<(usize, usize, [i32; 2])> = Vec::new();
+        for &p in pixels {
+            for d in DIRS {
+                if let Some(q) = self.step(p, d) {
+                    // Each pair once, keyed by its right/down orientation.
+                    if d[0] + d[1] > 0 {
+                        pairs.push((p, q, d));
+                    } else {
+                        pairs.push((q, p, [-d[0], -d[1]]));
+                    }
+                }
+            }
+        }
+        pairs.sort_unstable_by_key(|&(p, q, _)| (p, q));
+        pairs.dedup_by_key(|&mut (p, q, _)| (p, q));
+        pairs
+            .iter()
+            .map(|&(p, q, d)| self.seam(cost, p, q, d))
+            .sum()
+    }
+
+    /// Lays patch `b` over the output, keeping the part the minimum cut gives it; pixels at
+    /// box indices in `forced` must take it.
+    fn place(&mut self, ex: &Image, cost: &SeamCost, b: &Placed, forced: &[usize]) {
+        self.generation += 1;
+        let pixels = self.box_pixels(b);
+        for (k, &p) in pixels.iter().enumerate() {
+            self.stamp[p] = self.generation;
+            self.slot[p] = k as u32;
+        }
+        let new_src = |k: usize| [b.sx + (k % b.bw) as i32, b.sy + (k / b.bw) as i32];
+        let cap = |c: f64| (c * SCALE).round().min((1u64 << 40) as f64) as i64;
+        let mut g = FlowGraph::new();
+        let node: Vec<usize> = pixels
+            .iter()
+            .map(|&p| {
+                if self.filled(p) {
+                    g.add_node()
+                } else {
+                    usize::MAX
+                }
+            })
+            .collect();
+        for &k in forced {
+            if node[k] != usize::MAX {
+                g.add_edge(node[k], SINK, INFINITE, 0);
+            }
+        }
+        for (k, &p) in pixels.iter().enumerate() {
+            let bp = new_src(k);
+            for d in DIRS {
+                let Some(q) = self.step(p, d) else { continue };
+                let inside = self.stamp[q] == self.generation;
+                let (np, a) = (node[k], self.src[p]);
+                if inside {
+                    if d[0] + d[1] < 0 {
+                        continue; // inner pairs once, from their left/top pixel
+                    }
+                    let nq = node[self.slot[q] as usize];
+                    let aq = self.src[q];
+                    match (np != usize::MAX, nq != usize::MAX) {
+                        (true, true) => {
+                            let aq_at_p = [aq[0] - d[0], aq[1] - d[1]];
+                            if aq_at_p == a {
+                                let c = cap(cost.cost(a, bp, d));
+                                g.add_edge(np, nq, c, c);
+                            } else {
+                                // An old seam: its node lets the new patch cut through it.
+                                let s = g.add_node();
+                                let c1 = cap(cost.cost(a, bp, d));
+                                let c2 = cap(cost.cost(aq_at_p, bp, d));
+                                g.add_edge(np, s, c1, c1);
+                                g.add_edge(s, nq, c2, c2);
+                                g.add_edge(s, SINK, cap(cost.cost(a, aq_at_p, d)), 0);
+                            }
+                        }
+                        (true, false) => g.add_edge(np, SINK, cap(cost.cost(a, bp, d)), 0),
+                        (false, true) => {
+                            let aq_at_p = [aq[0] - d[0], aq[1] - d[1]];
+                            g.add_edge(nq, SINK, cap(cost.cost(aq_at_p, bp, d)), 0);
+                        }
+                        (false, false) => {}
+                    }
+                } else if np != usize::MAX && self.filled(q) {
+                    // Taking the new patch at p opens a seam against q's patch outside the box.
+                    let aq = self.src[q];
+                    let aq_at_p = [aq[0] - d[0], aq[1] - d[1]];
+                    g.add_edge(SOURCE, np, cap(cost.cost(aq_at_p, bp, d)), 0);
+                }
+            }
+        }
+        g.max_flow();
+        let side = g.source_side();
+        for (k, &p) in pixels.iter().enumerate() {
+            if node[k] == usize::MAX || !side[node[k]] {
+                let s = new_src(k);
+                let (x, y) = (p % self.w, p / self.w);
+                self.img
+                    .pixel_mut(x, y)
+                    .copy_from_slice(ex.pixel(s[0] as usize, s[1] as usize));
+                self.src[p] = s;
+            }
+        }
+    }
+}
+
+/// Draws one of `cands` (cost, value) with probability ∝ exp(−(cost − min) / temperature).
+fn draw<T: Copy>(cands: &[(f64, T)], temperature: f64, rng: &mut Pcg64Mcg) -> T {
+    let min = cands.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
+    let weights: Vec<f64> = cands
+        .iter()
+        .map(|c| (-(c.0 - min) / temperature.max(1e-30)).exp())
+        .collect();
+    let total: f64 = weights.iter().sum();
+    let mut u = rng.gen::<f64>() * total;
+    for (w, c) in weights.iter().zip(cands) {
+        if u < *w {
+            return c.1;
+        }
+        u -= w;
+    }
+    cands[cands.len() - 1].1
+}
+
+/// Sliding sums of `map` over every `rw` × `rh` window; entry `y * nx + x` for the window at
+/// (x, y), with nx = w on a torus (windows wrap) and w − rw + 1 otherwise.
+fn window_sums(map: &[f64], w: usize, h: usize, rw: usize, rh: usize, torus: bool) -> Vec<f64> {
+    let (nx, ny) = if torus {
+        (w, h)
+    } else {
+        (w - rw + 1, h - rh + 1)
+    };
+    // Running sums along rows, then along columns (each window adds one value and drops one).
+    let slide = |get: &dyn Fn(usize) -> f64, len: usize, r: usize, n: usize| -> Vec<f64> {
+        let mut out = Vec::with_capacity(n);
+        let mut acc: f64 = (0..r).map(|i| get(i % len)).sum();
+        for x in 0..n {
+            out.push(acc);
+            acc += get((x + r) % len) - get(x);
+        }
+        out
+    };
+    let mut rows = vec![0.0; nx * h];
+    for y in 0..h {
+        let r = slide(&|x| map[y * w + x], w, rw, nx);
+        rows[y * nx..(y + 1) * nx].copy_from_slice(&r);
+    }
+    let mut out = vec![0.0; nx * ny];
+    for x in 0..nx {
+        let c = slide(&|y| rows[y * nx + x], h, rh, ny);
+        for (y, v) in c.into_iter().enumerate() {
+            out[y * nx + x] = v;
+        }
+    }
+    out
+}
+
+impl Graphcut {
+    fn patch_side(&self, ex: &Image) -> usize {
+        self.patch.unwrap_or((ex.width.min(ex.height) / 3).max(2))
+    }
+
+    fn check(&self, ex: &Image, w: usize, h: usize, tileable: bool) -> Result<()> {
+        if w == 0 || h == 0 {
+            return Err(Error::Param(format!(
+                "output size {w}x{h}: each side must be at least 1"
+            )));
+        }
+        if !(self.k > 0.0 && self.k.is_finite()) {
+            return Err(Error::Param(format!("k {} must be > 0", self.k)));
+        }
+        let (pw, ph) = match self.placement {
+            Placement::Entire => {
+                if self.patch.is_some() {
+                    return Err(Error::Param(
+                        "placement entire uses the whole exemplar: drop --patch".into(),
+                    ));
+                }
+                (ex.width, ex.height)
+            }
+            _ => {
+                let b = self.patch_side(ex);
+                if b < 2 || b > ex.width || b > ex.height {
+                    return Err(Error::Param(format!(
+                        "patch {b} must be at least 2 and fit in the {}x{} exemplar",
+                        ex.width, ex.height
+                    )));
+                }
+                (b, b)
+            }
+        };
+        if tileable && (w <= pw || h <= ph) {
+            return Err(Error::Param(format!(
+                "a tileable {w}x{h} output must be larger than the {pw}x{ph} patch"
+            )));
+        }
+        Ok(())
+    }
+}
+
+impl Synthesizer for Graphcut {
+    fn name(&self) -> &'static str {
+        "graphcut"
+    }
+
+    fn synthesize(&self, ex: &Image, w: usize, h: usize, o: &Options) -> Result<Image> {
+        self.check(ex, w, h, o.tileable)?;
+        let mut run = Run::new(self, ex, w, h, o);
+        run.fill();
+        run.refine();
+        Ok(run.canvas.img)
+    }
+}
+
+/// One synthesis: the canvas, the matchers and the random stream.
+struct Run<'a> {
+    gc: &'a Graphcut,
+    ex: &'a Image,
+    o: &'a Options<'a>,
+    canvas: Canvas,
+    cost: SeamCost<'a>,
+    rng: Pcg64Mcg,
+    /// Sub-patch matching's exemplar spectra.
+    correlator: Option<Correlator>,
+    /// Entire-patch matching's exemplar spectra, and its circular domain.
+    overlay: Option<(Overlay, usize, usize)>,
+    temperature: f64,
+    /// Block side (random, sub-patch), clipped to the output.
+    bw: usize,
+    bh: usize,
+}
+
+impl<'a> Run<'a> {
+    fn new(gc: &'a Graphcut, ex: &'a Image, w: usize, h: usize, o: &'a Options<'a>) -> Self {
+        let ch = ex.channels;
+        let n = (ex.width * ex.height) as f64;
+        let variance: f64 = (0..ch)
+            .map(|c| {
+                let v = ex.plane(c);
+                let mean = v.iter().map(|&x| x as f64).sum::<f64>() / n;
+                v.iter().map(|&x| (x as f64 - mean).powi(2)).sum::<f64>() / n
+            })
+            .sum::<f64>()
+            / ch as f64;
+        let b = gc.patch_side(ex);
+        let (correlator, overlay) = match gc.placement {
+            Placement::SubPatch => (
+                Some(Correlator::new(&ex.data, ex.width, ex.height, ch)),
+                None,
+            ),
+            Placement::Entire => {
+                let (dw, dh) = if o.tileable {
+                    (w, h)
+                } else {
+                    (smooth_size(w + ex.width), smooth_size(h + ex.height))
+                };
+                let ov = Overlay::new(&ex.data, ex.width, ex.height, ch, dw, dh);
+                (None, Some((ov, dw, dh)))
+            }
+            Placement::Random => (None, None),
+        };
+        Run {
+            gc,
+            ex,
+            o,
+            canvas: Canvas::new(w, h, ch, o.tileable),
+            cost: SeamCost::new(ex),
+            rng: Pcg64Mcg::seed_from_u64(o.seed),
+            correlator,
+            overlay,
+            temperature: gc.k as f64 * variance.max(1e-12),
+            bw: if o.tileable { b } else { b.min(w) },
+            bh: if o.tileable { b } else { b.min(h) },
+        }
+    }
+
+    /// Covers the output: each patch over the first uncovered pixel in scan order.
+    fn fill(&mut self) {
+        let total = (self.canvas.w * self.canvas.h) as f32;
+        let mut first = 0;
+        while let Some(p) = (first..self.canvas.src.len()).find(|&p| !self.canvas.filled(p)) {
+            first = p;
+            let (px, py) = ((p % self.canvas.w) as i64, (p / self.canvas.w) as i64);
+            let b = match self.gc.placement {
+                Placement::Entire => {
+                    let (qw, qh) = ((self.ex.width / 2).max(1), (self.ex.height / 2).max(1));
+                    let ts: Vec<(i64, i64)> = (0..qh as i64)
+                        .flat_map(|dy| (0..qw as i64).map(move |dx| (px - dx, py - dy)))
+                        .collect();
+                    self.entire(&ts)
+                }
+                _ => {
+                    let (x0, y0) = (self.origin(px, self.bw, 0), self.origin(py, self.bh, 1));
+                    self.block(x0, y0)
+                }
+            };
+            self.canvas.place(self.ex, &self.cost, &b, &[]);
+            let done = self.canvas.src.iter().filter(|s| **s != UNFILLED).count();
+            self.o.report(0.6 * done as f32 / total);
+        }
+    }
+
+    /// The box origin along an axis that holds coordinate `c` a quarter box in.
+    fn origin(&self, c: i64, side: usize, axis: usize) -> usize {
+        let len = if axis == 0 {
+            self.canvas.w
+        } else {
+            self.canvas.h
+        } as i64;
+        let o = c - side as i64 / 4;
+        if self.canvas.torus {
+            o.rem_euclid(len) as usize
+        } else {
+            o.clamp(0, len - side as i64) as usize
+        }
+    }
+
+    /// A block for the box at (x0, y0): random, or matched against what is under it.
+    fn block(&mut self, x0: usize, y0: usize) -> Placed {
+        let (bw, bh, ex) = (self.bw, self.bh, self.ex);
+        let (nx, ny) = (ex.width - bw + 1, ex.height - bh + 1);
+        let mut b = Placed {
+            x0,
+            y0,
+            bw,
+            bh,
+            sx: 0,
+            sy: 0,
+        };
+        let pixels = self.canvas.box_pixels(&b);
+        let mask: Vec<f32> = pixels
+            .iter()
+            .map(|&p| self.canvas.filled(p) as u8 as f32)
+            .collect();
+        let n: f32 = mask.iter().sum();
+        let (sx, sy) = match &self.correlator {
+            Some(corr) if n > 0.0 => {
+                let ch = ex.channels;
+                let tpl: Vec<f32> = pixels
+                    .iter()
+                    .flat_map(|&p| {
+                        let (x, y) = (p % self.canvas.w, p / self.canvas.w);
+                        self.canvas.img.pixel(x, y).to_vec()
+                    })
+                    .collect();
+                let ssd = corr.ssd(&tpl, &mask, bw, bh);
+                let norm = 1.0 / (n as f64 * ch as f64);
+                let cands: Vec<(f64, (usize, usize))> = (0..ny)
+                    .flat_map(|y| (0..nx).map(move |x| (x, y)))
+                    .map(|(x, y)| (ssd[y * ex.width + x] * norm, (x, y)))
+                    .collect();
+                draw(&cands, self.temperature, &mut self.rng)
+            }
+            _ => (self.rng.gen_range(0..nx), self.rng.gen_range(0..ny)),
+        };
+        (b.sx, b.sy) = (sx as i32, sy as i32);
+        b
+    }
+
+    /// The whole exemplar at one of the output translations `ts` (its top-left corner), drawn
+    /// by how well it matches the output under it.
+    fn entire(&mut self, ts: &[(i64, i64)]) -> Placed {
+        let (ov, dw, dh) = self
+            .overlay
+            .as_ref()
+            .expect("entire placement has its overlay");
+        let (dw, dh) = (*dw, *dh);
+        let (w, h, ch) = (self.canvas.w, self.canvas.h, self.ex.channels);
+        let mut canvas = vec![0.0f32; dw * dh * ch];
+        let mut mask = vec![0.0f32; dw * dh];
+        for y in 0..h {
+            for x in 0..w {
+                let p = y * w + x;
+                if self.canvas.filled(p) {
+                    mask[y * dw + x] = 1.0;
+                    let src = self.canvas.img.pixel(x, y);
+                    canvas[(y * dw + x) * ch..(y * dw + x + 1) * ch].copy_from_slice(src);
+                }
+            }
+        }
+        let (ssd, n) = ov.costs(&canvas, &mask);
+        let at = |t: (i64, i64)| {
+            t.1.rem_euclid(dh as i64) as usize * dw + t.0.rem_euclid(dw as i64) as usize
+        };
+        let most = ts.iter().map(|&t| n[at(t)]).fold(0.0, f64::max);
+        let t = if most == 0.0 {
+            ts[self.rng.gen_range(0..ts.len())]
+        } else {
+            let cands: Vec<(f64, (i64, i64))> = ts
+                .iter()
+                .filter(|&&t| n[at(t)] >= 0.25 * most)
+                .map(|&t| (ssd[at(t)] / (n[at(t)] * ch as f64), t))
+                .collect();
+            draw(&cands, self.temperature, &mut self.rng)
+        };
+        let (ew, eh) = (self.ex.width as i64, self.ex.height as i64);
+        if self.canvas.torus {
+            return Placed {
+                x0: t.0.rem_euclid(w as i64) as usize,
+                y0: t.1.rem_euclid(h as i64) as usize,
+                bw: ew as usize,
+                bh: eh as usize,
+                sx: 0,
+                sy: 0,
+            };
+        }
+        // Clip the exemplar's footprint to the output.
+        let (x0, y0) = (t.0.max(0), t.1.max(0));
+        let (x1, y1) = ((t.0 + ew).min(w as i64), (t.1 + eh).min(h as i64));
+        Placed {
+            x0: x0 as usize,
+            y0: y0 as usize,
+            bw: (x1 - x0) as usize,
+            bh: (y1 - y0) as usize,
+            sx: (x0 - t.0) as i32,
+            sy: (y0 - t.1) as i32,
+        }
+    }
+
+    /// Refinement: patches over the windows of highest seam cost, each kept only if it lowers
+    /// the seams it touches.
+    fn refine(&mut self) {
+        let (w, h) = (self.canvas.w, self.canvas.h);
+        let (rw, rh) = match self.gc.placement {
+            Placement::Entire => (
+                (self.ex.width / 2).clamp(1, w),
+                (self.ex.height / 2).clamp(1, h),
+            ),
+            _ => (self.bw, self.bh),
+        };
+        let passes = self
+            .gc
+            .refine
+            .unwrap_or((w * h).div_ceil(self.bw * self.bh));
+        // Windows already refined are not chosen again.
+        let mut alive = vec![1.0f64; w * h];
+        // Per pixel, the seam cost to its right and lower neighbours.
+        let seam_at = |c: &Canvas, cost: &SeamCost, p: usize| -> f64 {
+            [[1, 0], [0, 1]]
+                .iter()
+                .filter_map(|&d| c.step(p, d).map(|q| c.seam(cost, p, q, d)))
+                .sum()
+        };
+        let mut map: Vec<f64> = (0..w * h)
+            .map(|p| seam_at(&self.canvas, &self.cost, p))
+            .collect();
+        for pass in 0..passes {
+            let live: Vec<f64> = map.iter().zip(&alive).map(|(s, a)| s * a).collect();
+            let sums = window_sums(&live, w, h, rw, rh, self.canvas.torus);
+            let nx = if self.canvas.torus { w } else { w - rw + 1 };
+            let (best, worst) =
+                sums.iter().enumerate().fold(
+                    (0, 0.0),
+                    |acc, (i, &s)| if s > acc.1 { (i, s) } else { acc },
+                );
+            if worst <= 0.0 {
+                break;
+            }
+            let (wx, wy) = (best % nx, best / nx);
+            let (b, forced) = match self.gc.placement {
+                Placement::Entire => {
+                    // Translations that put the window inside the exemplar.
+                    let (ew, eh) = (self.ex.width as i64, self.ex.height as i64);
+                    let (mx, my) = (ew - rw as i64, eh - rh as i64);
+                    let ts: Vec<(i64, i64)> = (0..=my)
+                        .flat_map(|dy| (0..=mx).map(move |dx| (dx, dy)))
+                        .map(|(dx, dy)| (wx as i64 - dx, wy as i64 - dy))
+                        .collect();
+                    let b = self.entire(&ts);
+                    let forced = self.window_in_box(&b, wx, wy, rw, rh);
+                    (b, forced)
+                }
+                _ => {
+                    let b = self.block(wx, wy);
+                    let (qw, qh) = (rw / 4, rh / 4);
+                    let forced = (qh..rh - qh)
+                        .flat_map(|j| (qw..rw - qw).map(move |i| j * rw + i))
+                        .collect();
+                    (b, forced)
+                }
+            };
+            self.try_place(&b, &forced);
+            for p in self.canvas.box_pixels(&b) {
+                for d in [[0, 0], [-1, 0], [0, -1]] {
+                    if let Some(q) = self.canvas.step(p, d) {
+                        map[q] = seam_at(&self.canvas, &self.cost, q);
+                    }
+                }
+            }
+            for j in 0..rh {
+                for i in 0..rw {
+                    alive[((wy + j) % h) * w + (wx + i) % w] = 0.0;
+                }
+            }
+            self.o.report(0.6 + 0.4 * (pass + 1) as f32 / passes as f32);
+        }
+    }
+
+    /// Box indices of the window's pixels, for a box that contains it.
+    fn window_in_box(&self, b: &Placed, wx: usize, wy: usize, rw: usize, rh: usize) -> Vec<usize> {
+        let (w, h) = (self.canvas.w, self.canvas.h);
+        (0..rh)
+            .flat_map(|j| (0..rw).map(move |i| (i, j)))
+            .filter_map(|(i, j)| {
+                let bi = ((wx + i) + w - b.x0) % w;
+                let bj = ((wy + j) + h - b.y0) % h;
+                (bi < b.bw && bj < b.bh).then_some(bj * b.bw + bi)
+            })
+            .collect()
+    }
+
+    /// Places a refinement patch, and undoes it unless the seams it touches got cheaper.
+    fn try_place(&mut self, b: &Placed, forced: &[usize]) {
+        let pixels = self.canvas.box_pixels(b);
+        let ch = self.ex.channels;
+        let before = self.canvas.seams_around(&self.cost, &pixels);
+        let saved: Vec<([i32; 2], Vec<f32>)> = pixels
+            .iter()
+            .map(|&p| {
+                let i = p * ch;
+                (self.canvas.src[p], self.canvas.img.data[i..i + ch].to_vec())
+            })
+            .collect();
+        self.canvas.place(self.ex, &self.cost, b, forced);
+        let after = self.canvas.seams_around(&self.cost, &pixels);
+        if after >= before {
+            for (&p, (s, v)) in pixels.iter().zip(saved) {
+                self.canvas.src[p] = s;
+                self.canvas.img.data[p * ch..(p + 1) * ch].copy_from_slice(&v);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn window_sums_wrap_on_a_torus() {
+        let map: Vec<f64> = (0..12).map(|v| v as f64).collect(); // 4 × 3
+        let s = window_sums(&map, 4, 3, 2, 2, true);
+        // Window at (3, 2) wraps to pixels (3,2) (0,2) (3,0) (0,0): 11 + 8 + 3 + 0.
+        assert_eq!(s[2 * 4 + 3], 22.0);
+        let c = window_sums(&map, 4, 3, 2, 2, false);
+        assert_eq!(c.len(), 3 * 2);
+        assert_eq!(c[0], 0.0 + 1.0 + 4.0 + 5.0);
+    }
+
+    #[test]
+    fn two_patches_meet_along_one_cut() {
+        // Exemplar: a vertical ramp; output: two patches side by side overlapping by 8.
+        // The overlap of a patch with itself shifted by a column costs most where the
+        // ramp is flattest, so the cut lies in the steep part.
+        let mut ex = Image::new(16, 8, 1);
+        for y in 0..8 {
+            for x in 0..16 {
+                ex.pixel_mut(x, y)[0] = (x as f32 / 15.0).powi(3);
+            }
+        }
+        let cost = SeamCost::new(&ex);
+        let mut c = Canvas::new(24, 8, 1, false);
+        let b = |x0, sx| Placed {
+            x0,
+            y0: 0,
+            bw: 16,
+            bh: 8,
+            sx,
+            sy: 0,
+        };
+        c.place(&ex, &cost, &b(0, 0), &[]);
+        c.place(&ex, &cost, &b(8, 0), &[]);
+        // Every uncovered pixel of the second box took it; the whole output is covered.
+        assert!((0..24 * 8).all(|p| c.filled(p)));
+        // Each row switches from the first patch to the second exactly once.
+        for y in 0..8 {
+            let row: Vec<i32> = (0..24).map(|x| c.src[y * 24 + x][0] - x as i32).collect();
+            let switches = row.windows(2).filter(|w| w[0] != w[1]).count();
+            assert_eq!(switches, 1, "row {y}: {row:?}");
+        }
+    }
+}
