@@ -50,6 +50,32 @@ pub enum Method {
         #[arg(long)]
         refine: Option<usize>,
     },
+    /// Texture transfer (Efros & Freeman 2001): quilting whose blocks also match a target
+    /// image's luminance, over passes with blocks a third smaller each time.
+    Transfer {
+        /// Common options.
+        #[command(flatten)]
+        common: Common,
+        /// The image to render in the exemplar's texture (resampled to --size).
+        #[arg(long)]
+        target: PathBuf,
+        /// Weight of the texture term against the target term on the first pass (0–1); later
+        /// passes raise it linearly to alpha + 0.8 (1 − alpha).
+        #[arg(long, default_value_t = 0.1)]
+        alpha: f32,
+        /// Passes, each with blocks a third smaller than the last.
+        #[arg(long, default_value_t = 3)]
+        iterations: usize,
+        /// First pass's block side in pixels.
+        #[arg(long, default_value_t = 32)]
+        patch: usize,
+        /// First pass's overlap in pixels (default: patch / 6).
+        #[arg(long)]
+        overlap: Option<usize>,
+        /// Candidates within (1 + tolerance) × the best block error are chosen uniformly.
+        #[arg(long, default_value_t = 0.1)]
+        tolerance: f32,
+    },
     /// Tiling and blending with the histogram-preserving operator (Heitz & Neyret 2018):
     /// random offsets on a triangle lattice, blended in Gaussianized space; for stochastic
     /// textures, O(1) per pixel.
@@ -151,6 +177,7 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
     let common = match m {
         Method::Quilt { common, .. }
         | Method::Graphcut { common, .. }
+        | Method::Transfer { common, .. }
         | Method::TileBlend { common, .. } => common,
     };
     let method: Box<dyn Synthesizer> = match m {
@@ -176,6 +203,21 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
             k: *k,
             refine: *refine,
         }),
+        Method::Transfer {
+            target,
+            alpha,
+            iterations,
+            patch,
+            overlap,
+            tolerance,
+            ..
+        } => {
+            let mut t =
+                weft_synth::transfer::Transfer::new(Image::load(target).map_err(synth_error)?);
+            (t.alpha, t.iterations, t.patch) = (*alpha, *iterations, *patch);
+            (t.overlap, t.tolerance) = (*overlap, *tolerance);
+            Box::new(t)
+        }
         Method::TileBlend { tile, .. } => {
             Box::new(weft_synth::tile_blend::TileBlend { tile: *tile })
         }

@@ -97,6 +97,68 @@ impl Image {
         out
     }
 
+    /// This image resampled to `width` × `height`: bilinear at k × k points per output pixel,
+    /// k the reduction factor rounded up, so shrinking averages rather than aliases.
+    pub fn resized(&self, width: usize, height: usize) -> Image {
+        let (sx, sy) = (
+            self.width as f32 / width as f32,
+            self.height as f32 / height as f32,
+        );
+        let (kx, ky) = (sx.ceil().max(1.0) as usize, sy.ceil().max(1.0) as usize);
+        let ch = self.channels;
+        let mut out = Image::new(width, height, ch);
+        let mut acc = vec![0.0f32; ch];
+        for y in 0..height {
+            for x in 0..width {
+                acc.iter_mut().for_each(|a| *a = 0.0);
+                for j in 0..ky {
+                    for i in 0..kx {
+                        let u = (x as f32 + (i as f32 + 0.5) / kx as f32) * sx - 0.5;
+                        let v = (y as f32 + (j as f32 + 0.5) / ky as f32) * sy - 0.5;
+                        let (u0, v0) = (u.floor(), v.floor());
+                        let (fu, fv) = (u - u0, v - v0);
+                        let at = |a: f32, b: f32| {
+                            let xi = (a as i64).clamp(0, self.width as i64 - 1) as usize;
+                            let yi = (b as i64).clamp(0, self.height as i64 - 1) as usize;
+                            self.pixel(xi, yi)
+                        };
+                        let taps = [
+                            (at(u0, v0), (1.0 - fu) * (1.0 - fv)),
+                            (at(u0 + 1.0, v0), fu * (1.0 - fv)),
+                            (at(u0, v0 + 1.0), (1.0 - fu) * fv),
+                            (at(u0 + 1.0, v0 + 1.0), fu * fv),
+                        ];
+                        for (px, w) in taps {
+                            for (a, &p) in acc.iter_mut().zip(px) {
+                                *a += w * p;
+                            }
+                        }
+                    }
+                }
+                let n = (kx * ky) as f32;
+                for (o, a) in out.pixel_mut(x, y).iter_mut().zip(&acc) {
+                    *o = a / n;
+                }
+            }
+        }
+        out
+    }
+
+    /// Luminance per pixel: Rec. 709 weights of the first three channels, or the first
+    /// channel of a grey image.
+    pub fn luminance(&self) -> Vec<f32> {
+        self.data
+            .chunks_exact(self.channels)
+            .map(|p| {
+                if p.len() >= 3 {
+                    0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]
+                } else {
+                    p[0]
+                }
+            })
+            .collect()
+    }
+
     /// Loads PNG (8- or 16-bit), JPEG or EXR; 8/16-bit values map to 0–1.
     pub fn load(path: &Path) -> Result<Image> {
         let bad = |msg: String| Error::File {
@@ -274,5 +336,30 @@ mod tests {
         a.save(&p, false).unwrap();
         assert_eq!(Image::load(&p).unwrap().data, a.data);
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn resizing_keeps_constants_and_averages_when_shrinking() {
+        let mut a = Image::new(4, 2, 1);
+        for (i, v) in a.data.iter_mut().enumerate() {
+            *v = (i % 2) as f32; // columns alternate 0, 1
+        }
+        let half = a.resized(2, 1);
+        assert!(
+            half.data.iter().all(|&v| (v - 0.5).abs() < 1e-6),
+            "{:?}",
+            half.data
+        );
+        let c = Image {
+            width: 3,
+            height: 3,
+            channels: 1,
+            data: vec![0.25; 9],
+        };
+        assert!(c
+            .resized(7, 5)
+            .data
+            .iter()
+            .all(|&v| (v - 0.25).abs() < 1e-6));
     }
 }

@@ -19,6 +19,7 @@ pub mod procedural;
 pub mod quilt;
 pub mod seam;
 pub mod tile_blend;
+pub mod transfer;
 
 pub use error::{Error, Result};
 pub use image::Image;

@@ -95,15 +95,56 @@ impl Synthesizer for Quilt {
 
     fn synthesize(&self, ex: &Image, width: usize, height: usize, o: &Options) -> Result<Image> {
         self.check(ex, width, height)?;
-        let (b, ov, ch) = (self.patch, self.overlap(), ex.channels);
-        let (xs, cw) = origins(width, b, ov, o.tileable)?;
-        let (ys, chh) = origins(height, b, ov, o.tileable)?;
+        let corr = Correlator::new(&ex.data, ex.width, ex.height, ex.channels);
+        let blocks = Blocks {
+            patch: self.patch,
+            overlap: self.overlap(),
+            tolerance: self.tolerance,
+        };
+        let mut cost = |_: usize, _: usize, tpl: &[f32], mask: &[f32]| {
+            (mask.iter().any(|&m| m > 0.0)).then(|| corr.ssd(tpl, mask, self.patch, self.patch))
+        };
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(o.seed);
+        blocks.lay(ex, width, height, o.tileable, &mut rng, &mut cost, &|f| {
+            o.report(f)
+        })
+    }
+}
+
+/// One quilting pass: block side, overlap and tolerance (shared with texture transfer).
+pub(crate) struct Blocks {
+    pub patch: usize,
+    pub overlap: usize,
+    pub tolerance: f32,
+}
+
+/// A block's candidate costs: given the block's top-left in the output and what is already
+/// laid under it (values and a 0/1 mask, block-sized), the error of each exemplar window
+/// (entry `y * exemplar width + x`), or `None` when any window will do.
+pub(crate) type BlockCost<'a> = dyn FnMut(usize, usize, &[f32], &[f32]) -> Option<Vec<f64>> + 'a;
+
+impl Blocks {
+    /// Lays blocks in raster order over a `width` × `height` output (a torus with
+    /// `tileable`), each chosen at random within (1 + tolerance) of the cheapest by `cost` and
+    /// joined along minimum-error cuts.
+    #[allow(clippy::too_many_arguments)]
+    pub fn lay(
+        &self,
+        ex: &Image,
+        width: usize,
+        height: usize,
+        tileable: bool,
+        rng: &mut rand_pcg::Pcg64Mcg,
+        cost: &mut BlockCost,
+        report: &dyn Fn(f32),
+    ) -> Result<Image> {
+        let (b, ov, ch) = (self.patch, self.overlap, ex.channels);
+        let (xs, cw) = origins(width, b, ov, tileable)?;
+        let (ys, chh) = origins(height, b, ov, tileable)?;
         let mut canvas = Image::new(cw, chh, ch);
         let mut filled = vec![false; cw * chh];
-        let corr = Correlator::new(&ex.data, ex.width, ex.height, ch);
-        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(o.seed);
         let (nx, ny) = (ex.width - b + 1, ex.height - b + 1);
-        let wrap = |v: usize, n: usize| if o.tileable { v % n } else { v };
+        let wrap = |v: usize, n: usize| if tileable { v % n } else { v };
         let total = (xs.len() * ys.len()) as f32;
         let mut tpl = vec![0.0f32; b * b * ch];
         let mut mask = vec![0.0f32; b * b];
@@ -119,10 +160,7 @@ impl Synthesizer for Quilt {
                         dst.copy_from_slice(canvas.pixel(cx, cy));
                     }
                 }
-                let (sx, sy) = if mask.iter().all(|&m| m == 0.0) {
-                    (rng.gen_range(0..nx), rng.gen_range(0..ny))
-                } else {
-                    let ssd = corr.ssd(&tpl, &mask, b, b);
+                let (sx, sy) = if let Some(ssd) = cost(x0, y0, &tpl, &mask) {
                     let best = (0..ny)
                         .flat_map(|y| (0..nx).map(move |x| (x, y)))
                         .map(|(x, y)| ssd[y * ex.width + x])
@@ -133,6 +171,8 @@ impl Synthesizer for Quilt {
                         .filter(|&(x, y)| ssd[y * ex.width + x] <= limit)
                         .collect();
                     cands[rng.gen_range(0..cands.len())]
+                } else {
+                    (rng.gen_range(0..nx), rng.gen_range(0..ny))
                 };
                 // Squared differences in the overlap, for the cuts.
                 let err = |i: usize, j: usize| -> f64 {
@@ -146,12 +186,12 @@ impl Synthesizer for Quilt {
                 // Overlap widths with the neighbours laid before (and, tileable, after: wrapped).
                 let left = if bx > 0 { xs[bx - 1] + b - x0 } else { 0 };
                 let top = if by > 0 { ys[by - 1] + b - y0 } else { 0 };
-                let right = if o.tileable && bx + 1 == xs.len() {
+                let right = if tileable && bx + 1 == xs.len() {
                     (x0 + b).saturating_sub(cw)
                 } else {
                     0
                 };
-                let bottom = if o.tileable && by + 1 == ys.len() {
+                let bottom = if tileable && by + 1 == ys.len() {
                     (y0 + b).saturating_sub(chh)
                 } else {
                     0
@@ -190,7 +230,7 @@ impl Synthesizer for Quilt {
                         }
                     }
                 }
-                o.report((by * xs.len() + bx + 1) as f32 / total);
+                report((by * xs.len() + bx + 1) as f32 / total);
             }
         }
         if (cw, chh) == (width, height) {
