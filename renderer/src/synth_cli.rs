@@ -86,6 +86,10 @@ pub enum Method {
         /// Lattice cell side in exemplar pixels (default: a quarter of the exemplar's smaller side).
         #[arg(long)]
         tile: Option<usize>,
+        /// Exponent on the blend weights (1: the paper's linear weights; larger narrows the
+        /// blends, less ghosting of structure for sharper transitions).
+        #[arg(long, default_value_t = weft_synth::tile_blend::SHARPNESS)]
+        sharpness: f32,
     },
 }
 
@@ -218,9 +222,12 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
             (t.overlap, t.tolerance) = (*overlap, *tolerance);
             Box::new(t)
         }
-        Method::TileBlend { tile, .. } => {
-            Box::new(weft_synth::tile_blend::TileBlend { tile: *tile })
-        }
+        Method::TileBlend {
+            tile, sharpness, ..
+        } => Box::new(weft_synth::tile_blend::TileBlend {
+            tile: *tile,
+            sharpness: *sharpness,
+        }),
     };
     // Refuse a bad output path before the work, not after.
     let ext = common

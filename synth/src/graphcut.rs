@@ -361,11 +361,26 @@ impl Synthesizer for Graphcut {
     }
 
     fn synthesize(&self, ex: &Image, w: usize, h: usize, o: &Options) -> Result<Image> {
+        Ok(self.synthesize_with_sources(ex, w, h, o)?.0)
+    }
+}
+
+impl Graphcut {
+    /// [`Synthesizer::synthesize`], also returning the exemplar pixel (x, y) each output pixel
+    /// copies: where neighbours' sources are not adjacent lies a seam
+    /// ([`crate::metrics::seam_energy_of_sources`]).
+    pub fn synthesize_with_sources(
+        &self,
+        ex: &Image,
+        w: usize,
+        h: usize,
+        o: &Options,
+    ) -> Result<(Image, Vec<[i32; 2]>)> {
         self.check(ex, w, h, o.tileable)?;
         let mut run = Run::new(self, ex, w, h, o);
         run.fill();
         run.refine();
-        Ok(run.canvas.img)
+        Ok((run.canvas.img, run.canvas.src))
     }
 }
 

@@ -299,8 +299,8 @@ fn radial_log_spectrum(plane: &[f32], w: usize, h: usize) -> Vec<f64> {
 /// the pair straddles a seam: (across seams, elsewhere).
 fn gradient_split(
     img: &Image,
-    is_seam_x: impl Fn(usize) -> bool,
-    is_seam_y: impl Fn(usize) -> bool,
+    is_seam_x: impl Fn(usize, usize) -> bool,
+    is_seam_y: impl Fn(usize, usize) -> bool,
     wrap: bool,
 ) -> (f64, f64) {
     let (w, h) = (img.width, img.height);
@@ -323,7 +323,7 @@ fn gradient_split(
             };
             if let Some(xn) = xn {
                 let g = diff(img.pixel(x, y), img.pixel(xn, y));
-                if is_seam_x(x) {
+                if is_seam_x(x, y) {
                     (s, ns) = (s + g, ns + 1);
                 } else {
                     (o, no) = (o + g, no + 1);
@@ -338,7 +338,7 @@ fn gradient_split(
             };
             if let Some(yn) = yn {
                 let g = diff(img.pixel(x, y), img.pixel(x, yn));
-                if is_seam_y(y) {
+                if is_seam_y(x, y) {
                     (s, ns) = (s + g, ns + 1);
                 } else {
                     (o, no) = (o + g, no + 1);
@@ -347,6 +347,46 @@ fn gradient_split(
         }
     }
     (s / ns.max(1) as f64, o / no.max(1) as f64)
+}
+
+/// Seam energy of a result whose every pixel copies a known exemplar pixel (`sources`, row-major
+/// (x, y) per pixel, as graphcut reports them): across the seams — neighbours whose sources are
+/// not adjacent in the exemplar, wherever the cuts put them — the mean difference between the
+/// two pixels, relative to the mean difference the exemplar itself has there (between each
+/// pair's first source and that source's neighbour). 1: the seams are invisible; a seam
+/// that hides along an edge of the texture is not penalised for the edge.
+pub fn seam_energy_of_sources(exemplar: &Image, result: &Image, sources: &[[i32; 2]]) -> f64 {
+    let (w, h) = (result.width, result.height);
+    let diff = |a: &[f32], b: &[f32]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs() as f64)
+            .sum::<f64>()
+            / a.len() as f64
+    };
+    let ex_at = |p: [i32; 2]| {
+        let x = p[0].clamp(0, exemplar.width as i32 - 1) as usize;
+        let y = p[1].clamp(0, exemplar.height as i32 - 1) as usize;
+        exemplar.pixel(x, y)
+    };
+    let (mut across, mut natural) = (0.0f64, 0.0f64);
+    for y in 0..h {
+        for x in 0..w {
+            let a = sources[y * w + x];
+            for (d, q) in [([1, 0], (x + 1, y)), ([0, 1], (x, y + 1))] {
+                if q.0 >= w || q.1 >= h {
+                    continue;
+                }
+                let b = sources[q.1 * w + q.0];
+                if b == [a[0] + d[0], a[1] + d[1]] {
+                    continue;
+                }
+                across += diff(result.pixel(x, y), result.pixel(q.0, q.1));
+                natural += diff(ex_at(a), ex_at([a[0] + d[0], a[1] + d[1]]));
+            }
+        }
+    }
+    across / natural.max(1e-12)
 }
 
 /// Every metric of `result` against `exemplar`; `grid` is the block step of a patch method
@@ -370,11 +410,16 @@ pub fn evaluate(exemplar: &Image, result: &Image, grid: Option<usize>) -> Metric
         .sum::<f64>()
         / exemplar.channels as f64;
     let seam_energy = grid.filter(|&s| s > 1).map(|s| {
-        let (a, b) = gradient_split(result, |x| (x + 1) % s == 0, |y| (y + 1) % s == 0, false);
+        let (a, b) = gradient_split(
+            result,
+            |x, _| (x + 1) % s == 0,
+            |_, y| (y + 1) % s == 0,
+            false,
+        );
         a / b.max(1e-12)
     });
     let (w, h) = (result.width, result.height);
-    let (a, b) = gradient_split(result, |x| x + 1 == w, |y| y + 1 == h, true);
+    let (a, b) = gradient_split(result, |x, _| x + 1 == w, |_, y| y + 1 == h, true);
     let r = rolled(result);
     let across = nearest(&ex, &straddling(&r, w - w / 2, h - h / 2));
     let middle = nearest(&ex, &straddling(result, w / 2, h / 2));

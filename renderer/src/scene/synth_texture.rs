@@ -7,8 +7,11 @@ use crate::error::{Error, Result};
 use crate::texture::image::{srgb_to_linear, ColorSpace, Image};
 use glam::Vec4;
 use std::path::{Path, PathBuf};
+use weft_synth::graphcut::Graphcut;
 use weft_synth::procedural::{Kind, Procedural};
 use weft_synth::quilt::Quilt;
+use weft_synth::tile_blend::TileBlend;
+use weft_synth::transfer::Transfer;
 use weft_synth::{Options, Synthesizer};
 
 /// FNV-1a, 64-bit: a stable content hash for cache names (std's hasher may change between
@@ -52,22 +55,132 @@ fn to_texture(img: &weft_synth::Image, space: ColorSpace) -> Image {
     }
 }
 
+/// The method-specific keys of a `synth` table (each `None` when the table leaves it out).
+#[derive(Default)]
+pub struct MethodKeys {
+    /// Block side (quilt, graphcut, transfer).
+    pub patch: Option<usize>,
+    /// Block overlap (quilt, transfer).
+    pub overlap: Option<usize>,
+    /// Candidate tolerance (quilt, transfer).
+    pub tolerance: Option<f32>,
+    /// Lattice cell side (tile-blend).
+    pub tile: Option<usize>,
+    /// Blend weight exponent (tile-blend).
+    pub sharpness: Option<f32>,
+    /// Patch placement (graphcut).
+    pub placement: Option<String>,
+    /// Matching temperature (graphcut).
+    pub k: Option<f32>,
+    /// Refinement passes (graphcut).
+    pub refine: Option<usize>,
+    /// Target image, resolved (transfer).
+    pub target: Option<PathBuf>,
+    /// Texture weight (transfer).
+    pub alpha: Option<f32>,
+    /// Passes (transfer).
+    pub iterations: Option<usize>,
+}
+
+/// The keys each synthesis method takes besides the common ones.
+pub fn method_keys(method: &str) -> Option<&'static [&'static str]> {
+    Some(match method {
+        "quilt" => &["patch", "overlap", "tolerance"],
+        "graphcut" => &["placement", "patch", "k", "refine"],
+        "transfer" => &[
+            "target",
+            "alpha",
+            "iterations",
+            "patch",
+            "overlap",
+            "tolerance",
+        ],
+        "tile-blend" => &["tile", "sharpness"],
+        _ => return None,
+    })
+}
+
+/// A `synth` table's method with its parameters, and the parameters' text for the cache key
+/// (which also hashes the bytes of a transfer's target).
+pub fn method(
+    name: &str,
+    keys: &MethodKeys,
+    table: &str,
+) -> Result<(Box<dyn Synthesizer>, String)> {
+    let usage = |m: String| Error::Usage(format!("{table}: {m}"));
+    Ok(match name {
+        "quilt" => {
+            let d = Quilt::default();
+            let q = Quilt {
+                patch: keys.patch.unwrap_or(d.patch),
+                overlap: keys.overlap,
+                tolerance: keys.tolerance.unwrap_or(d.tolerance),
+            };
+            (Box::new(q), format!("{q:?}"))
+        }
+        "graphcut" => {
+            let mut g = Graphcut::default();
+            if let Some(p) = &keys.placement {
+                g.placement = p.parse().map_err(usage)?;
+            }
+            (g.patch, g.refine) = (keys.patch, keys.refine);
+            g.k = keys.k.unwrap_or(g.k);
+            (Box::new(g), format!("{g:?}"))
+        }
+        "transfer" => {
+            let path = keys
+                .target
+                .as_ref()
+                .ok_or_else(|| usage("method transfer needs `target`, an image path".into()))?;
+            let bytes = std::fs::read(path)
+                .map_err(|e| Error::file(path, format!("{table}: cannot read target: {e}")))?;
+            let target = weft_synth::Image::load(path).map_err(|e| usage(e.to_string()))?;
+            let mut t = Transfer::new(target);
+            t.alpha = keys.alpha.unwrap_or(t.alpha);
+            t.iterations = keys.iterations.unwrap_or(t.iterations);
+            t.patch = keys.patch.unwrap_or(t.patch);
+            t.overlap = keys.overlap;
+            t.tolerance = keys.tolerance.unwrap_or(t.tolerance);
+            let params = format!(
+                "transfer {} {} {} {:?} {} target {:016x}",
+                t.alpha,
+                t.iterations,
+                t.patch,
+                t.overlap,
+                t.tolerance,
+                fnv1a(&[&bytes])
+            );
+            (Box::new(t), params)
+        }
+        "tile-blend" => {
+            let t = TileBlend {
+                tile: keys.tile,
+                sharpness: keys.sharpness.unwrap_or(weft_synth::tile_blend::SHARPNESS),
+            };
+            (Box::new(t), format!("{t:?}"))
+        }
+        m => {
+            return Err(usage(format!(
+                "unknown synthesis method `{m}`, expected quilt, graphcut, transfer or tile-blend"
+            )))
+        }
+    })
+}
+
 /// What a `synth` texture asks for.
-pub struct SynthSpec<'a> {
+pub struct SynthSpec {
     /// The exemplar file.
     pub exemplar: PathBuf,
-    /// Method name (`quilt`).
-    pub method: &'a str,
+    /// The method, with its parameters.
+    pub method: Box<dyn Synthesizer>,
+    /// The method's parameters as text, for the cache key.
+    pub params: String,
     /// Output size.
     pub resolution: (usize, usize),
     /// Seed.
     pub seed: u64,
     /// Wrap without a seam.
     pub tileable: bool,
-    /// Quilting's block side, overlap and tolerance.
-    pub quilt: Quilt,
-    /// Tile-blend's lattice cell side.
-    pub tile: Option<usize>,
     /// The exemplar's encoding (sRGB for 8/16-bit files unless `color_space = "linear"`).
     pub color_space: Option<ColorSpace>,
     /// Folder of cached results (created on demand; a failure to write it is not an error).
@@ -91,17 +204,14 @@ pub fn synthesized(spec: &SynthSpec, table: &str) -> Result<Image> {
     } else {
         ColorSpace::Srgb
     });
-    let method: Box<dyn Synthesizer> = match spec.method {
-        "quilt" => Box::new(spec.quilt),
-        m => {
-            return Err(Error::Usage(format!(
-                "{table}: unknown synthesis method `{m}`, expected quilt"
-            )))
-        }
-    };
+    let method = &spec.method;
     let params = format!(
-        "{} {:?} {} {} {:?} {:?}",
-        spec.method, spec.resolution, spec.seed, spec.tileable, spec.quilt, spec.tile
+        "{} {} {:?} {} {}",
+        method.name(),
+        spec.params,
+        spec.resolution,
+        spec.seed,
+        spec.tileable
     );
     let key = fnv1a(&[
         &bytes,

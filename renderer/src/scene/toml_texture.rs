@@ -40,6 +40,13 @@ pub(super) fn textures(
             ("overlap", tt.overlap.is_some()),
             ("tolerance", tt.tolerance.is_some()),
             ("tile", tt.tile.is_some()),
+            ("sharpness", tt.sharpness.is_some()),
+            ("placement", tt.placement.is_some()),
+            ("k", tt.k.is_some()),
+            ("refine", tt.refine.is_some()),
+            ("target", tt.target.is_some()),
+            ("alpha", tt.alpha.is_some()),
+            ("iterations", tt.iterations.is_some()),
             ("solid", tt.solid.is_some()),
             ("scale", tt.scale.is_some()),
             ("frequency", tt.frequency.is_some()),
@@ -75,32 +82,56 @@ pub(super) fn textures(
                 ImageTexture::new(image, wrap, filter, max_anisotropy)
             }
             "synth" => {
-                let keys = [
+                let name = tt.method.as_deref().unwrap_or("quilt");
+                let common = [
                     "method",
                     "exemplar",
                     "resolution",
                     "seed",
                     "tileable",
-                    "patch",
-                    "overlap",
-                    "tolerance",
                     "color_space",
                 ];
-                only(ctx, t, &table, "synth", &set, &keys)?;
+                let own = super::synth_texture::method_keys(name).ok_or_else(|| {
+                    ctx.at(
+                        t,
+                        format!(
+                            "{table}: unknown synthesis method `{name}`, expected quilt, \
+                             graphcut, transfer or tile-blend"
+                        ),
+                    )
+                })?;
+                let keys: Vec<&str> = common.iter().chain(own).copied().collect();
+                only(
+                    ctx,
+                    t,
+                    &table,
+                    &format!("synth (method {name})"),
+                    &set,
+                    &keys,
+                )?;
                 let exemplar = require(ctx, t, &table, "exemplar", tt.exemplar.as_deref())?;
-                let d = weft_synth::quilt::Quilt::default();
+                let mk = super::synth_texture::MethodKeys {
+                    patch: tt.patch.map(|v| v as usize),
+                    overlap: tt.overlap.map(|v| v as usize),
+                    tolerance: tt.tolerance,
+                    tile: tt.tile.map(|v| v as usize),
+                    sharpness: tt.sharpness,
+                    placement: tt.placement.clone(),
+                    k: tt.k,
+                    refine: tt.refine.map(|v| v as usize),
+                    target: tt.target.as_deref().map(|p| ctx.resolve(p)),
+                    alpha: tt.alpha,
+                    iterations: tt.iterations.map(|v| v as usize),
+                };
+                let (method, params) =
+                    super::synth_texture::method(name, &mk, &table).map_err(here)?;
                 let spec = super::synth_texture::SynthSpec {
                     exemplar: ctx.resolve(exemplar),
-                    method: tt.method.as_deref().unwrap_or("quilt"),
+                    method,
+                    params,
                     resolution: resolution()?,
                     seed: tt.seed.unwrap_or(0),
                     tileable: tt.tileable.unwrap_or(false),
-                    quilt: weft_synth::quilt::Quilt {
-                        patch: tt.patch.map_or(d.patch, |p| p as usize),
-                        overlap: tt.overlap.map(|o| o as usize),
-                        tolerance: tt.tolerance.unwrap_or(d.tolerance),
-                    },
-                    tile: tt.tile.map(|t| t as usize),
                     color_space: tt.color_space,
                     cache: super::synth_texture::cache_dir(&ctx.dir),
                 };
