@@ -76,6 +76,20 @@ pub enum Method {
         #[arg(long, default_value_t = 0.1)]
         tolerance: f32,
     },
+    /// Texture optimization (Kwatra et al. 2005): EM iterations of nearest-neighbourhood search
+    /// and robust (IRLS) blending, coarse to fine in resolution and neighbourhood size (32, 16,
+    /// 8), with histogram matching.
+    Optimize {
+        /// Common options.
+        #[command(flatten)]
+        common: Common,
+        /// EM iterations per level and neighbourhood size.
+        #[arg(long, default_value_t = 4)]
+        iterations: usize,
+        /// Pyramid levels, coarse to fine (fewer if the exemplar would drop below 16 pixels).
+        #[arg(long, default_value_t = 3)]
+        levels: usize,
+    },
     /// Tiling and blending with the histogram-preserving operator (Heitz & Neyret 2018):
     /// random offsets on a triangle lattice, blended in Gaussianized space; for stochastic
     /// textures, O(1) per pixel.
@@ -182,6 +196,7 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
         Method::Quilt { common, .. }
         | Method::Graphcut { common, .. }
         | Method::Transfer { common, .. }
+        | Method::Optimize { common, .. }
         | Method::TileBlend { common, .. } => common,
     };
     let method: Box<dyn Synthesizer> = match m {
@@ -222,6 +237,12 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
             (t.overlap, t.tolerance) = (*overlap, *tolerance);
             Box::new(t)
         }
+        Method::Optimize {
+            iterations, levels, ..
+        } => Box::new(weft_synth::optimize::Optimize {
+            iterations: *iterations,
+            levels: *levels,
+        }),
         Method::TileBlend {
             tile, sharpness, ..
         } => Box::new(weft_synth::tile_blend::TileBlend {

@@ -16,17 +16,14 @@
 //! and a few seconds instead of hours for a 512² output.
 
 use crate::fft::Correlator;
+use crate::nearest::Index;
 use crate::Image;
-use kiddo::{KdTree, SquaredEuclidean};
-use nalgebra::{DMatrix, SymmetricEigen};
 use rayon::prelude::*;
 use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;
 
 /// Side of the patches the similarity metrics compare.
 pub const PATCH: usize = 7;
-const DIMS: usize = 16;
-const RERANK: usize = 16;
 
 /// Mean and tail of a distribution of distances.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -133,105 +130,19 @@ fn patches(img: &Image, stride: usize) -> Vec<Vec<f32>> {
     out
 }
 
-/// The top principal axes of a patch set (rows of a DIMS × d matrix) and its mean.
-fn pca(set: &[Vec<f32>]) -> (Vec<f32>, Vec<Vec<f32>>) {
-    let d = set[0].len();
-    let n = set.len() as f64;
-    let mut mean = vec![0.0f64; d];
-    for p in set {
-        for (m, &v) in mean.iter_mut().zip(p) {
-            *m += v as f64 / n;
-        }
-    }
-    let mut cov = DMatrix::<f64>::zeros(d, d);
-    for p in set {
-        let c: Vec<f64> = p.iter().zip(&mean).map(|(&v, m)| v as f64 - m).collect();
-        for a in 0..d {
-            if c[a] == 0.0 {
-                continue;
-            }
-            for b in a..d {
-                cov[(a, b)] += c[a] * c[b];
-            }
-        }
-    }
-    for a in 0..d {
-        for b in 0..a {
-            cov[(a, b)] = cov[(b, a)];
-        }
-    }
-    let eig = SymmetricEigen::new(cov);
-    let mut order: Vec<usize> = (0..d).collect();
-    order.sort_by(|&a, &b| {
-        eig.eigenvalues[b]
-            .total_cmp(&eig.eigenvalues[a])
-            .then(a.cmp(&b))
-    });
-    let axes = order
-        .iter()
-        .take(DIMS)
-        .map(|&k| {
-            eig.eigenvectors
-                .column(k)
-                .iter()
-                .map(|&v| v as f32)
-                .collect()
-        })
-        .collect();
-    (mean.iter().map(|&m| m as f32).collect(), axes)
-}
-
-fn project(p: &[f32], mean: &[f32], axes: &[Vec<f32>]) -> [f32; DIMS] {
-    let mut q = [0.0f32; DIMS];
-    for (k, a) in axes.iter().enumerate() {
-        q[k] = p
-            .iter()
-            .zip(mean)
-            .zip(a)
-            .map(|((&v, &m), &w)| (v - m) * w)
-            .sum();
-    }
-    q
-}
-
-fn rms(a: &[f32], b: &[f32]) -> f64 {
-    let s: f64 = a.iter().zip(b).map(|(x, y)| ((x - y) as f64).powi(2)).sum();
-    (s / a.len() as f64).sqrt()
-}
-
 /// Distance from each query patch to its nearest patch of `set`.
 fn nearest(set: &[Vec<f32>], queries: &[Vec<f32>]) -> Vec<f64> {
     if set.is_empty() || queries.is_empty() {
         return Vec::new();
     }
-    let (mean, axes) = pca(set);
-    // Kiddo's leaves cannot split many points at one position (flat regions give thousands of
-    // identical patches), so the tree holds each distinct projection once, standing for the
-    // group of patches that share it.
-    let mut groups: Vec<Vec<usize>> = Vec::new();
-    let mut seen: std::collections::HashMap<[u32; DIMS], usize> = Default::default();
-    let mut tree: KdTree<f32, DIMS> = KdTree::new();
-    for (i, p) in set.iter().enumerate() {
-        let q = project(p, &mean, &axes);
-        let key = q.map(f32::to_bits);
-        match seen.get(&key) {
-            Some(&g) => groups[g].push(i),
-            None => {
-                seen.insert(key, groups.len());
-                tree.add(&q, groups.len() as u64);
-                groups.push(vec![i]);
-            }
-        }
-    }
+    let index = Index::build(set.len(), |i| set[i].clone());
     queries
         .par_iter()
         .map(|q| {
-            let pq = project(q, &mean, &axes);
-            tree.nearest_n::<SquaredEuclidean>(&pq, RERANK.min(groups.len()))
-                .iter()
-                .flat_map(|nn| groups[nn.item as usize].iter())
-                .map(|&i| rms(q, &set[i]))
-                .fold(f64::INFINITY, f64::min)
+            let d2 = index
+                .nearest(q, |i| crate::nearest::distance2(q, &set[i]))
+                .1;
+            (d2 / q.len() as f64).sqrt()
         })
         .collect()
 }

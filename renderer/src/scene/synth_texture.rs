@@ -78,7 +78,9 @@ pub struct MethodKeys {
     pub target: Option<PathBuf>,
     /// Texture weight (transfer).
     pub alpha: Option<f32>,
-    /// Passes (transfer).
+    /// Pyramid levels (optimize).
+    pub levels: Option<usize>,
+    /// Passes (transfer), EM iterations (optimize).
     pub iterations: Option<usize>,
 }
 
@@ -96,6 +98,7 @@ pub fn method_keys(method: &str) -> Option<&'static [&'static str]> {
             "tolerance",
         ],
         "tile-blend" => &["tile", "sharpness"],
+        "optimize" => &["iterations", "levels"],
         _ => return None,
     })
 }
@@ -152,6 +155,14 @@ pub fn method(
             );
             (Box::new(t), params)
         }
+        "optimize" => {
+            let d = weft_synth::optimize::Optimize::default();
+            let t = weft_synth::optimize::Optimize {
+                iterations: keys.iterations.unwrap_or(d.iterations),
+                levels: keys.levels.unwrap_or(d.levels),
+            };
+            (Box::new(t), format!("{t:?}"))
+        }
         "tile-blend" => {
             let t = TileBlend {
                 tile: keys.tile,
@@ -161,7 +172,7 @@ pub fn method(
         }
         m => {
             return Err(usage(format!(
-                "unknown synthesis method `{m}`, expected quilt, graphcut, transfer or tile-blend"
+                "unknown synthesis method `{m}`, expected quilt, graphcut, transfer, tile-blend or optimize"
             )))
         }
     })

@@ -89,6 +89,7 @@ pub(super) struct TextureT {
     pub(super) target: Option<String>,
     pub(super) alpha: Option<f32>,
     pub(super) iterations: Option<u32>,
+    pub(super) levels: Option<u32>,
     pub(super) solid: Option<bool>,
     pub(super) scale: Option<f32>,
     pub(super) frequency: Option<f64>,

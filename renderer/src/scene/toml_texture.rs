@@ -47,6 +47,7 @@ pub(super) fn textures(
             ("target", tt.target.is_some()),
             ("alpha", tt.alpha.is_some()),
             ("iterations", tt.iterations.is_some()),
+            ("levels", tt.levels.is_some()),
             ("solid", tt.solid.is_some()),
             ("scale", tt.scale.is_some()),
             ("frequency", tt.frequency.is_some()),
@@ -96,7 +97,7 @@ pub(super) fn textures(
                         t,
                         format!(
                             "{table}: unknown synthesis method `{name}`, expected quilt, \
-                             graphcut, transfer or tile-blend"
+                             graphcut, transfer, tile-blend or optimize"
                         ),
                     )
                 })?;
@@ -122,6 +123,7 @@ pub(super) fn textures(
                     target: tt.target.as_deref().map(|p| ctx.resolve(p)),
                     alpha: tt.alpha,
                     iterations: tt.iterations.map(|v| v as usize),
+                    levels: tt.levels.map(|v| v as usize),
                 };
                 let (method, params) =
                     super::synth_texture::method(name, &mk, &table).map_err(here)?;

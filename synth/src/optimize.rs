@@ -1,0 +1,294 @@
+//! Texture optimization (Kwatra et al. 2005): the output minimises the sum over overlapping
+//! neighbourhoods of ‖x_p − z_p‖^r, z_p the exemplar neighbourhood nearest to output
+//! neighbourhood x_p, by EM: the E-step finds every z_p ([`crate::nearest`]: PCA + kd-tree,
+//! exact re-ranking), the M-step sets each pixel to the robust (IRLS, r = 0.8) weighted mean of
+//! the values the neighbourhoods covering it propose, with weights ‖x_p − z_p‖^(r − 2). Coarse to
+//! fine: a Gaussian-style pyramid of `levels` (each half the size, box-filtered), and at each
+//! level neighbourhoods of 32, 16 then 8 pixels (those that fit), spaced a quarter
+//! neighbourhood apart, each sampled on an 8 × 8 grid (stride n / 8) so that the search works
+//! in 8·8·channels dimensions at every size. After each M-step the output's per-channel
+//! histograms are matched to the exemplar's.
+//!
+//! Parameters: `iterations` — EM iterations per level and neighbourhood size (default 4);
+//! `levels` — pyramid levels (default 3, fewer if the exemplar gets smaller than 16 pixels).
+//! The coarsest output starts as exemplar pixels drawn at random; each finer level starts as
+//! the coarser result upsampled. With `tileable` the neighbourhoods wrap around the output.
+
+use crate::nearest::{distance2, Index};
+use crate::{Error, Image, Options, Result, Synthesizer};
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+
+/// Texture optimization's parameters.
+#[derive(Clone, Copy, Debug)]
+pub struct Optimize {
+    /// EM iterations per level and neighbourhood size.
+    pub iterations: usize,
+    /// Pyramid levels, coarse to fine.
+    pub levels: usize,
+}
+
+impl Default for Optimize {
+    fn default() -> Self {
+        Optimize {
+            iterations: 4,
+            levels: 3,
+        }
+    }
+}
+
+/// Samples per neighbourhood side.
+const SAMPLES: usize = 8;
+/// The robust norm's exponent r.
+const ROBUST: f64 = 0.8;
+
+/// The neighbourhood of `img` with top-left (x, y), `n` pixels wide, sampled every n / 8
+/// pixels (wrapping on a torus, else clamped).
+fn neighbourhood(img: &Image, x: usize, y: usize, n: usize, torus: bool) -> Vec<f32> {
+    let s = n / SAMPLES;
+    let mut v = Vec::with_capacity(SAMPLES * SAMPLES * img.channels);
+    for j in 0..SAMPLES {
+        for i in 0..SAMPLES {
+            let (px, py) = (x + i * s, y + j * s);
+            let (px, py) = if torus {
+                (px % img.width, py % img.height)
+            } else {
+                (px.min(img.width - 1), py.min(img.height - 1))
+            };
+            v.extend_from_slice(img.pixel(px, py));
+        }
+    }
+    v
+}
+
+/// Neighbourhood origins along an axis of `len` pixels: every `step`, plus the last that fits.
+fn origins(len: usize, n: usize, step: usize, torus: bool) -> Vec<usize> {
+    if torus {
+        return (0..len).step_by(step).collect();
+    }
+    let last = len.saturating_sub(n);
+    let mut v: Vec<usize> = (0..=last).step_by(step).collect();
+    if v.last() != Some(&last) {
+        v.push(last);
+    }
+    v
+}
+
+/// Matches each channel's histogram of `img` to `ex`'s (by rank; ties by position).
+pub(crate) fn match_histograms(img: &mut Image, ex: &Image) {
+    let ch = img.channels;
+    let n = img.width * img.height;
+    for c in 0..ch {
+        let mut target = ex.plane(c);
+        target.sort_by(f32::total_cmp);
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| {
+            img.data[a * ch + c]
+                .total_cmp(&img.data[b * ch + c])
+                .then(a.cmp(&b))
+        });
+        for (rank, &p) in order.iter().enumerate() {
+            let q = ((rank as f64 + 0.5) / n as f64 * target.len() as f64) as usize;
+            img.data[p * ch + c] = target[q.min(target.len() - 1)];
+        }
+    }
+}
+
+/// One level's exemplar and the index of its neighbourhoods of size n.
+struct Level<'a> {
+    ex: &'a Image,
+    n: usize,
+    index: Index,
+}
+
+impl<'a> Level<'a> {
+    fn new(ex: &'a Image, n: usize) -> Self {
+        let (nx, ny) = (ex.width - n + 1, ex.height - n + 1);
+        let index = Index::build(nx * ny, |i| neighbourhood(ex, i % nx, i / nx, n, false));
+        Level { ex, n, index }
+    }
+
+    /// The top-left of the exemplar neighbourhood nearest `q`, and the distance.
+    fn nearest(&self, q: &[f32]) -> ((usize, usize), f64) {
+        let nx = self.ex.width - self.n + 1;
+        let (i, d2) = self.index.nearest(q, |i| {
+            distance2(q, &neighbourhood(self.ex, i % nx, i / nx, self.n, false))
+        });
+        ((i % nx, i / nx), d2.sqrt())
+    }
+}
+
+impl Optimize {
+    /// One EM iteration at one level: returns the new output.
+    fn iterate(&self, out: &Image, level: &Level, torus: bool) -> Image {
+        let n = level.n;
+        let (w, h, ch) = (out.width, out.height, out.channels);
+        let (xs, ys) = (
+            origins(w, n, (n / 4).max(1), torus),
+            origins(h, n, (n / 4).max(1), torus),
+        );
+        let sites: Vec<(usize, usize)> = ys
+            .iter()
+            .flat_map(|&y| xs.iter().map(move |&x| (x, y)))
+            .collect();
+        // E-step: every neighbourhood's nearest exemplar neighbourhood (independent: parallel).
+        let matches: Vec<((usize, usize), f64)> = sites
+            .par_iter()
+            .map(|&(x, y)| level.nearest(&neighbourhood(out, x, y, n, torus)))
+            .collect();
+        // M-step: robust weighted mean of the proposals (in site order: deterministic).
+        let mut sum = vec![0.0f64; w * h * ch];
+        let mut weight = vec![0.0f64; w * h];
+        for (&(x, y), &((zx, zy), d)) in sites.iter().zip(&matches) {
+            let wgt = (d + 1e-3).powf(ROBUST - 2.0);
+            for j in 0..n {
+                for i in 0..n {
+                    let (px, py) = if torus {
+                        ((x + i) % w, (y + j) % h)
+                    } else if x + i < w && y + j < h {
+                        (x + i, y + j)
+                    } else {
+                        continue;
+                    };
+                    let p = py * w + px;
+                    weight[p] += wgt;
+                    let e = level.ex.pixel(zx + i, zy + j);
+                    for c in 0..ch {
+                        sum[p * ch + c] += wgt * e[c] as f64;
+                    }
+                }
+            }
+        }
+        let mut next = out.clone();
+        for p in 0..w * h {
+            if weight[p] > 0.0 {
+                for c in 0..ch {
+                    next.data[p * ch + c] = (sum[p * ch + c] / weight[p]) as f32;
+                }
+            }
+        }
+        match_histograms(&mut next, level.ex);
+        next
+    }
+}
+
+impl Synthesizer for Optimize {
+    fn name(&self) -> &'static str {
+        "optimize"
+    }
+
+    fn synthesize(&self, ex: &Image, w: usize, h: usize, o: &Options) -> Result<Image> {
+        if w == 0 || h == 0 {
+            return Err(Error::Param(format!(
+                "output size {w}x{h}: each side must be at least 1"
+            )));
+        }
+        if self.iterations == 0 || self.levels == 0 {
+            return Err(Error::Param(
+                "iterations and levels must be at least 1".into(),
+            ));
+        }
+        if ex.width < 2 * SAMPLES || ex.height < 2 * SAMPLES {
+            return Err(Error::Param(format!(
+                "the {}x{} exemplar is too small: optimize needs at least {s}x{s}",
+                ex.width,
+                ex.height,
+                s = 2 * SAMPLES
+            )));
+        }
+        if w < SAMPLES || h < SAMPLES {
+            return Err(Error::Param(format!(
+                "output {w}x{h}: optimize needs at least {SAMPLES}x{SAMPLES}"
+            )));
+        }
+        // The pyramid, finest first, while the exemplar keeps 16 pixels a side.
+        let mut exs = vec![ex.clone()];
+        let mut sizes = vec![(w, h)];
+        while exs.len() < self.levels {
+            let (e, (ow, oh)) = (exs.last().unwrap(), *sizes.last().unwrap());
+            if e.width / 2 < 2 * SAMPLES || e.height / 2 < 2 * SAMPLES || ow / 2 < SAMPLES {
+                break;
+            }
+            exs.push(e.resized(e.width / 2, e.height / 2));
+            sizes.push((ow.div_ceil(2), oh.div_ceil(2)));
+        }
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(o.seed);
+        let coarsest = exs.last().unwrap();
+        let (cw, chh) = *sizes.last().unwrap();
+        let mut out = Image::new(cw, chh, ex.channels);
+        for p in out.data.chunks_exact_mut(ex.channels) {
+            let (x, y) = (
+                rng.gen_range(0..coarsest.width),
+                rng.gen_range(0..coarsest.height),
+            );
+            p.copy_from_slice(coarsest.pixel(x, y));
+        }
+        let plan: Vec<(usize, usize)> = (0..exs.len())
+            .rev()
+            .flat_map(|l| {
+                let (e, (ow, oh)) = (&exs[l], sizes[l]);
+                [32usize, 16, 8]
+                    .into_iter()
+                    .filter(move |&n| n <= e.width.min(e.height) / 2 && n <= ow.min(oh))
+                    .map(move |n| (l, n))
+            })
+            .collect();
+        let total = (plan.len() * self.iterations) as f32;
+        let mut done = 0;
+        let mut current = exs.len() - 1;
+        for (l, n) in plan {
+            if l != current {
+                out = out.resized(sizes[l].0, sizes[l].1);
+                current = l;
+            }
+            let level = Level::new(&exs[l], n);
+            for _ in 0..self.iterations {
+                out = self.iterate(&out, &level, o.tileable);
+                done += 1;
+                o.report(done as f32 / total);
+            }
+        }
+        if current != 0 {
+            out = out.resized(w, h);
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn histogram_matching_takes_the_exemplar_values() {
+        let ex = Image {
+            width: 4,
+            height: 1,
+            channels: 1,
+            data: vec![0.1, 0.2, 0.3, 0.4],
+        };
+        let mut img = Image {
+            width: 4,
+            height: 1,
+            channels: 1,
+            data: vec![9.0, -1.0, 5.0, 0.0],
+        };
+        match_histograms(&mut img, &ex);
+        assert_eq!(img.data, vec![0.4, 0.1, 0.3, 0.2]);
+    }
+
+    #[test]
+    fn neighbourhoods_sample_on_an_eight_by_eight_grid() {
+        let mut img = Image::new(32, 32, 1);
+        for (i, v) in img.data.iter_mut().enumerate() {
+            *v = i as f32;
+        }
+        let v = neighbourhood(&img, 2, 3, 16, false);
+        assert_eq!(v.len(), 64);
+        // Sample (1, 2) of a stride-2 grid from (2, 3): pixel (4, 7).
+        assert_eq!(v[2 * 8 + 1], (7 * 32 + 4) as f32);
+        // On a torus the grid wraps.
+        let t = neighbourhood(&img, 30, 0, 16, true);
+        assert_eq!(t[1], 0.0);
+    }
+}
