@@ -6,6 +6,8 @@
 
 use std::path::Path;
 use weft_synth::graphcut::Graphcut;
+use weft_synth::optimize::Optimize;
+use weft_synth::pixel::Pixel;
 use weft_synth::procedural::{Kind, Procedural};
 use weft_synth::quilt::Quilt;
 use weft_synth::tile_blend::TileBlend;
@@ -33,6 +35,10 @@ fn margins(method: &str, exemplar: &str) -> (f64, f64) {
         ("tile-blend", _) => (0.97, 0.6),
         // Worst: coherence 0.86 (bricks_color), seam 0.44 (grass).
         ("transfer", _) => (0.9, 0.6),
+        // Worst: coherence 0.69 (grass), seam 0.44 (grass).
+        ("optimize", _) => (0.8, 0.6),
+        // Worst: coherence 0.89 (grass), seam 0.50 (grass).
+        ("pixel", _) => (0.93, 0.6),
         (m, _) => panic!("no margin for {m}"),
     }
 }
@@ -93,7 +99,14 @@ fn every_method_beats_random_tiling_on_every_exemplar() {
             ..Default::default()
         };
         let target = Procedural::new(Kind::Fbm, 5).image(SIZE, SIZE).unwrap();
-        for method in ["quilt", "graphcut", "tile-blend", "transfer"] {
+        for method in [
+            "quilt",
+            "graphcut",
+            "tile-blend",
+            "transfer",
+            "optimize",
+            "pixel",
+        ] {
             let (img, seam) = match method {
                 "quilt" => {
                     let q = Quilt {
@@ -111,6 +124,18 @@ fn every_method_beats_random_tiling_on_every_exemplar() {
                         ..Default::default()
                     };
                     let (img, src) = g.synthesize_with_sources(&ex, SIZE, SIZE, &o).unwrap();
+                    let seam = metrics::seam_energy_of_sources(&ex, &img, &src);
+                    (metrics::evaluate(&ex, &img, None), Some(seam))
+                }
+                "optimize" => {
+                    let img = Optimize::default().synthesize(&ex, SIZE, SIZE, &o).unwrap();
+                    (metrics::evaluate(&ex, &img, Some(b)), None)
+                }
+                "pixel" => {
+                    // Its seams are where Ashikhmin's coherent runs meet: from its sources.
+                    let (img, src) = Pixel::default()
+                        .synthesize_with_sources(&ex, SIZE, SIZE, &o)
+                        .unwrap();
                     let seam = metrics::seam_energy_of_sources(&ex, &img, &src);
                     (metrics::evaluate(&ex, &img, None), Some(seam))
                 }
@@ -134,7 +159,8 @@ fn every_method_beats_random_tiling_on_every_exemplar() {
                 }
             };
             let (c, s) = (img.coherence.p99, seam.or(img.seam_energy).unwrap());
-            // Graphcut's seams are measured from its sources, and so are the baseline's.
+            // Graphcut's and pixel's seams are measured from their sources, and so are the
+            // baseline's then.
             let rs = if seam.is_some() { rs_sources } else { rs };
             let (mc, ms) = margins(method, name);
             rows.push(format!(

@@ -90,6 +90,27 @@ pub enum Method {
         #[arg(long, default_value_t = 3)]
         levels: usize,
     },
+    /// Pixel synthesis: Wei & Levoy 2000 (scan order, causal neighbourhoods, multiresolution,
+    /// tree search, Ashikhmin's coherent candidates) or Efros & Leung 1999 (--order grow).
+    Pixel {
+        /// Common options.
+        #[command(flatten)]
+        common: Common,
+        /// scan (Wei & Levoy) or grow (Efros & Leung: outward from a seed, variable
+        /// neighbourhoods, one FFT correlation per pixel — for small outputs).
+        #[arg(long, default_value = "scan")]
+        order: weft_synth::pixel::Order,
+        /// Neighbourhood side in pixels (odd).
+        #[arg(long, default_value_t = 7)]
+        window: usize,
+        /// Pyramid levels (scan).
+        #[arg(long, default_value_t = 3)]
+        levels: usize,
+        /// A coherent candidate wins when within (1 + coherence) of the best match's
+        /// distance (scan; 0 turns the preference off).
+        #[arg(long, default_value_t = 0.5)]
+        coherence: f32,
+    },
     /// Tiling and blending with the histogram-preserving operator (Heitz & Neyret 2018):
     /// random offsets on a triangle lattice, blended in Gaussianized space; for stochastic
     /// textures, O(1) per pixel.
@@ -197,6 +218,7 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
         | Method::Graphcut { common, .. }
         | Method::Transfer { common, .. }
         | Method::Optimize { common, .. }
+        | Method::Pixel { common, .. }
         | Method::TileBlend { common, .. } => common,
     };
     let method: Box<dyn Synthesizer> = match m {
@@ -237,6 +259,18 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
             (t.overlap, t.tolerance) = (*overlap, *tolerance);
             Box::new(t)
         }
+        Method::Pixel {
+            order,
+            window,
+            levels,
+            coherence,
+            ..
+        } => Box::new(weft_synth::pixel::Pixel {
+            order: *order,
+            window: *window,
+            levels: *levels,
+            coherence: *coherence,
+        }),
         Method::Optimize {
             iterations, levels, ..
         } => Box::new(weft_synth::optimize::Optimize {

@@ -17,6 +17,7 @@ pub mod metrics;
 pub mod nearest;
 pub mod noise;
 pub mod optimize;
+pub mod pixel;
 pub mod procedural;
 pub mod quilt;
 pub mod seam;

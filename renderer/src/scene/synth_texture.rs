@@ -78,7 +78,13 @@ pub struct MethodKeys {
     pub target: Option<PathBuf>,
     /// Texture weight (transfer).
     pub alpha: Option<f32>,
-    /// Pyramid levels (optimize).
+    /// Synthesis order (pixel).
+    pub order: Option<String>,
+    /// Neighbourhood side (pixel).
+    pub window: Option<usize>,
+    /// Coherent-candidate preference (pixel).
+    pub coherence: Option<f32>,
+    /// Pyramid levels (optimize, pixel).
     pub levels: Option<usize>,
     /// Passes (transfer), EM iterations (optimize).
     pub iterations: Option<usize>,
@@ -99,6 +105,7 @@ pub fn method_keys(method: &str) -> Option<&'static [&'static str]> {
         ],
         "tile-blend" => &["tile", "sharpness"],
         "optimize" => &["iterations", "levels"],
+        "pixel" => &["order", "window", "levels", "coherence"],
         _ => return None,
     })
 }
@@ -163,6 +170,16 @@ pub fn method(
             };
             (Box::new(t), format!("{t:?}"))
         }
+        "pixel" => {
+            let mut t = weft_synth::pixel::Pixel::default();
+            if let Some(v) = &keys.order {
+                t.order = v.parse().map_err(usage)?;
+            }
+            t.window = keys.window.unwrap_or(t.window);
+            t.levels = keys.levels.unwrap_or(t.levels);
+            t.coherence = keys.coherence.unwrap_or(t.coherence);
+            (Box::new(t), format!("{t:?}"))
+        }
         "tile-blend" => {
             let t = TileBlend {
                 tile: keys.tile,
@@ -172,7 +189,7 @@ pub fn method(
         }
         m => {
             return Err(usage(format!(
-                "unknown synthesis method `{m}`, expected quilt, graphcut, transfer, tile-blend or optimize"
+                "unknown synthesis method `{m}`, expected quilt, graphcut, transfer, tile-blend, optimize or pixel"
             )))
         }
     })

@@ -48,6 +48,9 @@ pub(super) fn textures(
             ("alpha", tt.alpha.is_some()),
             ("iterations", tt.iterations.is_some()),
             ("levels", tt.levels.is_some()),
+            ("order", tt.order.is_some()),
+            ("window", tt.window.is_some()),
+            ("coherence", tt.coherence.is_some()),
             ("solid", tt.solid.is_some()),
             ("scale", tt.scale.is_some()),
             ("frequency", tt.frequency.is_some()),
@@ -97,7 +100,7 @@ pub(super) fn textures(
                         t,
                         format!(
                             "{table}: unknown synthesis method `{name}`, expected quilt, \
-                             graphcut, transfer, tile-blend or optimize"
+                             graphcut, transfer, tile-blend, optimize or pixel"
                         ),
                     )
                 })?;
@@ -124,6 +127,9 @@ pub(super) fn textures(
                     alpha: tt.alpha,
                     iterations: tt.iterations.map(|v| v as usize),
                     levels: tt.levels.map(|v| v as usize),
+                    order: tt.order.clone(),
+                    window: tt.window.map(|v| v as usize),
+                    coherence: tt.coherence,
                 };
                 let (method, params) =
                     super::synth_texture::method(name, &mk, &table).map_err(here)?;
