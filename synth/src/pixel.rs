@@ -118,7 +118,7 @@ impl Pixel {
                 "output size {w}x{h}: each side must be at least 1"
             )));
         }
-        if self.window < 3 || self.window % 2 == 0 {
+        if self.window < 3 || self.window.is_multiple_of(2) {
             return Err(Error::Param(format!(
                 "window {} must be odd and at least 3",
                 self.window
