@@ -21,6 +21,7 @@ pub mod regress;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod solid_cli;
 pub mod synth_cli;
 pub mod texture;
 

@@ -111,6 +111,9 @@ pub enum Method {
         #[arg(long, default_value_t = 0.5)]
         coherence: f32,
     },
+    /// Solid texture synthesis from 2D exemplars (Kopf et al. 2007): 3D texture optimization
+    /// in which each voxel's three axis-aligned slices match the exemplar; writes a .wvol volume.
+    Solid(crate::solid_cli::SolidArgs),
     /// Tiling and blending with the histogram-preserving operator (Heitz & Neyret 2018):
     /// random offsets on a triangle lattice, blended in Gaussianized space; for stochastic
     /// textures, O(1) per pixel.
@@ -161,9 +164,11 @@ pub struct Common {
 /// `weft synth-eval`'s arguments.
 #[derive(Args, Debug)]
 pub struct EvalArgs {
-    /// The exemplar.
-    pub exemplar: PathBuf,
-    /// The synthesized image (same channel count).
+    /// The exemplar; for a volume, one for all axes or three comma-separated (x, y, z slices).
+    #[arg(value_delimiter = ',', required = true)]
+    pub exemplar: Vec<PathBuf>,
+    /// The synthesized image (same channel count), or a .wvol volume: then the metrics of its
+    /// slices along each axis.
     pub result: PathBuf,
     /// Block step of a patch-based result, for the seam energy across its block boundaries.
     #[arg(long)]
@@ -214,6 +219,7 @@ pub fn stack_output(out: &Path, k: usize) -> PathBuf {
 /// Runs `weft synth METHOD …`.
 pub fn run_synth(m: &Method) -> Result<(), Error> {
     let common = match m {
+        Method::Solid(a) => return crate::solid_cli::run(a),
         Method::Quilt { common, .. }
         | Method::Graphcut { common, .. }
         | Method::Transfer { common, .. }
@@ -222,6 +228,7 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
         | Method::TileBlend { common, .. } => common,
     };
     let method: Box<dyn Synthesizer> = match m {
+        Method::Solid(a) => return crate::solid_cli::run(a),
         Method::Quilt {
             patch,
             overlap,
@@ -354,12 +361,20 @@ fn conform(img: Image, channels: usize) -> Image {
 
 /// Runs `weft synth-eval`.
 pub fn run_eval(a: &EvalArgs) -> Result<(), Error> {
-    let ex = Image::load(&a.exemplar).map_err(synth_error)?;
+    if a.result.extension().and_then(|e| e.to_str()) == Some("wvol") {
+        return crate::solid_cli::eval(&a.exemplar, &a.result, a.json);
+    }
+    let [exemplar] = &a.exemplar[..] else {
+        return Err(Error::Usage(
+            "an image result is compared with one exemplar".into(),
+        ));
+    };
+    let ex = Image::load(exemplar).map_err(synth_error)?;
     let res = conform(Image::load(&a.result).map_err(synth_error)?, ex.channels);
     if ex.channels != res.channels {
         return Err(Error::Usage(format!(
             "{} has {} channels but {} has {}",
-            a.exemplar.display(),
+            exemplar.display(),
             ex.channels,
             a.result.display(),
             res.channels

@@ -21,8 +21,10 @@ pub mod pixel;
 pub mod procedural;
 pub mod quilt;
 pub mod seam;
+pub mod solid;
 pub mod tile_blend;
 pub mod transfer;
+pub mod volume;
 
 pub use error::{Error, Result};
 pub use image::Image;

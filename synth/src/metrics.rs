@@ -348,6 +348,42 @@ pub fn evaluate(exemplar: &Image, result: &Image, grid: Option<usize>) -> Metric
     }
 }
 
+/// How a volume's slices along one axis compare with that axis's exemplar.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SliceMetrics {
+    /// Coherence of the slices (their patches against the exemplar's), pooled.
+    pub coherence: Spread,
+    /// Per-channel histogram Wasserstein-1 distance of the slices, pooled.
+    pub histogram_w1: Vec<f64>,
+}
+
+/// Per-axis metrics of a solid texture (slices orthogonal to x, y and z, each against its
+/// exemplar: `exemplars` holds one for all axes or three): three slices per axis, at a quarter,
+/// half and three quarters of the way along it. A solid that is isotropic in its exemplar's
+/// sense scores alike on all three.
+pub fn evaluate_volume(exemplars: &[Image], v: &crate::volume::Volume) -> [SliceMetrics; 3] {
+    let len = [v.width, v.height, v.depth];
+    std::array::from_fn(|axis| {
+        let ex = &exemplars[if exemplars.len() == 3 { axis } else { 0 }];
+        let set = patches(ex, 1);
+        let slices: Vec<Image> = [1, 2, 3]
+            .iter()
+            .map(|&q| v.slice(axis, len[axis] * q / 4))
+            .collect();
+        let queries: Vec<Vec<f32>> = slices.iter().flat_map(|s| patches(s, 2)).collect();
+        let histogram_w1 = (0..ex.channels)
+            .map(|c| {
+                let pooled: Vec<f32> = slices.iter().flat_map(|s| s.plane(c)).collect();
+                wasserstein1(ex.plane(c), pooled)
+            })
+            .collect();
+        SliceMetrics {
+            coherence: Spread::of(nearest(&set, &queries)),
+            histogram_w1,
+        }
+    })
+}
+
 // The correlator is the exact alternative to the kd-tree for one query; the tests use it to
 // check the tree's answers.
 #[doc(hidden)]

@@ -38,9 +38,9 @@ impl Default for Optimize {
 }
 
 /// Samples per neighbourhood side.
-const SAMPLES: usize = 8;
+pub(crate) const SAMPLES: usize = 8;
 /// The robust norm's exponent r.
-const ROBUST: f64 = 0.8;
+pub(crate) const ROBUST: f64 = 0.8;
 
 /// The neighbourhood of `img` with top-left (x, y), `n` pixels wide, sampled every n / 8
 /// pixels (wrapping on a torus, else clamped).
@@ -95,21 +95,21 @@ pub(crate) fn match_histograms(img: &mut Image, ex: &Image) {
 }
 
 /// One level's exemplar and the index of its neighbourhoods of size n.
-struct Level<'a> {
-    ex: &'a Image,
-    n: usize,
+pub(crate) struct Level<'a> {
+    pub ex: &'a Image,
+    pub n: usize,
     index: Index,
 }
 
 impl<'a> Level<'a> {
-    fn new(ex: &'a Image, n: usize) -> Self {
+    pub fn new(ex: &'a Image, n: usize) -> Self {
         let (nx, ny) = (ex.width - n + 1, ex.height - n + 1);
         let index = Index::build(nx * ny, |i| neighbourhood(ex, i % nx, i / nx, n, false));
         Level { ex, n, index }
     }
 
     /// The top-left of the exemplar neighbourhood nearest `q`, and the distance.
-    fn nearest(&self, q: &[f32]) -> ((usize, usize), f64) {
+    pub fn nearest(&self, q: &[f32]) -> ((usize, usize), f64) {
         let nx = self.ex.width - self.n + 1;
         let (i, d2) = self.index.nearest(q, |i| {
             distance2(q, &neighbourhood(self.ex, i % nx, i / nx, self.n, false))

@@ -1,0 +1,270 @@
+//! Solid texture synthesis from 2D exemplars (Kopf et al. 2007): texture optimization in 3D,
+//! where every voxel's three axis-aligned slice neighbourhoods should each look like a
+//! neighbourhood of the exemplar seen along that axis. EM as in [`crate::optimize`]: the E-step
+//! finds, for slice neighbourhoods (8 × 8, every second voxel along each axis, for each of the
+//! three axes), the nearest exemplar neighbourhood; the M-step sets each voxel to the robust
+//! (IRLS) weighted mean of all the values those matches propose for it, then the volume's
+//! per-channel histograms are matched to the exemplars'. Coarse to fine over `levels`, each
+//! level starting from the coarser one upsampled; the volume is periodic in all three axes.
+//!
+//! Exemplars: one for all three axes, or one per axis — slices orthogonal to x have
+//! (u, v) = (y, z), to y (x, z), to z (x, y) ([`Volume::slice`]). Parameters: `iterations`
+//! per level (default 3), `levels` (default 3).
+
+use crate::optimize::{match_histograms, Level, ROBUST};
+use crate::volume::Volume;
+use crate::{Error, Image, Options, Result};
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+
+/// Solid synthesis parameters.
+#[derive(Clone, Copy, Debug)]
+pub struct Solid {
+    /// EM iterations per level.
+    pub iterations: usize,
+    /// Pyramid levels, coarse to fine.
+    pub levels: usize,
+}
+
+impl Default for Solid {
+    fn default() -> Self {
+        Solid {
+            iterations: 3,
+            levels: 3,
+        }
+    }
+}
+
+/// Slice neighbourhood side.
+const N: usize = 8;
+/// Sizes a solid may have along each axis.
+pub const SIDES: std::ops::RangeInclusive<usize> = 32..=256;
+
+/// Voxel (x, y, z) of the slice orthogonal to `axis` at in-plane offset (i, j) from `at`.
+fn in_slice(axis: usize, at: [usize; 3], i: usize, j: usize, size: [usize; 3]) -> [usize; 3] {
+    let [x, y, z] = at;
+    let p = match axis {
+        0 => [x, y + i, z + j],
+        1 => [x + i, y, z + j],
+        _ => [x + i, y + j, z],
+    };
+    [p[0] % size[0], p[1] % size[1], p[2] % size[2]]
+}
+
+fn slice_neighbourhood(v: &Volume, axis: usize, at: [usize; 3]) -> Vec<f32> {
+    let size = [v.width, v.height, v.depth];
+    let mut out = Vec::with_capacity(N * N * v.channels);
+    for j in 0..N {
+        for i in 0..N {
+            let [x, y, z] = in_slice(axis, at, i, j, size);
+            out.extend_from_slice(v.voxel(x, y, z));
+        }
+    }
+    out
+}
+
+/// `v` upsampled to `size` by nearest voxel.
+fn upsample(v: &Volume, size: [usize; 3]) -> Volume {
+    let mut out = Volume::new(size[0], size[1], size[2], v.channels);
+    let c = v.channels;
+    for z in 0..size[2] {
+        for y in 0..size[1] {
+            for x in 0..size[0] {
+                let src = v.voxel(
+                    x * v.width / size[0],
+                    y * v.height / size[1],
+                    z * v.depth / size[2],
+                );
+                let i = out.index(x, y, z);
+                out.data[i..i + c].copy_from_slice(src);
+            }
+        }
+    }
+    out
+}
+
+impl Solid {
+    /// A `size[0]` × `size[1]` × `size[2]` solid texture from one exemplar (all axes) or three
+    /// (for the slices orthogonal to x, y and z), all with the same channels.
+    pub fn synthesize(&self, exemplars: &[Image], size: [usize; 3], o: &Options) -> Result<Volume> {
+        if !(exemplars.len() == 1 || exemplars.len() == 3) {
+            return Err(Error::Param(format!(
+                "{} exemplars: give one, or three (for the x, y and z slices)",
+                exemplars.len()
+            )));
+        }
+        if let Some(s) = size.iter().find(|&&s| !SIDES.contains(&s)) {
+            return Err(Error::Param(format!(
+                "solid side {s} must be in {}..={}",
+                SIDES.start(),
+                SIDES.end()
+            )));
+        }
+        if self.iterations == 0 || self.levels == 0 {
+            return Err(Error::Param(
+                "iterations and levels must be at least 1".into(),
+            ));
+        }
+        let ch = exemplars[0].channels;
+        for e in exemplars {
+            if e.channels != ch {
+                return Err(Error::Param("the exemplars' channel counts differ".into()));
+            }
+            if e.width < 2 * N || e.height < 2 * N {
+                return Err(Error::Param(format!(
+                    "the {}x{} exemplar is too small: solid needs at least {s}x{s}",
+                    e.width,
+                    e.height,
+                    s = 2 * N
+                )));
+            }
+        }
+        // Pyramids, finest first: each exemplar, and the volume's size.
+        let mut exs: Vec<Vec<Image>> = vec![exemplars.to_vec()];
+        let mut sizes = vec![size];
+        while exs.len() < self.levels {
+            let last = exs.last().unwrap();
+            let s = *sizes.last().unwrap();
+            let small = last
+                .iter()
+                .any(|e| e.width / 2 < 2 * N || e.height / 2 < 2 * N);
+            if small || s.iter().any(|&v| v / 2 < 2 * N) {
+                break;
+            }
+            exs.push(
+                last.iter()
+                    .map(|e| e.resized(e.width / 2, e.height / 2))
+                    .collect(),
+            );
+            sizes.push(s.map(|v| v / 2));
+        }
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(o.seed);
+        let coarse = sizes.last().unwrap();
+        let mut vol = Volume::new(coarse[0], coarse[1], coarse[2], ch);
+        let first = &exs.last().unwrap()[0];
+        for p in vol.data.chunks_exact_mut(ch) {
+            let (x, y) = (
+                rng.gen_range(0..first.width),
+                rng.gen_range(0..first.height),
+            );
+            p.copy_from_slice(first.pixel(x, y));
+        }
+        let total = (exs.len() * self.iterations) as f32;
+        let mut done = 0;
+        for l in (0..exs.len()).rev() {
+            if [vol.width, vol.height, vol.depth] != sizes[l] {
+                vol = upsample(&vol, sizes[l]);
+            }
+            let levels: Vec<Level> = exs[l].iter().map(|e| Level::new(e, N)).collect();
+            let for_axis = |a: usize| &levels[if levels.len() == 3 { a } else { 0 }];
+            // The histogram target: every exemplar's values together.
+            let all = Image {
+                width: exs[l].iter().map(|e| e.width * e.height).sum(),
+                height: 1,
+                channels: ch,
+                data: exs[l].iter().flat_map(|e| e.data.iter().copied()).collect(),
+            };
+            for _ in 0..self.iterations {
+                vol = self.iterate(&vol, &for_axis, &all);
+                done += 1;
+                o.report(done as f32 / total);
+            }
+        }
+        Ok(vol)
+    }
+
+    /// One EM iteration.
+    fn iterate<'a>(
+        &self,
+        vol: &Volume,
+        for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync),
+        histogram: &Image,
+    ) -> Volume {
+        let size = [vol.width, vol.height, vol.depth];
+        let ch = vol.channels;
+        let sites: Vec<(usize, [usize; 3])> = (0..3)
+            .flat_map(|axis| {
+                (0..size[2]).step_by(2).flat_map(move |z| {
+                    (0..size[1])
+                        .step_by(2)
+                        .flat_map(move |y| (0..size[0]).step_by(2).map(move |x| (axis, [x, y, z])))
+                })
+            })
+            .collect();
+        let matches: Vec<((usize, usize), f64)> = sites
+            .par_iter()
+            .map(|&(axis, at)| for_axis(axis).nearest(&slice_neighbourhood(vol, axis, at)))
+            .collect();
+        let n = vol.width * vol.height * vol.depth;
+        let mut sum = vec![0.0f64; n * ch];
+        let mut weight = vec![0.0f64; n];
+        for (&(axis, at), &((zx, zy), d)) in sites.iter().zip(&matches) {
+            let w = (d + 1e-3).powf(ROBUST - 2.0);
+            let ex = for_axis(axis).ex;
+            for j in 0..N {
+                for i in 0..N {
+                    let [x, y, z] = in_slice(axis, at, i, j, size);
+                    let p = (z * vol.height + y) * vol.width + x;
+                    weight[p] += w;
+                    for (c, &e) in ex.pixel(zx + i, zy + j).iter().enumerate() {
+                        sum[p * ch + c] += w * e as f64;
+                    }
+                }
+            }
+        }
+        let mut next = vol.clone();
+        for p in 0..n {
+            if weight[p] > 0.0 {
+                for c in 0..ch {
+                    next.data[p * ch + c] = (sum[p * ch + c] / weight[p]) as f32;
+                }
+            }
+        }
+        let mut flat = Image {
+            width: n,
+            height: 1,
+            channels: ch,
+            data: std::mem::take(&mut next.data),
+        };
+        match_histograms(&mut flat, histogram);
+        next.data = flat.data;
+        next
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slices_wrap_and_follow_their_axes() {
+        let size = [4, 5, 6];
+        assert_eq!(in_slice(0, [1, 4, 5], 1, 1, size), [1, 0, 0]);
+        assert_eq!(in_slice(1, [3, 2, 0], 2, 3, size), [1, 2, 3]);
+        assert_eq!(in_slice(2, [0, 0, 5], 1, 2, size), [1, 2, 5]);
+    }
+
+    #[test]
+    fn keeps_the_exemplar_histogram_and_is_seeded() {
+        let mut e = Image::new(32, 32, 1);
+        for (i, v) in e.data.iter_mut().enumerate() {
+            *v = ((i * 7919) % 101) as f32 / 100.0;
+        }
+        let s = Solid {
+            iterations: 1,
+            levels: 1,
+        };
+        let o = Options {
+            seed: 4,
+            ..Default::default()
+        };
+        let v = s.synthesize(&[e.clone()], [32, 32, 32], &o).unwrap();
+        assert_eq!(v, s.synthesize(&[e.clone()], [32, 32, 32], &o).unwrap());
+        // Histogram matched: the volume's sorted values are the exemplar's, 32 times over.
+        let mut a = v.data.clone();
+        a.sort_by(f32::total_cmp);
+        let mut b = e.data.clone();
+        b.sort_by(f32::total_cmp);
+        assert!((0..a.len()).all(|i| a[i] == b[i / 32]));
+    }
+}
