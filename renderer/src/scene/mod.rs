@@ -11,6 +11,7 @@ pub mod toml;
 mod toml_schema;
 mod toml_texture;
 pub mod transform;
+pub mod volume_texture;
 
 pub use material::{Material, Spectrum};
 pub use shape::{Mesh, ShapeRef, Sphere};

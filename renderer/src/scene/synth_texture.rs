@@ -16,7 +16,7 @@ use weft_synth::{Options, Synthesizer};
 
 /// FNV-1a, 64-bit: a stable content hash for cache names (std's hasher may change between
 /// Rust releases, which would orphan every cache entry). Hand-written: eight lines.
-fn fnv1a(parts: &[&[u8]]) -> u64 {
+pub(super) fn fnv1a(parts: &[&[u8]]) -> u64 {
     let mut h = 0xcbf2_9ce4_8422_2325u64;
     for p in parts {
         for &b in *p {
@@ -274,32 +274,56 @@ pub fn procedural(p: &Procedural, resolution: (usize, usize), table: &str) -> Re
     Ok(to_texture(&img, ColorSpace::Linear))
 }
 
-/// A solid (3D) procedural texture: evaluated at the world-space hit point × `scale`, with
-/// the octaves a footprint could not resolve left out (faded, not cut), so that distant or
-/// grazing surfaces do not alias.
+/// A solid (3D) texture, evaluated at the world-space hit point × `scale`: a procedure, whose
+/// octaves a footprint could not resolve are left out (faded, not cut), or a volume (a solid
+/// synthesized from an exemplar, or read from a .wvol file) filtered over its 3D mip pyramid —
+/// either way distant or grazing surfaces do not alias.
 #[derive(Clone, Debug)]
 pub struct SolidTexture {
-    procedural: Procedural,
-    perlin: weft_synth::noise::Perlin,
+    kind: SolidKind,
     scale: f32,
+}
+
+#[derive(Clone, Debug)]
+enum SolidKind {
+    Procedural {
+        procedural: Box<Procedural>,
+        perlin: Box<weft_synth::noise::Perlin>,
+    },
+    Volume(Box<crate::texture::volume::VolumeTexture>),
 }
 
 impl SolidTexture {
     /// The texture of `p` at world point × `scale`.
     pub fn new(p: Procedural, scale: f32) -> Self {
         SolidTexture {
-            perlin: weft_synth::noise::Perlin::new(p.seed),
-            procedural: p,
+            kind: SolidKind::Procedural {
+                perlin: Box::new(weft_synth::noise::Perlin::new(p.seed)),
+                procedural: Box::new(p),
+            },
             scale,
         }
     }
 
-    /// Grey albedo at world point `p` for a footprint `width` world units wide.
+    /// The volume `v`, one period per 1 / `scale` world units.
+    pub fn volume(v: crate::texture::volume::VolumeTexture, scale: f32) -> Self {
+        SolidTexture {
+            kind: SolidKind::Volume(Box::new(v)),
+            scale,
+        }
+    }
+
+    /// Albedo at world point `p` for a footprint `width` world units wide.
     pub fn eval(&self, p: glam::Vec3, width: f32) -> glam::Vec3 {
-        let s = self.scale as f64;
-        let octaves = self.procedural.octaves_for_footprint(width as f64 * s);
-        let q = [p.x as f64 * s, p.y as f64 * s, p.z as f64 * s];
-        glam::Vec3::splat(self.procedural.eval3(&self.perlin, q, octaves) as f32)
+        match &self.kind {
+            SolidKind::Procedural { procedural, perlin } => {
+                let s = self.scale as f64;
+                let octaves = procedural.octaves_for_footprint(width as f64 * s);
+                let q = [p.x as f64 * s, p.y as f64 * s, p.z as f64 * s];
+                glam::Vec3::splat(procedural.eval3(perlin, q, octaves) as f32)
+            }
+            SolidKind::Volume(v) => v.lookup(p * self.scale, width * self.scale).truncate(),
+        }
     }
 }
 

@@ -75,7 +75,7 @@ pub(super) struct TextureT {
     pub(super) method: Option<String>,
     pub(super) exemplar: Option<String>,
     pub(super) pattern: Option<String>,
-    pub(super) resolution: Option<[u32; 2]>,
+    pub(super) resolution: Option<Vec<u32>>,
     pub(super) seed: Option<u64>,
     pub(super) tileable: Option<bool>,
     pub(super) patch: Option<u32>,

@@ -64,7 +64,11 @@ pub(super) fn textures(
             Some(WrapT::PerAxis([u, v])) => Wrap { u, v },
         };
         let resolution = || -> Result<(usize, usize)> {
-            let [w, h] = tt.resolution.unwrap_or([512, 512]);
+            let [w, h] = match tt.resolution.as_deref() {
+                None => [512, 512],
+                Some(&[w, h]) => [w, h],
+                Some(_) => return Err(ctx.at(t, format!("{table}: resolution is [width, height]"))),
+            };
             if !(1..=MAX_SIDE).contains(&w) || !(1..=MAX_SIDE).contains(&h) {
                 return Err(ctx.at(
                     t,
@@ -197,6 +201,75 @@ pub(super) fn textures(
                     super::synth_texture::procedural(&p, resolution()?, &table).map_err(here)?;
                 ImageTexture::new(image, wrap, filter, max_anisotropy)
             }
+            "volume" => {
+                let keys = [
+                    "exemplar",
+                    "path",
+                    "resolution",
+                    "seed",
+                    "iterations",
+                    "levels",
+                    "scale",
+                    "color_space",
+                ];
+                only(ctx, t, &table, "volume", &set, &keys)?;
+                let scale = tt.scale.unwrap_or(1.0);
+                if !(scale > 0.0 && scale.is_finite()) {
+                    return Err(ctx.at(t, format!("{table}: scale must be positive")));
+                }
+                use super::volume_texture::VolumeSource;
+                let source = match (tt.exemplar.as_deref(), tt.path.as_deref()) {
+                    (Some(e), None) => {
+                        let sides = weft_synth::solid::SIDES;
+                        let size = match tt.resolution.as_deref() {
+                            None => [64, 64, 64],
+                            Some(&[x, y, z])
+                                if [x, y, z].iter().all(|&v| sides.contains(&(v as usize))) =>
+                            {
+                                [x as usize, y as usize, z as usize]
+                            }
+                            Some(_) => {
+                                return Err(ctx.at(
+                                    t,
+                                    format!(
+                                        "{table}: resolution is [x, y, z], each in {}..={}",
+                                        sides.start(),
+                                        sides.end()
+                                    ),
+                                ))
+                            }
+                        };
+                        let d = weft_synth::solid::Solid::default();
+                        VolumeSource::Exemplar {
+                            path: ctx.resolve(e),
+                            size,
+                            seed: tt.seed.unwrap_or(0),
+                            solid: weft_synth::solid::Solid {
+                                iterations: tt.iterations.map_or(d.iterations, |v| v as usize),
+                                levels: tt.levels.map_or(d.levels, |v| v as usize),
+                            },
+                        }
+                    }
+                    (None, Some(p)) => {
+                        let keys = ["path", "scale", "color_space"];
+                        only(ctx, t, &table, "volume (from a file)", &set, &keys)?;
+                        VolumeSource::File(ctx.resolve(p))
+                    }
+                    _ => {
+                        return Err(ctx.at(
+                            t,
+                            format!("{table}: a volume needs `exemplar` (to synthesize) or `path` (a .wvol), not both"),
+                        ))
+                    }
+                };
+                let cache = super::synth_texture::cache_dir(&ctx.dir);
+                let v = super::volume_texture::volume(&source, tt.color_space, &cache, &table)
+                    .map_err(here)?;
+                texture_index.insert(name.clone(), Spectrum::Solid(d.solids.len()));
+                d.solids
+                    .push(super::synth_texture::SolidTexture::volume(v, scale));
+                continue;
+            }
             "levels" => {
                 only(ctx, t, &table, "levels", &set, &["size"])?;
                 let size = tt.size.unwrap_or(1024);
@@ -208,7 +281,7 @@ pub(super) fn textures(
             k => {
                 return Err(ctx.at(
                     t,
-                    format!("{table}: unknown texture type `{k}`, expected image, levels, synth or procedural"),
+                    format!("{table}: unknown texture type `{k}`, expected image, levels, synth, procedural or volume"),
                 ));
             }
         };

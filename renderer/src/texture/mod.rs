@@ -18,6 +18,7 @@ pub mod ripmap;
 pub mod stats;
 pub mod stochastic;
 pub mod trilinear;
+pub mod volume;
 pub mod wrap;
 
 #[cfg(test)]

@@ -1,0 +1,108 @@
+//! Scene textures of type `volume`: a solid synthesized from a 2D exemplar when the scene loads
+//! (Kopf et al. 2007, weft-synth's `solid`; cached by content hash like `synth` textures), or a
+//! `.wvol` file, made into a [`VolumeTexture`] that the integrator samples at the hit point.
+
+use super::synth_texture::fnv1a;
+use crate::error::{Error, Result};
+use crate::texture::image::{srgb_to_linear, ColorSpace};
+use crate::texture::volume::VolumeTexture;
+use glam::Vec4;
+use std::path::PathBuf;
+use weft_synth::solid::Solid;
+use weft_synth::volume::Volume;
+use weft_synth::Options;
+
+/// Where a `volume` texture comes from.
+pub enum VolumeSource {
+    /// Synthesize from this exemplar at this size.
+    Exemplar {
+        /// The 2D exemplar.
+        path: PathBuf,
+        /// Voxels along x, y and z.
+        size: [usize; 3],
+        /// Seed.
+        seed: u64,
+        /// Solid synthesis parameters.
+        solid: Solid,
+    },
+    /// Read this `.wvol` file.
+    File(PathBuf),
+}
+
+/// Builds the volume texture; `cache` is the scene's cache folder, `table` names it in errors.
+pub fn volume(
+    source: &VolumeSource,
+    color_space: Option<ColorSpace>,
+    cache: &std::path::Path,
+    table: &str,
+) -> Result<VolumeTexture> {
+    let usage = |e: weft_synth::Error| Error::Usage(format!("{table}: {e}"));
+    let (vol, space) = match source {
+        VolumeSource::File(path) => (
+            Volume::load(path).map_err(usage)?,
+            color_space.unwrap_or(ColorSpace::Linear),
+        ),
+        VolumeSource::Exemplar {
+            path,
+            size,
+            seed,
+            solid,
+        } => {
+            let bytes = std::fs::read(path)
+                .map_err(|e| Error::file(path, format!("{table}: cannot read exemplar: {e}")))?;
+            let float = path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("exr") || e.eq_ignore_ascii_case("hdr"));
+            let space = color_space.unwrap_or(if float {
+                ColorSpace::Linear
+            } else {
+                ColorSpace::Srgb
+            });
+            let params = format!("solid {solid:?} {size:?} {seed}");
+            let key = fnv1a(&[
+                &bytes,
+                params.as_bytes(),
+                env!("CARGO_PKG_VERSION").as_bytes(),
+            ]);
+            let cached = cache.join(format!("solid-{key:016x}.wvol"));
+            let vol = match Volume::load(&cached) {
+                Ok(v) => v,
+                Err(_) => {
+                    let ex = weft_synth::Image::load(path).map_err(usage)?;
+                    let o = Options {
+                        seed: *seed,
+                        tileable: true,
+                        progress: None,
+                    };
+                    let v = solid.synthesize(&[ex], *size, &o).map_err(usage)?;
+                    if std::fs::create_dir_all(cache).is_ok() {
+                        let _ = v.save(&cached);
+                    }
+                    v
+                }
+            };
+            (vol, space)
+        }
+    };
+    let dec = |v: f32| {
+        if space == ColorSpace::Srgb {
+            srgb_to_linear(v)
+        } else {
+            v
+        }
+    };
+    let texels = vol
+        .data
+        .chunks_exact(vol.channels)
+        .map(|p| match p.len() {
+            1 => Vec4::new(dec(p[0]), dec(p[0]), dec(p[0]), 1.0),
+            2 => Vec4::new(dec(p[0]), dec(p[0]), dec(p[0]), p[1]),
+            3 => Vec4::new(dec(p[0]), dec(p[1]), dec(p[2]), 1.0),
+            _ => Vec4::new(dec(p[0]), dec(p[1]), dec(p[2]), p[3]),
+        })
+        .collect();
+    Ok(VolumeTexture::new(
+        [vol.width, vol.height, vol.depth],
+        texels,
+    ))
+}
