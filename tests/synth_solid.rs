@@ -1,0 +1,262 @@
+//! Optimization-based and pixel synthesis, solid textures and volume textures from the command
+//! line and from scene files: byte-identical across thread counts, a solid's slices alike along
+//! its three axes and better than random tiling, synth-eval of a volume, volume textures that
+//! render (and are cached), and bad input refused with one line and exit code 2.
+
+mod common;
+
+use common::run_weft;
+use std::path::{Path, PathBuf};
+use weft_synth::volume::Volume;
+use weft_synth::{metrics, Image};
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn texture(name: &str) -> PathBuf {
+    Path::new(ROOT).join("scenes/textures").join(name)
+}
+
+fn weft(args: &[&str]) -> (i32, String, String) {
+    run_weft(args)
+}
+
+#[test]
+fn byte_identical_across_thread_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let ex = texture("pebbles_color.png");
+    let e = ex.to_str().unwrap();
+    let runs: [(&[&str], &str); 4] = [
+        (
+            &["synth", "optimize", e, "--size", "96x80", "--levels", "2"],
+            "png",
+        ),
+        (&["synth", "pixel", e, "--size", "96x80"], "png"),
+        (
+            &["synth", "pixel", e, "--size", "24x20", "--order", "grow"],
+            "png",
+        ),
+        (
+            &["synth", "solid", e, "--size", "32x32x32", "--levels", "1"],
+            "wvol",
+        ),
+    ];
+    for (k, (args, ext)) in runs.iter().enumerate() {
+        let outs: Vec<Vec<u8>> = ["1", "2"]
+            .iter()
+            .map(|t| {
+                let out = dir.path().join(format!("{k}_{t}.{ext}"));
+                let mut a = args.to_vec();
+                a.extend_from_slice(&["-o", out.to_str().unwrap(), "--threads", t, "-q"]);
+                a.extend_from_slice(&["--seed", "6"]);
+                let (code, _, err) = weft(&a);
+                assert_eq!(code, 0, "{args:?}: {err}");
+                std::fs::read(out).unwrap()
+            })
+            .collect();
+        assert!(outs[0] == outs[1], "{args:?} differs across threads");
+    }
+}
+
+/// Recorded: a solid's per-axis slice p99 coherences lie within this ratio of each other
+/// (measured 0.0570–0.0584 on the pebbles at 64³, seed 2: 1.02), and below random 32-pixel
+/// tiling's by this factor (random tiling of the pebbles scores 0.113 at 192² in
+/// tests/synth_margins.rs).
+const AXIS_SPREAD: f64 = 1.15;
+const SOLID_VS_RANDOM: f64 = 0.75;
+
+#[test]
+fn a_solid_is_alike_along_its_three_axes() {
+    let dir = tempfile::tempdir().unwrap();
+    let ex = texture("pebbles_color.png");
+    let out = dir.path().join("p.wvol");
+    let (code, _, err) = weft(&[
+        "synth",
+        "solid",
+        ex.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "64x64x64",
+        "--seed",
+        "2",
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, json, err) = weft(&[
+        "synth-eval",
+        ex.to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let p99: Vec<f64> = ["x", "y", "z"]
+        .iter()
+        .map(|a| v[a]["coherence"]["p99"].as_f64().unwrap())
+        .collect();
+    let (lo, hi) = (
+        p99.iter().cloned().fold(f64::INFINITY, f64::min),
+        p99.iter().cloned().fold(0.0, f64::max),
+    );
+    assert!(hi / lo <= AXIS_SPREAD, "per-axis p99 {p99:?}");
+    // Against random non-overlapping 32-pixel tiling of the exemplar, at a slice's size.
+    let e = Image::load(&ex).unwrap();
+    let mut random = Image::new(64, 64, 3);
+    let mut s = 17u32;
+    for by in (0..64).step_by(32) {
+        for bx in (0..64).step_by(32) {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let (sx, sy) = ((s >> 8) as usize % 128, (s >> 16) as usize % 128);
+            for j in 0..32 {
+                for i in 0..32 {
+                    random
+                        .pixel_mut(bx + i, by + j)
+                        .copy_from_slice(e.pixel(sx + i, sy + j));
+                }
+            }
+        }
+    }
+    let r = metrics::evaluate(&e, &random, None).coherence.p99;
+    assert!(hi <= SOLID_VS_RANDOM * r, "solid p99 {hi} vs random {r}");
+    // The volume file is what the format says.
+    let vol = Volume::load(&out).unwrap();
+    assert_eq!(
+        (vol.width, vol.height, vol.depth, vol.channels),
+        (64, 64, 64, 3)
+    );
+}
+
+#[test]
+fn volume_textures_in_scenes() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("textures")).unwrap();
+    for t in ["pebbles_color.png", "bricks_color.png"] {
+        std::fs::copy(texture(t), dir.path().join("textures").join(t)).unwrap();
+    }
+    let scene = dir.path().join("volume.toml");
+    let text = std::fs::read_to_string(Path::new(ROOT).join("scenes/volume.toml"))
+        .unwrap()
+        .replace("[64, 64, 64]", "[32, 32, 32]");
+    std::fs::write(&scene, &text).unwrap();
+    let render = |out: &str| {
+        let o = dir.path().join(out);
+        let (code, _, err) = weft(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            o.to_str().unwrap(),
+            "--spp",
+            "4",
+            "-q",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        std::fs::read(o).unwrap()
+    };
+    let first = render("a.exr");
+    let cached = std::fs::read_dir(dir.path().join(".weft-cache"))
+        .unwrap()
+        .count();
+    assert_eq!(cached, 2, "both solids cached");
+    assert_eq!(render("b.exr"), first);
+    // A .wvol file as a volume texture renders too.
+    let wvol = std::fs::read_dir(dir.path().join(".weft-cache"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let from_file = text.replacen(
+        "exemplar = \"textures/pebbles_color.png\"\nresolution = [32, 32, 32]\nseed = 1",
+        &format!("path = \"{}\"", wvol.display()),
+        1,
+    );
+    assert_ne!(from_file, text);
+    std::fs::write(&scene, &from_file).unwrap();
+    render("c.exr");
+    let cases = [
+        (
+            text.replace("seed = 2\nscale", "seed = 2\ntile = 4\nscale"),
+            "`tile` does not apply",
+        ),
+        (
+            text.replacen("[32, 32, 32]", "[32, 32]", 1),
+            "resolution is [x, y, z]",
+        ),
+        (
+            text.replacen("[32, 32, 32]", "[32, 32, 8]", 1),
+            "resolution is [x, y, z]",
+        ),
+        (
+            from_file.replace(".wvol\"", ".wvol\"\nseed = 3"),
+            "`seed` does not apply",
+        ),
+        (
+            text.replacen("scale = 0.8", "scale = -1", 1),
+            "scale must be positive",
+        ),
+    ];
+    for (bad, what) in cases {
+        assert_ne!(bad, text, "{what}: the case did not change the scene");
+        std::fs::write(&scene, bad).unwrap();
+        let (code, _, err) = weft(&["render", scene.to_str().unwrap(), "-o", "/tmp/never.exr"]);
+        assert_eq!(code, 2, "{what}: {err}");
+        assert!(
+            err.contains(what) && err.lines().count() == 1,
+            "{what}: {err}"
+        );
+    }
+}
+
+#[test]
+fn bad_solid_and_pixel_arguments() {
+    let dir = tempfile::tempdir().unwrap();
+    let ex = texture("pebbles_color.png");
+    let e = ex.to_str().unwrap();
+    let corrupt = dir.path().join("bad.wvol");
+    std::fs::write(&corrupt, b"weft-volume 1\n4 4 4 3\nshort").unwrap();
+    let out = dir.path().join("o.wvol");
+    let o = out.to_str().unwrap();
+    let png = dir.path().join("o.png");
+    let p = png.to_str().unwrap();
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &["synth", "solid", e, "-o", o, "--size", "16x32x32"],
+            "sides 32 to 256",
+        ),
+        (
+            &["synth", "solid", e, "-o", p, "--size", "32x32x32"],
+            "written as .wvol",
+        ),
+        (
+            &[
+                "synth", "solid", e, "-o", o, "--size", "32x32x32", "--levels", "0",
+            ],
+            "levels",
+        ),
+        (
+            &["synth-eval", e, corrupt.to_str().unwrap()],
+            "bytes of voxels",
+        ),
+        (
+            &[
+                "synth", "pixel", e, "-o", p, "--size", "32x32", "--window", "4",
+            ],
+            "window 4",
+        ),
+        (
+            &[
+                "synth", "pixel", e, "-o", p, "--size", "32x32", "--order", "spiral",
+            ],
+            "spiral",
+        ),
+    ];
+    for (args, what) in cases {
+        let (code, _, err) = weft(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(what), "{args:?}: {err}");
+        assert!(
+            !out.exists() && !png.exists(),
+            "a failed run wrote its output"
+        );
+    }
+}
