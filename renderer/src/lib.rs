@@ -14,6 +14,7 @@ pub mod export;
 pub mod film;
 pub mod geometry;
 pub mod integrator;
+pub mod inverse_cli;
 pub mod light;
 pub mod metrics;
 pub mod output;

@@ -89,6 +89,32 @@ pub enum Method {
         /// Pyramid levels, coarse to fine (fewer if the exemplar would drop below 16 pixels).
         #[arg(long, default_value_t = 3)]
         levels: usize,
+        /// A control map: the exemplar stack's last maps are control channels (as many as this
+        /// image has), and the output's are held to this map — re-synthesis of a globally
+        /// varying texture (say, a compaction from `weft synth inverse`) under new control.
+        #[arg(long)]
+        control: Option<PathBuf>,
+    },
+    /// Inverse texture synthesis (Wei et al. 2008): a --size compaction that best summarises a
+    /// large input (forward coherence + inverse completeness, texture optimization's EM);
+    /// control channels stacked on the input are compacted with it.
+    Inverse {
+        /// Common options (EXEMPLAR is the large input; --size the compaction's).
+        #[command(flatten)]
+        common: Common,
+        /// EM iterations per level and neighbourhood size.
+        #[arg(long, default_value_t = 4)]
+        iterations: usize,
+        /// Pyramid levels, coarse to fine.
+        #[arg(long, default_value_t = 3)]
+        levels: usize,
+        /// Weight of the forward (coherence) term against the inverse (completeness) term.
+        #[arg(long, default_value_t = 1.0)]
+        alpha: f32,
+        /// Also compact at a quarter, half and three quarters of --size, and write the energy
+        /// against size (report.json, energy.svg, index.html) into this folder.
+        #[arg(long)]
+        report: Option<PathBuf>,
     },
     /// Pixel synthesis: Wei & Levoy 2000 (scan order, causal neighbourhoods, multiresolution,
     /// tree search, Ashikhmin's coherent candidates) or Efros & Leung 1999 (--order grow).
@@ -225,6 +251,7 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
         | Method::Transfer { common, .. }
         | Method::Optimize { common, .. }
         | Method::Pixel { common, .. }
+        | Method::Inverse { common, .. }
         | Method::TileBlend { common, .. } => common,
     };
     let method: Box<dyn Synthesizer> = match m {
@@ -279,10 +306,27 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
             coherence: *coherence,
         }),
         Method::Optimize {
-            iterations, levels, ..
+            iterations,
+            levels,
+            control,
+            ..
         } => Box::new(weft_synth::optimize::Optimize {
             iterations: *iterations,
             levels: *levels,
+            control: match control {
+                Some(p) => Some(Image::load(p).map_err(synth_error)?),
+                None => None,
+            },
+        }),
+        Method::Inverse {
+            iterations,
+            levels,
+            alpha,
+            ..
+        } => Box::new(weft_synth::inverse::Inverse {
+            iterations: *iterations,
+            levels: *levels,
+            alpha: *alpha,
         }),
         Method::TileBlend {
             tile, sharpness, ..
@@ -326,6 +370,21 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
             .save(&stack_output(&common.output, k), common.sixteen_bit)
             .map_err(synth_error)?;
         from += n;
+    }
+    if let Method::Inverse {
+        iterations,
+        levels,
+        alpha,
+        report: Some(dir),
+        ..
+    } = m
+    {
+        let inv = weft_synth::inverse::Inverse {
+            iterations: *iterations,
+            levels: *levels,
+            alpha: *alpha,
+        };
+        pool.install(|| crate::inverse_cli::report(&inv, &ex, common.size, &opts, dir))?;
     }
     if !common.quiet {
         eprintln!(

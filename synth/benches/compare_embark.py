@@ -7,8 +7,9 @@ histogram and spectrum distances).
 Exemplars: scenes/textures/bricks_color.png and pebbles_color.png (160²), and 160² centre crops
 of scikit-image's brick, grass and gravel (512²). Output 512². weft: `weft synth quilt --patch
 40` (overlap 40/6); Embark: `texture-synthesis generate` with its defaults. Both use both cores.
-`weft synth tile-blend` (default tile) and `weft synth graphcut` (sub-patch and entire-patch
-placement, default patch and refinement) run on the same exemplars, timed once.
+`weft synth tile-blend` (default tile), `weft synth graphcut` (sub-patch and entire-patch
+placement, default patch and refinement), `weft synth optimize` and `weft synth pixel` (their
+defaults) run on the same exemplars, timed once.
 Also the timing goal of a 328² quilt from a 239² exemplar (brick) with block 48 and overlap 8.
 
 Usage: python3 synth/benches/compare_embark.py [--embark PATH] [--json OUT]
@@ -78,16 +79,22 @@ def main():
             tg = timed([WEFT, "synth", "graphcut", ex, "-o", og, "--size", "512x512", "--placement", placement,
                         "--seed", "1", "-q"], runs=1)
             graphcut[placement] = {"s": tg, "metrics": evaluate(ex, og)}
+        others = {}
+        for method in ["optimize", "pixel"]:
+            om = os.path.join(tmp, f"{name}_{method}.png")
+            tm = timed([WEFT, "synth", method, ex, "-o", om, "--size", "512x512", "--seed", "1", "-q"], runs=1)
+            others[method] = {"s": tm, "metrics": evaluate(ex, om)}
         row = {"exemplar": name, "weft_s": tw, "embark_s": te, "speedup": te / tw, "weft": mw, "embark": me,
-               "tile_blend_s": tt, "tile_blend": mt, "graphcut": graphcut}
+               "tile_blend_s": tt, "tile_blend": mt, "graphcut": graphcut, "others": others}
         rows.append(row)
         print(f"{name:<14} {tw:>7.3f} {te:>9.2f} {te / tw:>6.1f} | {mw['coherence']['p99']:>12.4f} {me['coherence']['p99']:>7.4f} | "
               f"{mw['completeness']['p99']:>14.4f} {me['completeness']['p99']:>7.4f} | {100 * mw['exact_copy_fraction']:>10.1f}% {100 * me['exact_copy_fraction']:>6.1f}% | "
               f"tile-blend {tt:.3f} s, coh p99 {mt['coherence']['p99']:.4f}, compl p99 {mt['completeness']['p99']:.4f}",
               flush=True)
-        for placement, g in graphcut.items():
+        for placement, g in list(graphcut.items()) + list(others.items()):
             m = g["metrics"]
-            print(f"{'':<14} graphcut {placement:<9} {g['s']:>6.2f} s ({te / g['s']:.1f}x Embark's speed) | coh p99 "
+            label = placement if placement in others else "graphcut " + placement
+            print(f"{'':<14} {label:<18} {g['s']:>6.2f} s ({te / g['s']:.1f}x Embark's speed) | coh p99 "
                   f"{m['coherence']['p99']:.4f} | compl p99 {m['completeness']['p99']:.4f} | copies "
                   f"{100 * m['exact_copy_fraction']:.1f}%", flush=True)
     ex239 = os.path.join(tmp, "brick_239.png")

@@ -11,6 +11,7 @@ pub mod error;
 pub mod fft;
 pub mod graphcut;
 pub mod image;
+pub mod inverse;
 pub mod maxflow;
 pub mod method;
 pub mod metrics;

@@ -20,12 +20,16 @@ use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 
 /// Texture optimization's parameters.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Optimize {
     /// EM iterations per level and neighbourhood size.
     pub iterations: usize,
     /// Pyramid levels, coarse to fine.
     pub levels: usize,
+    /// A control map: the exemplar's last `control.channels` channels are control channels,
+    /// and the output's are held to this map (resampled to each level) instead of being
+    /// synthesized — a globally varying texture re-synthesized under the user's control.
+    pub control: Option<Image>,
 }
 
 impl Default for Optimize {
@@ -33,7 +37,17 @@ impl Default for Optimize {
         Optimize {
             iterations: 4,
             levels: 3,
+            control: None,
         }
+    }
+}
+
+/// Overwrites the last channels of `out` with `control` resampled to its size.
+fn impose(out: &mut Image, control: &Image) {
+    let c = control.resized(out.width, out.height);
+    let (ch, k) = (out.channels, control.channels);
+    for (o, v) in out.data.chunks_exact_mut(ch).zip(c.data.chunks_exact(k)) {
+        o[ch - k..].copy_from_slice(v);
     }
 }
 
@@ -44,7 +58,7 @@ pub(crate) const ROBUST: f64 = 0.8;
 
 /// The neighbourhood of `img` with top-left (x, y), `n` pixels wide, sampled every n / 8
 /// pixels (wrapping on a torus, else clamped).
-fn neighbourhood(img: &Image, x: usize, y: usize, n: usize, torus: bool) -> Vec<f32> {
+pub(crate) fn neighbourhood(img: &Image, x: usize, y: usize, n: usize, torus: bool) -> Vec<f32> {
     let s = n / SAMPLES;
     let mut v = Vec::with_capacity(SAMPLES * SAMPLES * img.channels);
     for j in 0..SAMPLES {
@@ -62,7 +76,7 @@ fn neighbourhood(img: &Image, x: usize, y: usize, n: usize, torus: bool) -> Vec<
 }
 
 /// Neighbourhood origins along an axis of `len` pixels: every `step`, plus the last that fits.
-fn origins(len: usize, n: usize, step: usize, torus: bool) -> Vec<usize> {
+pub(crate) fn origins(len: usize, n: usize, step: usize, torus: bool) -> Vec<usize> {
     if torus {
         return (0..len).step_by(step).collect();
     }
@@ -168,6 +182,9 @@ impl Optimize {
             }
         }
         match_histograms(&mut next, level.ex);
+        if let Some(c) = &self.control {
+            impose(&mut next, c);
+        }
         next
     }
 }
@@ -196,6 +213,14 @@ impl Synthesizer for Optimize {
                 s = 2 * SAMPLES
             )));
         }
+        if let Some(c) = &self.control {
+            if c.channels >= ex.channels {
+                return Err(Error::Param(format!(
+                    "a {}-channel control map needs an exemplar with more channels than it (has {})",
+                    c.channels, ex.channels
+                )));
+            }
+        }
         if w < SAMPLES || h < SAMPLES {
             return Err(Error::Param(format!(
                 "output {w}x{h}: optimize needs at least {SAMPLES}x{SAMPLES}"
@@ -223,6 +248,9 @@ impl Synthesizer for Optimize {
             );
             p.copy_from_slice(coarsest.pixel(x, y));
         }
+        if let Some(c) = &self.control {
+            impose(&mut out, c);
+        }
         let plan: Vec<(usize, usize)> = (0..exs.len())
             .rev()
             .flat_map(|l| {
@@ -239,6 +267,9 @@ impl Synthesizer for Optimize {
         for (l, n) in plan {
             if l != current {
                 out = out.resized(sizes[l].0, sizes[l].1);
+                if let Some(c) = &self.control {
+                    impose(&mut out, c);
+                }
                 current = l;
             }
             let level = Level::new(&exs[l], n);

@@ -167,8 +167,10 @@ pub fn method(
             let t = weft_synth::optimize::Optimize {
                 iterations: keys.iterations.unwrap_or(d.iterations),
                 levels: keys.levels.unwrap_or(d.levels),
+                control: None,
             };
-            (Box::new(t), format!("{t:?}"))
+            let params = format!("optimize {} {}", t.iterations, t.levels);
+            (Box::new(t), params)
         }
         "pixel" => {
             let mut t = weft_synth::pixel::Pixel::default();
