@@ -260,3 +260,51 @@ fn bad_solid_and_pixel_arguments() {
         );
     }
 }
+
+#[test]
+fn solids_move_with_their_objects() {
+    // scenes/solid.toml with everything (camera, sphere, floor) moved 5 m along x renders the
+    // same image: solid textures are evaluated in each shape's own coordinates.
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(Path::new(ROOT).join("scenes/solid.toml")).unwrap();
+    let moved = text
+        .replace("eye = [0.0, 1.0, 3.5]", "eye = [5.0, 1.0, 3.5]")
+        .replace("target = [0.0, 0.5, 0.0]", "target = [5.0, 0.5, 0.0]")
+        .replace("center = [0.0, 0.6, 0.0]", "center = [5.0, 0.6, 0.0]")
+        .replace("scale = 20 }", "scale = 20, translate = [5.0, 0.0, 0.0] }");
+    assert_eq!(moved.matches("5.0").count(), 4, "every edit applied");
+    let render = |name: &str, scene: &str| {
+        let s = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&s, scene).unwrap();
+        let o = dir.path().join(format!("{name}.exr"));
+        let (code, _, err) = weft(&[
+            "render",
+            s.to_str().unwrap(),
+            "-o",
+            o.to_str().unwrap(),
+            "--spp",
+            "4",
+            "-q",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let img = exr::prelude::read_first_rgba_layer_from_file(
+            &o,
+            |r, _| vec![0.0f32; r.width() * r.height() * 3],
+            |px: &mut Vec<f32>, p, (r, g, b, _): (f32, f32, f32, f32)| {
+                let i = (p.y() * 192 + p.x()) * 3;
+                px[i..i + 3].copy_from_slice(&[r, g, b]);
+            },
+        )
+        .unwrap();
+        img.layer_data.channel_data.pixels
+    };
+    let (a, b) = (render("here", &text), render("there", &moved));
+    let mean = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).sum::<f32>() / a.len() as f32;
+    let level = a.iter().sum::<f32>() / a.len() as f32;
+    // Float rounding of the moved rays only: under world-space evaluation the marble and the
+    // wood would show other parts of their solids.
+    assert!(
+        mean < 0.002 * level,
+        "mean |difference| {mean} at level {level}"
+    );
+}

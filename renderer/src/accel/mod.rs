@@ -225,12 +225,14 @@ mod tests {
             radius: 1.0,
             material: 0,
             emission: None,
+            world_to_object: glam::Mat4::from_translation(-(Vec3::new(0.0, 0.0, -5.0))),
         });
         d.spheres.push(Sphere {
             center: Vec3::new(50.0, 0.0, -5.0),
             radius: 1.0,
             material: 0,
             emission: None,
+            world_to_object: glam::Mat4::from_translation(-(Vec3::new(50.0, 0.0, -5.0))),
         });
         d.build().unwrap()
     }

@@ -164,6 +164,7 @@ mod tests {
             radius: 1.0,
             material: 0,
             emission: None,
+            world_to_object: glam::Mat4::from_translation(-(Vec3::ZERO)),
         });
         d.build().unwrap()
     }

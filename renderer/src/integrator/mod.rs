@@ -143,10 +143,20 @@ pub fn surface_albedo(
         Material::Diffuse {
             albedo: Spectrum::Solid(i),
         } => {
-            // The footprint in world units: the uv differentials through ∂p/∂u and ∂p/∂v.
+            // The footprint in world units: the uv differentials through ∂p/∂u and ∂p/∂v;
+            // then both it and the point in the shape's own coordinates, so the solid moves
+            // with the object.
             let dx = si.dpdu * fp.duv_dx.x + si.dpdv * fp.duv_dx.y;
             let dy = si.dpdu * fp.duv_dy.x + si.dpdv * fp.duv_dy.y;
-            scene.solids[i].eval(si.p, dx.length().max(dy.length()))
+            let m = match si.shape {
+                crate::scene::ShapeRef::Mesh(k) => scene.meshes[k].world_to_object,
+                crate::scene::ShapeRef::Sphere(k) => scene.spheres[k].world_to_object,
+            };
+            let width = m
+                .transform_vector3(dx)
+                .length()
+                .max(m.transform_vector3(dy).length());
+            scene.solids[i].eval(m.transform_point3(si.p), width)
         }
         Material::Diffuse { albedo } => eval_spectrum(scene, albedo, fp, u, c),
         Material::Mirror { reflectance } => reflectance,

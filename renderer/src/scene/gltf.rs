@@ -247,6 +247,7 @@ pub fn load_into(
                     .collect(),
                 material: material.unwrap_or(mat_index),
                 emission,
+                world_to_object: glam::Mat4::IDENTITY,
             });
         }
     }

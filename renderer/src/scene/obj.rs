@@ -118,6 +118,7 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
             indices,
             material: mat,
             emission,
+            world_to_object: glam::Mat4::IDENTITY,
         });
     }
     if d.meshes.is_empty() {

@@ -1,7 +1,7 @@
 //! World-space geometry: triangle meshes and analytic spheres, each with a material and an
 //! optional area emission.
 
-use glam::{Vec2, Vec3};
+use glam::{Mat4, Vec2, Vec3};
 
 /// A triangle mesh in world space; winding is counter-clockwise seen from the front.
 #[derive(Clone, Debug, Default)]
@@ -20,6 +20,10 @@ pub struct Mesh {
     pub material: usize,
     /// Radiance emitted from the front side (counter-clockwise normal), if an area light.
     pub emission: Option<Vec3>,
+    /// From world space back to the mesh's own (its file's, or the unit quad's) coordinates,
+    /// undoing the scene's transform: solid textures are evaluated there, so they move with
+    /// the object.
+    pub world_to_object: Mat4,
 }
 
 impl Mesh {
@@ -52,6 +56,9 @@ pub struct Sphere {
     pub material: usize,
     /// Radiance emitted outwards, if an area light.
     pub emission: Option<Vec3>,
+    /// From world space to the sphere's own coordinates (centre at the origin, before the
+    /// scene's transform), where solid textures are evaluated.
+    pub world_to_object: Mat4,
 }
 
 /// A shape of either kind, addressed by index within its list.
@@ -84,5 +91,6 @@ pub fn unit_quad(material: usize, emission: Option<Vec3>, name: String) -> Mesh 
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material,
         emission,
+        world_to_object: Mat4::IDENTITY,
     }
 }

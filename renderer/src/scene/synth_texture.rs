@@ -276,7 +276,7 @@ pub fn procedural(p: &Procedural, resolution: (usize, usize), table: &str) -> Re
     Ok(to_texture(&img, ColorSpace::Linear))
 }
 
-/// A solid (3D) texture, evaluated at the world-space hit point × `scale`: a procedure, whose
+/// A solid (3D) texture, evaluated at the hit point in the shape's own coordinates × `scale`: a procedure, whose
 /// octaves a footprint could not resolve are left out (faded, not cut), or a volume (a solid
 /// synthesized from an exemplar, or read from a .wvol file) filtered over its 3D mip pyramid —
 /// either way distant or grazing surfaces do not alias.
@@ -296,7 +296,7 @@ enum SolidKind {
 }
 
 impl SolidTexture {
-    /// The texture of `p` at world point × `scale`.
+    /// The texture of `p` at object point × `scale`.
     pub fn new(p: Procedural, scale: f32) -> Self {
         SolidTexture {
             kind: SolidKind::Procedural {
@@ -307,7 +307,7 @@ impl SolidTexture {
         }
     }
 
-    /// The volume `v`, one period per 1 / `scale` world units.
+    /// The volume `v`, one period per 1 / `scale` object units.
     pub fn volume(v: crate::texture::volume::VolumeTexture, scale: f32) -> Self {
         SolidTexture {
             kind: SolidKind::Volume(Box::new(v)),
@@ -315,7 +315,7 @@ impl SolidTexture {
         }
     }
 
-    /// Albedo at world point `p` for a footprint `width` world units wide.
+    /// Albedo at object point `p` for a footprint `width` object units wide.
     pub fn eval(&self, p: glam::Vec3, width: f32) -> glam::Vec3 {
         match &self.kind {
             SolidKind::Procedural { procedural, perlin } => {

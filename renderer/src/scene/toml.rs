@@ -366,6 +366,7 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
                     radius: radius * scale.x.abs(),
                     material,
                     emission,
+                    world_to_object: Mat4::from_translation(-center) * xf.inverse(),
                 });
             }
             "obj" | "gltf" => {

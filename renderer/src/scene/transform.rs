@@ -77,6 +77,7 @@ impl TransformSpec {
 /// Applies `m` to a mesh's positions and normals in place. Winding is kept, so a mirroring
 /// transform flips the front side, exactly as in Mitsuba.
 pub fn transform_mesh(mesh: &mut super::Mesh, m: &Mat4) {
+    mesh.world_to_object *= m.inverse();
     for p in &mut mesh.positions {
         *p = m.transform_point3(*p);
     }
