@@ -78,6 +78,30 @@ fn a_compaction_is_more_complete_than_a_crop() {
         mz.completeness.p99,
         mc.completeness.p99
     );
+    // Its own coherence beats random non-overlapping 32-pixel tiling of the input (recorded:
+    // at most 0.8 of it).
+    let mut random = Image::new(96, 96, 3);
+    let mut s = 5u32;
+    for by in (0..96).step_by(32) {
+        for bx in (0..96).step_by(32) {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let (sx, sy) = ((s >> 8) as usize % 448, (s >> 20) as usize % 128);
+            for j in 0..32 {
+                for i in 0..32 {
+                    random
+                        .pixel_mut(bx + i, by + j)
+                        .copy_from_slice(x.pixel(sx + i, sy + j));
+                }
+            }
+        }
+    }
+    let mr = metrics::evaluate(&x, &random, None);
+    assert!(
+        mz.coherence.p99 <= 0.8 * mr.coherence.p99,
+        "coherence p99: compaction {} vs random tiling {}",
+        mz.coherence.p99,
+        mr.coherence.p99
+    );
     // The report: four sizes, the inverse energy falling as the compaction grows.
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(report.join("report.json")).unwrap())
@@ -145,4 +169,49 @@ fn control_channels_compact_and_steer_optimize() {
     };
     let (top, bottom) = (redness(4, 40), redness(56, 92));
     assert!(bottom > top + 0.1, "redness top {top} bottom {bottom}");
+}
+
+#[test]
+fn inverse_is_byte_identical_across_threads_and_refuses_bad_sizes() {
+    let dir = tempfile::tempdir().unwrap();
+    let (input, _) = two_textures(dir.path());
+    let i = input.to_str().unwrap();
+    let outs: Vec<Vec<u8>> = ["1", "2"]
+        .iter()
+        .map(|t| {
+            let o = dir.path().join(format!("z{t}.png"));
+            let (code, _, err) = run_weft(&[
+                "synth",
+                "inverse",
+                i,
+                "-o",
+                o.to_str().unwrap(),
+                "--size",
+                "48x48",
+                "--levels",
+                "2",
+                "--threads",
+                t,
+                "-q",
+            ]);
+            assert_eq!(code, 0, "{err}");
+            std::fs::read(o).unwrap()
+        })
+        .collect();
+    assert!(outs[0] == outs[1], "inverse differs across threads");
+    let o = dir.path().join("big.png");
+    for (size, what) in [("512x64", "must not be larger"), ("8x8", "too small")] {
+        let (code, _, err) = run_weft(&[
+            "synth",
+            "inverse",
+            i,
+            "-o",
+            o.to_str().unwrap(),
+            "--size",
+            size,
+            "-q",
+        ]);
+        assert_eq!(code, 2, "{size}: {err}");
+        assert!(err.contains(what) && !o.exists(), "{size}: {err}");
+    }
 }

@@ -35,10 +35,10 @@ fn margins(method: &str, exemplar: &str) -> (f64, f64) {
         ("tile-blend", _) => (0.97, 0.6),
         // Worst: coherence 0.86 (bricks_color), seam 0.44 (grass).
         ("transfer", _) => (0.9, 0.6),
-        // Worst: coherence 0.69 (grass), seam 0.44 (grass).
+        // Worst: coherence 0.71 (grass), seam 0.47 (grass).
         ("optimize", _) => (0.8, 0.6),
-        // Worst: coherence 0.89 (grass), seam 0.50 (grass).
-        ("pixel", _) => (0.93, 0.6),
+        // Worst: coherence 0.94 (grass), seam 0.51 (grass).
+        ("pixel", _) => (0.97, 0.6),
         (m, _) => panic!("no margin for {m}"),
     }
 }

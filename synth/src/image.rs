@@ -144,6 +144,43 @@ impl Image {
         out
     }
 
+    /// The next level of a Gaussian pyramid: blurred by the binomial 5-tap kernel
+    /// [1 4 6 4 1] / 16 along each axis (edges clamped), then every second pixel kept.
+    pub fn gaussian_half(&self) -> Image {
+        const K: [f32; 5] = [1.0 / 16.0, 4.0 / 16.0, 6.0 / 16.0, 4.0 / 16.0, 1.0 / 16.0];
+        let (w, h, ch) = (self.width, self.height, self.channels);
+        let blur = |src: &Image, horizontal: bool| {
+            let mut out = Image::new(w, h, ch);
+            for y in 0..h {
+                for x in 0..w {
+                    for (t, &k) in K.iter().enumerate() {
+                        let d = t as i64 - 2;
+                        let (sx, sy) = if horizontal {
+                            ((x as i64 + d).clamp(0, w as i64 - 1) as usize, y)
+                        } else {
+                            (x, (y as i64 + d).clamp(0, h as i64 - 1) as usize)
+                        };
+                        let i = out.index(x, y);
+                        let j = src.index(sx, sy);
+                        for c in 0..ch {
+                            out.data[i + c] += k * src.data[j + c];
+                        }
+                    }
+                }
+            }
+            out
+        };
+        let b = blur(&blur(self, true), false);
+        let (hw, hh) = ((w / 2).max(1), (h / 2).max(1));
+        let mut out = Image::new(hw, hh, ch);
+        for y in 0..hh {
+            for x in 0..hw {
+                out.pixel_mut(x, y).copy_from_slice(b.pixel(2 * x, 2 * y));
+            }
+        }
+        out
+    }
+
     /// Luminance per pixel: Rec. 709 weights of the first three channels, or the first
     /// channel of a grey image.
     pub fn luminance(&self) -> Vec<f32> {
@@ -361,5 +398,17 @@ mod tests {
             .data
             .iter()
             .all(|&v| (v - 0.25).abs() < 1e-6));
+    }
+
+    #[test]
+    fn gaussian_half_keeps_constants_and_removes_the_finest_checker() {
+        let mut img = Image::new(8, 6, 1);
+        for (i, v) in img.data.iter_mut().enumerate() {
+            *v = ((i % 8 + i / 8) % 2) as f32;
+        }
+        let h = img.gaussian_half();
+        assert_eq!((h.width, h.height), (4, 3));
+        // A one-pixel checker's samples blur to exactly ½ away from the edges.
+        assert!((h.pixel(1, 1)[0] - 0.5).abs() < 1e-6, "{:?}", h.data);
     }
 }

@@ -199,7 +199,7 @@ impl Synthesizer for Inverse {
             if zw / 2 < 2 * SAMPLES || zh / 2 < 2 * SAMPLES {
                 break;
             }
-            xs.push(x.resized(x.width / 2, x.height / 2));
+            xs.push(x.gaussian_half());
             sizes.push((zw / 2, zh / 2));
         }
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(o.seed);

@@ -3,7 +3,7 @@
 //! neighbourhood x_p, by EM: the E-step finds every z_p ([`crate::nearest`]: PCA + kd-tree,
 //! exact re-ranking), the M-step sets each pixel to the robust (IRLS, r = 0.8) weighted mean of
 //! the values the neighbourhoods covering it propose, with weights ‖x_p − z_p‖^(r − 2). Coarse to
-//! fine: a Gaussian-style pyramid of `levels` (each half the size, box-filtered), and at each
+//! fine: a Gaussian pyramid of `levels` (each level blurred by [1 4 6 4 1] / 16 and halved), and at each
 //! level neighbourhoods of 32, 16 then 8 pixels (those that fit), spaced a quarter
 //! neighbourhood apart, each sampled on an 8 × 8 grid (stride n / 8) so that the search works
 //! in 8·8·channels dimensions at every size. After each M-step the output's per-channel
@@ -234,7 +234,7 @@ impl Synthesizer for Optimize {
             if e.width / 2 < 2 * SAMPLES || e.height / 2 < 2 * SAMPLES || ow / 2 < SAMPLES {
                 break;
             }
-            exs.push(e.resized(e.width / 2, e.height / 2));
+            exs.push(e.gaussian_half());
             sizes.push((ow.div_ceil(2), oh.div_ceil(2)));
         }
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(o.seed);

@@ -153,7 +153,7 @@ impl Pixel {
             if e.width / 2 < 2 * self.window || e.height / 2 < 2 * self.window || ow < 4 || oh < 4 {
                 break;
             }
-            exs.push(e.resized(e.width / 2, e.height / 2));
+            exs.push(e.gaussian_half());
             sizes.push((ow.div_ceil(2), oh.div_ceil(2)));
         }
         let offsets = causal(self.window);

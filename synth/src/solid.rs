@@ -131,11 +131,7 @@ impl Solid {
             if small || s.iter().any(|&v| v / 2 < 2 * N) {
                 break;
             }
-            exs.push(
-                last.iter()
-                    .map(|e| e.resized(e.width / 2, e.height / 2))
-                    .collect(),
-            );
+            exs.push(last.iter().map(|e| e.gaussian_half()).collect());
             sizes.push(s.map(|v| v / 2));
         }
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(o.seed);
