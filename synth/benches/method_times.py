@@ -39,14 +39,14 @@ def main():
     rows = []
     sizes = [128, 256, 512]
     print(f"{'method':<28}" + "".join(f"{f'{n}² s':>10}{'p99':>8}" for n in sizes))
-    runs = [(" ".join(m), [WEFT, "synth", m[0], EX] + m[1:]) for m in METHODS]
+    runs = [(" ".join(os.path.basename(a) for a in m), [WEFT, "synth", m[0], EX] + m[1:]) for m in METHODS]
     if args.embark:
         runs.append(("Embark generate", None))
-    for name, cmd in runs:
+    for k, (name, cmd) in enumerate(runs):
         row = {"method": name}
-        line = f"{name:<28}"
+        line = f"{name[:27]:<28}"
         for n in sizes:
-            out = os.path.join(tmp, f"{name.replace(' ', '_')}_{n}.png")
+            out = os.path.join(tmp, f"method{k}_{n}.png")
             if cmd is None:
                 c = [args.embark, "--out", out, "--out-size", str(n), "--seed", "1", "--no-progress", "generate", EX]
             else:
