@@ -27,6 +27,24 @@ pub(super) fn fnv1a(parts: &[&[u8]]) -> u64 {
     h
 }
 
+/// What identifies this build of weft in cache keys: its version and its executable's size and
+/// modification time, so a rebuilt weft (whose methods may have changed) never reads what an
+/// older one cached.
+pub(super) fn build_id() -> String {
+    let exe = std::env::current_exe()
+        .and_then(|p| p.metadata())
+        .map(|m| {
+            let t = m
+                .modified()
+                .ok()
+                .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+                .map_or(0, |d| d.as_nanos());
+            format!("{} {t}", m.len())
+        })
+        .unwrap_or_default();
+    format!("{} {exe}", env!("CARGO_PKG_VERSION"))
+}
+
 /// A weft-synth image (values in the exemplar's encoding) as a linear texture image.
 fn to_texture(img: &weft_synth::Image, space: ColorSpace) -> Image {
     let dec = |v: f32| {
@@ -246,7 +264,7 @@ pub fn synthesized(spec: &SynthSpec, table: &str) -> Result<Image> {
     let key = fnv1a(&[
         &bytes,
         params.as_bytes(),
-        env!("CARGO_PKG_VERSION").as_bytes(),
+        build_id().as_bytes(),
     ]);
     let cached = spec.cache.join(format!("synth-{key:016x}.exr"));
     if let Ok(img) = weft_synth::Image::load(&cached) {

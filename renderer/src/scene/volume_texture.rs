@@ -62,7 +62,7 @@ pub fn volume(
             let key = fnv1a(&[
                 &bytes,
                 params.as_bytes(),
-                env!("CARGO_PKG_VERSION").as_bytes(),
+                super::synth_texture::build_id().as_bytes(),
             ]);
             let cached = cache.join(format!("solid-{key:016x}.wvol"));
             let vol = match Volume::load(&cached) {
