@@ -261,11 +261,7 @@ pub fn synthesized(spec: &SynthSpec, table: &str) -> Result<Image> {
         spec.seed,
         spec.tileable
     );
-    let key = fnv1a(&[
-        &bytes,
-        params.as_bytes(),
-        build_id().as_bytes(),
-    ]);
+    let key = fnv1a(&[&bytes, params.as_bytes(), build_id().as_bytes()]);
     let cached = spec.cache.join(format!("synth-{key:016x}.exr"));
     if let Ok(img) = weft_synth::Image::load(&cached) {
         return Ok(to_texture(&img, space));
