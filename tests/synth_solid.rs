@@ -175,7 +175,7 @@ fn volume_textures_in_scenes() {
     render("c.exr");
     let cases = [
         (
-            text.replace("seed = 2\nscale", "seed = 2\ntile = 4\nscale"),
+            text.replace("seed = 2\n", "seed = 2\ntile = 4\n"),
             "`tile` does not apply",
         ),
         (
