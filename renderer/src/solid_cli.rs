@@ -2,6 +2,7 @@
 //! volume half of `weft synth-eval`.
 
 use crate::error::Error;
+use crate::synth_cli::synth_error;
 use clap::Args;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -55,13 +56,6 @@ fn parse_size3(s: &str) -> Result<[usize; 3], String> {
             Ok([x, y, z])
         }
         _ => Err(bad()),
-    }
-}
-
-fn synth_error(e: weft_synth::Error) -> Error {
-    match e {
-        weft_synth::Error::File { file, msg } => Error::File { file, msg },
-        weft_synth::Error::Param(m) => Error::Usage(m),
     }
 }
 

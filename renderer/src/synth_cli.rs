@@ -216,7 +216,8 @@ fn parse_size(s: &str) -> Result<(usize, usize), String> {
     Ok((p(w).ok_or_else(bad)?, p(h).ok_or_else(bad)?))
 }
 
-fn synth_error(e: weft_synth::Error) -> Error {
+/// A weft-synth error as weft's own (file errors keep their file; the rest are usage errors).
+pub(crate) fn synth_error(e: weft_synth::Error) -> Error {
     match e {
         weft_synth::Error::File { file, msg } => Error::File { file, msg },
         weft_synth::Error::Param(m) => Error::Usage(m),

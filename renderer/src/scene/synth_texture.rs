@@ -45,8 +45,9 @@ pub(super) fn build_id() -> String {
     format!("{} {exe}", env!("CARGO_PKG_VERSION"))
 }
 
-/// A weft-synth image (values in the exemplar's encoding) as a linear texture image.
-fn to_texture(img: &weft_synth::Image, space: ColorSpace) -> Image {
+/// Interleaved values in `space` (1–4 or more channels: grey, grey + alpha, RGB, RGBA) as
+/// linear RGBA texels; shared by image and volume textures.
+pub(super) fn to_linear_rgba(data: &[f32], channels: usize, space: ColorSpace) -> Vec<Vec4> {
     let dec = |v: f32| {
         if space == ColorSpace::Srgb {
             srgb_to_linear(v)
@@ -54,17 +55,20 @@ fn to_texture(img: &weft_synth::Image, space: ColorSpace) -> Image {
             v
         }
     };
-    let c = img.channels;
-    let texels = img
-        .data
-        .chunks_exact(c)
-        .map(|p| match c {
+    data.chunks_exact(channels)
+        .map(|p| match channels {
             1 => Vec4::new(dec(p[0]), dec(p[0]), dec(p[0]), 1.0),
             2 => Vec4::new(dec(p[0]), dec(p[0]), dec(p[0]), p[1]),
             3 => Vec4::new(dec(p[0]), dec(p[1]), dec(p[2]), 1.0),
             _ => Vec4::new(dec(p[0]), dec(p[1]), dec(p[2]), p[3]),
         })
-        .collect();
+        .collect()
+}
+
+/// A weft-synth image (values in the exemplar's encoding) as a linear texture image.
+fn to_texture(img: &weft_synth::Image, space: ColorSpace) -> Image {
+    let c = img.channels;
+    let texels = to_linear_rgba(&img.data, c, space);
     Image {
         width: img.width,
         height: img.height,

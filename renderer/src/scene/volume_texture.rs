@@ -4,9 +4,8 @@
 
 use super::synth_texture::fnv1a;
 use crate::error::{Error, Result};
-use crate::texture::image::{srgb_to_linear, ColorSpace};
+use crate::texture::image::ColorSpace;
 use crate::texture::volume::VolumeTexture;
-use glam::Vec4;
 use std::path::PathBuf;
 use weft_synth::solid::Solid;
 use weft_synth::volume::Volume;
@@ -84,23 +83,7 @@ pub fn volume(
             (vol, space)
         }
     };
-    let dec = |v: f32| {
-        if space == ColorSpace::Srgb {
-            srgb_to_linear(v)
-        } else {
-            v
-        }
-    };
-    let texels = vol
-        .data
-        .chunks_exact(vol.channels)
-        .map(|p| match p.len() {
-            1 => Vec4::new(dec(p[0]), dec(p[0]), dec(p[0]), 1.0),
-            2 => Vec4::new(dec(p[0]), dec(p[0]), dec(p[0]), p[1]),
-            3 => Vec4::new(dec(p[0]), dec(p[1]), dec(p[2]), 1.0),
-            _ => Vec4::new(dec(p[0]), dec(p[1]), dec(p[2]), p[3]),
-        })
-        .collect();
+    let texels = super::synth_texture::to_linear_rgba(&vol.data, vol.channels, space);
     Ok(VolumeTexture::new(
         [vol.width, vol.height, vol.depth],
         texels,
