@@ -8,7 +8,8 @@
 //! read per lookup: deterministic, unlike wall time, and what the filters trade for quality.
 
 use std::path::{Path, PathBuf};
-use weft_render::evaluate::{load_for_evaluation, read_rgb_exr, render_frame, rgb};
+use weft_render::evaluate::{load_for_evaluation, render_frame, rgb};
+use weft_render::io::read_rgb_exr;
 use weft_render::metrics;
 use weft_render::texture::FilterKind;
 

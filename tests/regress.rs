@@ -8,7 +8,7 @@ mod common;
 
 use common::run_weft;
 use std::path::{Path, PathBuf};
-use weft_render::evaluate::read_rgb_exr;
+use weft_render::io::read_rgb_exr;
 use weft_render::metrics::welch::{same_renderer_mean_z, welch, WelchResult, MEAN_Z_LIMIT};
 use weft_render::regress::{self, manifest, Entry, Rendered};
 use weft_render::texture::FilterKind;
@@ -81,7 +81,7 @@ fn test(r: &Rendered, spp: u32, reference: &Reference) -> WelchResult {
 }
 
 fn render(scenes: &Path, e: &Entry, seed: u64) -> Rendered {
-    regress::render_entry(scenes, e, e.test_spp, seed, None, false).unwrap()
+    regress::render_entry(scenes, e, e.test_spp, seed, None, None).unwrap()
 }
 
 /// A brightness bias `b`: every mean × (1 + b), its variance × (1 + b)².

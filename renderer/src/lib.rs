@@ -2,28 +2,25 @@
 //! weft-render: an offline CPU ray tracer with a texture-sampling focus.
 //!
 //! Data flows one way: [`scene`] → [`accel`] → [`integrator`] → [`film`], driven by
-//! [`render`] and written by [`output`]. [`texture`] is self-contained.
+//! [`render`] and written by [`io`]. [`texture`] is self-contained.
 
 pub mod accel;
 pub mod bsdf;
 pub mod camera;
-pub mod cli;
 pub mod error;
 pub mod evaluate;
 pub mod export;
 pub mod film;
 pub mod geometry;
 pub mod integrator;
-pub mod inverse_cli;
+pub mod io;
 pub mod light;
 pub mod metrics;
-pub mod output;
+pub mod progress;
 pub mod regress;
 pub mod render;
 pub mod sampling;
 pub mod scene;
-pub mod solid_cli;
-pub mod synth_cli;
 pub mod texture;
 
 pub use error::{Error, Result};

@@ -5,10 +5,10 @@
 use crate::accel::Accel;
 use crate::film::{Aovs, FilmBlock};
 use crate::integrator::{self, Counters, RenderContext};
+use crate::progress::{self, Progress};
 use crate::sampling::Rng;
 use crate::scene::Scene;
 use glam::Vec2;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
@@ -18,30 +18,14 @@ const BAND_ROWS: usize = 4;
 const BANDS_PER_CHUNK: usize = 64;
 
 /// How to render.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct RenderOptions {
     /// Worker threads (`None`: one per core).
     pub threads: Option<usize>,
     /// Extra layers to record.
     pub aovs: Aovs,
-    /// Show a progress bar on stderr (only drawn when stderr is a terminal).
-    pub progress: bool,
-}
-
-/// weft's progress bar on stderr for `len` steps (hidden unless `show`), shared by every
-/// long-running command.
-pub fn progress_bar(show: bool, len: u64) -> ProgressBar {
-    if !show {
-        return ProgressBar::hidden();
-    }
-    let b = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
-    b.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {wide_bar} {percent}% eta {eta}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    b
+    /// Told the bands of rows finished, out of all bands, as the render proceeds.
+    pub progress: Option<Progress>,
 }
 
 /// Figures for the end-of-render summary line.
@@ -116,7 +100,8 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
         camera_spread: scene.camera.pixel_spread() * diff_scale,
     };
     let n_bands = h.div_ceil(BAND_ROWS);
-    let bar = progress_bar(opts.progress, n_bands as u64);
+    let done = std::sync::atomic::AtomicU64::new(0);
+    progress::report(&opts.progress, 0, n_bands as u64);
     let mut film = FilmBlock::new(0, h, w, channels);
     let mut totals = Counters::default();
     let mut invalid = 0u64;
@@ -177,7 +162,8 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                         }
                     }
                 }
-                bar.inc(1);
+                let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                progress::report(&opts.progress, d, n_bands as u64);
                 (block, c, bad)
             })
             .collect();
@@ -187,7 +173,6 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
             invalid += bad;
         }
     }
-    bar.finish_and_clear();
     let mut pixels = film.resolve();
     // var(mean) = (E[x²] − E[x]²) / (n − 1) for n samples per pixel (box filter), in f64.
     let n = spp as f64;

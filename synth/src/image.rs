@@ -277,18 +277,15 @@ impl Image {
             ("exr", _, _) => img,
             _ => return Err(bad("unknown output type: expected .png or .exr".into())),
         };
-        let tmp = path.with_extension(format!("tmp.{ext}"));
-        let written = if ext == "exr" {
-            write_exr(&out, &tmp)
-        } else {
-            out.save(&tmp).map_err(|e| e.to_string())
-        };
-        written
-            .and_then(|_| std::fs::rename(&tmp, path).map_err(|e| e.to_string()))
-            .map_err(|e| {
-                let _ = std::fs::remove_file(&tmp);
-                bad(format!("cannot write: {e}"))
-            })
+        crate::io::write_atomic(path, |tmp| {
+            if ext == "exr" {
+                write_exr(&out, tmp)
+            } else {
+                out.save_with_format(tmp, image::ImageFormat::Png)
+                    .map_err(|e| e.to_string())
+            }
+        })
+        .map_err(|e| bad(format!("cannot write: {e}")))
     }
 }
 

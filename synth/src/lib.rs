@@ -12,6 +12,7 @@ pub mod fft;
 pub mod graphcut;
 pub mod image;
 pub mod inverse;
+pub mod io;
 pub mod maxflow;
 pub mod method;
 pub mod metrics;

@@ -81,26 +81,23 @@ impl Volume {
             file: path.to_owned(),
             msg,
         };
-        let tmp = path.with_extension("tmp.wvol");
-        let write = || -> std::io::Result<()> {
-            let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-            writeln!(f, "{MAGIC}")?;
-            writeln!(
-                f,
-                "{} {} {} {}",
-                self.width, self.height, self.depth, self.channels
-            )?;
-            for v in &self.data {
-                f.write_all(&v.to_le_bytes())?;
-            }
-            f.flush()?;
-            drop(f);
-            std::fs::rename(&tmp, path)
-        };
-        write().map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            bad(format!("cannot write: {e}"))
+        crate::io::write_atomic(path, |tmp| {
+            let write = || -> std::io::Result<()> {
+                let mut f = std::io::BufWriter::new(std::fs::File::create(tmp)?);
+                writeln!(f, "{MAGIC}")?;
+                writeln!(
+                    f,
+                    "{} {} {} {}",
+                    self.width, self.height, self.depth, self.channels
+                )?;
+                for v in &self.data {
+                    f.write_all(&v.to_le_bytes())?;
+                }
+                f.flush()
+            };
+            write().map_err(|e| e.to_string())
         })
+        .map_err(|e| bad(format!("cannot write: {e}")))
     }
 
     /// Reads the `.wvol` format.

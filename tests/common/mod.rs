@@ -39,7 +39,7 @@ pub fn mean_rgb(out: &RenderOutput, x0: usize, x1: usize, y0: usize, y1: usize) 
 
 /// Path of the `weft` binary, built once per test run with the test's own profile.
 ///
-/// The binary belongs to the `weft-render` package, so Cargo does not build it for this
+/// The binary belongs to the `weft-cli` package, so Cargo does not build it for this
 /// package's tests by itself; this asks Cargo to, once (it is a no-op when up to date).
 pub fn weft_bin() -> PathBuf {
     static BIN: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
@@ -47,7 +47,7 @@ pub fn weft_bin() -> PathBuf {
         let exe = std::env::current_exe().unwrap();
         let profile_dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
         let mut cmd = std::process::Command::new(env!("CARGO"));
-        cmd.args(["build", "-q", "-p", "weft-render", "--bin", "weft"]);
+        cmd.args(["build", "-q", "-p", "weft-cli", "--bin", "weft"]);
         if !cfg!(debug_assertions) {
             cmd.arg("--release");
         }

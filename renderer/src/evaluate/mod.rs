@@ -35,8 +35,8 @@ pub struct EvalOptions {
     pub frames: u32,
     /// Worker threads (`None`: all cores).
     pub threads: Option<usize>,
-    /// Show progress bars.
-    pub progress: bool,
+    /// Told each render's progress (bands done of the render's bands), one render after another.
+    pub progress: Option<crate::progress::Progress>,
 }
 
 /// One filter's figures against the ground truth (frame 0 for the still metrics).
@@ -105,7 +105,7 @@ fn render_with(
     filter: FilterKind,
     spp: u32,
     threads: Option<usize>,
-    progress: bool,
+    progress: Option<crate::progress::Progress>,
 ) -> RenderOutput {
     scene.filter_override = Some(filter);
     scene.film.spp = spp;
@@ -153,7 +153,7 @@ pub fn render_frame(
     threads: Option<usize>,
 ) -> RenderOutput {
     set_frame(scene, base, k);
-    render_with(scene, accel, filter, spp, threads, false)
+    render_with(scene, accel, filter, spp, threads, None)
 }
 
 /// Runs the evaluation of `scene_path` into `out_dir` and returns the report.
@@ -180,18 +180,25 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
             FilterKind::Bilinear,
             opts.gt_spp,
             opts.threads,
-            opts.progress,
+            opts.progress.clone(),
         );
         gt_frames.push(rgb(&gt));
         if frames > 1 {
-            crate::output::write(&gt, &out_dir.join(format!("ground_truth_f{k}.exr")))?;
+            crate::io::output::write(&gt, &out_dir.join(format!("ground_truth_f{k}.exr")))?;
         }
         if k == 0 {
             let t = gt.stats.wall.as_secs_f64();
             gt_first = Some((gt, t));
         }
         for (i, &f) in opts.filters.iter().enumerate() {
-            let out = render_with(&mut scene, &accel, f, spp, opts.threads, opts.progress);
+            let out = render_with(
+                &mut scene,
+                &accel,
+                f,
+                spp,
+                opts.threads,
+                opts.progress.clone(),
+            );
             filter_frames[i].push(rgb(&out));
             if k == 0 {
                 let t = out.stats.wall.as_secs_f64();
@@ -201,8 +208,8 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
     }
     let (gt_out, gt_time) = gt_first.expect("frame 0 rendered");
     let gt = &gt_frames[0];
-    crate::output::write(&gt_out, &out_dir.join("ground_truth.exr"))?;
-    crate::output::write(&gt_out, &out_dir.join("ground_truth.png"))?;
+    crate::io::output::write(&gt_out, &out_dir.join("ground_truth.exr"))?;
+    crate::io::output::write(&gt_out, &out_dir.join("ground_truth.png"))?;
     let mut results = Vec::new();
     for (i, &f) in opts.filters.iter().enumerate() {
         let (out, time) = &first[i];
@@ -210,8 +217,8 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
         let fl = metrics::flip(gt, img, w, h);
         let st = out.stats.filters[f as usize];
         let flicker = (frames > 1).then(|| flicker(&gt_frames, &filter_frames[i]));
-        crate::output::write(out, &out_dir.join(format!("{}.exr", f.name())))?;
-        crate::output::write(out, &out_dir.join(format!("{}.png", f.name())))?;
+        crate::io::output::write(out, &out_dir.join(format!("{}.exr", f.name())))?;
+        crate::io::output::write(out, &out_dir.join(format!("{}.png", f.name())))?;
         report::write_error_map(
             &fl.map,
             w,
@@ -244,7 +251,6 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
         results,
     };
     report::write_json(&rep, &out_dir.join("report.json"))?;
-    report::write_html(&rep, out_dir)?;
     Ok(rep)
 }
 
@@ -261,44 +267,4 @@ pub fn flicker(gt: &[Vec<f32>], test: &[Vec<f32>]) -> f64 {
         }
     }
     acc / n.max(1) as f64
-}
-
-/// Loads an RGB EXR written by weft (or any RGB EXR) as (width, height, RGB floats).
-pub fn read_rgb_exr(path: &Path) -> Result<(usize, usize, Vec<f32>)> {
-    read_exr_channels(path, ["R", "G", "B"])?
-        .ok_or_else(|| crate::error::Error::file(path, "EXR has no R, G and B channels"))
-}
-
-/// Reads three named channels (e.g. `variance.R/G/B`) of an EXR's first layer, interleaved;
-/// `Ok(None)` when the file lacks them.
-pub fn read_exr_channels(
-    path: &Path,
-    names: [&str; 3],
-) -> Result<Option<(usize, usize, Vec<f32>)>> {
-    use exr::prelude::*;
-    let img = read_all_flat_layers_from_file(path)
-        .map_err(|e| crate::error::Error::file(path, format!("cannot read EXR: {e}")))?;
-    let Some(layer) = img.layer_data.first() else {
-        return Ok(None);
-    };
-    let (w, h) = (layer.size.width(), layer.size.height());
-    let mut found = Vec::new();
-    for n in names {
-        match layer
-            .channel_data
-            .list
-            .iter()
-            .find(|c| c.name.to_string() == n)
-        {
-            Some(c) => found.push(&c.sample_data),
-            None => return Ok(None),
-        }
-    }
-    let mut px = vec![0.0f32; w * h * 3];
-    for (k, samples) in found.iter().enumerate() {
-        for i in 0..w * h {
-            px[i * 3 + k] = samples.value_by_flat_index(i).to_f32();
-        }
-    }
-    Ok(Some((w, h, px)))
 }

@@ -1,147 +1,19 @@
-//! The evaluator's outputs for people and scripts: `report.html` (images side by side with
-//! their FLIP maps, a table, and plots of error against cost) and `report.json`.
+//! The evaluator's files: `report.json` and the FLIP error maps. `report.html`, with its
+//! plots, is drawn by the command line (`weft filters`) from the same [`Report`].
 
 use super::Report;
 use crate::error::{Error, Result};
-use plotters::prelude::*;
 use std::path::Path;
-
-/// Writes `bytes` to `path` through a temporary file, so a failure leaves the old file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes)
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .map_err(|e| Error::file(path, format!("cannot write: {e}")))
-}
 
 /// Writes the report as pretty JSON.
 pub fn write_json(r: &Report, path: &Path) -> Result<()> {
     let s = serde_json::to_string_pretty(r).map_err(|e| Error::file(path, e.to_string()))?;
-    write_atomic(path, s.as_bytes())
+    crate::io::write_bytes(path, s.as_bytes())
 }
 
 /// Writes a per-pixel error map (0–1) as a PNG in FLIP's magma colour map.
 pub fn write_error_map(map: &[f32], w: usize, h: usize, path: &Path) -> Result<()> {
     let img = nv_flip::FlipImageFloat::with_data(w as u32, h as u32, map);
     let rgb = img.apply_color_lut(&nv_flip::magma_lut()).to_vec();
-    let tmp = path.with_extension("tmp.png");
-    image::save_buffer_with_format(
-        &tmp,
-        &rgb,
-        w as u32,
-        h as u32,
-        image::ExtendedColorType::Rgb8,
-        image::ImageFormat::Png,
-    )
-    .map_err(|e| Error::file(path, e.to_string()))?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::file(path, e.to_string()))
-}
-
-/// An SVG scatter plot of `y` against `x`, one labelled point per filter.
-fn plot(
-    r: &Report,
-    x_label: &str,
-    y_label: &str,
-    x: impl Fn(&super::FilterResult) -> f64,
-    y: impl Fn(&super::FilterResult) -> f64,
-) -> String {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (520, 360)).into_drawing_area();
-        let _ = root.fill(&WHITE);
-        let xs: Vec<f64> = r.results.iter().map(&x).collect();
-        let ys: Vec<f64> = r.results.iter().map(&y).collect();
-        let (x0, x1) = (
-            xs.iter().cloned().fold(f64::INFINITY, f64::min),
-            xs.iter().cloned().fold(0.0, f64::max),
-        );
-        let (y0, y1) = (
-            ys.iter().cloned().fold(f64::INFINITY, f64::min),
-            ys.iter().cloned().fold(0.0, f64::max),
-        );
-        let pad = |a: f64, b: f64| {
-            let d = (b - a).abs().max(1e-9) * 0.15;
-            ((a - d).max(0.0), b + d)
-        };
-        let ((x0, x1), (y0, y1)) = (pad(x0, x1), pad(y0, y1));
-        if let Ok(mut chart) = ChartBuilder::on(&root)
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(56)
-            .build_cartesian_2d(x0..x1, y0..y1)
-        {
-            let _ = chart
-                .configure_mesh()
-                .x_desc(x_label)
-                .y_desc(y_label)
-                .draw();
-            for (i, res) in r.results.iter().enumerate() {
-                let c = Palette99::pick(i).to_rgba();
-                let _ =
-                    chart.draw_series(std::iter::once(Circle::new((xs[i], ys[i]), 5, c.filled())));
-                let _ = chart.draw_series(std::iter::once(Text::new(
-                    res.filter.clone(),
-                    (xs[i], ys[i]),
-                    ("sans-serif", 14).into_font(),
-                )));
-            }
-        }
-        let _ = root.present();
-    }
-    svg
-}
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
-
-/// Writes `report.html` into `dir` (the images it shows are written beside it).
-pub fn write_html(r: &Report, dir: &Path) -> Result<()> {
-    let mut h = String::new();
-    h += "<!doctype html><html><head><meta charset=\"utf-8\"><title>weft filters: ";
-    h += &esc(&r.scene);
-    h += "</title><style>body{font-family:system-ui,sans-serif;margin:24px;color:#222}\
-          table{border-collapse:collapse}td,th{padding:4px 10px;border-bottom:1px solid #ddd;text-align:right}\
-          th:first-child,td:first-child{text-align:left}.grid{display:flex;flex-wrap:wrap;gap:16px}\
-          figure{margin:0}figcaption{font-size:13px;text-align:center}img{image-rendering:pixelated;width:384px}\
-          .plots{display:flex;gap:24px;flex-wrap:wrap}table.imgs td{border:none;text-align:center;font-size:13px;vertical-align:top}</style></head><body>";
-    h += &format!(
-        "<h1>Texture filters on {}</h1><p>{}×{} pixels; filters at {} spp, ground truth at {} spp (box pixel filter, bilinear level-0 lookups: the texture integrated over each pixel){}. SSIM and FLIP see the images after tonemapping: {}. RMSE and PSNR (peak 1) are on linear values.</p>",
-        esc(&r.scene),
-        r.width,
-        r.height,
-        r.spp,
-        r.gt_spp,
-        if r.frames > 1 { format!("; {} frames of a dolly for the flicker figure", r.frames) } else { String::new() },
-        esc(&r.tonemap)
-    );
-    h += "<table><tr><th>filter</th><th>RMSE</th><th>PSNR dB</th><th>SSIM</th><th>FLIP mean</th><th>FLIP p95</th><th>render s</th><th>texels/lookup</th><th>max texels</th><th>flicker</th></tr>";
-    for x in &r.results {
-        h += &format!(
-            "<tr><td>{}</td><td>{:.5}</td><td>{:.2}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td><td>{}</td></tr>",
-            x.filter, x.rmse, x.psnr, x.ssim, x.flip_mean, x.flip_p95, x.render_s, x.texels_per_lookup, x.max_texels,
-            x.flicker.map_or("–".into(), |f| format!("{f:.5}"))
-        );
-    }
-    h += "</table><h2>Error against cost</h2><div class=\"plots\">";
-    h += &plot(r, "render time (s)", "RMSE", |x| x.render_s, |x| x.rmse);
-    h += &plot(
-        r,
-        "texels per lookup",
-        "FLIP mean",
-        |x| x.texels_per_lookup,
-        |x| x.flip_mean,
-    );
-    h += "</div><h2>Images</h2><p>Each row: the ground truth, the filter's render, and its FLIP error map. Click an image to open it at full size.</p><table class=\"imgs\">";
-    for x in &r.results {
-        h += &format!(
-            "<tr><td><a href=\"ground_truth.png\"><img src=\"ground_truth.png\" alt=\"ground truth\"></a><div>ground truth</div></td><td><a href=\"{0}.png\"><img src=\"{0}.png\" alt=\"{0}\"></a><div><b>{0}</b>: RMSE {2:.5}, {3:.1} texels/lookup</div></td><td><a href=\"{0}_flip.png\"><img src=\"{0}_flip.png\" alt=\"{0} FLIP error\"></a><div>FLIP (magma: black 0, yellow 1), mean {1:.4}</div></td></tr>",
-            x.filter, x.flip_mean, x.rmse, x.texels_per_lookup
-        );
-    }
-    h += "</table>";
-    h += "</body></html>\n";
-    write_atomic(&dir.join("report.html"), h.as_bytes())
+    crate::io::write_png_rgb8(path, w, h, &rgb)
 }

@@ -18,8 +18,8 @@
 //! - spheres are Mitsuba's analytic `sphere`, whose uv weft reproduces (image top row at +z).
 
 use crate::error::{Error, Result};
+use crate::io::output;
 use crate::light::Light;
-use crate::output;
 use crate::scene::{IntegratorKind, Material, Mesh, PixelFilter, Scene, Spectrum};
 use crate::texture::{FilterKind, Image};
 use glam::Vec3;
@@ -66,7 +66,7 @@ fn write_obj(mesh: &Mesh, path: &Path) -> Result<()> {
         }
         s.push('\n');
     }
-    std::fs::write(path, s).map_err(|e| Error::file(path, format!("cannot write: {e}")))
+    crate::io::write_bytes(path, s.as_bytes())
 }
 
 fn bsdf_xml(scene: &Scene, m: &Material) -> String {
@@ -215,8 +215,5 @@ pub fn export(scene: &Scene, dir: &Path) -> Result<()> {
     }
     x.push_str("</scene>\n");
     let path = dir.join("scene.xml");
-    let tmp = dir.join(".scene.xml.tmp");
-    std::fs::write(&tmp, x)
-        .and_then(|_| std::fs::rename(&tmp, &path))
-        .map_err(|e| Error::file(&path, format!("cannot write: {e}")))
+    crate::io::write_bytes(&path, x.as_bytes())
 }

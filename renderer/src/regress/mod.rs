@@ -13,8 +13,8 @@ pub mod report;
 
 use crate::accel::Accel;
 use crate::error::{Error, Result};
-use crate::evaluate::read_rgb_exr;
 use crate::film::Aovs;
+use crate::io::read_rgb_exr;
 use crate::metrics::welch::{same_renderer_mean_z, welch_map, WelchResult, MEAN_Z_LIMIT};
 use crate::render::{render, RenderOptions};
 use crate::scene::{Overrides, PixelFilter, Scene};
@@ -67,7 +67,7 @@ pub fn render_entry(
     spp: u32,
     seed: u64,
     threads: Option<usize>,
-    progress: bool,
+    progress: Option<crate::progress::Progress>,
 ) -> Result<Rendered> {
     let o = Overrides {
         spp: Some(spp),
@@ -124,7 +124,7 @@ pub fn update(
     refs: &Path,
     e: &Entry,
     threads: Option<usize>,
-    progress: bool,
+    progress: Option<crate::progress::Progress>,
 ) -> Result<RefInfo> {
     let r = render_entry(scenes, e, e.spp, e.seed, threads, progress)?;
     let (img, var, json) = reference_files(refs, &e.name);
@@ -143,11 +143,11 @@ pub fn update(
         weft: env!("CARGO_PKG_VERSION").into(),
         filter: e.filter.map(|f| f.name().to_string()),
     };
-    crate::output::write_rgb(r.width, r.height, r.mean, &img)?;
-    crate::output::write_rgb(r.width, r.height, r.var, &var)?;
+    crate::io::output::write_rgb(r.width, r.height, r.mean, &img)?;
+    crate::io::output::write_rgb(r.width, r.height, r.var, &var)?;
     let xyz = refs.join(format!("{}.xyzvar.exr", e.name));
-    crate::output::write_rgb(r.width, r.height, r.var_xyz, &xyz)?;
-    report::write_atomic(
+    crate::io::output::write_rgb(r.width, r.height, r.var_xyz, &xyz)?;
+    crate::io::write_bytes(
         &json,
         serde_json::to_string_pretty(&info)
             .unwrap_or_default()
@@ -207,7 +207,7 @@ pub fn check(
     report_dir: &Path,
     e: &Entry,
     threads: Option<usize>,
-    progress: bool,
+    progress: Option<crate::progress::Progress>,
 ) -> Result<Outcome> {
     let mut o = Outcome {
         name: e.name.clone(),
@@ -272,81 +272,4 @@ pub fn check(
     o.flip_mean = crate::metrics::flip(&mean, &r.mean, r.width, r.height).mean;
     report::write_images(report_dir, &e.name, &r, Some(&mean), Some(&failed))?;
     Ok(o)
-}
-
-/// Options of a regression run (`weft regress`).
-pub struct RegressOptions {
-    /// Folder the manifest's scene paths are relative to.
-    pub scenes: PathBuf,
-    /// Folder with `references.toml` and the references.
-    pub reference: PathBuf,
-    /// Folder for the report.
-    pub report: PathBuf,
-    /// Only these reference names (all when empty).
-    pub only: Vec<String>,
-    /// Re-render the references instead of checking against them.
-    pub update: bool,
-    /// Worker threads.
-    pub threads: Option<usize>,
-    /// Progress bars.
-    pub progress: bool,
-}
-
-/// Runs `weft regress`; returns whether every scene passed (always true for `--update`).
-pub fn run(o: &RegressOptions) -> Result<bool> {
-    let entries = manifest::load(&o.reference)?;
-    for n in &o.only {
-        if !entries.iter().any(|e| &e.name == n) {
-            return Err(Error::Usage(format!(
-                "--only: `{n}` is not in {}",
-                o.reference.join(manifest::FILE_NAME).display()
-            )));
-        }
-    }
-    let chosen: Vec<&Entry> = entries
-        .iter()
-        .filter(|e| o.only.is_empty() || o.only.contains(&e.name))
-        .collect();
-    if o.update {
-        for e in chosen {
-            let i = update(&o.scenes, &o.reference, e, o.threads, o.progress)?;
-            eprintln!(
-                "{}: {}x{} at {} spp in {:.1} s → {}",
-                e.name,
-                i.width,
-                i.height,
-                i.spp,
-                i.seconds,
-                reference_files(&o.reference, &e.name).0.display()
-            );
-        }
-        return Ok(true);
-    }
-    std::fs::create_dir_all(&o.report)
-        .map_err(|err| Error::file(&o.report, format!("cannot create folder: {err}")))?;
-    let mut outcomes = Vec::new();
-    for e in chosen {
-        let r = check(&o.scenes, &o.reference, &o.report, e, o.threads, o.progress)?;
-        let what = match (&r.problem, &r.welch) {
-            (Some(p), _) => format!("FAIL: {p}"),
-            (None, Some(w)) => format!(
-                "{}: {:.3}% of pixels pass, image-mean z {:+.2}, mean relative error {:.4}",
-                if r.passed { "pass" } else { "FAIL" },
-                100.0 * w.pass_rate,
-                r.mean_z,
-                w.mean_rel_error
-            ),
-            _ => String::new(),
-        };
-        eprintln!("{:<24} {what}", e.name);
-        outcomes.push(r);
-    }
-    report::write(&o.report, &outcomes)?;
-    let passed = outcomes.iter().filter(|x| x.passed).count();
-    eprintln!(
-        "{passed} of {} scenes pass; report: {}",
-        outcomes.len(),
-        o.report.join("index.html").display()
-    );
-    Ok(passed == outcomes.len())
 }

@@ -3,7 +3,7 @@
 //! difference map with the pixels that failed the Welch test in red) and `report.json`.
 
 use super::{Outcome, Rendered};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::metrics::welch::MEAN_Z_LIMIT;
 use crate::texture::image::linear_to_srgb;
 use std::fmt::Write as _;
@@ -12,7 +12,7 @@ use std::path::Path;
 /// Gain of the difference map: |new − reference| × this, shown in sRGB.
 pub const DIFF_GAIN: f32 = 8.0;
 
-pub use crate::evaluate::report::write_atomic;
+use crate::io::write_bytes as write_atomic;
 
 /// File stem of scene `name`'s images in the report folder (`filters/grazing` → `filters__grazing`).
 pub fn stem(name: &str) -> String {
@@ -20,17 +20,7 @@ pub fn stem(name: &str) -> String {
 }
 
 fn png(path: &Path, w: usize, h: usize, rgb8: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp.png");
-    image::save_buffer_with_format(
-        &tmp,
-        rgb8,
-        w as u32,
-        h as u32,
-        image::ExtendedColorType::Rgb8,
-        image::ImageFormat::Png,
-    )
-    .and_then(|_| std::fs::rename(&tmp, path).map_err(image::ImageError::IoError))
-    .map_err(|e| Error::file(path, format!("cannot write: {e}")))
+    crate::io::write_png_rgb8(path, w, h, rgb8)
 }
 
 fn to_srgb8(v: f32) -> u8 {

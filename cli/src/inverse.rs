@@ -3,9 +3,9 @@
 //! inverse (completeness) energy — as report.json, energy.svg and an index.html showing the
 //! plot and the compactions.
 
-use crate::error::Error;
 use plotters::prelude::*;
 use std::path::Path;
+use weft_render::error::Error;
 use weft_synth::inverse::{energies, Inverse};
 use weft_synth::{Image, Options, Synthesizer};
 
@@ -112,8 +112,7 @@ pub fn report(
             image,
         });
     }
-    let write =
-        |name: &str, bytes: &[u8]| crate::evaluate::report::write_atomic(&dir.join(name), bytes);
+    let write = |name: &str, bytes: &[u8]| weft_render::io::write_bytes(&dir.join(name), bytes);
     write(
         "report.json",
         serde_json::to_string_pretty(&points)

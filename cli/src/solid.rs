@@ -1,11 +1,10 @@
 //! `weft synth solid` (solid textures from 2D exemplars, written as `.wvol` volumes) and the
 //! volume half of `weft synth-eval`.
 
-use crate::error::Error;
-use crate::synth_cli::synth_error;
+use crate::synth::synth_error;
 use clap::Args;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use weft_render::error::Error;
 use weft_synth::solid::Solid;
 use weft_synth::volume::Volume;
 use weft_synth::{metrics, Image, Options};
@@ -75,7 +74,7 @@ pub fn run(a: &SolidArgs) -> Result<(), Error> {
         ));
     }
     let exemplars = load_all(&a.exemplar)?;
-    let bar = crate::render::progress_bar(!a.quiet && std::io::stderr().is_terminal(), 1000);
+    let bar = crate::progress::bar(!a.quiet, 1000);
     let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
     let opts = Options {
         seed: a.seed,

@@ -1,9 +1,8 @@
 //! `weft synth` and `weft synth-eval`: the command line of the weft-synth crate.
 
-use crate::error::Error;
 use clap::{Args, Subcommand};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use weft_render::error::Error;
 use weft_synth::{metrics, quilt::Quilt, Image, Options, Synthesizer};
 
 /// Synthesis methods (`weft synth METHOD`).
@@ -139,7 +138,7 @@ pub enum Method {
     },
     /// Solid texture synthesis from 2D exemplars (Kopf et al. 2007): 3D texture optimization
     /// in which each voxel's three axis-aligned slices match the exemplar; writes a .wvol volume.
-    Solid(crate::solid_cli::SolidArgs),
+    Solid(crate::solid::SolidArgs),
     /// Tiling and blending with the histogram-preserving operator (Heitz & Neyret 2018):
     /// random offsets on a triangle lattice, blended in Gaussianized space; for stochastic
     /// textures, O(1) per pixel.
@@ -246,7 +245,7 @@ pub fn stack_output(out: &Path, k: usize) -> PathBuf {
 /// Runs `weft synth METHOD …`.
 pub fn run_synth(m: &Method) -> Result<(), Error> {
     let common = match m {
-        Method::Solid(a) => return crate::solid_cli::run(a),
+        Method::Solid(a) => return crate::solid::run(a),
         Method::Quilt { common, .. }
         | Method::Graphcut { common, .. }
         | Method::Transfer { common, .. }
@@ -256,7 +255,7 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
         | Method::TileBlend { common, .. } => common,
     };
     let method: Box<dyn Synthesizer> = match m {
-        Method::Solid(a) => return crate::solid_cli::run(a),
+        Method::Solid(a) => return crate::solid::run(a),
         Method::Quilt {
             patch,
             overlap,
@@ -349,7 +348,7 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
         ));
     }
     let (ex, widths) = load_stack(&common.exemplar)?;
-    let bar = crate::render::progress_bar(!common.quiet && std::io::stderr().is_terminal(), 1000);
+    let bar = crate::progress::bar(!common.quiet, 1000);
     let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
     let opts = Options {
         seed: common.seed,
@@ -385,7 +384,7 @@ pub fn run_synth(m: &Method) -> Result<(), Error> {
             levels: *levels,
             alpha: *alpha,
         };
-        pool.install(|| crate::inverse_cli::report(&inv, &ex, common.size, &opts, dir))?;
+        pool.install(|| crate::inverse::report(&inv, &ex, common.size, &opts, dir))?;
     }
     if !common.quiet {
         eprintln!(
@@ -422,7 +421,7 @@ fn conform(img: Image, channels: usize) -> Image {
 /// Runs `weft synth-eval`.
 pub fn run_eval(a: &EvalArgs) -> Result<(), Error> {
     if a.result.extension().and_then(|e| e.to_str()) == Some("wvol") {
-        return crate::solid_cli::eval(&a.exemplar, &a.result, a.json);
+        return crate::solid::eval(&a.exemplar, &a.result, a.json);
     }
     let [exemplar] = &a.exemplar[..] else {
         return Err(Error::Usage(

@@ -5,7 +5,7 @@
 use crate::error::{Error, Result};
 use crate::render::RenderOutput;
 use crate::texture::image::linear_to_srgb;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Output formats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -54,28 +54,14 @@ pub fn channel_names(out: &RenderOutput) -> Vec<&'static str> {
     n
 }
 
-fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
-}
-
 /// Writes `out` to `path` atomically (temporary file + rename).
 pub fn write(out: &RenderOutput, path: &Path) -> Result<()> {
     let format = format_of(path)?;
-    let tmp = temp_path(path);
-    let result = match format {
-        Format::Exr => write_exr(out, &tmp),
-        Format::Png => write_png(out, &tmp),
-    }
-    .and_then(|_| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
-    if let Err(msg) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Error::file(path, format!("cannot write image: {msg}")));
-    }
-    Ok(())
+    weft_synth::io::write_atomic(path, |tmp| match format {
+        Format::Exr => write_exr(out, tmp),
+        Format::Png => write_png(out, tmp),
+    })
+    .map_err(|msg| Error::file(path, format!("cannot write image: {msg}")))
 }
 
 /// Writes a `width` × `height` RGB float image (row-major, 3 floats per pixel) as EXR or PNG

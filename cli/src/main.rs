@@ -1,0 +1,89 @@
+#![deny(missing_docs)]
+//! The `weft` command line: one module per command group, over the weft-render and weft-synth
+//! libraries (which return data and errors and never print). Every bad input ends in one
+//! line on stderr and exit code 2; `weft compare` and `weft regress` exit 1 when a test fails.
+
+mod export;
+mod filters;
+mod filters_report;
+mod inverse;
+mod progress;
+mod regress;
+mod render;
+mod solid;
+mod synth;
+
+use clap::{Parser, Subcommand};
+
+/// weft: an offline CPU ray tracer with a texture-sampling focus.
+#[derive(Parser, Debug)]
+#[command(name = "weft", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// weft's subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a scene (weft TOML, OBJ, or glTF 2.0 .gltf/.glb) to EXR or PNG.
+    Render(render::RenderArgs),
+    /// Evaluate texture filters against a ground truth: images, FLIP maps, report.json and
+    /// report.html (RMSE, PSNR, SSIM, FLIP, time, texels per lookup, flicker).
+    Filters(filters::FiltersArgs),
+    /// Filter a list of footprints on one texture, for side-by-side comparisons with other
+    /// texture systems: reads CSV rows `u,v,dudx,dvdx,dudy,dvdy`, writes `r,g,b,texels`.
+    Lookup(filters::LookupArgs),
+    /// Export a scene for another renderer: `weft export mitsuba SCENE DIR` writes
+    /// DIR/scene.xml for Mitsuba 3 with its meshes (OBJ) and textures (EXR).
+    Export(export::ExportArgs),
+    /// Compare two EXR renders: RMSE, PSNR, SSIM and FLIP always; with variances (from
+    /// `--var-a/--var-b` files or `variance.R/G/B` layers) the per-pixel Welch t-test,
+    /// Šidák-corrected, passing when ≥ 99.75% of pixels pass. Exits 1 when that test fails.
+    Compare(regress::CompareArgs),
+    /// Render every scene in the reference manifest (reference/references.toml), compare each
+    /// with its reference by the Welch test, write an HTML report; exits 1 when any fails.
+    /// `--update` re-renders the references instead.
+    Regress(regress::RegressArgs),
+    /// Synthesize a texture from an exemplar (weft-synth): `weft synth quilt EXEMPLAR -o OUT
+    /// --size WxH [--seed S] [--tileable] [method options]`.
+    #[command(subcommand)]
+    Synth(synth::Method),
+    /// Measure a synthesized texture against its exemplar: coherence and completeness (mean,
+    /// p95, p99), exact copies, histogram and spectrum distances, seam energy.
+    SynthEval(synth::EvalArgs),
+    /// Make a procedural texture (weft-synth): Perlin noise, fBm, turbulence, marble, wood,
+    /// Worley cells or a diamond-square heightmap, seeded, tileable on request.
+    Procedural(synth::ProceduralArgs),
+}
+
+/// Exit code of a statistical test: 0 when it passed, 1 when it failed.
+fn verdict(passed: bool) -> i32 {
+    if passed {
+        0
+    } else {
+        1
+    }
+}
+
+/// Parses arguments and runs; exits with 0, 1 (a failed statistical test) or 2 (bad input).
+fn main() {
+    let cli = Cli::parse();
+    let r = match &cli.command {
+        Command::Render(a) => render::run_render(a).map(|()| 0),
+        Command::Filters(a) => filters::run_filters(a).map(|()| 0),
+        Command::Lookup(a) => filters::run_lookup(a).map(|()| 0),
+        Command::Compare(a) => regress::run_compare(a).map(verdict),
+        Command::Synth(m) => synth::run_synth(m).map(|()| 0),
+        Command::SynthEval(a) => synth::run_eval(a).map(|()| 0),
+        Command::Procedural(a) => synth::run_procedural(a).map(|()| 0),
+        Command::Regress(a) => regress::run(a).map(verdict),
+        Command::Export(a) => export::run(a).map(|()| 0),
+    };
+    let code = r.unwrap_or_else(|e| {
+        eprintln!("error: {e}");
+        2
+    });
+    std::process::exit(code);
+}

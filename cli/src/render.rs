@@ -1,0 +1,195 @@
+//! `weft render`: a scene file to an image, with its summary line and `--stats` table.
+
+use crate::progress::terminal_progress;
+use clap::ValueEnum;
+use std::path::PathBuf;
+use weft_render::accel::{Accel, BvhLayout};
+use weft_render::error::Error;
+use weft_render::film::Aovs;
+use weft_render::render::{render, RenderOptions};
+use weft_render::scene::toml::{MAX_SIDE, MAX_SPP};
+use weft_render::scene::{Overrides, PixelFilter, Scene};
+use weft_render::texture::FilterKind;
+
+/// The BVH layouts `--bvh` offers.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Bvh {
+    /// Binary BVH (the default: faster on this project's benchmarks).
+    Bvh2,
+    /// Compressed 8-wide BVH.
+    Cwbvh,
+}
+
+impl From<Bvh> for BvhLayout {
+    fn from(b: Bvh) -> Self {
+        match b {
+            Bvh::Bvh2 => BvhLayout::Bvh2,
+            Bvh::Cwbvh => BvhLayout::CwBvh,
+        }
+    }
+}
+
+/// Parses `box` or `gaussian`.
+pub fn parse_pixel_filter(s: &str) -> Result<PixelFilter, String> {
+    match s {
+        "box" => Ok(PixelFilter::Box),
+        "gaussian" => Ok(PixelFilter::Gaussian),
+        _ => Err(format!(
+            "unknown pixel filter `{s}`, expected box or gaussian"
+        )),
+    }
+}
+
+/// Arguments of `weft render`.
+#[derive(clap::Args, Debug)]
+pub struct RenderArgs {
+    /// Scene file: .toml (weft's format, see scenes/README.md), .obj (with its .mtl), .gltf or .glb.
+    pub scene: PathBuf,
+    /// Output image; .exr writes 32-bit float RGB (plus AOV layers), .png writes clamped sRGB.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Samples per pixel, overriding [film] spp (1 to 1048576).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SPP as i64))]
+    pub spp: Option<u32>,
+    /// Image size as WIDTHxHEIGHT, overriding [film] width and height (each 1 to 16384).
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Random seed, overriding [film] seed; the same seed gives bit-identical images.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Worker threads (default: one per core); the image does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+    /// Extra EXR layers, comma-separated: albedo (albedo.R/G/B), normal (normal.X/Y/Z),
+    /// depth (depth.Z, distance along the camera ray), variance (variance.R/G/B: variance of
+    /// each pixel's mean from the sample moments; box pixel filter only). EXR output only.
+    #[arg(long, value_parser = Aovs::parse)]
+    pub aov: Option<Aovs>,
+    /// Texture filter for every texture, overriding each texture's `filter`: point, bilinear,
+    /// trilinear, ripmap, aniso, ewa or stochastic.
+    #[arg(long, value_parser = |s: &str| s.parse::<FilterKind>())]
+    pub filter: Option<FilterKind>,
+    /// Pixel filter, overriding [film] pixel_filter: box (one pixel wide) or gaussian
+    /// (Mitsuba's, standard deviation 0.5 pixel).
+    #[arg(long, value_parser = parse_pixel_filter)]
+    pub pixel_filter: Option<PixelFilter>,
+    /// BVH layout to trace with: bvh2 (binary, the default: faster on this project's
+    /// benchmarks) or cwbvh (compressed 8-wide).
+    #[arg(long, value_enum, default_value = "bvh2")]
+    pub bvh: Bvh,
+    /// After rendering, print per-filter texture statistics: lookups, texels read per lookup
+    /// (mean and max), probes per lookup, how often anisotropy was clamped, pyramid memory.
+    #[arg(long)]
+    pub stats: bool,
+    /// Do not print the progress bar or the summary line.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size `{s}` is not WIDTHxHEIGHT"))?;
+    let parse = |v: &str| -> Result<u32, String> {
+        let n: u32 = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("size `{s}` is not WIDTHxHEIGHT"))?;
+        if n == 0 || n > MAX_SIDE {
+            return Err(format!("size `{s}`: each side must be in 1..={MAX_SIDE}"));
+        }
+        Ok(n)
+    };
+    Ok((parse(w)?, parse(h)?))
+}
+
+/// Runs `weft render`.
+pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
+    let format = weft_render::io::output::format_of(&a.output)?;
+    if a.aov.is_some_and(|x| x != Aovs::default()) && format != weft_render::io::output::Format::Exr
+    {
+        return Err(Error::Usage(format!(
+            "{}: --aov needs an .exr output",
+            a.output.display()
+        )));
+    }
+    let overrides = Overrides {
+        spp: a.spp,
+        size: a.size,
+        seed: a.seed,
+        filter: a.filter,
+        pixel_filter: a.pixel_filter,
+    };
+    let scene = Scene::load_with(&a.scene, &overrides)?;
+    if a.aov.is_some_and(|x| x.variance) && scene.film.pixel_filter != PixelFilter::Box {
+        return Err(Error::Usage(format!(
+            "{}: --aov variance needs pixel_filter = \"box\" (a Gaussian shares samples between pixels)",
+            a.scene.display()
+        )));
+    }
+    if !a.quiet {
+        for n in &scene.notes {
+            eprintln!("note: {n}");
+        }
+    }
+    let accel = Accel::build_with(&scene, a.bvh.into());
+    let opts = RenderOptions {
+        threads: a.threads.map(|t| t as usize),
+        aovs: a.aov.unwrap_or_default(),
+        progress: terminal_progress(!a.quiet),
+    };
+    let out = render(&scene, &accel, &opts);
+    weft_render::io::output::write(&out, &a.output)?;
+    if !a.quiet {
+        let s = out.stats;
+        let secs = s.wall.as_secs_f64().max(1e-9);
+        eprintln!(
+            "{}: {}x{} at {} spp in {:.2} s, {:.3} M samples/s, {:.3} M rays/s{}",
+            a.output.display(),
+            out.width,
+            out.height,
+            scene.film.spp,
+            secs,
+            s.samples as f64 / secs / 1e6,
+            s.rays as f64 / secs / 1e6,
+            if s.invalid_samples > 0 {
+                format!(", {} NaN/inf samples dropped", s.invalid_samples)
+            } else {
+                String::new()
+            }
+        );
+    }
+    if a.stats {
+        eprint!("{}", stats_table(&scene, &out.stats.filters));
+    }
+    Ok(())
+}
+
+/// The `--stats` table: one row per filter that made lookups, plus pyramid memory.
+pub fn stats_table(scene: &Scene, filters: &[weft_render::texture::FilterStats; 7]) -> String {
+    let mut s = String::from(
+        "filter      lookups  texels/lookup  max texels  probes/lookup  clamped  pyramid memory\n",
+    );
+    for (i, f) in filters.iter().enumerate() {
+        if f.lookups == 0 {
+            continue;
+        }
+        let name = FilterKind::NAMES[i];
+        let mem: usize = scene
+            .textures
+            .iter()
+            .filter(|t| scene.filter_override.unwrap_or(t.filter) as usize == i)
+            .map(|t| t.pyramid_bytes())
+            .sum();
+        s += &format!(
+            "{name:<10} {:>8} {:>14.2} {:>11} {:>14.2} {:>7.2}% {:>12.2} MiB\n",
+            f.lookups,
+            f.texels_per_lookup(),
+            f.max_texels,
+            f.probes as f64 / f.lookups as f64,
+            100.0 * f.clamped as f64 / f.lookups as f64,
+            mem as f64 / (1024.0 * 1024.0)
+        );
+    }
+    s
+}

@@ -1,0 +1,45 @@
+//! Reading EXR files weft (or anyone) wrote: RGB, or any three named channels of the first
+//! layer, as interleaved floats. Writing is in [`super::output`].
+
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// Loads an RGB EXR written by weft (or any RGB EXR) as (width, height, RGB floats).
+pub fn read_rgb_exr(path: &Path) -> Result<(usize, usize, Vec<f32>)> {
+    read_exr_channels(path, ["R", "G", "B"])?
+        .ok_or_else(|| Error::file(path, "EXR has no R, G and B channels"))
+}
+
+/// Reads three named channels (e.g. `variance.R/G/B`) of an EXR's first layer, interleaved;
+/// `Ok(None)` when the file lacks them.
+pub fn read_exr_channels(
+    path: &Path,
+    names: [&str; 3],
+) -> Result<Option<(usize, usize, Vec<f32>)>> {
+    use exr::prelude::read_all_flat_layers_from_file;
+    let img = read_all_flat_layers_from_file(path)
+        .map_err(|e| Error::file(path, format!("cannot read EXR: {e}")))?;
+    let Some(layer) = img.layer_data.first() else {
+        return Ok(None);
+    };
+    let (w, h) = (layer.size.width(), layer.size.height());
+    let mut found = Vec::new();
+    for n in names {
+        match layer
+            .channel_data
+            .list
+            .iter()
+            .find(|c| c.name.to_string() == n)
+        {
+            Some(c) => found.push(&c.sample_data),
+            None => return Ok(None),
+        }
+    }
+    let mut px = vec![0.0f32; w * h * 3];
+    for (k, samples) in found.iter().enumerate() {
+        for i in 0..w * h {
+            px[i * 3 + k] = samples.value_by_flat_index(i).to_f32();
+        }
+    }
+    Ok(Some((w, h, px)))
+}
