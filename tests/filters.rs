@@ -15,23 +15,21 @@ use weft_render::texture::FilterKind;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-// RMSE thresholds in `FilterKind::NAMES` order (point, bilinear, trilinear, ripmap, aniso,
+// RMSE thresholds in `FilterKind::ALL` order (a new filter does not compile without one) (point, bilinear, trilinear, ripmap, aniso,
 // ewa, stochastic): 10% above what was measured against the 4096-spp ground truths.
 // Measured, grazing:   0.03646 0.03042 0.02530 0.02203 0.02119 0.02122 0.03445
 // Measured, zoneplate: 0.07120 0.04435 0.04051 0.04132 0.04029 0.04115 0.06994
 // Measured, mirror:    0.06424 0.06259 0.04131 0.04368 0.04494 0.04315 0.06169
-const GRAZING: [f64; 7] = [0.0402, 0.0335, 0.0279, 0.0243, 0.0234, 0.0234, 0.0379];
-const ZONEPLATE: [f64; 7] = [0.0784, 0.0488, 0.0446, 0.0455, 0.0444, 0.0453, 0.0770];
-const MIRROR: [f64; 7] = [0.0707, 0.0689, 0.0455, 0.0481, 0.0495, 0.0475, 0.0679];
+const GRAZING: [f64; FilterKind::COUNT] = [0.0402, 0.0335, 0.0279, 0.0243, 0.0234, 0.0234, 0.0379];
+const ZONEPLATE: [f64; FilterKind::COUNT] =
+    [0.0784, 0.0488, 0.0446, 0.0455, 0.0444, 0.0453, 0.0770];
+const MIRROR: [f64; FilterKind::COUNT] = [0.0707, 0.0689, 0.0455, 0.0481, 0.0495, 0.0475, 0.0679];
 /// Stochastic filtering's RMSE at 16 spp may be at most this multiple of EWA's (measured 1.62:
 /// one texel per lookup leaves the checker's full contrast as per-sample variance).
 const STOCHASTIC_MARGIN: f64 = 1.75;
 
 fn all_filters() -> Vec<FilterKind> {
-    FilterKind::NAMES
-        .iter()
-        .map(|n| n.parse().unwrap())
-        .collect()
+    FilterKind::ALL.to_vec()
 }
 
 /// Per filter: RMSE against the ground truth per frame, and texels per lookup (frame 0).
@@ -90,7 +88,7 @@ fn idx(f: FilterKind) -> usize {
 }
 
 /// Checks every filter's frame-0 RMSE against its threshold (in `FilterKind::NAMES` order).
-fn check_thresholds(scene: &str, m: &Measured, thresholds: [f64; 7]) {
+fn check_thresholds(scene: &str, m: &Measured, thresholds: [f64; FilterKind::COUNT]) {
     for (i, name) in FilterKind::NAMES.iter().enumerate() {
         let e = m.rmse[i][0];
         eprintln!(
@@ -107,8 +105,8 @@ fn check_thresholds(scene: &str, m: &Measured, thresholds: [f64; 7]) {
 
 /// No filter both reads more texels per lookup and has a larger error than another.
 fn check_no_dominated(scene: &str, m: &Measured) {
-    for a in 0..7 {
-        for b in 0..7 {
+    for a in 0..FilterKind::COUNT {
+        for b in 0..FilterKind::COUNT {
             let (na, nb) = (FilterKind::NAMES[a], FilterKind::NAMES[b]);
             assert!(
                 !(m.texels[a] > m.texels[b] + 1e-9 && m.rmse[a][0] > m.rmse[b][0]),

@@ -79,7 +79,7 @@ pub struct FiltersArgs {
     /// Folder for the report (created if missing; files in it are replaced).
     #[arg(long)]
     pub out: PathBuf,
-    /// Filters to compare, comma-separated (default: all seven).
+    /// Filters to compare, comma-separated (default: all of them).
     #[arg(long, value_delimiter = ',', value_parser = |s: &str| s.parse::<FilterKind>())]
     pub filters: Option<Vec<FilterKind>>,
     /// Samples per pixel of the ground truth (box pixel filter, bilinear level-0 lookups).
@@ -96,12 +96,10 @@ pub struct FiltersArgs {
 
 /// Runs `weft filters` and prints its table.
 pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
-    let filters = a.filters.clone().unwrap_or_else(|| {
-        FilterKind::NAMES
-            .iter()
-            .map(|n| n.parse().unwrap())
-            .collect()
-    });
+    let filters = a
+        .filters
+        .clone()
+        .unwrap_or_else(|| FilterKind::ALL.to_vec());
     let opts = weft_render::evaluate::EvalOptions {
         filters,
         gt_spp: a.gt_spp,

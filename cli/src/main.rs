@@ -13,7 +13,7 @@ mod render;
 mod solid;
 mod synth;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// weft: an offline CPU ray tracer with a texture-sampling focus.
 #[derive(Parser, Debug)]
@@ -69,15 +69,22 @@ fn verdict(passed: bool) -> i32 {
 
 /// Parses arguments and runs; exits with 0, 1 (a failed statistical test) or 2 (bad input).
 fn main() {
-    let cli = Cli::parse();
+    let matches = Cli::command().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    let synth_matches = matches.subcommand_matches("synth");
     let r = match &cli.command {
         Command::Render(a) => render::run_render(a).map(|()| 0),
         Command::Filters(a) => filters::run_filters(a).map(|()| 0),
         Command::Lookup(a) => filters::run_lookup(a).map(|()| 0),
         Command::Compare(a) => regress::run_compare(a).map(verdict),
-        Command::Synth(m) => synth::run_synth(m).map(|()| 0),
+        Command::Synth(m) => synth_matches
+            .map_or(Ok(()), |sm| synth::run_synth(m, sm))
+            .map(|()| 0),
         Command::SynthEval(a) => synth::run_eval(a).map(|()| 0),
-        Command::Procedural(a) => synth::run_procedural(a).map(|()| 0),
+        Command::Procedural(a) => matches
+            .subcommand_matches("procedural")
+            .map_or(Ok(()), |pm| synth::run_procedural(a, pm))
+            .map(|()| 0),
         Command::Regress(a) => regress::run(a).map(verdict),
         Command::Export(a) => export::run(a).map(|()| 0),
     };

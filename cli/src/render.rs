@@ -166,19 +166,22 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
 }
 
 /// The `--stats` table: one row per filter that made lookups, plus pyramid memory.
-pub fn stats_table(scene: &Scene, filters: &[weft_render::texture::FilterStats; 7]) -> String {
+pub fn stats_table(
+    scene: &Scene,
+    filters: &[weft_render::texture::FilterStats; FilterKind::COUNT],
+) -> String {
     let mut s = String::from(
         "filter      lookups  texels/lookup  max texels  probes/lookup  clamped  pyramid memory\n",
     );
-    for (i, f) in filters.iter().enumerate() {
+    for (kind, f) in FilterKind::ALL.into_iter().zip(filters) {
         if f.lookups == 0 {
             continue;
         }
-        let name = FilterKind::NAMES[i];
+        let name = kind.name();
         let mem: usize = scene
             .textures
             .iter()
-            .filter(|t| scene.filter_override.unwrap_or(t.filter) as usize == i)
+            .filter(|t| scene.filter_override.unwrap_or(t.filter) == kind)
             .map(|t| t.pyramid_bytes())
             .sum();
         s += &format!(

@@ -27,10 +27,10 @@ pub struct SolidArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// EM iterations per pyramid level.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = Solid::default().iterations)]
     pub iterations: usize,
     /// Pyramid levels, coarse to fine.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = Solid::default().levels)]
     pub levels: usize,
     /// Worker threads (default: one per core); the output does not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]

@@ -1,12 +1,17 @@
 //! `weft synth` and `weft synth-eval`: the command line of the weft-synth crate.
 
-use clap::{Args, Subcommand};
+use clap::parser::ValueSource;
+use clap::{ArgMatches, Args, Subcommand};
 use std::path::{Path, PathBuf};
 use weft_render::error::Error;
-use weft_synth::{metrics, quilt::Quilt, Image, Options, Synthesizer};
+use weft_synth::params::{Params, TextSource};
+use weft_synth::{metrics, Image, Options};
 
-/// Synthesis methods (`weft synth METHOD`).
+/// Synthesis methods (`weft synth METHOD`). The fields document and validate each method's
+/// options for `--help`; the method itself is built by weft-synth's registry from what was
+/// typed (see [`run_synth`]), so most fields are never read here.
 #[derive(Subcommand, Debug)]
+#[allow(dead_code)]
 pub enum Method {
     /// Image quilting (Efros & Freeman 2001): blocks in raster order joined along minimum-error
     /// boundary cuts, each chosen among the candidates within (1 + tolerance) of the best overlap.
@@ -15,13 +20,13 @@ pub enum Method {
         #[command(flatten)]
         common: Common,
         /// Block side in pixels.
-        #[arg(long, default_value_t = 32)]
+        #[arg(long, default_value_t = weft_synth::quilt::Quilt::default().patch)]
         patch: usize,
         /// Overlap between blocks in pixels (default: patch / 6).
         #[arg(long)]
         overlap: Option<usize>,
         /// Candidates within (1 + tolerance) × the best overlap error are chosen uniformly.
-        #[arg(long, default_value_t = 0.1)]
+        #[arg(long, default_value_t = weft_synth::quilt::Quilt::default().tolerance)]
         tolerance: f32,
     },
     /// Graphcut textures (Kwatra et al. 2003): patches keep the region a max-flow/min-cut of the
@@ -34,7 +39,7 @@ pub enum Method {
         /// How each patch is chosen: random (a random block), entire (the whole exemplar at the
         /// best-matching output translation) or sub-patch (the block best matching the output
         /// region it covers).
-        #[arg(long, default_value = "sub-patch")]
+        #[arg(long, default_value_t = weft_synth::graphcut::Graphcut::default().placement)]
         placement: weft_synth::graphcut::Placement,
         /// Block side in pixels for random and sub-patch (default: a third of the exemplar's
         /// smaller side); entire always uses the whole exemplar.
@@ -42,7 +47,7 @@ pub enum Method {
         patch: Option<usize>,
         /// Matching temperature: translations are drawn with probability ∝ exp(−C / (k σ²)),
         /// C the mean squared overlap difference, σ² the exemplar's variance; smaller is greedier.
-        #[arg(long, default_value_t = 0.01)]
+        #[arg(long, default_value_t = weft_synth::graphcut::Graphcut::default().k)]
         k: f32,
         /// Refinement passes over the costliest seams (default: as many as patches fit in the
         /// output; 0 turns refinement off).
@@ -60,19 +65,19 @@ pub enum Method {
         target: PathBuf,
         /// Weight of the texture term against the target term on the first pass (0–1); later
         /// passes raise it linearly to alpha + 0.8 (1 − alpha).
-        #[arg(long, default_value_t = 0.1)]
+        #[arg(long, default_value_t = weft_synth::transfer::ALPHA)]
         alpha: f32,
         /// Passes, each with blocks a third smaller than the last.
-        #[arg(long, default_value_t = 3)]
+        #[arg(long, default_value_t = weft_synth::transfer::ITERATIONS)]
         iterations: usize,
         /// First pass's block side in pixels.
-        #[arg(long, default_value_t = 32)]
+        #[arg(long, default_value_t = weft_synth::transfer::PATCH)]
         patch: usize,
         /// First pass's overlap in pixels (default: patch / 6).
         #[arg(long)]
         overlap: Option<usize>,
         /// Candidates within (1 + tolerance) × the best block error are chosen uniformly.
-        #[arg(long, default_value_t = 0.1)]
+        #[arg(long, default_value_t = weft_synth::transfer::TOLERANCE)]
         tolerance: f32,
     },
     /// Texture optimization (Kwatra et al. 2005): EM iterations of nearest-neighbourhood search
@@ -83,10 +88,10 @@ pub enum Method {
         #[command(flatten)]
         common: Common,
         /// EM iterations per level and neighbourhood size.
-        #[arg(long, default_value_t = 4)]
+        #[arg(long, default_value_t = weft_synth::optimize::Optimize::default().iterations)]
         iterations: usize,
         /// Pyramid levels, coarse to fine (fewer if the exemplar would drop below 16 pixels).
-        #[arg(long, default_value_t = 3)]
+        #[arg(long, default_value_t = weft_synth::optimize::Optimize::default().levels)]
         levels: usize,
         /// A control map: the exemplar stack's last maps are control channels (as many as this
         /// image has), and the output's are held to this map — re-synthesis of a globally
@@ -102,13 +107,13 @@ pub enum Method {
         #[command(flatten)]
         common: Common,
         /// EM iterations per level and neighbourhood size.
-        #[arg(long, default_value_t = 4)]
+        #[arg(long, default_value_t = weft_synth::inverse::Inverse::default().iterations)]
         iterations: usize,
         /// Pyramid levels, coarse to fine.
-        #[arg(long, default_value_t = 3)]
+        #[arg(long, default_value_t = weft_synth::inverse::Inverse::default().levels)]
         levels: usize,
         /// Weight of the forward (coherence) term against the inverse (completeness) term.
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = weft_synth::inverse::Inverse::default().alpha)]
         alpha: f32,
         /// Also compact at a quarter, half and three quarters of --size, and write the energy
         /// against size (report.json, energy.svg, index.html) into this folder.
@@ -123,17 +128,17 @@ pub enum Method {
         common: Common,
         /// scan (Wei & Levoy) or grow (Efros & Leung: outward from a seed, variable
         /// neighbourhoods, one FFT correlation per pixel — for small outputs).
-        #[arg(long, default_value = "scan")]
+        #[arg(long, default_value_t = weft_synth::pixel::Pixel::default().order)]
         order: weft_synth::pixel::Order,
         /// Neighbourhood side in pixels (odd).
-        #[arg(long, default_value_t = 7)]
+        #[arg(long, default_value_t = weft_synth::pixel::Pixel::default().window)]
         window: usize,
         /// Pyramid levels (scan).
-        #[arg(long, default_value_t = 3)]
+        #[arg(long, default_value_t = weft_synth::pixel::Pixel::default().levels)]
         levels: usize,
         /// A coherent candidate wins when within (1 + coherence) of the best match's
         /// distance (scan; 0 turns the preference off).
-        #[arg(long, default_value_t = 0.5)]
+        #[arg(long, default_value_t = weft_synth::pixel::Pixel::default().coherence)]
         coherence: f32,
     },
     /// Solid texture synthesis from 2D exemplars (Kopf et al. 2007): 3D texture optimization
@@ -242,99 +247,79 @@ pub fn stack_output(out: &Path, k: usize) -> PathBuf {
     out.with_file_name(format!("{stem}_{k}.{ext}"))
 }
 
-/// Runs `weft synth METHOD …`.
-pub fn run_synth(m: &Method) -> Result<(), Error> {
-    let common = match m {
-        Method::Solid(a) => return crate::solid::run(a),
-        Method::Quilt { common, .. }
-        | Method::Graphcut { common, .. }
-        | Method::Transfer { common, .. }
-        | Method::Optimize { common, .. }
-        | Method::Pixel { common, .. }
-        | Method::Inverse { common, .. }
-        | Method::TileBlend { common, .. } => common,
-    };
-    let method: Box<dyn Synthesizer> = match m {
-        Method::Solid(a) => return crate::solid::run(a),
-        Method::Quilt {
-            patch,
-            overlap,
-            tolerance,
-            ..
-        } => Box::new(Quilt {
-            patch: *patch,
-            overlap: *overlap,
-            tolerance: *tolerance,
-        }),
-        Method::Graphcut {
-            placement,
-            patch,
-            k,
-            refine,
-            ..
-        } => Box::new(weft_synth::graphcut::Graphcut {
-            placement: *placement,
-            patch: *patch,
-            k: *k,
-            refine: *refine,
-        }),
-        Method::Transfer {
-            target,
-            alpha,
-            iterations,
-            patch,
-            overlap,
-            tolerance,
-            ..
-        } => {
-            let mut t =
-                weft_synth::transfer::Transfer::new(Image::load(target).map_err(synth_error)?);
-            (t.alpha, t.iterations, t.patch) = (*alpha, *iterations, *patch);
-            (t.overlap, t.tolerance) = (*overlap, *tolerance);
-            Box::new(t)
+/// Argument ids of a method subcommand that are not the method's parameters.
+const NOT_PARAMS: &[&str] = &[
+    "exemplar",
+    "output",
+    "size",
+    "seed",
+    "tileable",
+    "sixteen_bit",
+    "threads",
+    "quiet",
+    "report",
+];
+
+/// The method parameters typed on the command line, as text for weft-synth's registry. Values
+/// left at their defaults are not passed: the registry reads the same defaults, from each
+/// method's `Default`.
+fn given(m: &ArgMatches, cmd: &clap::Command, not_params: &[&str]) -> TextSource {
+    let mut s = TextSource::default();
+    for id in cmd.get_arguments().map(|a| a.get_id().as_str()) {
+        if not_params.contains(&id) || m.value_source(id) != Some(ValueSource::CommandLine) {
+            continue;
         }
-        Method::Pixel {
-            order,
-            window,
-            levels,
-            coherence,
-            ..
-        } => Box::new(weft_synth::pixel::Pixel {
-            order: *order,
-            window: *window,
-            levels: *levels,
-            coherence: *coherence,
-        }),
-        Method::Optimize {
-            iterations,
-            levels,
-            control,
-            ..
-        } => Box::new(weft_synth::optimize::Optimize {
-            iterations: *iterations,
-            levels: *levels,
-            control: match control {
-                Some(p) => Some(Image::load(p).map_err(synth_error)?),
-                None => None,
-            },
-        }),
-        Method::Inverse {
-            iterations,
-            levels,
-            alpha,
-            ..
-        } => Box::new(weft_synth::inverse::Inverse {
-            iterations: *iterations,
-            levels: *levels,
-            alpha: *alpha,
-        }),
-        Method::TileBlend {
-            tile, sharpness, ..
-        } => Box::new(weft_synth::tile_blend::TileBlend {
-            tile: *tile,
-            sharpness: *sharpness,
-        }),
+        if let Some(v) = m.try_get_raw(id).ok().flatten().and_then(|mut r| r.next()) {
+            s.values
+                .push((id.to_string(), v.to_string_lossy().into_owned()));
+        }
+    }
+    s
+}
+
+/// The definition of `weft PATH…` (to list a subcommand's arguments).
+fn command(path: &[&str]) -> Option<clap::Command> {
+    let mut c = <crate::Cli as clap::CommandFactory>::command();
+    for p in path {
+        c = c.find_subcommand(p)?.clone();
+    }
+    Some(c)
+}
+
+impl Method {
+    /// The options every method shares.
+    fn common(&self) -> Option<&Common> {
+        match self {
+            Method::Solid(_) => None,
+            Method::Quilt { common, .. }
+            | Method::Graphcut { common, .. }
+            | Method::Transfer { common, .. }
+            | Method::Optimize { common, .. }
+            | Method::Pixel { common, .. }
+            | Method::Inverse { common, .. }
+            | Method::TileBlend { common, .. } => Some(common),
+        }
+    }
+}
+
+/// Runs `weft synth METHOD …`; `matches` are the `synth` subcommand's, from which the method
+/// is built through weft-synth's registry (as scene files build theirs).
+pub fn run_synth(m: &Method, matches: &ArgMatches) -> Result<(), Error> {
+    let Some(common) = m.common() else {
+        let Method::Solid(a) = m else { unreachable!() };
+        return crate::solid::run(a);
     };
+    let (name, sub) = matches
+        .subcommand()
+        .ok_or_else(|| Error::Usage("no synthesis method given".into()))?;
+    let cmd = command(&["synth", name])
+        .ok_or_else(|| Error::Usage(format!("unknown synthesis method `{name}`")))?;
+    let mut src = given(sub, &cmd, NOT_PARAMS);
+    let method =
+        weft_synth::registry::build(name, &mut Params::new(&mut src)).map_err(synth_error)?;
+    if let Some(k) = src.unread().first() {
+        return Err(Error::Usage(format!("--{k} does not apply to {name}")));
+    }
     // Refuse a bad output path before the work, not after.
     let ext = common
         .output
@@ -483,8 +468,10 @@ pub fn run_eval(a: &EvalArgs) -> Result<(), Error> {
     Ok(())
 }
 
-/// `weft procedural`'s arguments.
+/// `weft procedural`'s arguments (for `--help` and validation: the pattern reads the values
+/// typed through [`Procedural::from_params`](weft_synth::procedural::Procedural::from_params)).
 #[derive(Args, Debug)]
+#[allow(dead_code)]
 pub struct ProceduralArgs {
     /// perlin, fbm, turbulence, marble, wood, worley or diamond-square.
     #[arg(value_parser = weft_synth::procedural::Kind::NAMES)]
@@ -502,50 +489,43 @@ pub struct ProceduralArgs {
     #[arg(long)]
     pub tileable: bool,
     /// Lattice cells across the image.
-    #[arg(long, default_value_t = 8.0)]
+    #[arg(long, default_value_t = weft_synth::procedural::Procedural::new(weft_synth::procedural::Kind::Perlin, 0).frequency)]
     pub frequency: f64,
     /// Octaves of fbm, turbulence, marble and wood.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = weft_synth::procedural::Procedural::new(weft_synth::procedural::Kind::Perlin, 0).octaves)]
     pub octaves: u32,
     /// Amplitude ratio between octaves.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = weft_synth::procedural::Procedural::new(weft_synth::procedural::Kind::Perlin, 0).persistence)]
     pub persistence: f64,
     /// Frequency ratio between octaves.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = weft_synth::procedural::Procedural::new(weft_synth::procedural::Kind::Perlin, 0).lacunarity)]
     pub lacunarity: f64,
     /// Marble: stripes across the image.
-    #[arg(long, default_value_t = 4.0)]
+    #[arg(long, default_value_t = weft_synth::procedural::Procedural::new(weft_synth::procedural::Kind::Perlin, 0).stripes)]
     pub stripes: f64,
     /// Wood: rings from the centre to the edge.
-    #[arg(long, default_value_t = 6.0)]
+    #[arg(long, default_value_t = weft_synth::procedural::Procedural::new(weft_synth::procedural::Kind::Perlin, 0).rings)]
     pub rings: f64,
     /// Marble / wood: how far turbulence / fBm bends the pattern (default 4 for marble, 0.5 for wood).
     #[arg(long)]
     pub distortion: Option<f64>,
     /// Diamond-square: displacement decay per level, in (0, 1).
-    #[arg(long, default_value_t = 0.55)]
+    #[arg(long, default_value_t = weft_synth::procedural::Procedural::new(weft_synth::procedural::Kind::Perlin, 0).roughness)]
     pub roughness: f64,
     /// Write 16-bit PNG instead of 8-bit.
     #[arg(long = "16bit")]
     pub sixteen_bit: bool,
 }
 
-/// Runs `weft procedural`.
-pub fn run_procedural(a: &ProceduralArgs) -> Result<(), Error> {
+/// Runs `weft procedural`; the pattern reads its parameters from what was typed, through
+/// the same constructor scene files use.
+pub fn run_procedural(a: &ProceduralArgs, matches: &ArgMatches) -> Result<(), Error> {
     use weft_synth::procedural::{Kind, Procedural};
     let kind = Kind::parse(&a.kind).map_err(synth_error)?;
-    let mut p = Procedural::new(kind, a.seed);
-    p.tileable = a.tileable;
-    p.frequency = a.frequency;
-    p.octaves = a.octaves;
-    p.persistence = a.persistence;
-    p.lacunarity = a.lacunarity;
-    p.stripes = a.stripes;
-    p.rings = a.rings;
-    if let Some(d) = a.distortion {
-        p.distortion = d;
-    }
-    p.roughness = a.roughness;
+    let cmd =
+        command(&["procedural"]).ok_or_else(|| Error::Usage("no procedural command".into()))?;
+    let mut src = given(matches, &cmd, &["kind", "output", "size", "sixteen_bit"]);
+    let p = Procedural::from_params(kind, &mut Params::new(&mut src)).map_err(synth_error)?;
     let ext = a
         .output
         .extension()

@@ -5,8 +5,17 @@
 //! weighted sum divided by the sum of weights. Splatting is done per band of rows into a
 //! private buffer, and bands are merged in order, so results never depend on thread count.
 
-use crate::scene::PixelFilter;
 use glam::Vec2;
+
+/// How samples are weighted into pixels.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PixelFilter {
+    /// One pixel wide: each sample counts only in the pixel it falls in.
+    #[default]
+    Box,
+    /// Mitsuba's Gaussian: standard deviation 0.5 pixel, radius 2 pixels.
+    Gaussian,
+}
 
 impl PixelFilter {
     /// Support radius in pixels.
@@ -54,19 +63,6 @@ pub struct Aovs {
     /// only): Mitsuba 3's `moment` integrator records moments in XYZ, and an RGB variance
     /// cannot be converted without the channels' covariances.
     pub variance_xyz: bool,
-}
-
-/// Linear sRGB (Rec. 709 primaries, D65) to CIE XYZ, rows X, Y, Z: Mitsuba 3's coefficients.
-pub const SRGB_TO_XYZ: [[f64; 3]; 3] = [
-    [0.412453, 0.357580, 0.180423],
-    [0.212671, 0.715160, 0.072169],
-    [0.019334, 0.119193, 0.950227],
-];
-
-/// [`SRGB_TO_XYZ`] applied to `c`.
-pub fn srgb_to_xyz(c: glam::Vec3) -> glam::Vec3 {
-    let m = |r: [f64; 3]| (r[0] * c.x as f64 + r[1] * c.y as f64 + r[2] * c.z as f64) as f32;
-    glam::Vec3::new(m(SRGB_TO_XYZ[0]), m(SRGB_TO_XYZ[1]), m(SRGB_TO_XYZ[2]))
 }
 
 impl Aovs {

@@ -7,6 +7,7 @@
 pub mod accel;
 pub mod bsdf;
 pub mod camera;
+pub mod color;
 pub mod error;
 pub mod evaluate;
 pub mod export;
@@ -21,6 +22,7 @@ pub mod regress;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod shape;
 pub mod texture;
 
 pub use error::{Error, Result};

@@ -40,7 +40,7 @@ pub struct RenderStats {
     /// Samples whose radiance was NaN or infinite and was dropped.
     pub invalid_samples: u64,
     /// Texture lookup statistics per filter, indexed by `FilterKind as usize`.
-    pub filters: [crate::texture::FilterStats; 7],
+    pub filters: [crate::texture::FilterStats; crate::texture::FilterKind::COUNT],
 }
 
 /// A rendered image: `channels` interleaved floats per pixel (RGB, then AOVs in the order
@@ -155,7 +155,7 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                                 k += 3;
                             }
                             if opts.aovs.variance_xyz {
-                                let xyz = crate::film::srgb_to_xyz(r.radiance);
+                                let xyz = crate::color::srgb_to_xyz(r.radiance);
                                 values[k..k + 3].copy_from_slice(&(xyz * xyz).to_array());
                             }
                             block.splat(filter, p, &values);
@@ -189,7 +189,7 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
         if opts.aovs.variance_xyz {
             // The XYZ mean is the matrix applied to the RGB mean (linear), in f64.
             let (r, g, b) = (px[0], px[1], px[2]);
-            let m1 = crate::film::SRGB_TO_XYZ.map(|row| row[0] * r + row[1] * g + row[2] * b);
+            let m1 = crate::color::SRGB_TO_XYZ.map(|row| row[0] * r + row[1] * g + row[2] * b);
             for c in 0..3 {
                 px[xyz_off + c] = to_var(px[xyz_off + c], m1[c]);
             }

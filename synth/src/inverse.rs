@@ -39,6 +39,19 @@ impl Default for Inverse {
     }
 }
 
+impl Inverse {
+    /// Inverse synthesis from parameters `iterations`, `levels` and `alpha` (defaults:
+    /// [`Default`]).
+    pub fn from_params(p: &mut crate::params::Params) -> Result<Self> {
+        let d = Self::default();
+        Ok(Inverse {
+            iterations: p.usize("iterations", d.iterations)?,
+            levels: p.usize("levels", d.levels)?,
+            alpha: p.f32("alpha", d.alpha)?,
+        })
+    }
+}
+
 /// The two terms of Φ at the finest scale (8-pixel neighbourhoods), each a mean squared
 /// difference per value: (forward, inverse).
 pub fn energies(input: &Image, z: &Image, torus: bool) -> (f64, f64) {

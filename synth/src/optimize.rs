@@ -42,6 +42,22 @@ impl Default for Optimize {
     }
 }
 
+impl Optimize {
+    /// Texture optimization from parameters `iterations`, `levels` and `control` (an image
+    /// path; defaults: [`Default`]).
+    pub fn from_params(p: &mut crate::params::Params) -> Result<Self> {
+        let d = Self::default();
+        Ok(Optimize {
+            iterations: p.usize("iterations", d.iterations)?,
+            levels: p.usize("levels", d.levels)?,
+            control: match p.path("control")? {
+                Some(path) => Some(Image::load(&path)?),
+                None => d.control,
+            },
+        })
+    }
+}
+
 /// Overwrites the last channels of `out` with `control` resampled to its size.
 fn impose(out: &mut Image, control: &Image) {
     let c = control.resized(out.width, out.height);

@@ -43,6 +43,15 @@ impl std::str::FromStr for Order {
     }
 }
 
+impl std::fmt::Display for Order {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Order::Scan => "scan",
+            Order::Grow => "grow",
+        })
+    }
+}
+
 /// Pixel synthesis parameters.
 #[derive(Clone, Copy, Debug)]
 pub struct Pixel {
@@ -64,6 +73,20 @@ impl Default for Pixel {
             levels: 3,
             coherence: 0.5,
         }
+    }
+}
+
+impl Pixel {
+    /// Pixel synthesis from parameters `order`, `window`, `levels` and `coherence` (defaults:
+    /// [`Default`]).
+    pub fn from_params(p: &mut crate::params::Params) -> Result<Self> {
+        let d = Self::default();
+        Ok(Pixel {
+            order: p.parse("order", d.order)?,
+            window: p.usize("window", d.window)?,
+            levels: p.usize("levels", d.levels)?,
+            coherence: p.f32("coherence", d.coherence)?,
+        })
     }
 }
 

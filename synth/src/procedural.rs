@@ -124,6 +124,28 @@ impl Procedural {
         }
     }
 
+    /// `kind` from parameters `seed`, `tileable`, `frequency`, `octaves`, `persistence`,
+    /// `lacunarity`, `stripes`, `rings`, `distortion` and `roughness` (defaults:
+    /// [`Procedural::new`]); checked.
+    pub fn from_params(kind: Kind, p: &mut crate::params::Params) -> Result<Self> {
+        let seed = p.opt_usize("seed")?.map_or(0, |s| s as u64);
+        let d = Procedural::new(kind, seed);
+        let v = Procedural {
+            tileable: p.bool("tileable", d.tileable)?,
+            frequency: p.f64("frequency", d.frequency)?,
+            octaves: p.u32("octaves", d.octaves)?,
+            persistence: p.f64("persistence", d.persistence)?,
+            lacunarity: p.f64("lacunarity", d.lacunarity)?,
+            stripes: p.f64("stripes", d.stripes)?,
+            rings: p.f64("rings", d.rings)?,
+            distortion: p.f64("distortion", d.distortion)?,
+            roughness: p.f64("roughness", d.roughness)?,
+            ..d
+        };
+        v.check()?;
+        Ok(v)
+    }
+
     /// Checks the parameters (and, for tileable output, that every octave has whole periods).
     pub fn check(&self) -> Result<()> {
         let bad = |m: String| Err(Error::Param(m));

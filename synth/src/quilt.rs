@@ -34,6 +34,18 @@ impl Default for Quilt {
     }
 }
 
+impl Quilt {
+    /// Quilting from parameters `patch`, `overlap` and `tolerance` (defaults: [`Default`]).
+    pub fn from_params(p: &mut crate::params::Params) -> Result<Self> {
+        let d = Self::default();
+        Ok(Quilt {
+            patch: p.usize("patch", d.patch)?,
+            overlap: p.opt_usize("overlap")?.or(d.overlap),
+            tolerance: p.f32("tolerance", d.tolerance)?,
+        })
+    }
+}
+
 /// Block origins along one axis of length `len`, and the canvas length they cover.
 fn origins(len: usize, b: usize, ov: usize, tileable: bool) -> Result<(Vec<usize>, usize)> {
     let step = b - ov;

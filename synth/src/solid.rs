@@ -35,6 +35,17 @@ impl Default for Solid {
     }
 }
 
+impl Solid {
+    /// Solid synthesis from parameters `iterations` and `levels` (defaults: [`Default`]).
+    pub fn from_params(p: &mut crate::params::Params) -> Result<Self> {
+        let d = Self::default();
+        Ok(Solid {
+            iterations: p.usize("iterations", d.iterations)?,
+            levels: p.usize("levels", d.levels)?,
+        })
+    }
+}
+
 /// Slice neighbourhood side.
 const N: usize = 8;
 /// Sizes a solid may have along each axis.

@@ -38,6 +38,17 @@ impl Default for TileBlend {
     }
 }
 
+impl TileBlend {
+    /// Tiling and blending from parameters `tile` and `sharpness` (defaults: [`Default`]).
+    pub fn from_params(p: &mut crate::params::Params) -> Result<Self> {
+        let d = Self::default();
+        Ok(TileBlend {
+            tile: p.opt_usize("tile")?.or(d.tile),
+            sharpness: p.f32("sharpness", d.sharpness)?,
+        })
+    }
+}
+
 /// The default weight exponent γ: 3 rather than the paper's 1. Measured against random patch
 /// tiling (tests/synth_margins.rs), it lowers the 99th-percentile coherence on four of the
 /// five exemplars (gravel 0.90 → 0.85 of random, grass 0.97 → 0.93, brick 1.00 → 0.94,

@@ -33,17 +33,44 @@ pub struct Transfer {
     pub tolerance: f32,
 }
 
+/// Default first-pass texture weight α.
+pub const ALPHA: f32 = 0.1;
+/// Default number of passes.
+pub const ITERATIONS: usize = 3;
+/// Default first-pass block side.
+pub const PATCH: usize = 32;
+/// Default candidate tolerance.
+pub const TOLERANCE: f32 = 0.1;
+
 impl Transfer {
-    /// Transfer onto `target` with the defaults: α 0.1, 3 passes, 32-pixel blocks.
+    /// Transfer onto `target` with the defaults ([`ALPHA`], [`ITERATIONS`], [`PATCH`],
+    /// overlap patch / 6, [`TOLERANCE`]).
     pub fn new(target: Image) -> Self {
         Transfer {
             target,
-            alpha: 0.1,
-            iterations: 3,
-            patch: 32,
+            alpha: ALPHA,
+            iterations: ITERATIONS,
+            patch: PATCH,
             overlap: None,
-            tolerance: 0.1,
+            tolerance: TOLERANCE,
         }
+    }
+
+    /// Transfer from parameters: `target` (an image path, required), `alpha`, `iterations`,
+    /// `patch`, `overlap` and `tolerance` (defaults: [`Transfer::new`]).
+    pub fn from_params(p: &mut crate::params::Params) -> Result<Self> {
+        let path = p.path("target")?.ok_or_else(|| {
+            crate::Error::Param("method transfer needs `target`, an image path".into())
+        })?;
+        let d = Transfer::new(Image::load(&path)?);
+        Ok(Transfer {
+            alpha: p.f32("alpha", d.alpha)?,
+            iterations: p.usize("iterations", d.iterations)?,
+            patch: p.usize("patch", d.patch)?,
+            overlap: p.opt_usize("overlap")?.or(d.overlap),
+            tolerance: p.f32("tolerance", d.tolerance)?,
+            target: d.target,
+        })
     }
 
     fn check(&self, ex: &Image, w: usize, h: usize) -> Result<()> {

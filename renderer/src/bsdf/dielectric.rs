@@ -2,7 +2,7 @@
 //! refraction. The frame's +z is the outside; radiance is scaled by 1/η² on refraction, as
 //! Mitsuba does in radiance transport mode.
 
-use super::{Bsdf, BsdfSample};
+use super::{Bsdf, BsdfSample, Lobes};
 use glam::{Vec2, Vec3};
 
 /// Smooth dielectric with inside index `ior` and vacuum outside.
@@ -59,8 +59,10 @@ impl Bsdf for Dielectric {
             eta,
         })
     }
-    fn is_delta(&self) -> bool {
-        true
+    fn lobes(&self) -> Lobes {
+        Lobes::REFLECTION
+            .union(Lobes::TRANSMISSION)
+            .union(Lobes::DELTA)
     }
 }
 

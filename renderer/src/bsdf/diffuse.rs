@@ -1,6 +1,6 @@
 //! Lambertian reflection, two-sided: the integrator orients the frame towards `wi`.
 
-use super::{Bsdf, BsdfSample};
+use super::{Bsdf, BsdfSample, Lobes};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use glam::{Vec2, Vec3};
 use std::f32::consts::FRAC_1_PI;
@@ -42,7 +42,7 @@ impl Bsdf for Diffuse {
             eta: 1.0,
         })
     }
-    fn is_delta(&self) -> bool {
-        false
+    fn lobes(&self) -> Lobes {
+        Lobes::REFLECTION.union(Lobes::DIFFUSE)
     }
 }

@@ -1,6 +1,6 @@
 //! Perfect specular reflection.
 
-use super::{Bsdf, BsdfSample};
+use super::{Bsdf, BsdfSample, Lobes};
 use glam::{Vec2, Vec3};
 
 /// Mirror with RGB `reflectance`.
@@ -29,7 +29,7 @@ impl Bsdf for Mirror {
             eta: 1.0,
         })
     }
-    fn is_delta(&self) -> bool {
-        true
+    fn lobes(&self) -> Lobes {
+        Lobes::REFLECTION.union(Lobes::DELTA)
     }
 }

@@ -26,16 +26,61 @@ pub struct BsdfSample {
     pub eta: f32,
 }
 
+/// The kinds of lobe a BSDF has (pbrt-v4's `BxDFFlags`, Mitsuba's `BSDFFlags`): which side
+/// it scatters to, and whether a lobe is diffuse, glossy or a delta (specular) one. The path
+/// tracer consults them: next-event estimation and MIS need a lobe that is not a delta, and a
+/// light below the surface can only be reached by a transmitting one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Lobes(u8);
+
+impl Lobes {
+    /// Scatters to the side `wi` is on.
+    pub const REFLECTION: Lobes = Lobes(1);
+    /// Scatters through the surface.
+    pub const TRANSMISSION: Lobes = Lobes(2);
+    /// A lobe spreading over the whole hemisphere (Lambertian-like).
+    pub const DIFFUSE: Lobes = Lobes(4);
+    /// A lobe of finite width (rough microfacets, measured data).
+    pub const GLOSSY: Lobes = Lobes(8);
+    /// A lobe of zero width: one direction (perfect mirrors, smooth glass).
+    pub const DELTA: Lobes = Lobes(16);
+
+    /// Both sets of flags.
+    pub const fn union(self, o: Lobes) -> Lobes {
+        Lobes(self.0 | o.0)
+    }
+    /// Whether every flag of `o` is set.
+    pub const fn contains(self, o: Lobes) -> bool {
+        self.0 & o.0 == o.0
+    }
+    /// Whether some lobe can be evaluated for a pair of directions (diffuse or glossy): next-event
+    /// estimation and MIS apply.
+    pub const fn has_smooth(self) -> bool {
+        self.0 & (Self::DIFFUSE.0 | Self::GLOSSY.0) != 0
+    }
+}
+
+impl std::ops::BitOr for Lobes {
+    type Output = Lobes;
+    fn bitor(self, o: Lobes) -> Lobes {
+        self.union(o)
+    }
+}
+
 /// A BSDF instantiated at a surface point.
 pub trait Bsdf {
-    /// BSDF × |cos θo| for the pair (zero for specular BSDFs).
+    /// The lobes this BSDF has.
+    fn lobes(&self) -> Lobes;
+    /// BSDF × |cos θo| for the pair, over the non-delta lobes (zero for purely specular BSDFs).
     fn eval(&self, wi: Vec3, wo: Vec3) -> Vec3;
-    /// Solid-angle density of [`Bsdf::sample`] producing `wo` (zero for specular BSDFs).
+    /// Solid-angle density of [`Bsdf::sample`] producing `wo` through a non-delta lobe.
     fn pdf(&self, wi: Vec3, wo: Vec3) -> f32;
     /// Samples an outgoing direction from a 1D and a 2D uniform sample.
     fn sample(&self, wi: Vec3, u1: f32, u2: Vec2) -> Option<BsdfSample>;
     /// True when the BSDF has only specular (delta) lobes.
-    fn is_delta(&self) -> bool;
+    fn is_delta(&self) -> bool {
+        !self.lobes().has_smooth()
+    }
 }
 
 /// One of the BSDFs, ready to evaluate (enum dispatch keeps the integrator's loop inlined).
@@ -60,6 +105,9 @@ impl SurfaceBsdf {
 }
 
 impl Bsdf for SurfaceBsdf {
+    fn lobes(&self) -> Lobes {
+        self.inner().lobes()
+    }
     fn eval(&self, wi: Vec3, wo: Vec3) -> Vec3 {
         self.inner().eval(wi, wo)
     }
@@ -68,8 +116,5 @@ impl Bsdf for SurfaceBsdf {
     }
     fn sample(&self, wi: Vec3, u1: f32, u2: Vec2) -> Option<BsdfSample> {
         self.inner().sample(wi, u1, u2)
-    }
-    fn is_delta(&self) -> bool {
-        self.inner().is_delta()
     }
 }

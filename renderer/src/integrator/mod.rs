@@ -34,7 +34,7 @@ pub struct Counters {
     /// Rays traced (camera, bounce and shadow).
     pub rays: u64,
     /// Texture lookup statistics per filter, indexed by `FilterKind as usize`.
-    pub filters: [FilterStats; 7],
+    pub filters: [FilterStats; crate::texture::FilterKind::COUNT],
 }
 
 impl std::ops::AddAssign for Counters {

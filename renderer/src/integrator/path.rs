@@ -7,9 +7,9 @@
 
 use super::footprint::{propagate, uv_footprint, PathFootprint};
 use super::{surface_albedo, surface_bsdf, Counters, Integrator, PathSample, RenderContext};
-use crate::bsdf::Bsdf;
+use crate::bsdf::{Bsdf, Lobes};
 use crate::geometry::{offset_origin, Ray, RayDifferential};
-use crate::light::Light;
+use crate::light::{Emitter, EmitterHit};
 use crate::sampling::{mis_power, Rng};
 use crate::scene::Scene;
 use glam::Vec3;
@@ -31,8 +31,7 @@ pub struct PathIntegrator {
 impl PathIntegrator {
     /// The path tracer for `scene` with the given depth limits.
     pub fn new(scene: &Scene, max_depth: i32, rr_depth: u32) -> Self {
-        let hittable_emitters =
-            scene.environment.is_some() || scene.lights.iter().any(|l| matches!(l, Light::Area(_)));
+        let hittable_emitters = scene.lights.iter().any(|l| !l.emitter().is_delta());
         PathIntegrator {
             max_depth,
             rr_depth,
@@ -74,15 +73,19 @@ impl Integrator for PathIntegrator {
             c.rays += 1;
             let Some(si) = ctx.accel.intersect_surface(scene, &ray) else {
                 if let Some(ei) = scene.environment {
-                    let env = &scene.lights[ei];
-                    if let Some(le) = env.environment_radiance(ray.d) {
-                        let w = if prev_delta {
-                            1.0
-                        } else {
-                            mis_power(prev_pdf, sel_pdf * env.environment_pdf(ray.d))
-                        };
-                        out.radiance += throughput * le * w;
-                    }
+                    let hit = EmitterHit {
+                        d: ray.d,
+                        dist: f32::INFINITY,
+                        n: Vec3::ZERO,
+                    };
+                    let (le, w) = found(
+                        scene.lights[ei].emitter(),
+                        &hit,
+                        prev_delta,
+                        prev_pdf,
+                        sel_pdf,
+                    );
+                    out.radiance += throughput * le * w;
                 }
                 break;
             };
@@ -96,17 +99,19 @@ impl Integrator for PathIntegrator {
             }
             // Emission (one-sided, front = counter-clockwise normal).
             if let Some(li) = si.light {
-                let cos_l = si.ng.dot(wi);
-                if cos_l > 0.0 {
-                    if let Light::Area(area) = &scene.lights[li] {
-                        let w = if prev_delta {
-                            1.0
-                        } else {
-                            mis_power(prev_pdf, sel_pdf * area.pdf(si.t, cos_l))
-                        };
-                        out.radiance += throughput * area.radiance * w;
-                    }
-                }
+                let hit = EmitterHit {
+                    d: ray.d,
+                    dist: si.t,
+                    n: si.ng,
+                };
+                let (le, w) = found(
+                    scene.lights[li].emitter(),
+                    &hit,
+                    prev_delta,
+                    prev_pdf,
+                    sel_pdf,
+                );
+                out.radiance += throughput * le * w;
             }
             if depth + 1 >= max_depth {
                 break;
@@ -114,15 +119,23 @@ impl Integrator for PathIntegrator {
             let (bsdf, frame) = surface_bsdf(scene, &si, wi, albedo);
             let wi_l = frame.to_local(wi);
             // Next-event estimation.
-            if !bsdf.is_delta() && n_lights > 0 {
+            if bsdf.lobes().has_smooth() && n_lights > 0 {
                 let u = rng.next_f32();
                 let ul = rng.next_2d();
                 let li = ((u * n_lights as f32) as usize).min(n_lights - 1);
                 if let Some(es) = scene.lights[li].emitter().sample(si.p, ul) {
                     let wo_l = frame.to_local(es.wi);
                     let f = bsdf.eval(wi_l, wo_l);
-                    // Only diffuse is non-delta, and it only reflects: the light must be on wi's side.
-                    if f != Vec3::ZERO && es.wi.dot(si.ng) * wi.dot(si.ng) > 0.0 {
+                    // The light's side of the geometric surface must agree with the shading
+                    // frame's: reflection on wi's side, transmission through (as for BSDF samples).
+                    let reflect = wo_l.z * wi_l.z > 0.0;
+                    let same_side = es.wi.dot(si.ng) * wi.dot(si.ng) > 0.0;
+                    let allowed = if reflect {
+                        bsdf.lobes().contains(Lobes::REFLECTION)
+                    } else {
+                        bsdf.lobes().contains(Lobes::TRANSMISSION)
+                    };
+                    if f != Vec3::ZERO && same_side == reflect && allowed {
                         let o = offset_origin(si.p, si.ng, es.wi);
                         let tmax = if es.dist.is_finite() {
                             es.dist * (1.0 - 2e-4)
@@ -195,4 +208,26 @@ impl Integrator for PathIntegrator {
         }
         out
     }
+}
+
+/// Emission a BSDF-sampled ray found on `light` (`hit`), weighed against next-event estimation
+/// by the power heuristic (in full after a delta bounce, which next-event estimation cannot
+/// produce): the radiance and its MIS weight.
+fn found(
+    light: &dyn Emitter,
+    hit: &EmitterHit,
+    prev_delta: bool,
+    prev_pdf: f32,
+    sel_pdf: f32,
+) -> (Vec3, f32) {
+    let le = light.eval(hit);
+    if le == Vec3::ZERO {
+        return (Vec3::ZERO, 0.0);
+    }
+    let w = if prev_delta {
+        1.0
+    } else {
+        mis_power(prev_pdf, sel_pdf * light.pdf(hit))
+    };
+    (le, w)
 }

@@ -2,9 +2,9 @@
 //! chosen by extension. Files are written beside the target under a temporary name and
 //! renamed into place, so a failed run never leaves a broken file or clobbers an old one.
 
+use crate::color::linear_to_srgb;
 use crate::error::{Error, Result};
 use crate::render::RenderOutput;
-use crate::texture::image::linear_to_srgb;
 use std::path::Path;
 
 /// Output formats.

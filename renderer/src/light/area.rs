@@ -1,9 +1,9 @@
 //! Area lights: emissive triangle meshes and spheres, emitting from the front side only,
 //! sampled uniformly by area.
 
-use super::{Emitter, EmitterSample};
+use super::{Emitter, EmitterHit, EmitterSample};
 use crate::sampling::{square_to_triangle, square_to_uniform_sphere, Distribution1D};
-use crate::scene::shape::{Mesh, Sphere};
+use crate::shape::{Mesh, Sphere};
 use glam::{Vec2, Vec3};
 
 /// The geometry an area light samples.
@@ -111,5 +111,15 @@ impl Emitter for AreaLight {
             pdf,
             delta: false,
         })
+    }
+    fn eval(&self, hit: &EmitterHit) -> Vec3 {
+        if hit.n.dot(hit.d) < 0.0 {
+            self.radiance
+        } else {
+            Vec3::ZERO
+        }
+    }
+    fn pdf(&self, hit: &EmitterHit) -> f32 {
+        self.pdf(hit.dist, -hit.n.dot(hit.d))
     }
 }

@@ -1,6 +1,6 @@
 //! Constant environment: the same radiance from every direction, sampled uniformly.
 
-use super::{Emitter, EmitterSample};
+use super::{Emitter, EmitterHit, EmitterSample};
 use crate::sampling::{square_to_uniform_sphere, UNIFORM_SPHERE_PDF};
 use glam::{Vec2, Vec3};
 
@@ -20,5 +20,11 @@ impl Emitter for ConstantLight {
             pdf: UNIFORM_SPHERE_PDF,
             delta: false,
         })
+    }
+    fn eval(&self, _hit: &EmitterHit) -> Vec3 {
+        self.radiance
+    }
+    fn pdf(&self, _hit: &EmitterHit) -> f32 {
+        UNIFORM_SPHERE_PDF
     }
 }

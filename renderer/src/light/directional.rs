@@ -1,6 +1,6 @@
 //! Directional light at infinity; `irradiance` is per unit area perpendicular to the light.
 
-use super::{Emitter, EmitterSample};
+use super::{Emitter, EmitterHit, EmitterSample};
 use glam::{Vec2, Vec3};
 
 /// Light arriving from direction `-direction`, with irradiance `irradiance` (W/m²).
@@ -21,5 +21,14 @@ impl Emitter for DirectionalLight {
             pdf: 1.0,
             delta: true,
         })
+    }
+    fn eval(&self, _hit: &EmitterHit) -> Vec3 {
+        Vec3::ZERO
+    }
+    fn pdf(&self, _hit: &EmitterHit) -> f32 {
+        0.0
+    }
+    fn is_delta(&self) -> bool {
+        true
     }
 }

@@ -9,7 +9,7 @@
 //! piecewise-constant 2D distribution (marginal over rows, conditional within a row) whose
 //! weights are the cell's mean radiance luminance × sin θ.
 
-use super::{Emitter, EmitterSample};
+use super::{Emitter, EmitterHit, EmitterSample};
 use crate::sampling::Distribution1D;
 use crate::texture::bilinear::bilinear_at;
 use crate::texture::{Image, Wrap, WrapMode};
@@ -139,6 +139,12 @@ impl Emitter for EnvMapLight {
             pdf,
             delta: false,
         })
+    }
+    fn eval(&self, hit: &EmitterHit) -> Vec3 {
+        EnvMapLight::eval(self, hit.d)
+    }
+    fn pdf(&self, hit: &EmitterHit) -> f32 {
+        EnvMapLight::pdf(self, hit.d)
     }
 }
 

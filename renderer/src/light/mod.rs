@@ -30,10 +30,33 @@ pub struct EmitterSample {
     pub delta: bool,
 }
 
-/// An emitter that next-event estimation can sample.
+/// Where a ray from a reference point reached an emitter: the emitter's surface, or (for
+/// lights at infinity) the direction it escaped in.
+#[derive(Clone, Copy, Debug)]
+pub struct EmitterHit {
+    /// Unit direction from the reference point towards the emitter.
+    pub d: Vec3,
+    /// Distance travelled (infinite for an escaping ray).
+    pub dist: f32,
+    /// Geometric normal of the emitter's surface there (zero at infinity).
+    pub n: Vec3,
+}
+
+/// An emitter: sampled by next-event estimation, evaluated and weighed (its density) when a
+/// BSDF-sampled ray finds it, so the two strategies combine by MIS without knowing its type.
 pub trait Emitter: Send + Sync {
     /// Samples a direction towards the emitter from `p`; `None` when it contributes nothing.
     fn sample(&self, p: Vec3, u: Vec2) -> Option<EmitterSample>;
+    /// Radiance arriving at the reference point along `hit` (zero for delta lights, which no
+    /// ray can hit, and for the back of one-sided emitters).
+    fn eval(&self, hit: &EmitterHit) -> Vec3;
+    /// Solid-angle density with which [`Emitter::sample`], called at the reference point,
+    /// produces `hit` (zero for delta lights).
+    fn pdf(&self, hit: &EmitterHit) -> f32;
+    /// True for point and directional lights: BSDF sampling can never reach them.
+    fn is_delta(&self) -> bool {
+        false
+    }
 }
 
 /// Any of the scene's lights.
@@ -60,24 +83,6 @@ impl Light {
             Light::Area(l) => l,
             Light::Constant(l) => l,
             Light::EnvMap(l) => l,
-        }
-    }
-
-    /// Radiance arriving along a ray that escapes the scene in direction `d` (environments only).
-    pub fn environment_radiance(&self, d: Vec3) -> Option<Vec3> {
-        match self {
-            Light::Constant(l) => Some(l.radiance),
-            Light::EnvMap(l) => Some(l.eval(d)),
-            _ => None,
-        }
-    }
-
-    /// Solid-angle density with which [`Emitter::sample`] picks escaping direction `d`.
-    pub fn environment_pdf(&self, d: Vec3) -> f32 {
-        match self {
-            Light::Constant(_) => crate::sampling::UNIFORM_SPHERE_PDF,
-            Light::EnvMap(l) => l.pdf(d),
-            _ => 0.0,
         }
     }
 }

@@ -1,6 +1,6 @@
 //! Isotropic point light; `intensity` is radiant intensity in W/sr.
 
-use super::{Emitter, EmitterSample};
+use super::{Emitter, EmitterHit, EmitterSample};
 use glam::{Vec2, Vec3};
 
 /// A point light at `position` with intensity `intensity` (W/sr).
@@ -27,5 +27,14 @@ impl Emitter for PointLight {
             pdf: 1.0,
             delta: true,
         })
+    }
+    fn eval(&self, _hit: &EmitterHit) -> Vec3 {
+        Vec3::ZERO
+    }
+    fn pdf(&self, _hit: &EmitterHit) -> f32 {
+        0.0
+    }
+    fn is_delta(&self) -> bool {
+        true
     }
 }

@@ -10,7 +10,7 @@ pub use flip::{flip, FlipScore};
 pub use rmse::{psnr, rmse};
 pub use ssim::ssim;
 
-use crate::texture::image::linear_to_srgb;
+use crate::color::linear_to_srgb;
 
 /// Display encoding used before SSIM and FLIP: clamp to [0, 1], then the sRGB curve.
 #[inline]

@@ -3,9 +3,9 @@
 //! difference map with the pixels that failed the Welch test in red) and `report.json`.
 
 use super::{Outcome, Rendered};
+use crate::color::linear_to_srgb;
 use crate::error::Result;
 use crate::metrics::welch::MEAN_Z_LIMIT;
-use crate::texture::image::linear_to_srgb;
 use std::fmt::Write as _;
 use std::path::Path;
 

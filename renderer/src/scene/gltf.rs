@@ -11,9 +11,9 @@
 use super::description::{CameraSpec, Description};
 use super::{Material, Mesh, Spectrum};
 use crate::camera::FovAxis;
+use crate::color::srgb_to_linear;
 use crate::error::{Error, Result};
 use crate::light::{DirectionalLight, Light, PointLight};
-use crate::texture::image::srgb_to_linear;
 use crate::texture::{FilterKind, Image, ImageTexture, Wrap, WrapMode};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use std::collections::HashMap;

@@ -5,7 +5,7 @@ pub mod frame;
 pub mod gltf;
 pub mod material;
 pub mod obj;
-pub mod shape;
+mod params;
 pub mod synth_texture;
 pub mod toml;
 mod toml_schema;
@@ -13,24 +13,15 @@ mod toml_texture;
 pub mod transform;
 pub mod volume_texture;
 
+pub use crate::film::PixelFilter;
+pub use crate::shape::{Mesh, ShapeRef, Sphere};
 pub use material::{Material, Spectrum};
-pub use shape::{Mesh, ShapeRef, Sphere};
 
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::light::Light;
 use crate::texture::{FilterKind, ImageTexture};
 use std::path::Path;
-
-/// How samples are weighted into pixels.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum PixelFilter {
-    /// One pixel wide: each sample counts only in the pixel it falls in.
-    #[default]
-    Box,
-    /// Mitsuba's Gaussian: standard deviation 0.5 pixel, radius 2 pixels.
-    Gaussian,
-}
 
 /// Which light transport estimator runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -3,28 +3,31 @@
 //! rendered at the given resolution). Both become ordinary image textures, so every filter,
 //! the pyramids and the Mitsuba exporter (which bakes them to EXR) treat them alike.
 
-use crate::error::{Error, Result};
-use crate::texture::image::{srgb_to_linear, ColorSpace, Image};
+use crate::color::srgb_to_linear;
+use crate::texture::image::{ColorSpace, Image};
 use glam::Vec4;
 use std::path::{Path, PathBuf};
-use weft_synth::graphcut::Graphcut;
-use weft_synth::procedural::{Kind, Procedural};
-use weft_synth::quilt::Quilt;
-use weft_synth::tile_blend::TileBlend;
-use weft_synth::transfer::Transfer;
+use weft_synth::procedural::Procedural;
 use weft_synth::{Options, Synthesizer};
 
-/// FNV-1a, 64-bit: a stable content hash for cache names (std's hasher may change between
-/// Rust releases, which would orphan every cache entry). Hand-written: eight lines.
-pub(super) fn fnv1a(parts: &[&[u8]]) -> u64 {
-    let mut h = 0xcbf2_9ce4_8422_2325u64;
-    for p in parts {
-        for &b in *p {
-            h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-        }
-        h = (h ^ 0xff).wrapping_mul(0x0100_0000_01b3);
+/// FNV-1a's 64-bit offset basis.
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// FNV-1a, 64-bit, of `bytes` continuing from state `h`.
+fn fnv1a_extend(mut h: u64, bytes: &[u8]) -> u64 {
+    for &b in bytes {
+        h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
     }
     h
+}
+
+/// FNV-1a, 64-bit, of `parts`, each followed by a 0xff separator (so part boundaries count):
+/// a stable content hash for cache names (std's hasher may change between Rust releases, which
+/// would orphan every cache entry). Hand-written: a few lines, no crate needed.
+pub(super) fn fnv1a(parts: &[&[u8]]) -> u64 {
+    parts
+        .iter()
+        .fold(FNV_OFFSET, |h, p| fnv1a_extend(fnv1a_extend(h, p), &[0xff]))
 }
 
 /// What identifies this build of weft in cache keys: its version and its executable's size and
@@ -77,148 +80,6 @@ fn to_texture(img: &weft_synth::Image, space: ColorSpace) -> Image {
     }
 }
 
-/// The method-specific keys of a `synth` table (each `None` when the table leaves it out).
-#[derive(Default)]
-pub struct MethodKeys {
-    /// Block side (quilt, graphcut, transfer).
-    pub patch: Option<usize>,
-    /// Block overlap (quilt, transfer).
-    pub overlap: Option<usize>,
-    /// Candidate tolerance (quilt, transfer).
-    pub tolerance: Option<f32>,
-    /// Lattice cell side (tile-blend).
-    pub tile: Option<usize>,
-    /// Blend weight exponent (tile-blend).
-    pub sharpness: Option<f32>,
-    /// Patch placement (graphcut).
-    pub placement: Option<String>,
-    /// Matching temperature (graphcut).
-    pub k: Option<f32>,
-    /// Refinement passes (graphcut).
-    pub refine: Option<usize>,
-    /// Target image, resolved (transfer).
-    pub target: Option<PathBuf>,
-    /// Texture weight (transfer).
-    pub alpha: Option<f32>,
-    /// Synthesis order (pixel).
-    pub order: Option<String>,
-    /// Neighbourhood side (pixel).
-    pub window: Option<usize>,
-    /// Coherent-candidate preference (pixel).
-    pub coherence: Option<f32>,
-    /// Pyramid levels (optimize, pixel).
-    pub levels: Option<usize>,
-    /// Passes (transfer), EM iterations (optimize).
-    pub iterations: Option<usize>,
-}
-
-/// The keys each synthesis method takes besides the common ones.
-pub fn method_keys(method: &str) -> Option<&'static [&'static str]> {
-    Some(match method {
-        "quilt" => &["patch", "overlap", "tolerance"],
-        "graphcut" => &["placement", "patch", "k", "refine"],
-        "transfer" => &[
-            "target",
-            "alpha",
-            "iterations",
-            "patch",
-            "overlap",
-            "tolerance",
-        ],
-        "tile-blend" => &["tile", "sharpness"],
-        "optimize" => &["iterations", "levels"],
-        "pixel" => &["order", "window", "levels", "coherence"],
-        _ => return None,
-    })
-}
-
-/// A `synth` table's method with its parameters, and the parameters' text for the cache key
-/// (which also hashes the bytes of a transfer's target).
-pub fn method(
-    name: &str,
-    keys: &MethodKeys,
-    table: &str,
-) -> Result<(Box<dyn Synthesizer>, String)> {
-    let usage = |m: String| Error::Usage(format!("{table}: {m}"));
-    Ok(match name {
-        "quilt" => {
-            let d = Quilt::default();
-            let q = Quilt {
-                patch: keys.patch.unwrap_or(d.patch),
-                overlap: keys.overlap,
-                tolerance: keys.tolerance.unwrap_or(d.tolerance),
-            };
-            (Box::new(q), format!("{q:?}"))
-        }
-        "graphcut" => {
-            let mut g = Graphcut::default();
-            if let Some(p) = &keys.placement {
-                g.placement = p.parse().map_err(usage)?;
-            }
-            (g.patch, g.refine) = (keys.patch, keys.refine);
-            g.k = keys.k.unwrap_or(g.k);
-            (Box::new(g), format!("{g:?}"))
-        }
-        "transfer" => {
-            let path = keys
-                .target
-                .as_ref()
-                .ok_or_else(|| usage("method transfer needs `target`, an image path".into()))?;
-            let bytes = std::fs::read(path)
-                .map_err(|e| Error::file(path, format!("{table}: cannot read target: {e}")))?;
-            let target = weft_synth::Image::load(path).map_err(|e| usage(e.to_string()))?;
-            let mut t = Transfer::new(target);
-            t.alpha = keys.alpha.unwrap_or(t.alpha);
-            t.iterations = keys.iterations.unwrap_or(t.iterations);
-            t.patch = keys.patch.unwrap_or(t.patch);
-            t.overlap = keys.overlap;
-            t.tolerance = keys.tolerance.unwrap_or(t.tolerance);
-            let params = format!(
-                "transfer {} {} {} {:?} {} target {:016x}",
-                t.alpha,
-                t.iterations,
-                t.patch,
-                t.overlap,
-                t.tolerance,
-                fnv1a(&[&bytes])
-            );
-            (Box::new(t), params)
-        }
-        "optimize" => {
-            let d = weft_synth::optimize::Optimize::default();
-            let t = weft_synth::optimize::Optimize {
-                iterations: keys.iterations.unwrap_or(d.iterations),
-                levels: keys.levels.unwrap_or(d.levels),
-                control: None,
-            };
-            let params = format!("optimize {} {}", t.iterations, t.levels);
-            (Box::new(t), params)
-        }
-        "pixel" => {
-            let mut t = weft_synth::pixel::Pixel::default();
-            if let Some(v) = &keys.order {
-                t.order = v.parse().map_err(usage)?;
-            }
-            t.window = keys.window.unwrap_or(t.window);
-            t.levels = keys.levels.unwrap_or(t.levels);
-            t.coherence = keys.coherence.unwrap_or(t.coherence);
-            (Box::new(t), format!("{t:?}"))
-        }
-        "tile-blend" => {
-            let t = TileBlend {
-                tile: keys.tile,
-                sharpness: keys.sharpness.unwrap_or(weft_synth::tile_blend::SHARPNESS),
-            };
-            (Box::new(t), format!("{t:?}"))
-        }
-        m => {
-            return Err(usage(format!(
-                "unknown synthesis method `{m}`, expected quilt, graphcut, transfer, tile-blend, optimize or pixel"
-            )))
-        }
-    })
-}
-
 /// What a `synth` texture asks for.
 pub struct SynthSpec {
     /// The exemplar file.
@@ -239,13 +100,11 @@ pub struct SynthSpec {
     pub cache: PathBuf,
 }
 
-/// Synthesizes (or reads from the cache) a `synth` texture; `table` names it in errors.
-pub fn synthesized(spec: &SynthSpec, table: &str) -> Result<Image> {
-    let bytes = std::fs::read(&spec.exemplar).map_err(|e| {
-        Error::file(
-            &spec.exemplar,
-            format!("{table}: cannot read exemplar: {e}"),
-        )
+/// Synthesizes (or reads from the cache) a `synth` texture.
+pub fn synthesized(spec: &SynthSpec) -> weft_synth::Result<Image> {
+    let bytes = std::fs::read(&spec.exemplar).map_err(|e| weft_synth::Error::File {
+        file: spec.exemplar.clone(),
+        msg: format!("cannot read exemplar: {e}"),
     })?;
     let float = spec
         .exemplar
@@ -270,16 +129,13 @@ pub fn synthesized(spec: &SynthSpec, table: &str) -> Result<Image> {
     if let Ok(img) = weft_synth::Image::load(&cached) {
         return Ok(to_texture(&img, space));
     }
-    let ex = weft_synth::Image::load(&spec.exemplar)
-        .map_err(|e| Error::Usage(format!("{table}: {e}")))?;
+    let ex = weft_synth::Image::load(&spec.exemplar)?;
     let opts = Options {
         seed: spec.seed,
         tileable: spec.tileable,
         progress: None,
     };
-    let out = method
-        .synthesize(&ex, spec.resolution.0, spec.resolution.1, &opts)
-        .map_err(|e| Error::Usage(format!("{table}: {e}")))?;
+    let out = method.synthesize(&ex, spec.resolution.0, spec.resolution.1, &opts)?;
     if out.channels <= 4 && std::fs::create_dir_all(&spec.cache).is_ok() {
         let _ = out.save(&cached, false);
     }
@@ -287,10 +143,8 @@ pub fn synthesized(spec: &SynthSpec, table: &str) -> Result<Image> {
 }
 
 /// A `procedural` texture's image (values linear, grey).
-pub fn procedural(p: &Procedural, resolution: (usize, usize), table: &str) -> Result<Image> {
-    let img = p
-        .image(resolution.0, resolution.1)
-        .map_err(|e| Error::Usage(format!("{table}: {e}")))?;
+pub fn procedural(p: &Procedural, resolution: (usize, usize)) -> weft_synth::Result<Image> {
+    let img = p.image(resolution.0, resolution.1)?;
     Ok(to_texture(&img, ColorSpace::Linear))
 }
 
@@ -347,11 +201,6 @@ impl SolidTexture {
     }
 }
 
-/// Parses a procedural pattern name.
-pub fn pattern(name: &str, table: &str) -> Result<Kind> {
-    Kind::parse(name).map_err(|e| Error::Usage(format!("{table}: {e}")))
-}
-
 /// The cache folder of the scene in `dir`.
 pub fn cache_dir(dir: &Path) -> PathBuf {
     dir.join(".weft-cache")
@@ -360,6 +209,7 @@ pub fn cache_dir(dir: &Path) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use weft_synth::procedural::Kind;
 
     #[test]
     fn wide_footprints_drop_octaves() {
@@ -377,10 +227,13 @@ mod tests {
 
     #[test]
     fn fnv_is_stable() {
-        // Published FNV-1a 64 test vector for "a" (before the part separator).
-        let mut h = 0xcbf2_9ce4_8422_2325u64;
-        h = (h ^ b'a' as u64).wrapping_mul(0x0100_0000_01b3);
-        assert_eq!(h, 0xaf63_dc4c_8601_ec8c);
+        // Published FNV-1a 64 test vectors, through the function the cache uses.
+        assert_eq!(fnv1a_extend(FNV_OFFSET, b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a_extend(FNV_OFFSET, b"a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(fnv1a_extend(FNV_OFFSET, b"foobar"), 0x8594_4171_f739_67e8);
+        // A part is its bytes and then the separator.
+        let sep = fnv1a_extend(fnv1a_extend(FNV_OFFSET, b"a"), &[0xff]);
+        assert_eq!(fnv1a(&[b"a"]), sep);
         assert_ne!(fnv1a(&[b"ab", b"c"]), fnv1a(&[b"a", b"bc"]));
     }
 }

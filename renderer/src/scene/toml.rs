@@ -2,13 +2,13 @@
 //! name the key, its table, and the line and column.
 
 use super::description::{CameraSpec, Description};
-use super::shape::unit_quad;
 use super::toml_schema::*;
 use super::transform::transform_mesh;
 use super::{IntegratorKind, Material, PixelFilter, Spectrum, Sphere};
 use crate::camera::FovAxis;
 use crate::error::{Error, Result};
 use crate::light::{ConstantLight, DirectionalLight, EnvMapLight, Light, PointLight};
+use crate::shape::unit_quad;
 use crate::texture::Image;
 use glam::{Mat4, Vec3};
 use std::collections::BTreeMap;
@@ -21,7 +21,7 @@ pub const MAX_SIDE: u32 = 16384;
 pub const MAX_SPP: u32 = 1 << 20;
 
 /// Context for errors: the file, its text, and where relative paths start.
-pub(super) struct Ctx<'a> {
+pub(crate) struct Ctx<'a> {
     pub(super) file: &'a Path,
     pub(super) src: &'a str,
     pub(super) dir: PathBuf,

@@ -2,7 +2,6 @@
 //! unknown keys. Conversion into a [`super::description::Description`] is in `toml.rs`.
 
 use super::transform::TransformSpec;
-use crate::texture::{ColorSpace, FilterKind, WrapMode};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use toml::Spanned;
@@ -14,7 +13,7 @@ pub(super) struct FileT {
     pub(super) camera: Option<CameraT>,
     pub(super) integrator: Option<IntegratorT>,
     #[serde(default)]
-    pub(super) textures: BTreeMap<String, Spanned<TextureT>>,
+    pub(super) textures: BTreeMap<String, Spanned<super::params::RawTable>>,
     #[serde(default)]
     pub(super) materials: BTreeMap<String, Spanned<MaterialT>>,
     #[serde(default)]
@@ -51,54 +50,6 @@ pub(super) struct IntegratorT {
     #[serde(rename = "type")]
     pub(super) kind: Option<Spanned<String>>,
     pub(super) max_depth: Option<Spanned<i64>>,
-}
-
-#[derive(Deserialize)]
-#[serde(untagged)]
-pub(super) enum WrapT {
-    Both(WrapMode),
-    PerAxis([WrapMode; 2]),
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct TextureT {
-    #[serde(rename = "type")]
-    pub(super) kind: Option<String>,
-    pub(super) path: Option<String>,
-    pub(super) size: Option<u32>,
-    pub(super) color_space: Option<ColorSpace>,
-    pub(super) wrap: Option<WrapT>,
-    pub(super) filter: Option<FilterKind>,
-    pub(super) max_anisotropy: Option<f32>,
-    // `synth` and `procedural` textures.
-    pub(super) method: Option<String>,
-    pub(super) exemplar: Option<String>,
-    pub(super) pattern: Option<String>,
-    pub(super) resolution: Option<Vec<u32>>,
-    pub(super) seed: Option<u64>,
-    pub(super) tileable: Option<bool>,
-    pub(super) patch: Option<u32>,
-    pub(super) overlap: Option<u32>,
-    pub(super) tolerance: Option<f32>,
-    pub(super) tile: Option<u32>,
-    pub(super) sharpness: Option<f32>,
-    pub(super) placement: Option<String>,
-    pub(super) k: Option<f32>,
-    pub(super) refine: Option<u32>,
-    pub(super) target: Option<String>,
-    pub(super) alpha: Option<f32>,
-    pub(super) iterations: Option<u32>,
-    pub(super) levels: Option<u32>,
-    pub(super) order: Option<String>,
-    pub(super) window: Option<u32>,
-    pub(super) coherence: Option<f32>,
-    pub(super) solid: Option<bool>,
-    pub(super) scale: Option<f32>,
-    pub(super) frequency: Option<f64>,
-    pub(super) octaves: Option<u32>,
-    pub(super) persistence: Option<f64>,
-    pub(super) lacunarity: Option<f64>,
 }
 
 #[derive(Deserialize)]

@@ -1,292 +1,251 @@
 //! The `[textures.NAME]` tables of a TOML scene: image files, level markers, and the textures
-//! weft-synth makes (`synth`, `procedural`, and solid `procedural`), each turned into an image
-//! texture or a solid texture, with the same key checks and line:column errors as the rest.
+//! weft-synth makes (`synth`, `procedural`, solid `procedural`, `volume`). Each type reads its
+//! own keys where it uses them (a synthesis method reads its keys itself, through weft-synth's
+//! registry); whatever no part read is an error at its line and column.
 
 use super::description::Description;
-use super::toml::{only, require, Ctx, MAX_SIDE};
-use super::toml_schema::{TextureT, WrapT};
+use super::params::{RawTable, Table};
+use super::synth_texture::{self, fnv1a, SolidTexture, SynthSpec};
+use super::toml::{Ctx, MAX_SIDE};
+use super::volume_texture::{self, VolumeSource};
 use super::Spectrum;
-use crate::error::{Error, Result};
-use crate::texture::{Image, ImageTexture, Wrap};
+use crate::error::Result;
+use crate::texture::{ColorSpace, FilterKind, Image, ImageTexture, Wrap, WrapMode};
 use std::collections::BTreeMap;
 use toml::Spanned;
+use weft_synth::procedural::{Kind, Procedural};
+
+/// Default side of a synthesized or procedural image texture, in pixels.
+const RESOLUTION: u32 = 512;
+/// Default side of a `levels` texture.
+const LEVELS_SIZE: u32 = 1024;
+/// Default voxels per side of a synthesized `volume`.
+const VOLUME_SIDE: u32 = 64;
+/// Default cap on footprint eccentricity for anisotropic filters.
+const MAX_ANISOTROPY: f32 = 16.0;
+
+/// `wrap`: one mode for both axes, or `[u, v]`.
+#[derive(serde::Deserialize)]
+#[serde(untagged)]
+enum WrapT {
+    Both(WrapMode),
+    PerAxis([WrapMode; 2]),
+}
+
+/// How an image texture is looked up: `wrap`, `filter`, `max_anisotropy`.
+fn sampling(t: &mut Table) -> Result<(Wrap, FilterKind, f32)> {
+    let wrap = match t.get::<WrapT>("wrap")? {
+        None => Wrap::default(),
+        Some(WrapT::Both(m)) => Wrap::both(m),
+        Some(WrapT::PerAxis([u, v])) => Wrap { u, v },
+    };
+    let filter = t.or("filter", FilterKind::default())?;
+    let max_anisotropy = t.or("max_anisotropy", MAX_ANISOTROPY)?;
+    if !(max_anisotropy >= 1.0 && max_anisotropy.is_finite()) {
+        return Err(t.err_at("max_anisotropy", "max_anisotropy must be ≥ 1"));
+    }
+    Ok((wrap, filter, max_anisotropy))
+}
+
+/// `resolution = [width, height]` of a synthesized or procedural image.
+fn resolution(t: &mut Table) -> Result<(usize, usize)> {
+    let r: Vec<u32> = t.or("resolution", vec![RESOLUTION, RESOLUTION])?;
+    let &[w, h] = &r[..] else {
+        return Err(t.err_at("resolution", "resolution is [width, height]"));
+    };
+    if !(1..=MAX_SIDE).contains(&w) || !(1..=MAX_SIDE).contains(&h) {
+        return Err(t.err_at(
+            "resolution",
+            format!("resolution sides must be in 1..={MAX_SIDE}"),
+        ));
+    }
+    Ok((w as usize, h as usize))
+}
+
+/// `scale` of a solid texture: object units to texture periods.
+fn solid_scale(t: &mut Table) -> Result<f32> {
+    let scale: f32 = t.or("scale", 1.0)?;
+    if !(scale > 0.0 && scale.is_finite()) {
+        return Err(t.err_at("scale", "scale must be positive"));
+    }
+    Ok(scale)
+}
+
+/// What a texture table becomes.
+enum Made {
+    Image(ImageTexture),
+    Solid(SolidTexture),
+}
 
 /// Converts every texture table into `d`; returns each name's reflectance source.
 pub(super) fn textures(
     ctx: &Ctx,
-    tables: &BTreeMap<String, Spanned<TextureT>>,
+    tables: &BTreeMap<String, Spanned<RawTable>>,
     d: &mut Description,
 ) -> Result<BTreeMap<String, Spectrum>> {
-    let mut texture_index = BTreeMap::new();
-    for (name, t) in tables {
-        let tt = t.get_ref();
-        let table = format!("[textures.{name}]");
-        let max_anisotropy = tt.max_anisotropy.unwrap_or(16.0);
-        if !(max_anisotropy >= 1.0 && max_anisotropy.is_finite()) {
-            return Err(ctx.at(t, format!("{table}: max_anisotropy must be ≥ 1")));
-        }
-        let filter = tt.filter.unwrap_or_default();
-        let set = [
-            ("path", tt.path.is_some()),
-            ("size", tt.size.is_some()),
-            ("color_space", tt.color_space.is_some()),
-            ("method", tt.method.is_some()),
-            ("exemplar", tt.exemplar.is_some()),
-            ("pattern", tt.pattern.is_some()),
-            ("resolution", tt.resolution.is_some()),
-            ("seed", tt.seed.is_some()),
-            ("tileable", tt.tileable.is_some()),
-            ("patch", tt.patch.is_some()),
-            ("overlap", tt.overlap.is_some()),
-            ("tolerance", tt.tolerance.is_some()),
-            ("tile", tt.tile.is_some()),
-            ("sharpness", tt.sharpness.is_some()),
-            ("placement", tt.placement.is_some()),
-            ("k", tt.k.is_some()),
-            ("refine", tt.refine.is_some()),
-            ("target", tt.target.is_some()),
-            ("alpha", tt.alpha.is_some()),
-            ("iterations", tt.iterations.is_some()),
-            ("levels", tt.levels.is_some()),
-            ("order", tt.order.is_some()),
-            ("window", tt.window.is_some()),
-            ("coherence", tt.coherence.is_some()),
-            ("solid", tt.solid.is_some()),
-            ("scale", tt.scale.is_some()),
-            ("frequency", tt.frequency.is_some()),
-            ("octaves", tt.octaves.is_some()),
-            ("persistence", tt.persistence.is_some()),
-            ("lacunarity", tt.lacunarity.is_some()),
-        ];
-        let wrap = match tt.wrap {
-            None => Wrap::default(),
-            Some(WrapT::Both(m)) => Wrap::both(m),
-            Some(WrapT::PerAxis([u, v])) => Wrap { u, v },
-        };
-        let resolution = || -> Result<(usize, usize)> {
-            let [w, h] = match tt.resolution.as_deref() {
-                None => [512, 512],
-                Some(&[w, h]) => [w, h],
-                Some(_) => return Err(ctx.at(t, format!("{table}: resolution is [width, height]"))),
-            };
-            if !(1..=MAX_SIDE).contains(&w) || !(1..=MAX_SIDE).contains(&h) {
-                return Err(ctx.at(
-                    t,
-                    format!("{table}: resolution sides must be in 1..={MAX_SIDE}"),
-                ));
-            }
-            Ok((w as usize, h as usize))
-        };
-        // Errors from weft-synth name the table; give them this file's line and column too.
-        let here = |e: Error| match e {
-            Error::Usage(m) => ctx.at(t, m),
-            e => e,
-        };
-        let texture = match tt.kind.as_deref().unwrap_or("image") {
-            "image" => {
-                only(ctx, t, &table, "image", &set, &["path", "color_space"])?;
-                let path = require(ctx, t, &table, "path", tt.path.as_deref())?;
-                let image = Image::load(&ctx.resolve(path), tt.color_space)?;
-                ImageTexture::new(image, wrap, filter, max_anisotropy)
-            }
-            "synth" => {
-                let name = tt.method.as_deref().unwrap_or("quilt");
-                let common = [
-                    "method",
-                    "exemplar",
-                    "resolution",
-                    "seed",
-                    "tileable",
-                    "color_space",
-                ];
-                let own = super::synth_texture::method_keys(name).ok_or_else(|| {
-                    ctx.at(
-                        t,
-                        format!(
-                            "{table}: unknown synthesis method `{name}`, expected quilt, \
-                             graphcut, transfer, tile-blend, optimize or pixel"
-                        ),
-                    )
-                })?;
-                let keys: Vec<&str> = common.iter().chain(own).copied().collect();
-                only(
-                    ctx,
-                    t,
-                    &table,
-                    &format!("synth (method {name})"),
-                    &set,
-                    &keys,
-                )?;
-                let exemplar = require(ctx, t, &table, "exemplar", tt.exemplar.as_deref())?;
-                let mk = super::synth_texture::MethodKeys {
-                    patch: tt.patch.map(|v| v as usize),
-                    overlap: tt.overlap.map(|v| v as usize),
-                    tolerance: tt.tolerance,
-                    tile: tt.tile.map(|v| v as usize),
-                    sharpness: tt.sharpness,
-                    placement: tt.placement.clone(),
-                    k: tt.k,
-                    refine: tt.refine.map(|v| v as usize),
-                    target: tt.target.as_deref().map(|p| ctx.resolve(p)),
-                    alpha: tt.alpha,
-                    iterations: tt.iterations.map(|v| v as usize),
-                    levels: tt.levels.map(|v| v as usize),
-                    order: tt.order.clone(),
-                    window: tt.window.map(|v| v as usize),
-                    coherence: tt.coherence,
-                };
-                let (method, params) =
-                    super::synth_texture::method(name, &mk, &table).map_err(here)?;
-                let spec = super::synth_texture::SynthSpec {
-                    exemplar: ctx.resolve(exemplar),
-                    method,
-                    params,
-                    resolution: resolution()?,
-                    seed: tt.seed.unwrap_or(0),
-                    tileable: tt.tileable.unwrap_or(false),
-                    color_space: tt.color_space,
-                    cache: super::synth_texture::cache_dir(&ctx.dir),
-                };
-                let image = super::synth_texture::synthesized(&spec, &table).map_err(here)?;
-                ImageTexture::new(image, wrap, filter, max_anisotropy)
-            }
-            "procedural" => {
-                let keys = [
-                    "pattern",
-                    "resolution",
-                    "seed",
-                    "tileable",
-                    "frequency",
-                    "octaves",
-                    "persistence",
-                    "lacunarity",
-                    "solid",
-                    "scale",
-                ];
-                only(ctx, t, &table, "procedural", &set, &keys)?;
-                let pattern = require(ctx, t, &table, "pattern", tt.pattern.as_deref())?;
-                let kind = super::synth_texture::pattern(pattern, &table).map_err(here)?;
-                let mut p = weft_synth::procedural::Procedural::new(kind, tt.seed.unwrap_or(0));
-                p.tileable = tt.tileable.unwrap_or(false);
-                p.frequency = tt.frequency.unwrap_or(p.frequency);
-                p.octaves = tt.octaves.unwrap_or(p.octaves);
-                p.persistence = tt.persistence.unwrap_or(p.persistence);
-                p.lacunarity = tt.lacunarity.unwrap_or(p.lacunarity);
-                if tt.solid == Some(true) {
-                    if tt.resolution.is_some() || tt.tileable.is_some() {
-                        return Err(ctx.at(
-                            t,
-                            format!("{table}: a solid texture has no resolution or tiling"),
-                        ));
-                    }
-                    if kind == weft_synth::procedural::Kind::DiamondSquare {
-                        return Err(
-                            ctx.at(t, format!("{table}: diamond-square has no solid (3D) form"))
-                        );
-                    }
-                    p.check().map_err(|e| ctx.at(t, format!("{table}: {e}")))?;
-                    let scale = tt.scale.unwrap_or(1.0);
-                    if !(scale > 0.0 && scale.is_finite()) {
-                        return Err(ctx.at(t, format!("{table}: scale must be positive")));
-                    }
-                    texture_index.insert(name.clone(), Spectrum::Solid(d.solids.len()));
-                    d.solids
-                        .push(super::synth_texture::SolidTexture::new(p, scale));
-                    continue;
-                }
-                if tt.scale.is_some() {
-                    return Err(ctx.at(t, format!("{table}: scale applies to solid textures only")));
-                }
-                let image =
-                    super::synth_texture::procedural(&p, resolution()?, &table).map_err(here)?;
-                ImageTexture::new(image, wrap, filter, max_anisotropy)
-            }
-            "volume" => {
-                let keys = [
-                    "exemplar",
-                    "path",
-                    "resolution",
-                    "seed",
-                    "iterations",
-                    "levels",
-                    "scale",
-                    "color_space",
-                ];
-                only(ctx, t, &table, "volume", &set, &keys)?;
-                let scale = tt.scale.unwrap_or(1.0);
-                if !(scale > 0.0 && scale.is_finite()) {
-                    return Err(ctx.at(t, format!("{table}: scale must be positive")));
-                }
-                use super::volume_texture::VolumeSource;
-                let source = match (tt.exemplar.as_deref(), tt.path.as_deref()) {
-                    (Some(e), None) => {
-                        let sides = weft_synth::solid::SIDES;
-                        let size = match tt.resolution.as_deref() {
-                            None => [64, 64, 64],
-                            Some(&[x, y, z])
-                                if [x, y, z].iter().all(|&v| sides.contains(&(v as usize))) =>
-                            {
-                                [x as usize, y as usize, z as usize]
-                            }
-                            Some(_) => {
-                                return Err(ctx.at(
-                                    t,
-                                    format!(
-                                        "{table}: resolution is [x, y, z], each in {}..={}",
-                                        sides.start(),
-                                        sides.end()
-                                    ),
-                                ))
-                            }
-                        };
-                        let d = weft_synth::solid::Solid::default();
-                        VolumeSource::Exemplar {
-                            path: ctx.resolve(e),
-                            size,
-                            seed: tt.seed.unwrap_or(0),
-                            solid: weft_synth::solid::Solid {
-                                iterations: tt.iterations.map_or(d.iterations, |v| v as usize),
-                                levels: tt.levels.map_or(d.levels, |v| v as usize),
-                            },
-                        }
-                    }
-                    (None, Some(p)) => {
-                        let keys = ["path", "scale", "color_space"];
-                        only(ctx, t, &table, "volume (from a file)", &set, &keys)?;
-                        VolumeSource::File(ctx.resolve(p))
-                    }
-                    _ => {
-                        return Err(ctx.at(
-                            t,
-                            format!("{table}: a volume needs `exemplar` (to synthesize) or `path` (a .wvol), not both"),
-                        ))
-                    }
-                };
-                let cache = super::synth_texture::cache_dir(&ctx.dir);
-                let v = super::volume_texture::volume(&source, tt.color_space, &cache, &table)
-                    .map_err(here)?;
-                texture_index.insert(name.clone(), Spectrum::Solid(d.solids.len()));
-                d.solids
-                    .push(super::synth_texture::SolidTexture::volume(v, scale));
-                continue;
-            }
-            "levels" => {
-                only(ctx, t, &table, "levels", &set, &["size"])?;
-                let size = tt.size.unwrap_or(1024);
-                if !(1..=MAX_SIDE).contains(&size) {
-                    return Err(ctx.at(t, format!("{table}: size must be in 1..={MAX_SIDE}")));
-                }
-                ImageTexture::level_markers(size as usize, filter, max_anisotropy)
-            }
+    let mut index = BTreeMap::new();
+    for (name, raw) in tables {
+        let mut t = Table::new(ctx, format!("[textures.{name}]"), raw);
+        let kind: String = t.or("type", "image".to_string())?;
+        let (made, described) = match kind.as_str() {
+            "image" => (image(&mut t)?, kind.clone()),
+            "synth" => synth(&mut t)?,
+            "procedural" => (procedural(&mut t)?, kind.clone()),
+            "volume" => volume(&mut t)?,
+            "levels" => (levels(&mut t)?, kind.clone()),
             k => {
-                return Err(ctx.at(
-                    t,
-                    format!("{table}: unknown texture type `{k}`, expected image, levels, synth, procedural or volume"),
-                ));
+                return Err(t.err_at(
+                    "type",
+                    format!("unknown texture type `{k}`, expected image, levels, synth, procedural or volume"),
+                ))
             }
         };
-        texture_index.insert(name.clone(), Spectrum::Texture(d.textures.len()));
-        d.textures.push(texture);
+        t.finish(&described)?;
+        let s = match made {
+            Made::Image(tex) => {
+                d.textures.push(tex);
+                Spectrum::Texture(d.textures.len() - 1)
+            }
+            Made::Solid(s) => {
+                d.solids.push(s);
+                Spectrum::Solid(d.solids.len() - 1)
+            }
+        };
+        index.insert(name.clone(), s);
     }
-    Ok(texture_index)
+    Ok(index)
+}
+
+/// `type = "image"`: a file.
+fn image(t: &mut Table) -> Result<Made> {
+    let path: String = t.require("path")?;
+    let space: Option<ColorSpace> = t.get("color_space")?;
+    let image = Image::load(&t.resolve(&path), space)?;
+    let (wrap, filter, aniso) = sampling(t)?;
+    Ok(Made::Image(ImageTexture::new(image, wrap, filter, aniso)))
+}
+
+/// `type = "synth"`: an exemplar-based method from weft-synth's registry, cached.
+fn synth(t: &mut Table) -> Result<(Made, String)> {
+    let method: String = t.or("method", "quilt".to_string())?;
+    let exemplar: String = t.require("exemplar")?;
+    let resolution = resolution(t)?;
+    let seed: u64 = t.or("seed", 0)?;
+    let tileable: bool = t.or("tileable", false)?;
+    let color_space: Option<ColorSpace> = t.get("color_space")?;
+    let built = t.synth(|p| weft_synth::registry::build(&method, p))?;
+    // The cache key: every given method value, and the bytes of every file they name.
+    let mut params: Vec<String> = t.taken.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    for p in &t.paths {
+        let bytes = std::fs::read(p).unwrap_or_default();
+        params.push(format!("{}:{:016x}", p.display(), fnv1a(&[&bytes])));
+    }
+    let spec = SynthSpec {
+        exemplar: t.resolve(&exemplar),
+        method: built,
+        params: params.join(" "),
+        resolution,
+        seed,
+        tileable,
+        color_space,
+        cache: synth_texture::cache_dir(&t.resolve("")),
+    };
+    let image = synth_texture::synthesized(&spec).map_err(|e| t.synth_error(e))?;
+    let (wrap, filter, aniso) = sampling(t)?;
+    Ok((
+        Made::Image(ImageTexture::new(image, wrap, filter, aniso)),
+        format!("synth (method {method})"),
+    ))
+}
+
+/// `type = "procedural"`: a pattern, as an image or (`solid = true`) evaluated in 3D.
+fn procedural(t: &mut Table) -> Result<Made> {
+    let pattern: String = t.require("pattern")?;
+    let kind = Kind::parse(&pattern).map_err(|e| t.synth_error(e))?;
+    if t.or("solid", false)? {
+        if t.has("resolution") || t.has("tileable") {
+            return Err(t.err("a solid texture has no resolution or tiling"));
+        }
+        if kind == Kind::DiamondSquare {
+            return Err(t.err_at("pattern", "diamond-square has no solid (3D) form"));
+        }
+        let p = t.synth(|p| Procedural::from_params(kind, p))?;
+        let scale = solid_scale(t)?;
+        return Ok(Made::Solid(SolidTexture::new(p, scale)));
+    }
+    if t.has("scale") {
+        return Err(t.err_at("scale", "scale applies to solid textures only"));
+    }
+    let p = t.synth(|p| Procedural::from_params(kind, p))?;
+    let image = synth_texture::procedural(&p, resolution(t)?).map_err(|e| t.synth_error(e))?;
+    let (wrap, filter, aniso) = sampling(t)?;
+    Ok(Made::Image(ImageTexture::new(image, wrap, filter, aniso)))
+}
+
+/// `type = "volume"`: a solid synthesized from an exemplar (cached), or a `.wvol` file.
+fn volume(t: &mut Table) -> Result<(Made, String)> {
+    let (source, described) = match (t.has("exemplar"), t.has("path")) {
+        (true, false) => {
+            let exemplar: String = t.require("exemplar")?;
+            let sides = weft_synth::solid::SIDES;
+            let r: Vec<u32> = t.or("resolution", vec![VOLUME_SIDE; 3])?;
+            let size = match r[..] {
+                [x, y, z] if [x, y, z].iter().all(|&v| sides.contains(&(v as usize))) => {
+                    [x as usize, y as usize, z as usize]
+                }
+                _ => {
+                    return Err(t.err_at(
+                        "resolution",
+                        format!(
+                            "resolution is [x, y, z], each in {}..={}",
+                            sides.start(),
+                            sides.end()
+                        ),
+                    ))
+                }
+            };
+            let source = VolumeSource::Exemplar {
+                path: t.resolve(&exemplar),
+                size,
+                seed: t.or("seed", 0)?,
+                solid: t.synth(weft_synth::solid::Solid::from_params)?,
+            };
+            (source, "volume")
+        }
+        (false, true) => {
+            let path: String = t.require("path")?;
+            (VolumeSource::File(t.resolve(&path)), "volume (from a file)")
+        }
+        _ => {
+            return Err(
+                t.err("a volume needs `exemplar` (to synthesize) or `path` (a .wvol), not both")
+            )
+        }
+    };
+    let space: Option<ColorSpace> = t.get("color_space")?;
+    let scale = solid_scale(t)?;
+    let cache = synth_texture::cache_dir(&t.resolve(""));
+    let v = volume_texture::volume(&source, space, &cache).map_err(|e| t.synth_error(e))?;
+    Ok((
+        Made::Solid(SolidTexture::volume(v, scale)),
+        described.to_string(),
+    ))
+}
+
+/// `type = "levels"`: a texture whose mip levels are flat colours, to see level selection.
+fn levels(t: &mut Table) -> Result<Made> {
+    let size: u32 = t.or("size", LEVELS_SIZE)?;
+    if !(1..=MAX_SIDE).contains(&size) {
+        return Err(t.err_at("size", format!("size must be in 1..={MAX_SIDE}")));
+    }
+    let filter = t.or("filter", FilterKind::default())?;
+    let aniso = t.or("max_anisotropy", MAX_ANISOTROPY)?;
+    if !(aniso >= 1.0 && f32::is_finite(aniso)) {
+        return Err(t.err_at("max_anisotropy", "max_anisotropy must be ≥ 1"));
+    }
+    Ok(Made::Image(ImageTexture::level_markers(
+        size as usize,
+        filter,
+        aniso,
+    )))
 }

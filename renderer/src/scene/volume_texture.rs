@@ -3,7 +3,6 @@
 //! `.wvol` file, made into a [`VolumeTexture`] that the integrator samples at the hit point.
 
 use super::synth_texture::fnv1a;
-use crate::error::{Error, Result};
 use crate::texture::image::ColorSpace;
 use crate::texture::volume::VolumeTexture;
 use std::path::PathBuf;
@@ -28,17 +27,15 @@ pub enum VolumeSource {
     File(PathBuf),
 }
 
-/// Builds the volume texture; `cache` is the scene's cache folder, `table` names it in errors.
+/// Builds the volume texture; `cache` is the scene's cache folder.
 pub fn volume(
     source: &VolumeSource,
     color_space: Option<ColorSpace>,
     cache: &std::path::Path,
-    table: &str,
-) -> Result<VolumeTexture> {
-    let usage = |e: weft_synth::Error| Error::Usage(format!("{table}: {e}"));
+) -> weft_synth::Result<VolumeTexture> {
     let (vol, space) = match source {
         VolumeSource::File(path) => (
-            Volume::load(path).map_err(usage)?,
+            Volume::load(path)?,
             color_space.unwrap_or(ColorSpace::Linear),
         ),
         VolumeSource::Exemplar {
@@ -47,8 +44,10 @@ pub fn volume(
             seed,
             solid,
         } => {
-            let bytes = std::fs::read(path)
-                .map_err(|e| Error::file(path, format!("{table}: cannot read exemplar: {e}")))?;
+            let bytes = std::fs::read(path).map_err(|e| weft_synth::Error::File {
+                file: path.clone(),
+                msg: format!("cannot read exemplar: {e}"),
+            })?;
             let float = path
                 .extension()
                 .is_some_and(|e| e.eq_ignore_ascii_case("exr") || e.eq_ignore_ascii_case("hdr"));
@@ -67,13 +66,13 @@ pub fn volume(
             let vol = match Volume::load(&cached) {
                 Ok(v) => v,
                 Err(_) => {
-                    let ex = weft_synth::Image::load(path).map_err(usage)?;
+                    let ex = weft_synth::Image::load(path)?;
                     let o = Options {
                         seed: *seed,
                         tileable: true,
                         progress: None,
                     };
-                    let v = solid.synthesize(&[ex], *size, &o).map_err(usage)?;
+                    let v = solid.synthesize(&[ex], *size, &o)?;
                     if std::fs::create_dir_all(cache).is_ok() {
                         let _ = v.save(&cached);
                     }

@@ -69,8 +69,20 @@ impl FilterKind {
 }
 
 impl FilterKind {
-    /// Every accepted name, in the order of increasing quality the docs list them.
-    pub const NAMES: [&'static str; 7] = [
+    /// Every filter, in the order of increasing quality the docs list them (and `as usize`).
+    pub const ALL: [FilterKind; 7] = [
+        FilterKind::Point,
+        FilterKind::Bilinear,
+        FilterKind::Trilinear,
+        FilterKind::Ripmap,
+        FilterKind::Aniso,
+        FilterKind::Ewa,
+        FilterKind::Stochastic,
+    ];
+    /// How many filters there are: the length of per-filter tables.
+    pub const COUNT: usize = Self::ALL.len();
+    /// Every accepted name, in [`FilterKind::ALL`]'s order.
+    pub const NAMES: [&'static str; Self::COUNT] = [
         "point",
         "bilinear",
         "trilinear",
@@ -89,21 +101,29 @@ impl FilterKind {
 impl std::str::FromStr for FilterKind {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        use FilterKind::*;
-        Ok(match s {
-            "point" => Point,
-            "bilinear" => Bilinear,
-            "trilinear" => Trilinear,
-            "ripmap" => Ripmap,
-            "aniso" => Aniso,
-            "ewa" => Ewa,
-            "stochastic" => Stochastic,
-            _ => {
-                return Err(format!(
+        Self::ALL
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| {
+                format!(
                     "unknown filter `{s}`, expected one of {}",
                     Self::NAMES.join(", ")
-                ))
-            }
-        })
+                )
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn all_names_and_indices_agree() {
+        for (i, f) in FilterKind::ALL.into_iter().enumerate() {
+            assert_eq!(f as usize, i);
+            assert_eq!(f.name().parse::<FilterKind>(), Ok(f));
+            let parsed: FilterKind = toml::Value::String(f.name().into()).try_into().unwrap();
+            assert_eq!(parsed, f, "serde and FromStr agree on {}", f.name());
+        }
     }
 }

@@ -1,5 +1,6 @@
 //! Linear-space images: loading PNG, JPEG, TGA, HDR and EXR, decoding sRGB, texel access.
 
+use crate::color::srgb_to_linear;
 use glam::{Vec2, Vec4};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -46,26 +47,6 @@ pub struct Image {
     pub channels: usize,
     /// Row-major RGBA texels.
     pub texels: Vec<Vec4>,
-}
-
-/// sRGB transfer function, decoded to linear (IEC 61966-2-1).
-#[inline]
-pub fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// sRGB transfer function, encoding linear to display values.
-#[inline]
-pub fn linear_to_srgb(c: f32) -> f32 {
-    if c <= 0.003_130_8 {
-        c * 12.92
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
 }
 
 impl Image {

@@ -53,6 +53,16 @@ impl std::str::FromStr for Placement {
     }
 }
 
+impl std::fmt::Display for Placement {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Placement::Random => "random",
+            Placement::Entire => "entire",
+            Placement::SubPatch => "sub-patch",
+        })
+    }
+}
+
 /// Graphcut textures' parameters.
 #[derive(Clone, Copy, Debug)]
 pub struct Graphcut {
@@ -74,6 +84,19 @@ impl Default for Graphcut {
             k: 0.01,
             refine: None,
         }
+    }
+}
+
+impl Graphcut {
+    /// Graphcut from parameters `placement`, `patch`, `k` and `refine` (defaults: [`Default`]).
+    pub fn from_params(p: &mut crate::params::Params) -> Result<Self> {
+        let d = Self::default();
+        Ok(Graphcut {
+            placement: p.parse("placement", d.placement)?,
+            patch: p.opt_usize("patch")?.or(d.patch),
+            k: p.f32("k", d.k)?,
+            refine: p.opt_usize("refine")?.or(d.refine),
+        })
     }
 }
 
