@@ -7,6 +7,7 @@
 pub mod accel;
 pub mod bsdf;
 pub mod camera;
+pub mod chi2;
 pub mod color;
 pub mod error;
 pub mod evaluate;

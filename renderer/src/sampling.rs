@@ -238,12 +238,123 @@ mod tests {
         assert!((d.integral() - 2.0).abs() < 1e-6);
     }
 
+    use crate::chi2::{sidak, test_plane, test_sphere, SphereGrid};
+
+    /// Warps tested here, for the Šidák correction.
+    const TESTS: usize = 6;
+
     #[test]
-    fn cosine_warp_stays_on_hemisphere() {
-        let mut r = Rng::new(1, 2);
-        for _ in 0..1000 {
-            let v = square_to_cosine_hemisphere(r.next_2d());
-            assert!((v.length() - 1.0).abs() < 1e-4 && v.z >= 0.0);
+    fn cosine_warp_matches_its_density_and_the_test_can_fail() {
+        let a = sidak(TESTS);
+        let cos = |d: Vec3| cosine_hemisphere_pdf(d) as f64;
+        let o = test_sphere(
+            SphereGrid::default(),
+            200_000,
+            1,
+            |_, u| Some(square_to_cosine_hemisphere(u)),
+            cos,
+        );
+        assert!(o.p_value > a, "cosine warp: p = {}", o.p_value);
+        assert!((o.pdf_integral - 1.0).abs() < 2e-3, "{}", o.pdf_integral);
+        // A uniform hemisphere warp with the cosine density, and the cosine warp with the
+        // uniform hemisphere's density, must both be rejected.
+        let uniform_hemi = |u: Vec2| {
+            let d = square_to_uniform_sphere(u);
+            Vec3::new(d.x, d.y, d.z.abs())
+        };
+        let o = test_sphere(
+            SphereGrid::default(),
+            200_000,
+            2,
+            |_, u| Some(uniform_hemi(u)),
+            cos,
+        );
+        assert!(
+            o.p_value < 1e-12,
+            "uniform warp passed as cosine: p = {}",
+            o.p_value
+        );
+        let flat = |d: Vec3| {
+            if d.z > 0.0 {
+                0.5 * FRAC_1_PI as f64
+            } else {
+                0.0
+            }
+        };
+        let o = test_sphere(
+            SphereGrid::default(),
+            200_000,
+            3,
+            |_, u| Some(square_to_cosine_hemisphere(u)),
+            flat,
+        );
+        assert!(
+            o.p_value < 1e-12,
+            "cosine warp passed as uniform: p = {}",
+            o.p_value
+        );
+    }
+
+    #[test]
+    fn uniform_sphere_warp_matches_its_density() {
+        let o = test_sphere(
+            SphereGrid::default(),
+            200_000,
+            4,
+            |_, u| Some(square_to_uniform_sphere(u)),
+            |_| UNIFORM_SPHERE_PDF as f64,
+        );
+        assert!(o.p_value > sidak(TESTS), "p = {}", o.p_value);
+        assert!((o.pdf_integral - 1.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn triangle_and_disk_warps_are_uniform_in_area() {
+        let tri = |p: Vec2| if p.x + p.y <= 1.0 { 2.0 } else { 0.0 };
+        let o = test_plane(
+            [0.0, 1.0, 0.0, 1.0],
+            24,
+            200_000,
+            5,
+            square_to_triangle,
+            tri,
+        );
+        assert!(o.p_value > sidak(TESTS), "triangle: p = {}", o.p_value);
+        let disk = |p: Vec2| {
+            if p.length_squared() <= 1.0 {
+                FRAC_1_PI as f64
+            } else {
+                0.0
+            }
+        };
+        let o = test_plane(
+            [-1.0, 1.0, -1.0, 1.0],
+            24,
+            200_000,
+            6,
+            square_to_disk_concentric,
+            disk,
+        );
+        assert!(o.p_value > sidak(TESTS), "disk: p = {}", o.p_value);
+    }
+
+    #[test]
+    fn distribution_bins_follow_the_function_and_positions_stay_in_their_bin() {
+        let f = [0.5f32, 3.0, 0.0, 1.5, 7.0, 2.0];
+        let d = Distribution1D::new(&f);
+        let total: f32 = f.iter().sum();
+        let n = 100_000;
+        let mut r = Rng::new(9, 9);
+        let mut observed = vec![0.0; f.len()];
+        for _ in 0..n {
+            let (i, pos, pdf) = d.sample(r.next_f32());
+            let bin = ((pos * f.len() as f32) as usize).min(f.len() - 1);
+            assert_eq!(bin, i, "a sample's position lies in its bin");
+            assert!((pdf - d.pdf_bin(i)).abs() < 1e-6);
+            observed[i] += 1.0;
         }
+        let expected: Vec<f64> = f.iter().map(|&v| (v / total) as f64 * n as f64).collect();
+        let p = crate::chi2::p_value(&observed, &expected);
+        assert!(p > sidak(TESTS), "p = {p}");
     }
 }

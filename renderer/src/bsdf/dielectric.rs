@@ -71,6 +71,34 @@ mod tests {
     use super::*;
 
     #[test]
+    fn reflection_is_chosen_with_fresnel_probability() {
+        // The delta lobes' discrete probabilities, by χ² over (reflect, refract) counts.
+        let b = Dielectric { ior: 1.5 };
+        let mut rng = crate::sampling::Rng::new(3, 4);
+        for cos in [0.95f32, 0.5, 0.1, -0.9, -0.8] {
+            let wi = Vec3::new((1.0 - cos * cos).sqrt(), 0.0, cos);
+            let (f, _, _) = fresnel_dielectric(cos, 1.5);
+            let n = 50_000;
+            let mut reflected = 0.0;
+            for _ in 0..n {
+                let s = b.sample(wi, rng.next_f32(), rng.next_2d()).unwrap();
+                if s.wo.z * wi.z > 0.0 {
+                    reflected += 1.0;
+                    assert_eq!(s.pdf, f);
+                } else {
+                    assert_eq!(s.pdf, 1.0 - f);
+                }
+            }
+            let expected = [f as f64 * n as f64, (1.0 - f as f64) * n as f64];
+            let p = crate::chi2::p_value(&[reflected, n as f64 - reflected], &expected);
+            assert!(
+                p > crate::chi2::sidak(5),
+                "cos {cos}: F {f}, reflected {reflected}: p = {p}"
+            );
+        }
+    }
+
+    #[test]
     fn fresnel_matches_normal_incidence_and_total_internal_reflection() {
         let (f, _, _) = fresnel_dielectric(1.0, 1.5);
         assert!((f - 0.04).abs() < 1e-6);

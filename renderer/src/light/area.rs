@@ -123,3 +123,129 @@ impl Emitter for AreaLight {
         self.pdf(hit.dist, -hit.n.dot(hit.d))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chi2::{sidak, test_sphere, SphereGrid};
+
+    /// Distance along unit `d` from the origin to triangle `t` (Möller–Trumbore), if hit.
+    fn hit_triangle(d: Vec3, [a, b, c]: [Vec3; 3]) -> Option<f32> {
+        let (e1, e2) = (b - a, c - a);
+        let p = d.cross(e2);
+        let det = e1.dot(p);
+        if det.abs() < 1e-12 {
+            return None;
+        }
+        let s = -a;
+        let u = s.dot(p) / det;
+        let q = s.cross(e1);
+        let v = d.dot(q) / det;
+        let t = e2.dot(q) / det;
+        (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0).then_some(t)
+    }
+
+    /// The density of sampling `light` from the origin in direction `d`, found as the path
+    /// tracer finds it: intersect, then ask the emitter.
+    fn pdf_towards(light: &AreaLight, d: Vec3) -> f64 {
+        let hit = match &light.geometry {
+            AreaGeometry::Triangles { tris, .. } => tris
+                .iter()
+                .filter_map(|&t| hit_triangle(d, t).map(|dist| (dist, t)))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(dist, [a, b, c])| (dist, (b - a).cross(c - a).normalize())),
+            AreaGeometry::Sphere { center, radius } => {
+                let b = d.dot(*center);
+                let disc = b * b - center.length_squared() + radius * radius;
+                (disc > 0.0 && b - disc.sqrt() > 0.0).then(|| {
+                    let dist = b - disc.sqrt();
+                    (dist, (d * dist - *center).normalize())
+                })
+            }
+        };
+        hit.map_or(0.0, |(dist, n)| {
+            Emitter::pdf(light, &EmitterHit { d, dist, n }) as f64
+        })
+    }
+
+    #[test]
+    fn sphere_and_mesh_lights_sample_their_solid_angle_density() {
+        let sphere = AreaLight::from_sphere(
+            &Sphere {
+                center: Vec3::new(0.3, -0.2, 2.5),
+                radius: 1.0,
+                material: 0,
+                emission: None,
+                world_to_object: glam::Mat4::IDENTITY,
+            },
+            Vec3::ONE,
+        );
+        // Two triangles of different areas facing the origin.
+        let mesh = Mesh {
+            positions: vec![
+                Vec3::new(-1.0, -1.0, 1.5),
+                Vec3::new(2.0, -1.0, 1.5),
+                Vec3::new(-1.0, 0.5, 1.5),
+                Vec3::new(-0.5, 0.6, 1.0),
+                Vec3::new(-1.5, 1.5, 1.0),
+                Vec3::new(0.5, 1.2, 1.0),
+            ],
+            indices: vec![[0, 2, 1], [3, 4, 5]],
+            ..Default::default()
+        };
+        let quad = AreaLight::from_mesh(&mesh, Vec3::ONE);
+        let grid = SphereGrid {
+            z_bins: 40,
+            phi_bins: 40,
+        };
+        for (name, light) in [("sphere", &sphere), ("mesh", &quad)] {
+            let o = test_sphere(
+                grid,
+                200_000,
+                11,
+                |_, u| light.sample(Vec3::ZERO, u).map(|s| s.wi),
+                |d| pdf_towards(light, d),
+            );
+            assert!(
+                o.p_value > sidak(2),
+                "{name}: p = {}, ∫pdf {} sampled {}",
+                o.p_value,
+                o.pdf_integral,
+                o.sampled
+            );
+            // The density covers exactly the samples that succeed (back faces are refused).
+            assert!(
+                (o.pdf_integral - o.sampled).abs() < 0.02,
+                "{name}: ∫pdf {} vs sampled {}",
+                o.pdf_integral,
+                o.sampled
+            );
+        }
+    }
+
+    #[test]
+    fn emission_is_one_sided() {
+        let l = AreaLight::from_sphere(
+            &Sphere {
+                center: Vec3::ZERO,
+                radius: 1.0,
+                material: 0,
+                emission: None,
+                world_to_object: glam::Mat4::IDENTITY,
+            },
+            Vec3::splat(2.0),
+        );
+        let front = EmitterHit {
+            d: -Vec3::Z,
+            dist: 1.0,
+            n: Vec3::Z,
+        };
+        assert_eq!(Emitter::eval(&l, &front), Vec3::splat(2.0));
+        let back = EmitterHit {
+            n: -Vec3::Z,
+            ..front
+        };
+        assert_eq!(Emitter::eval(&l, &back), Vec3::ZERO);
+        assert_eq!(Emitter::pdf(&l, &back), 0.0);
+    }
+}

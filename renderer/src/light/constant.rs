@@ -28,3 +28,30 @@ impl Emitter for ConstantLight {
         UNIFORM_SPHERE_PDF
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chi2::{test_sphere, SphereGrid, SIGNIFICANCE};
+
+    #[test]
+    fn samples_the_sphere_uniformly() {
+        let l = ConstantLight {
+            radiance: Vec3::ONE,
+        };
+        let hit = |d| EmitterHit {
+            d,
+            dist: f32::INFINITY,
+            n: Vec3::ZERO,
+        };
+        let o = test_sphere(
+            SphereGrid::default(),
+            100_000,
+            8,
+            |_, u| l.sample(Vec3::ZERO, u).map(|s| s.wi),
+            |d| l.pdf(&hit(d)) as f64,
+        );
+        assert!(o.p_value > SIGNIFICANCE, "p = {}", o.p_value);
+        assert_eq!(l.eval(&hit(Vec3::X)), Vec3::ONE);
+    }
+}

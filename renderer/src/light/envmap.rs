@@ -179,6 +179,42 @@ mod tests {
     }
 
     #[test]
+    fn sampling_passes_chi2_against_its_pdf() {
+        use crate::chi2::{test_sphere, SphereGrid, SIGNIFICANCE};
+        // A smooth-ish map (texels 1–3) so the cells' midpoint integration is accurate.
+        let (w, h) = (16, 8);
+        let mut img = Image::filled(w, h, Vec4::splat(1.0));
+        for y in 0..h {
+            for x in 0..w {
+                img.texels[y * w + x] = Vec4::splat(1.0 + ((x * 7 + y * 3) % 5) as f32 * 0.5);
+            }
+        }
+        let env = EnvMapLight::new(img, 1.0);
+        let grid = SphereGrid {
+            z_bins: 24,
+            phi_bins: 32,
+        };
+        let o = test_sphere(
+            grid,
+            200_000,
+            5,
+            |_, u| env.sample(Vec3::ZERO, u).map(|s| s.wi),
+            |d| {
+                Emitter::pdf(
+                    &env,
+                    &EmitterHit {
+                        d,
+                        dist: f32::INFINITY,
+                        n: Vec3::ZERO,
+                    },
+                ) as f64
+            },
+        );
+        assert!(o.p_value > SIGNIFICANCE, "p = {}", o.p_value);
+        assert!((o.pdf_integral - 1.0).abs() < 5e-3, "{}", o.pdf_integral);
+    }
+
+    #[test]
     fn sampling_density_integrates_to_one_and_matches_pdf() {
         // A map with one bright texel: E[1/pdf] is the measure of the sphere, 4π.
         let mut img = Image::filled(16, 8, Vec4::splat(1.0));
