@@ -1,4 +1,4 @@
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 //! weft-render: an offline CPU ray tracer with a texture-sampling focus.
 //!
 //! Data flows one way: [`scene`] → [`accel`] → [`integrator`] → [`film`], driven by

@@ -12,8 +12,8 @@
 //! from the compaction under a new control map. Parameters: `iterations` (4), `levels` (3),
 //! `alpha` — the forward term's weight (1). The output size is the compaction's.
 
+use crate::em::{neighbourhood, origins, Level, ROBUST, SAMPLES};
 use crate::nearest::{distance2, Index};
-use crate::optimize::{neighbourhood, origins, Level, ROBUST, SAMPLES};
 use crate::{Error, Image, Options, Result, Synthesizer};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;

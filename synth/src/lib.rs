@@ -1,4 +1,4 @@
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 //! weft-synth: texture synthesis from exemplars and procedures, and the metrics that judge it.
 //!
 //! Images are [`Image`]s: f32, any channel count, so stacks of maps (albedo + normal +
@@ -6,13 +6,13 @@
 //! [`Synthesizer`]; every result is bit-identical for a seed whatever the thread count.
 //! This crate never depends on the renderer.
 
-pub mod cut;
+pub mod em;
 pub mod error;
-pub mod fft;
 pub mod graphcut;
 pub mod image;
 pub mod inverse;
 pub mod io;
+pub mod masked_ssd;
 pub mod maxflow;
 pub mod method;
 pub mod metrics;
@@ -24,7 +24,6 @@ pub mod pixel;
 pub mod procedural;
 pub mod quilt;
 pub mod registry;
-pub mod seam;
 pub mod solid;
 pub mod tile_blend;
 pub mod transfer;

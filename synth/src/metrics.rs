@@ -15,7 +15,7 @@
 //! components, re-ranked exactly over the 16 nearest there: exact in practice for textures,
 //! and a few seconds instead of hours for a 512² output.
 
-use crate::fft::Correlator;
+use crate::masked_ssd::Correlator;
 use crate::nearest::Index;
 use crate::Image;
 use rayon::prelude::*;

@@ -12,11 +12,11 @@
 //! - `grow` — Efros & Leung 1999: from a 3 × 3 seed, the unfilled pixels with the most
 //!   synthesized neighbours first; the neighbourhood is the `window`² square of whatever is
 //!   synthesized, weighted by a Gaussian (σ = window / 6.4); the SSD against every exemplar
-//!   position comes from masked FFT correlation ([`crate::fft`]), and the pixel copies one of
+//!   position comes from masked FFT correlation ([`crate::masked_ssd`]), and the pixel copies one of
 //!   the positions within (1 + 0.1) of the best at random. One correlation per pixel: meant for
 //!   small outputs, as in the paper.
 
-use crate::fft::Correlator;
+use crate::masked_ssd::Correlator;
 use crate::nearest::{distance2, Index};
 use crate::{Error, Image, Options, Result, Synthesizer};
 use rand::{Rng, SeedableRng};

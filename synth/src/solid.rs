@@ -11,7 +11,7 @@
 //! (u, v) = (y, z), to y (x, z), to z (x, y) ([`Volume::slice`]). Parameters: `iterations`
 //! per level (default 3), `levels` (default 3).
 
-use crate::optimize::{match_histograms, Level, ROBUST};
+use crate::em::{match_histograms, Level, ROBUST};
 use crate::volume::Volume;
 use crate::{Error, Image, Options, Result};
 use rand::{Rng, SeedableRng};

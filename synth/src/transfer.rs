@@ -11,7 +11,7 @@
 //! pass's output over the whole block (as the paper does), and raises α linearly, ending at
 //! α + 0.8 (1 − α) — the paper's schedule 0.1 → 0.9 for α = 0.1.
 
-use crate::fft::Correlator;
+use crate::masked_ssd::Correlator;
 use crate::quilt::Blocks;
 use crate::{Error, Image, Options, Result, Synthesizer};
 use rand::SeedableRng;

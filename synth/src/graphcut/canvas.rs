@@ -3,8 +3,8 @@
 //! takes the new one as the minimum cut of the seam-cost graph decides (old seams enter as
 //! seam nodes, so the new patch may cut through them, paying for the part it keeps).
 
+use crate::graphcut::seam::SeamCost;
 use crate::maxflow::{FlowGraph, INFINITE, SINK, SOURCE};
-use crate::seam::SeamCost;
 use crate::Image;
 
 /// Seam costs are quantised to integers for the flow: 1/4096 of a unit cost.

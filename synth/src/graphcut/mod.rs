@@ -19,9 +19,10 @@
 //! the output is a torus; it must be larger than the patch.
 
 mod canvas;
+pub mod seam;
 
-use crate::fft::{smooth_size, Correlator, Overlay};
-use crate::seam::SeamCost;
+use crate::graphcut::seam::SeamCost;
+use crate::masked_ssd::{smooth_size, Correlator, Overlay};
 use crate::{Error, Image, Options, Result, Synthesizer};
 use canvas::{Canvas, Placed, UNFILLED};
 use rand::{Rng, SeedableRng};

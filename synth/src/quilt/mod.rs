@@ -5,11 +5,13 @@
 //!
 //! Parameters: `patch` (block side, pixels), `overlap` (default patch / 6), `tolerance`
 //! (default 0.1). Overlap errors for every candidate at once come from FFT correlation
-//! ([`crate::fft`]). With `tileable` the blocks are laid on a torus: the last column and row
+//! ([`crate::masked_ssd`]). With `tileable` the blocks are laid on a torus: the last column and row
 //! also overlap the first, through their own cuts, so the output wraps without a seam.
 
-use crate::cut::min_cut;
-use crate::fft::Correlator;
+pub mod cut;
+
+use crate::masked_ssd::Correlator;
+use crate::quilt::cut::min_cut;
 use crate::{Error, Image, Options, Result, Synthesizer};
 use rand::{Rng, SeedableRng};
 
