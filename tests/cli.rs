@@ -169,7 +169,24 @@ fn obj_and_gltf_render_directly_with_defaults() {
             "{scene}: {err}"
         );
         assert!(err.contains("no lights"), "{scene}: {err}");
-        assert!(out.exists());
+        let (w, h, px) = weft_render::io::read_rgb_exr(&out).unwrap();
+        assert_eq!((w, h), (32, 32), "{scene}");
+        assert!(
+            px.iter().all(|v| v.is_finite()),
+            "{scene}: non-finite pixels"
+        );
+        if scene.ends_with(".gltf") {
+            // The box is framed: a good part of the image is not the sky's colour.
+            let sky = &px[0..3];
+            let object = px
+                .chunks_exact(3)
+                .filter(|p| (0..3).any(|c| (p[c] - sky[c]).abs() > 1e-3))
+                .count();
+            assert!(
+                object > w * h / 10,
+                "{scene}: {object} pixels show the model"
+            );
+        }
     }
 }
 

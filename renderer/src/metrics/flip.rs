@@ -46,4 +46,19 @@ mod tests {
         let s = flip(&a, &b, w, h);
         assert!(s.mean > 0.1 && s.p95 >= s.mean * 0.99, "{s:?}");
     }
+
+    #[test]
+    fn flip_sees_what_a_viewer_sees_not_the_squared_error() {
+        // Equal RMSE: a uniform shift, and a one-pixel checker of ± the same amount, which the
+        // eye (FLIP's contrast sensitivity filter at 67 pixels per degree) mostly blurs away.
+        let (w, h) = (32, 32);
+        let a = vec![0.4f32; w * h * 3];
+        let d = 0.1f32;
+        let shift: Vec<f32> = a.iter().map(|v| v + d).collect();
+        let checker: Vec<f32> = (0..w * h)
+            .flat_map(|i| [0.4 + if (i % w + i / w) % 2 == 0 { d } else { -d }; 3])
+            .collect();
+        let (fs, fc) = (flip(&a, &shift, w, h).mean, flip(&a, &checker, w, h).mean);
+        assert!(fc < 0.5 * fs, "checker {fc} vs shift {fs}");
+    }
 }

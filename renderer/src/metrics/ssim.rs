@@ -89,4 +89,58 @@ mod tests {
             .collect();
         assert!(ssim(&a, &b, w, h) < 0.8);
     }
+
+    #[test]
+    fn constant_images_give_the_luminance_term_exactly() {
+        // No variance anywhere: SSIM is (2 μx μy + C1) / (μx² + μy² + C1) of the tonemapped
+        // luminances, which the formula must reproduce to rounding.
+        let (w, h) = (12, 12);
+        let (a, b) = (vec![0.2f32; w * h * 3], vec![0.6f32; w * h * 3]);
+        let (mx, my) = (
+            luminance(tonemap(0.2), tonemap(0.2), tonemap(0.2)) as f64,
+            luminance(tonemap(0.6), tonemap(0.6), tonemap(0.6)) as f64,
+        );
+        let c1 = 1e-4;
+        let want = (2.0 * mx * my + c1) / (mx * mx + my * my + c1);
+        // f32 window sums leave variances of ~1e-7, not 0: within 5e-4.
+        assert!(
+            (ssim(&a, &b, w, h) - want).abs() < 5e-4,
+            "{} vs {want}",
+            ssim(&a, &b, w, h)
+        );
+    }
+
+    #[test]
+    fn structure_loss_costs_more_than_a_shift_of_equal_error() {
+        // Two distortions with the same RMSE: a uniform brightening, and noise that destroys
+        // the structure. SSIM must rank them far apart; RMSE cannot tell them apart.
+        let (w, h) = (32, 32);
+        let a: Vec<f32> = (0..w * h)
+            .flat_map(|i| {
+                let v = 0.3 + 0.2 * (((i % w) / 4 + (i / w) / 4) % 2) as f32;
+                [v; 3]
+            })
+            .collect();
+        let d = 0.08f32;
+        let shifted: Vec<f32> = a.iter().map(|v| v + d).collect();
+        let noisy: Vec<f32> = a
+            .chunks_exact(3)
+            .enumerate()
+            .flat_map(|(i, p)| {
+                let s = if (i * 7919 + i / w * 31) % 2 == 0 {
+                    d
+                } else {
+                    -d
+                };
+                [p[0] + s; 3]
+            })
+            .collect();
+        let r = |x: &[f32]| super::super::rmse(&a, x);
+        assert!((r(&shifted) - r(&noisy)).abs() < 1e-6);
+        let (s_shift, s_noise) = (ssim(&a, &shifted, w, h), ssim(&a, &noisy, w, h));
+        assert!(
+            s_shift > 0.95 && s_noise < 0.75,
+            "shift {s_shift}, noise {s_noise}"
+        );
+    }
 }
