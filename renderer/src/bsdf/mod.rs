@@ -3,11 +3,14 @@
 
 pub mod dielectric;
 pub mod diffuse;
+pub mod microfacet;
 pub mod mirror;
+pub mod rough_conductor;
 
 pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
 pub use mirror::Mirror;
+pub use rough_conductor::RoughConductor;
 
 use glam::{Vec2, Vec3};
 
@@ -92,6 +95,8 @@ pub enum SurfaceBsdf {
     Mirror(Mirror),
     /// Smooth dielectric.
     Dielectric(Dielectric),
+    /// GGX rough conductor.
+    RoughConductor(RoughConductor),
 }
 
 impl SurfaceBsdf {
@@ -100,6 +105,7 @@ impl SurfaceBsdf {
             SurfaceBsdf::Diffuse(b) => b,
             SurfaceBsdf::Mirror(b) => b,
             SurfaceBsdf::Dielectric(b) => b,
+            SurfaceBsdf::RoughConductor(b) => b,
         }
     }
 }

@@ -100,6 +100,20 @@ fn bsdf_xml(scene: &Scene, m: &Material) -> String {
         Material::Dielectric { ior } => format!(
             "<bsdf type=\"dielectric\"><float name=\"int_ior\" value=\"{ior}\"/><float name=\"ext_ior\" value=\"1\"/></bsdf>"
         ),
+        Material::RoughConductor {
+            alpha,
+            eta,
+            k,
+            specular_reflectance,
+        } => format!(
+            "<bsdf type=\"twosided\"><bsdf type=\"roughconductor\"><string name=\"distribution\" value=\"ggx\"/>\
+             <float name=\"alpha\" value=\"{alpha}\"/><boolean name=\"sample_visible\" value=\"true\"/>\
+             <rgb name=\"eta\" value=\"{}\"/><rgb name=\"k\" value=\"{}\"/>\
+             <rgb name=\"specular_reflectance\" value=\"{}\"/></bsdf></bsdf>",
+            rgb(*eta),
+            rgb(*k),
+            rgb(*specular_reflectance)
+        ),
     }
 }
 

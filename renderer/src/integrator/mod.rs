@@ -127,6 +127,20 @@ pub fn surface_bsdf(
             SurfaceBsdf::Dielectric(Dielectric { ior }),
             Frame::from_normal(si.ns),
         ),
+        Material::RoughConductor {
+            alpha,
+            eta,
+            k,
+            specular_reflectance,
+        } => (
+            SurfaceBsdf::RoughConductor(crate::bsdf::RoughConductor {
+                ggx: crate::bsdf::microfacet::Ggx { alpha },
+                eta,
+                k,
+                specular_reflectance,
+            }),
+            Frame::from_normal(toward),
+        ),
     }
 }
 
@@ -161,5 +175,9 @@ pub fn surface_albedo(
         Material::Diffuse { albedo } => eval_spectrum(scene, albedo, fp, u, c),
         Material::Mirror { reflectance } => reflectance,
         Material::Dielectric { .. } => Vec3::ONE,
+        Material::RoughConductor {
+            specular_reflectance,
+            ..
+        } => specular_reflectance,
     }
 }

@@ -31,6 +31,17 @@ pub enum Material {
         /// Index of refraction of the inside, default 1.5.
         ior: f32,
     },
+    /// GGX rough conductor (Mitsuba's `roughconductor`, `distribution = "ggx"`).
+    RoughConductor {
+        /// GGX roughness.
+        alpha: f32,
+        /// Real part of the complex index of refraction, per channel.
+        eta: Vec3,
+        /// Imaginary part, per channel.
+        k: Vec3,
+        /// Factor on the reflectance.
+        specular_reflectance: Vec3,
+    },
 }
 
 impl Default for Material {

@@ -8,6 +8,7 @@ pub mod obj;
 mod params;
 pub mod synth_texture;
 pub mod toml;
+mod toml_material;
 mod toml_schema;
 mod toml_texture;
 pub mod transform;

@@ -4,14 +4,13 @@
 use super::description::{CameraSpec, Description};
 use super::toml_schema::*;
 use super::transform::transform_mesh;
-use super::{IntegratorKind, Material, PixelFilter, Spectrum, Sphere};
+use super::{IntegratorKind, Material, PixelFilter, Sphere};
 use crate::camera::FovAxis;
 use crate::error::{Error, Result};
 use crate::light::{ConstantLight, DirectionalLight, EnvMapLight, Light, PointLight};
 use crate::shape::unit_quad;
 use crate::texture::Image;
 use glam::{Mat4, Vec3};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 
@@ -259,46 +258,9 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
 
     let texture_index = super::toml_texture::textures(ctx, &f.textures, &mut d)?;
 
-    let mut material_index = BTreeMap::new();
-    for (name, m) in &f.materials {
-        let mt = m.get_ref();
-        let table = format!("[materials.{name}]");
-        let set = [
-            ("albedo", mt.albedo.is_some()),
-            ("reflectance", mt.reflectance.is_some()),
-            ("ior", mt.ior.is_some()),
-        ];
-        let mat = match mt.kind.as_str() {
-            "diffuse" => {
-                only(ctx, m, &table, "diffuse", &set, &["albedo"])?;
-                let albedo = match &mt.albedo {
-                    None => Spectrum::Constant(Vec3::splat(0.5)),
-                    Some(SpectrumT::Rgb(c)) => Spectrum::Constant(vec3_finite(ctx, m, "albedo", *c)?),
-                    Some(SpectrumT::Gray(g)) => Spectrum::Constant(vec3_finite(ctx, m, "albedo", [*g; 3])?),
-                    Some(SpectrumT::Name(n)) => match texture_index.get(n) {
-                        Some(&s) => s,
-                        None => return Err(ctx.at(m, format!("{table}: albedo names texture `{n}`, which is not defined"))),
-                    },
-                };
-                Material::Diffuse { albedo }
-            }
-            "mirror" => {
-                only(ctx, m, &table, "mirror", &set, &["reflectance"])?;
-                Material::Mirror { reflectance: vec3_finite(ctx, m, "reflectance", mt.reflectance.unwrap_or([1.0; 3]))? }
-            }
-            "dielectric" => {
-                only(ctx, m, &table, "dielectric", &set, &["ior"])?;
-                let ior = mt.ior.unwrap_or(1.5);
-                if !(ior > 0.0 && ior.is_finite()) {
-                    return Err(ctx.at(m, format!("{table}: ior must be positive")));
-                }
-                Material::Dielectric { ior }
-            }
-            other => return Err(ctx.at(m, format!("{table}: unknown material type `{other}`, expected diffuse, mirror or dielectric"))),
-        };
-        material_index.insert(name.clone(), d.materials.len());
-        d.materials.push(mat);
-    }
+    let (materials, material_index) =
+        super::toml_material::materials(ctx, &f.materials, &texture_index)?;
+    d.materials.extend(materials);
     // Index of the default material, added on demand for shapes that name none.
     let mut default_material = None;
 

@@ -15,7 +15,7 @@ pub(super) struct FileT {
     #[serde(default)]
     pub(super) textures: BTreeMap<String, Spanned<super::params::RawTable>>,
     #[serde(default)]
-    pub(super) materials: BTreeMap<String, Spanned<MaterialT>>,
+    pub(super) materials: BTreeMap<String, Spanned<super::params::RawTable>>,
     #[serde(default)]
     pub(super) shapes: Vec<Spanned<ShapeT>>,
     #[serde(default)]
@@ -50,24 +50,6 @@ pub(super) struct IntegratorT {
     #[serde(rename = "type")]
     pub(super) kind: Option<Spanned<String>>,
     pub(super) max_depth: Option<Spanned<i64>>,
-}
-
-#[derive(Deserialize)]
-#[serde(untagged)]
-pub(super) enum SpectrumT {
-    Name(String),
-    Rgb([f32; 3]),
-    Gray(f32),
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct MaterialT {
-    #[serde(rename = "type")]
-    pub(super) kind: String,
-    pub(super) albedo: Option<SpectrumT>,
-    pub(super) reflectance: Option<[f32; 3]>,
-    pub(super) ior: Option<f32>,
 }
 
 #[derive(Deserialize)]
