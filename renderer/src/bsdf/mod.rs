@@ -6,11 +6,13 @@ pub mod diffuse;
 pub mod microfacet;
 pub mod mirror;
 pub mod rough_conductor;
+pub mod rough_plastic;
 
 pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
 pub use mirror::Mirror;
 pub use rough_conductor::RoughConductor;
+pub use rough_plastic::{CoatingLut, RoughPlastic};
 
 use glam::{Vec2, Vec3};
 
@@ -86,9 +88,10 @@ pub trait Bsdf {
     }
 }
 
-/// One of the BSDFs, ready to evaluate (enum dispatch keeps the integrator's loop inlined).
+/// One of the BSDFs, ready to evaluate (enum dispatch keeps the integrator's loop inlined);
+/// it may borrow tables from its material (`'a`).
 #[derive(Clone, Copy, Debug)]
-pub enum SurfaceBsdf {
+pub enum SurfaceBsdf<'a> {
     /// Lambertian.
     Diffuse(Diffuse),
     /// Perfect mirror.
@@ -97,20 +100,23 @@ pub enum SurfaceBsdf {
     Dielectric(Dielectric),
     /// GGX rough conductor.
     RoughConductor(RoughConductor),
+    /// GGX-coated diffuse base.
+    RoughPlastic(RoughPlastic<'a>),
 }
 
-impl SurfaceBsdf {
+impl SurfaceBsdf<'_> {
     fn inner(&self) -> &dyn Bsdf {
         match self {
             SurfaceBsdf::Diffuse(b) => b,
             SurfaceBsdf::Mirror(b) => b,
             SurfaceBsdf::Dielectric(b) => b,
             SurfaceBsdf::RoughConductor(b) => b,
+            SurfaceBsdf::RoughPlastic(b) => b,
         }
     }
 }
 
-impl Bsdf for SurfaceBsdf {
+impl Bsdf for SurfaceBsdf<'_> {
     fn lobes(&self) -> Lobes {
         self.inner().lobes()
     }

@@ -69,15 +69,12 @@ fn write_obj(mesh: &Mesh, path: &Path) -> Result<()> {
     crate::io::write_bytes(path, s.as_bytes())
 }
 
-fn bsdf_xml(scene: &Scene, m: &Material) -> String {
-    match m {
-        // Checked before writing anything (see `export`); Mitsuba has no 3D procedural texture.
-        Material::Diffuse { albedo: Spectrum::Solid(_) } => String::new(),
-        Material::Diffuse { albedo: Spectrum::Constant(c) } => format!(
-            "<bsdf type=\"twosided\"><bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf></bsdf>",
-            rgb(*c)
-        ),
-        Material::Diffuse { albedo: Spectrum::Texture(i) } => {
+/// A reflectance property named `name`: an RGB value, or a bitmap of texture `i` (baked to
+/// `textureI.exr`) with the texture's filter and wrap mode.
+fn reflectance_xml(scene: &Scene, name: &str, s: &Spectrum) -> String {
+    match s {
+        Spectrum::Constant(c) => format!("<rgb name=\"{name}\" value=\"{}\"/>", rgb(*c)),
+        Spectrum::Texture(i) => {
             let t = &scene.textures[*i];
             let kind = scene.filter_override.unwrap_or(t.filter);
             let filter = if kind == FilterKind::Point { "nearest" } else { "bilinear" };
@@ -87,11 +84,33 @@ fn bsdf_xml(scene: &Scene, m: &Material) -> String {
                 crate::texture::WrapMode::Mirror => "mirror",
             };
             format!(
-                "<bsdf type=\"twosided\"><bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\">\
-                 <string name=\"filename\" value=\"texture{i}.exr\"/><string name=\"filter_type\" value=\"{filter}\"/>\
-                 <string name=\"wrap_mode\" value=\"{wrap}\"/></texture></bsdf></bsdf>"
+                "<texture type=\"bitmap\" name=\"{name}\"><string name=\"filename\" value=\"texture{i}.exr\"/>\
+                 <string name=\"filter_type\" value=\"{filter}\"/><string name=\"wrap_mode\" value=\"{wrap}\"/></texture>"
             )
         }
+        // Refused before anything is written (see `export`).
+        Spectrum::Solid(_) => String::new(),
+    }
+}
+
+/// The reflectance a material reads from a texture or a solid, if any.
+fn textured(m: &Material) -> Option<Spectrum> {
+    match m {
+        Material::Diffuse { albedo } => Some(*albedo),
+        Material::RoughPlastic {
+            diffuse_reflectance,
+            ..
+        } => Some(*diffuse_reflectance),
+        _ => None,
+    }
+}
+
+fn bsdf_xml(scene: &Scene, m: &Material) -> String {
+    match m {
+        Material::Diffuse { albedo } => format!(
+            "<bsdf type=\"twosided\"><bsdf type=\"diffuse\">{}</bsdf></bsdf>",
+            reflectance_xml(scene, "reflectance", albedo)
+        ),
         Material::Mirror { reflectance } => format!(
             "<bsdf type=\"twosided\"><bsdf type=\"conductor\"><string name=\"material\" value=\"none\"/>\
              <rgb name=\"specular_reflectance\" value=\"{}\"/></bsdf></bsdf>",
@@ -114,19 +133,32 @@ fn bsdf_xml(scene: &Scene, m: &Material) -> String {
             rgb(*k),
             rgb(*specular_reflectance)
         ),
+        Material::RoughPlastic {
+            diffuse_reflectance,
+            alpha,
+            int_ior,
+            ext_ior,
+            specular_reflectance,
+            nonlinear,
+            ..
+        } => format!(
+            "<bsdf type=\"twosided\"><bsdf type=\"roughplastic\"><string name=\"distribution\" value=\"ggx\"/>\
+             <float name=\"alpha\" value=\"{alpha}\"/><boolean name=\"sample_visible\" value=\"true\"/>\
+             <float name=\"int_ior\" value=\"{int_ior}\"/><float name=\"ext_ior\" value=\"{ext_ior}\"/>\
+             <boolean name=\"nonlinear\" value=\"{nonlinear}\"/>{}<rgb name=\"specular_reflectance\" value=\"{}\"/></bsdf></bsdf>",
+            reflectance_xml(scene, "diffuse_reflectance", diffuse_reflectance),
+            rgb(*specular_reflectance)
+        ),
     }
 }
 
 /// Writes `scene` for Mitsuba 3 into `dir`: `scene.xml`, `meshK.obj`, `textureK.exr`, `envmap.exr`.
 pub fn export(scene: &Scene, dir: &Path) -> Result<()> {
-    if scene.materials.iter().any(|m| {
-        matches!(
-            m,
-            Material::Diffuse {
-                albedo: Spectrum::Solid(_)
-            }
-        )
-    }) {
+    if scene
+        .materials
+        .iter()
+        .any(|m| matches!(textured(m), Some(Spectrum::Solid(_))))
+    {
         return Err(Error::Usage(
             "this scene has a solid (3D procedural) texture, which Mitsuba 3 cannot evaluate; it cannot be exported".into(),
         ));
@@ -171,7 +203,7 @@ pub fn export(scene: &Scene, dir: &Path) -> Result<()> {
         let used = scene
             .materials
             .iter()
-            .any(|m| matches!(m, Material::Diffuse { albedo: Spectrum::Texture(j) } if *j == i));
+            .any(|m| matches!(textured(m), Some(Spectrum::Texture(j)) if j == i));
         if used {
             write_exr(&t.image, &dir.join(format!("texture{i}.exr")))?;
         }

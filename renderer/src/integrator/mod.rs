@@ -106,28 +106,27 @@ pub fn eval_spectrum(
 
 /// The BSDF at a hit and its local frame, given the hit's [`surface_albedo`]. Diffuse and
 /// mirror are two-sided (the frame faces `wi`); a dielectric's frame keeps +z outside.
-pub fn surface_bsdf(
-    scene: &Scene,
+pub fn surface_bsdf<'a>(
+    scene: &'a Scene,
     si: &SurfaceInteraction,
     wi: Vec3,
     albedo: Vec3,
-) -> (SurfaceBsdf, Frame) {
-    let mat = scene.materials[si.material];
+) -> (SurfaceBsdf<'a>, Frame) {
     let toward = if wi.dot(si.ng) < 0.0 { -si.ns } else { si.ns };
-    match mat {
+    match &scene.materials[si.material] {
         Material::Diffuse { .. } => (
             SurfaceBsdf::Diffuse(Diffuse { albedo }),
             Frame::from_normal(toward),
         ),
-        Material::Mirror { reflectance } => (
+        &Material::Mirror { reflectance } => (
             SurfaceBsdf::Mirror(Mirror { reflectance }),
             Frame::from_normal(toward),
         ),
-        Material::Dielectric { ior } => (
+        &Material::Dielectric { ior } => (
             SurfaceBsdf::Dielectric(Dielectric { ior }),
             Frame::from_normal(si.ns),
         ),
-        Material::RoughConductor {
+        &Material::RoughConductor {
             alpha,
             eta,
             k,
@@ -138,6 +137,27 @@ pub fn surface_bsdf(
                 eta,
                 k,
                 specular_reflectance,
+            }),
+            Frame::from_normal(toward),
+        ),
+        Material::RoughPlastic {
+            alpha,
+            int_ior,
+            ext_ior,
+            specular_reflectance,
+            nonlinear,
+            specular_weight,
+            lut,
+            ..
+        } => (
+            SurfaceBsdf::RoughPlastic(crate::bsdf::RoughPlastic {
+                ggx: crate::bsdf::microfacet::Ggx { alpha: *alpha },
+                eta: int_ior / ext_ior,
+                diffuse: albedo,
+                specular_reflectance: *specular_reflectance,
+                nonlinear: *nonlinear,
+                specular_weight: *specular_weight,
+                lut,
             }),
             Frame::from_normal(toward),
         ),
@@ -153,10 +173,21 @@ pub fn surface_albedo(
     u: Vec4,
     c: &mut Counters,
 ) -> Vec3 {
-    match scene.materials[si.material] {
-        Material::Diffuse {
-            albedo: Spectrum::Solid(i),
-        } => {
+    let albedo = match &scene.materials[si.material] {
+        Material::Diffuse { albedo } => *albedo,
+        Material::RoughPlastic {
+            diffuse_reflectance,
+            ..
+        } => *diffuse_reflectance,
+        Material::Mirror { reflectance } => return *reflectance,
+        Material::Dielectric { .. } => return Vec3::ONE,
+        Material::RoughConductor {
+            specular_reflectance,
+            ..
+        } => return *specular_reflectance,
+    };
+    match albedo {
+        Spectrum::Solid(i) => {
             // The footprint in world units: the uv differentials through ∂p/∂u and ∂p/∂v;
             // then both it and the point in the shape's own coordinates, so the solid moves
             // with the object.
@@ -172,12 +203,6 @@ pub fn surface_albedo(
                 .max(m.transform_vector3(dy).length());
             scene.solids[i].eval(m.transform_point3(si.p), width)
         }
-        Material::Diffuse { albedo } => eval_spectrum(scene, albedo, fp, u, c),
-        Material::Mirror { reflectance } => reflectance,
-        Material::Dielectric { .. } => Vec3::ONE,
-        Material::RoughConductor {
-            specular_reflectance,
-            ..
-        } => specular_reflectance,
+        albedo => eval_spectrum(scene, albedo, fp, u, c),
     }
 }

@@ -1,6 +1,8 @@
 //! Materials as the scene describes them; the integrator turns one into a BSDF at a hit.
 
+use crate::bsdf::CoatingLut;
 use glam::Vec3;
+use std::sync::Arc;
 
 /// A reflectance that is either constant or read from a texture.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -14,7 +16,7 @@ pub enum Spectrum {
 }
 
 /// One of the scene's materials.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Material {
     /// Lambertian reflector (two-sided).
     Diffuse {
@@ -41,6 +43,25 @@ pub enum Material {
         k: Vec3,
         /// Factor on the reflectance.
         specular_reflectance: Vec3,
+    },
+    /// A diffuse base under a GGX dielectric coating (Mitsuba's `roughplastic`, ggx).
+    RoughPlastic {
+        /// The base's albedo (a constant or an image texture).
+        diffuse_reflectance: Spectrum,
+        /// GGX roughness of the coating.
+        alpha: f32,
+        /// Index of refraction inside the coating.
+        int_ior: f32,
+        /// Index of refraction outside.
+        ext_ior: f32,
+        /// Factor on the coating's reflection.
+        specular_reflectance: Vec3,
+        /// Internal reflection tinted by the base albedo.
+        nonlinear: bool,
+        /// Probability weight of the coating's lobe, s̄ / (s̄ + ρ̄) of the mean reflectances.
+        specular_weight: f32,
+        /// The coating's transmittance and internal reflectance tables.
+        lut: Arc<CoatingLut>,
     },
 }
 

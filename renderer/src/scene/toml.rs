@@ -259,7 +259,7 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
     let texture_index = super::toml_texture::textures(ctx, &f.textures, &mut d)?;
 
     let (materials, material_index) =
-        super::toml_material::materials(ctx, &f.materials, &texture_index)?;
+        super::toml_material::materials(ctx, &f.materials, &texture_index, &d.textures)?;
     d.materials.extend(materials);
     // Index of the default material, added on demand for shapes that name none.
     let mut default_material = None;

@@ -8,13 +8,17 @@
 //! | `mirror` | `reflectance` ([1, 1, 1]) |
 //! | `dielectric` | `ior` (1.5) |
 //! | `roughconductor` | `alpha` (0.1), `eta` ([0, 0, 0]), `k` ([1, 1, 1]), `specular_reflectance` ([1, 1, 1]) |
+//! | `roughplastic` | `diffuse_reflectance` (0.5, or a texture), `alpha` (0.1), `int_ior` (1.49), `ext_ior` (1.000277), `specular_reflectance` ([1, 1, 1]), `nonlinear` (false) |
 
 use super::params::{RawTable, Table};
 use super::toml::Ctx;
 use super::{Material, Spectrum};
+use crate::bsdf::CoatingLut;
 use crate::error::Result;
+use crate::texture::ImageTexture;
 use glam::Vec3;
 use std::collections::BTreeMap;
+use std::sync::Arc;
 use toml::Spanned;
 
 /// A colour key: a number (grey), `[r, g, b]`, or (where textures are allowed) a name.
@@ -59,6 +63,7 @@ pub(super) fn materials(
     ctx: &Ctx,
     tables: &BTreeMap<String, Spanned<RawTable>>,
     textures: &BTreeMap<String, Spectrum>,
+    images: &[ImageTexture],
 ) -> Result<(Vec<Material>, BTreeMap<String, usize>)> {
     let mut out = Vec::new();
     let mut index = BTreeMap::new();
@@ -66,20 +71,9 @@ pub(super) fn materials(
         let mut t = Table::new(ctx, format!("[materials.{name}]"), raw);
         let kind: String = t.require("type")?;
         let m = match kind.as_str() {
-            "diffuse" => {
-                let albedo = match t.get::<SpectrumT>("albedo")? {
-                    Some(SpectrumT::Name(n)) => *textures.get(&n).ok_or_else(|| {
-                        t.err_at(
-                            "albedo",
-                            format!("albedo names texture `{n}`, which is not defined"),
-                        )
-                    })?,
-                    Some(SpectrumT::Rgb(c)) => Spectrum::Constant(finite(&t, "albedo", c.into())?),
-                    Some(SpectrumT::Gray(g)) => Spectrum::Constant(finite(&t, "albedo", Vec3::splat(g))?),
-                    None => Spectrum::Constant(Vec3::splat(0.5)),
-                };
-                Material::Diffuse { albedo }
-            }
+            "diffuse" => Material::Diffuse {
+                albedo: albedo(&mut t, "albedo", textures)?,
+            },
             "mirror" => Material::Mirror {
                 reflectance: rgb(&mut t, "reflectance", Vec3::ONE)?,
             },
@@ -92,10 +86,38 @@ pub(super) fn materials(
                 k: rgb(&mut t, "k", Vec3::ONE)?,
                 specular_reflectance: rgb(&mut t, "specular_reflectance", Vec3::ONE)?,
             },
+            "roughplastic" => {
+                let diffuse = albedo(&mut t, "diffuse_reflectance", textures)?;
+                let d_mean = match diffuse {
+                    Spectrum::Constant(c) => c.element_sum() / 3.0,
+                    Spectrum::Texture(i) => images[i].mean_rgb().element_sum() / 3.0,
+                    Spectrum::Solid(_) => {
+                        return Err(t.err_at(
+                            "diffuse_reflectance",
+                            "a rough plastic's diffuse_reflectance is a colour or an image texture, not a solid",
+                        ))
+                    }
+                };
+                let alpha = positive(&mut t, "alpha", 0.1)?;
+                let int_ior = positive(&mut t, "int_ior", 1.49)?;
+                let ext_ior = positive(&mut t, "ext_ior", 1.000277)?;
+                let spec = rgb(&mut t, "specular_reflectance", Vec3::ONE)?;
+                let s_mean = spec.element_sum() / 3.0;
+                Material::RoughPlastic {
+                    diffuse_reflectance: diffuse,
+                    alpha,
+                    int_ior,
+                    ext_ior,
+                    specular_reflectance: spec,
+                    nonlinear: t.or("nonlinear", false)?,
+                    specular_weight: if s_mean + d_mean > 0.0 { s_mean / (s_mean + d_mean) } else { 0.5 },
+                    lut: Arc::new(CoatingLut::new(alpha, int_ior / ext_ior)),
+                }
+            }
             other => {
                 return Err(t.err_at(
                     "type",
-                    format!("unknown material type `{other}`, expected diffuse, mirror, dielectric or roughconductor"),
+                    format!("unknown material type `{other}`, expected diffuse, mirror, dielectric, roughconductor or roughplastic"),
                 ))
             }
         };
@@ -104,6 +126,23 @@ pub(super) fn materials(
         out.push(m);
     }
     Ok((out, index))
+}
+
+/// A reflectance that may be a texture: a number, `[r, g, b]` or a texture's name; 0.5 grey
+/// when absent.
+fn albedo(
+    t: &mut Table,
+    key: &str,
+    textures: &BTreeMap<String, Spectrum>,
+) -> Result<Spectrum> {
+    Ok(match t.get::<SpectrumT>(key)? {
+        Some(SpectrumT::Name(n)) => *textures.get(&n).ok_or_else(|| {
+            t.err_at(key, format!("{key} names texture `{n}`, which is not defined"))
+        })?,
+        Some(SpectrumT::Rgb(c)) => Spectrum::Constant(finite(t, key, c.into())?),
+        Some(SpectrumT::Gray(g)) => Spectrum::Constant(finite(t, key, Vec3::splat(g))?),
+        None => Spectrum::Constant(Vec3::splat(0.5)),
+    })
 }
 
 fn finite(t: &Table, key: &str, v: Vec3) -> Result<Vec3> {

@@ -74,6 +74,15 @@ impl ImageTexture {
         }
     }
 
+    /// The mean linear RGB over level 0's texels (how much a texture reflects on average).
+    pub fn mean_rgb(&self) -> glam::Vec3 {
+        let n = self.image.texels.len().max(1) as f64;
+        let s = self.image.texels.iter().fold([0.0f64; 3], |a, t| {
+            [a[0] + t.x as f64, a[1] + t.y as f64, a[2] + t.z as f64]
+        });
+        glam::Vec3::new((s[0] / n) as f32, (s[1] / n) as f32, (s[2] / n) as f32)
+    }
+
     /// A level-marker texture (see [`MipMap::level_markers`]) of `size` × `size` texels.
     pub fn level_markers(size: usize, filter: FilterKind, max_anisotropy: f32) -> Self {
         let mip = MipMap::level_markers(size);
