@@ -162,8 +162,8 @@ impl Bsdf for RoughPlastic<'_> {
         }
         let h = (wi + wo).normalize();
         let (f, _, _) = fresnel_dielectric(wi.dot(h), self.eta);
-        let spec = self.specular_reflectance
-            * (f * self.ggx.d(h) * self.ggx.g(wi, wo, h) / (4.0 * wi.z));
+        let spec =
+            self.specular_reflectance * (f * self.ggx.d(h) * self.ggx.g(wi, wo, h) / (4.0 * wi.z));
         let r = self.lut.internal_reflectance;
         let denom = if self.nonlinear {
             Vec3::ONE - self.diffuse * r
@@ -243,7 +243,10 @@ mod tests {
             specular_weight: 1.0 / (1.0 + (0.8 + 0.4 + 0.1) / 3.0),
             lut: &lut,
         };
-        let wis = [Vec3::new(0.1, 0.0, 0.995).normalize(), Vec3::new(0.8, 0.1, 0.3).normalize()];
+        let wis = [
+            Vec3::new(0.1, 0.0, 0.995).normalize(),
+            Vec3::new(0.8, 0.1, 0.3).normalize(),
+        ];
         for (j, wi) in wis.into_iter().enumerate() {
             let o = test_sphere(
                 SphereGrid::default(),

@@ -77,7 +77,11 @@ fn reflectance_xml(scene: &Scene, name: &str, s: &Spectrum) -> String {
         Spectrum::Texture(i) => {
             let t = &scene.textures[*i];
             let kind = scene.filter_override.unwrap_or(t.filter);
-            let filter = if kind == FilterKind::Point { "nearest" } else { "bilinear" };
+            let filter = if kind == FilterKind::Point {
+                "nearest"
+            } else {
+                "bilinear"
+            };
             let wrap = match t.wrap.u {
                 crate::texture::WrapMode::Repeat => "repeat",
                 crate::texture::WrapMode::Clamp => "clamp",
@@ -101,6 +105,10 @@ fn textured(m: &Material) -> Option<Spectrum> {
             diffuse_reflectance,
             ..
         } => Some(*diffuse_reflectance),
+        Material::RoughConductor {
+            specular_reflectance,
+            ..
+        } => Some(*specular_reflectance),
         _ => None,
     }
 }
@@ -128,10 +136,10 @@ fn bsdf_xml(scene: &Scene, m: &Material) -> String {
             "<bsdf type=\"twosided\"><bsdf type=\"roughconductor\"><string name=\"distribution\" value=\"ggx\"/>\
              <float name=\"alpha\" value=\"{alpha}\"/><boolean name=\"sample_visible\" value=\"true\"/>\
              <rgb name=\"eta\" value=\"{}\"/><rgb name=\"k\" value=\"{}\"/>\
-             <rgb name=\"specular_reflectance\" value=\"{}\"/></bsdf></bsdf>",
+             {}</bsdf></bsdf>",
             rgb(*eta),
             rgb(*k),
-            rgb(*specular_reflectance)
+            reflectance_xml(scene, "specular_reflectance", specular_reflectance)
         ),
         Material::RoughPlastic {
             diffuse_reflectance,

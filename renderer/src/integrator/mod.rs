@@ -126,17 +126,12 @@ pub fn surface_bsdf<'a>(
             SurfaceBsdf::Dielectric(Dielectric { ior }),
             Frame::from_normal(si.ns),
         ),
-        &Material::RoughConductor {
-            alpha,
-            eta,
-            k,
-            specular_reflectance,
-        } => (
+        &Material::RoughConductor { alpha, eta, k, .. } => (
             SurfaceBsdf::RoughConductor(crate::bsdf::RoughConductor {
                 ggx: crate::bsdf::microfacet::Ggx { alpha },
                 eta,
                 k,
-                specular_reflectance,
+                specular_reflectance: albedo,
             }),
             Frame::from_normal(toward),
         ),
@@ -164,8 +159,10 @@ pub fn surface_bsdf<'a>(
     }
 }
 
-/// The albedo reported by the `albedo` integrator and AOV: diffuse albedo (one texture
-/// lookup), mirror reflectance, and 1 for dielectrics (they neither absorb nor emit).
+/// The albedo reported by the `albedo` integrator and AOV, and the reflectance a BSDF is built
+/// with: diffuse albedo (a diffuse's, a rough plastic's base), a rough conductor's specular
+/// reflectance (one lookup when textured), mirror reflectance, and 1 for dielectrics (they
+/// neither absorb nor emit).
 pub fn surface_albedo(
     scene: &Scene,
     si: &SurfaceInteraction,
@@ -184,7 +181,7 @@ pub fn surface_albedo(
         Material::RoughConductor {
             specular_reflectance,
             ..
-        } => return *specular_reflectance,
+        } => *specular_reflectance,
     };
     match albedo {
         Spectrum::Solid(i) => {

@@ -10,6 +10,7 @@
 
 use super::description::{CameraSpec, Description};
 use super::{Material, Mesh, Spectrum};
+use crate::bsdf::CoatingLut;
 use crate::camera::FovAxis;
 use crate::color::srgb_to_linear;
 use crate::error::{Error, Result};
@@ -28,7 +29,7 @@ fn wrap_mode(w: gltf::texture::WrappingMode) -> WrapMode {
     }
 }
 
-fn to_image(data: &gltf::image::Data, factor: Vec4, path: &Path) -> Result<Image> {
+fn to_image(data: &gltf::image::Data, factor: Vec4, srgb: bool, path: &Path) -> Result<Image> {
     use gltf::image::Format::*;
     let (w, h) = (data.width as usize, data.height as usize);
     let px = &data.pixels;
@@ -53,7 +54,14 @@ fn to_image(data: &gltf::image::Data, factor: Vec4, path: &Path) -> Result<Image
     let texels = px
         .chunks_exact(ch)
         .map(|c| {
-            let g = |i: usize| srgb_to_linear(c[i.min(ch - 1)] as f32 / 255.0);
+            let g = |i: usize| {
+                let v = c[i.min(ch - 1)] as f32 / 255.0;
+                if srgb {
+                    srgb_to_linear(v)
+                } else {
+                    v
+                }
+            };
             let rgb = if ch <= 2 {
                 Vec3::splat(g(0))
             } else {
@@ -329,7 +337,7 @@ fn gltf_material(
                 _ => FilterKind::Bilinear,
             };
             d.textures.push(ImageTexture {
-                image: Arc::new(to_image(data, factor, path)?),
+                image: Arc::new(to_image(data, factor, true, path)?),
                 wrap: Wrap {
                     u: wrap_mode(sampler.wrap_s()),
                     v: wrap_mode(sampler.wrap_t()),
@@ -348,12 +356,79 @@ fn gltf_material(
         None => Spectrum::Constant(factor.truncate()),
     };
     let emissive = Vec3::from(mat.emissive_factor()) * mat.emissive_strength().unwrap_or(1.0);
-    d.materials.push(Material::Diffuse { albedo });
+    let material = metallic_roughness(mat, &pbr, albedo, images, d, path)?;
+    d.materials.push(material);
     Ok((
         d.materials.len() - 1,
         uv_xf,
         (emissive.max_element() > 0.0).then_some(emissive),
     ))
+}
+
+/// The glTF metallic-roughness model as a weft material: α = roughness² (the glTF BRDF's
+/// convention); a dielectric (metallic < ½) is a `roughplastic` whose base is the base colour
+/// under a coating of index 1.5 (glTF's F0 = 0.04); a metal is a `roughconductor` with F = 1
+/// tinted by the base colour (glTF's F0 = base colour). A `metallicRoughnessTexture` (metal in
+/// blue, roughness in green) is averaged, and a metallic factor strictly between 0 and 1 is
+/// rounded; both say so in a note (weft has no per-texel mix of the two yet).
+fn metallic_roughness(
+    mat: &gltf::Material,
+    pbr: &gltf::material::PbrMetallicRoughness,
+    base: Spectrum,
+    images: &[gltf::image::Data],
+    d: &mut Description,
+    path: &Path,
+) -> Result<Material> {
+    let name = mat.name().unwrap_or("(unnamed)");
+    let (mut metallic, mut roughness) = (pbr.metallic_factor(), pbr.roughness_factor());
+    if let Some(info) = pbr.metallic_roughness_texture() {
+        let data = images
+            .get(info.texture().source().index())
+            .ok_or_else(|| Error::file(path, "glTF texture refers to a missing image"))?;
+        let img = to_image(data, Vec4::ONE, false, path)?;
+        let n = img.texels.len().max(1) as f32;
+        let (g, b) = img
+            .texels
+            .iter()
+            .fold((0.0, 0.0), |(g, b), t| (g + t.y, b + t.z));
+        roughness *= g / n;
+        metallic *= b / n;
+        d.notes.push(format!(
+            "glTF material `{name}`: its metallic-roughness texture is averaged (metallic {metallic:.2}, roughness {roughness:.2})"
+        ));
+    }
+    let metal = metallic >= 0.5;
+    if metallic > 0.0 && metallic < 1.0 {
+        d.notes.push(format!(
+            "glTF material `{name}`: metallic {metallic:.2} is rounded to {}",
+            if metal { "a metal" } else { "a dielectric" }
+        ));
+    }
+    let alpha = (roughness * roughness).clamp(1e-3, 1.0);
+    Ok(if metal {
+        Material::RoughConductor {
+            alpha,
+            eta: Vec3::ZERO,
+            k: Vec3::ONE,
+            specular_reflectance: base,
+        }
+    } else {
+        let d_mean = match base {
+            Spectrum::Texture(i) => d.textures[i].mean_rgb().element_sum() / 3.0,
+            Spectrum::Constant(c) => c.element_sum() / 3.0,
+            Spectrum::Solid(_) => 0.5,
+        };
+        Material::RoughPlastic {
+            diffuse_reflectance: base,
+            alpha,
+            int_ior: 1.5,
+            ext_ior: 1.0,
+            specular_reflectance: Vec3::ONE,
+            nonlinear: false,
+            specular_weight: 1.0 / (1.0 + d_mean),
+            lut: Arc::new(CoatingLut::new(alpha, 1.5)),
+        }
+    })
 }
 
 /// A whole scene from one glTF file: its meshes, camera and lights, with defaults if missing.

@@ -41,8 +41,8 @@ pub enum Material {
         eta: Vec3,
         /// Imaginary part, per channel.
         k: Vec3,
-        /// Factor on the reflectance.
-        specular_reflectance: Vec3,
+        /// Factor on the reflectance (a constant or an image texture).
+        specular_reflectance: Spectrum,
     },
     /// A diffuse base under a GGX dielectric coating (Mitsuba's `roughplastic`, ggx).
     RoughPlastic {

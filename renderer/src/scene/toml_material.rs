@@ -7,7 +7,7 @@
 //! | `diffuse` | `albedo` (0.5): a number, `[r, g, b]` or a texture's name |
 //! | `mirror` | `reflectance` ([1, 1, 1]) |
 //! | `dielectric` | `ior` (1.5) |
-//! | `roughconductor` | `alpha` (0.1), `eta` ([0, 0, 0]), `k` ([1, 1, 1]), `specular_reflectance` ([1, 1, 1]) |
+//! | `roughconductor` | `alpha` (0.1), `eta` ([0, 0, 0]), `k` ([1, 1, 1]), `specular_reflectance` ([1, 1, 1], or a texture) |
 //! | `roughplastic` | `diffuse_reflectance` (0.5, or a texture), `alpha` (0.1), `int_ior` (1.49), `ext_ior` (1.000277), `specular_reflectance` ([1, 1, 1]), `nonlinear` (false) |
 
 use super::params::{RawTable, Table};
@@ -84,7 +84,16 @@ pub(super) fn materials(
                 alpha: positive(&mut t, "alpha", 0.1)?,
                 eta: rgb(&mut t, "eta", Vec3::ZERO)?,
                 k: rgb(&mut t, "k", Vec3::ONE)?,
-                specular_reflectance: rgb(&mut t, "specular_reflectance", Vec3::ONE)?,
+                specular_reflectance: match albedo(&mut t, "specular_reflectance", textures)? {
+                    Spectrum::Solid(_) => {
+                        return Err(t.err_at(
+                            "specular_reflectance",
+                            "a rough conductor's specular_reflectance is a colour or an image texture, not a solid",
+                        ))
+                    }
+                    s if t.has("specular_reflectance") => s,
+                    _ => Spectrum::Constant(Vec3::ONE),
+                },
             },
             "roughplastic" => {
                 let diffuse = albedo(&mut t, "diffuse_reflectance", textures)?;
@@ -129,15 +138,14 @@ pub(super) fn materials(
 }
 
 /// A reflectance that may be a texture: a number, `[r, g, b]` or a texture's name; 0.5 grey
-/// when absent.
-fn albedo(
-    t: &mut Table,
-    key: &str,
-    textures: &BTreeMap<String, Spectrum>,
-) -> Result<Spectrum> {
+/// when absent (callers with another default test [`Table::has`]).
+fn albedo(t: &mut Table, key: &str, textures: &BTreeMap<String, Spectrum>) -> Result<Spectrum> {
     Ok(match t.get::<SpectrumT>(key)? {
         Some(SpectrumT::Name(n)) => *textures.get(&n).ok_or_else(|| {
-            t.err_at(key, format!("{key} names texture `{n}`, which is not defined"))
+            t.err_at(
+                key,
+                format!("{key} names texture `{n}`, which is not defined"),
+            )
         })?,
         Some(SpectrumT::Rgb(c)) => Spectrum::Constant(finite(t, key, c.into())?),
         Some(SpectrumT::Gray(g)) => Spectrum::Constant(finite(t, key, Vec3::splat(g))?),

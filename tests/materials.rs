@@ -1,0 +1,105 @@
+//! Materials from scene files: glTF's metallic-roughness model mapped onto rough plastics and
+//! rough conductors, and the TOML material tables' key checks.
+
+mod common;
+
+use common::*;
+use weft_render::scene::{Material, Scene, Spectrum};
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// scenes/box.gltf with its material's pbrMetallicRoughness replaced by `pbr` (JSON), in a
+/// fresh folder beside a copy of the texture it uses.
+fn box_with(pbr: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(format!("{ROOT}/scenes/box.gltf")).unwrap();
+    let mut g: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let base = g["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"].clone();
+    let mut p: serde_json::Value = serde_json::from_str(pbr).unwrap();
+    p["baseColorTexture"] = base;
+    g["materials"][0]["pbrMetallicRoughness"] = p;
+    std::fs::copy(
+        format!("{ROOT}/scenes/checker.png"),
+        dir.path().join("checker.png"),
+    )
+    .unwrap();
+    let path = dir.path().join("box.gltf");
+    std::fs::write(&path, g.to_string()).unwrap();
+    (dir, path)
+}
+
+#[test]
+fn gltf_metallic_roughness_maps_to_plastic_or_metal() {
+    // glTF's defaults (metallic 1, roughness 1): a metal, α = roughness².
+    let (_d, p) = box_with("{}");
+    let s = Scene::load(&p).unwrap();
+    match &s.materials[0] {
+        Material::RoughConductor {
+            alpha,
+            specular_reflectance: Spectrum::Texture(_),
+            ..
+        } => assert_eq!(*alpha, 1.0),
+        m => panic!("default glTF material became {m:?}"),
+    }
+    let (_d, p) = box_with(r#"{"metallicFactor": 0.0, "roughnessFactor": 0.5}"#);
+    let s = Scene::load(&p).unwrap();
+    match &s.materials[0] {
+        Material::RoughPlastic {
+            alpha,
+            int_ior,
+            diffuse_reflectance: Spectrum::Texture(_),
+            ..
+        } => assert_eq!((*alpha, *int_ior), (0.25, 1.5)),
+        m => panic!("a dielectric glTF material became {m:?}"),
+    }
+    assert!(
+        s.notes.iter().all(|n| !n.contains("metallic")),
+        "{:?}",
+        s.notes
+    );
+    // In between, the material is rounded, and weft says so.
+    let (_d, p) = box_with(r#"{"metallicFactor": 0.3, "roughnessFactor": 0.2}"#);
+    let s = Scene::load(&p).unwrap();
+    assert!(matches!(s.materials[0], Material::RoughPlastic { .. }));
+    assert!(
+        s.notes
+            .iter()
+            .any(|n| n.contains("metallic 0.30 is rounded")),
+        "{:?}",
+        s.notes
+    );
+}
+
+#[test]
+fn material_tables_refuse_keys_of_other_types() {
+    let scene = |mat: &str| {
+        format!(
+            "[materials.m]\n{mat}\n\n[[shapes]]\ntype = \"quad\"\nmaterial = \"m\"\n\n[[lights]]\ntype = \"constant\"\n"
+        )
+    };
+    for (mat, what) in [
+        (
+            "type = \"roughconductor\"\nalbedo = 0.5",
+            "key `albedo` does not apply",
+        ),
+        (
+            "type = \"roughplastic\"\nalpha = -1",
+            "alpha must be positive",
+        ),
+        (
+            "type = \"roughplastic\"\ndiffuse_reflectance = \"nowhere\"",
+            "not defined",
+        ),
+        ("type = \"diffuse\"\nior = 1.5", "key `ior` does not apply"),
+        ("type = \"velvet\"", "unknown material type `velvet`"),
+    ] {
+        let (_d, p) = scene_file("m.toml", &scene(mat));
+        let e = Scene::load(&p).err().unwrap().to_string();
+        // Errors point at the offending key's line (2), or the type's.
+        assert!(e.contains(what) && e.contains("m.toml:"), "{mat}: {e}");
+        assert!(e.contains("[materials.m]"), "{mat}: {e}");
+    }
+    let (_d, p) = scene_file("m.toml", &scene("type = \"roughconductor\"\nalbedo = 0.5"));
+    let e = Scene::load(&p).err().unwrap().to_string();
+    assert!(e.contains("m.toml:3:"), "the key's own line: {e}");
+}
