@@ -103,3 +103,31 @@ fn material_tables_refuse_keys_of_other_types() {
     let e = Scene::load(&p).err().unwrap().to_string();
     assert!(e.contains("m.toml:3:"), "the key's own line: {e}");
 }
+
+#[test]
+fn light_and_shape_entries_refuse_keys_of_other_types() {
+    for (entry, what, line) in [
+        (
+            "[[lights]]\ntype = \"point\"\nposition = [0, 1, 0]\nradiance = [1, 1, 1]",
+            "key `radiance` does not apply to a table of type `point`",
+            4,
+        ),
+        (
+            "[[lights]]\ntype = \"constant\"\n[[shapes]]\ntype = \"quad\"\nradius = 2",
+            "key `radius` does not apply to a table of type `quad`",
+            5,
+        ),
+        (
+            "[[lights]]\ntype = \"directional\"\ndirection = [0, 0, 0]",
+            "direction must be non-zero",
+            3,
+        ),
+    ] {
+        let (_d, p) = scene_file("e.toml", entry);
+        let e = Scene::load(&p).err().unwrap().to_string();
+        assert!(
+            e.contains(what) && e.contains(&format!("e.toml:{line}:")),
+            "{entry}: {e}"
+        );
+    }
+}

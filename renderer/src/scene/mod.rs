@@ -10,6 +10,7 @@ pub mod synth_texture;
 pub mod toml;
 mod toml_material;
 mod toml_schema;
+mod toml_shape;
 mod toml_texture;
 pub mod transform;
 pub mod volume_texture;

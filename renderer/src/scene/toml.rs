@@ -3,14 +3,10 @@
 
 use super::description::{CameraSpec, Description};
 use super::toml_schema::*;
-use super::transform::transform_mesh;
-use super::{IntegratorKind, Material, PixelFilter, Sphere};
+use super::{IntegratorKind, PixelFilter};
 use crate::camera::FovAxis;
 use crate::error::{Error, Result};
-use crate::light::{ConstantLight, DirectionalLight, EnvMapLight, Light, PointLight};
-use crate::shape::unit_quad;
-use crate::texture::Image;
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 
@@ -33,44 +29,6 @@ impl Ctx<'_> {
     pub(super) fn resolve(&self, p: &str) -> PathBuf {
         self.dir.join(p)
     }
-}
-
-/// Rejects keys that are set but do not apply to this `type`.
-pub(super) fn only(
-    ctx: &Ctx,
-    span: &Spanned<impl Sized>,
-    table: &str,
-    kind: &str,
-    set: &[(&str, bool)],
-    allowed: &[&str],
-) -> Result<()> {
-    for (key, present) in set {
-        if *present && !allowed.contains(key) {
-            return Err(ctx.at(
-                span,
-                format!("key `{key}` does not apply to {table} of type `{kind}`"),
-            ));
-        }
-    }
-    Ok(())
-}
-
-fn vec3_finite(ctx: &Ctx, span: &Spanned<impl Sized>, what: &str, v: [f32; 3]) -> Result<Vec3> {
-    let v = Vec3::from(v);
-    if !v.is_finite() {
-        return Err(ctx.at(span, format!("{what} must be finite, got {v}")));
-    }
-    Ok(v)
-}
-
-pub(super) fn require<T: Copy>(
-    ctx: &Ctx,
-    span: &Spanned<impl Sized>,
-    table: &str,
-    key: &str,
-    v: Option<T>,
-) -> Result<T> {
-    v.ok_or_else(|| ctx.at(span, format!("{table} needs key `{key}`")))
 }
 
 /// Parses the text of a scene file and converts it into a [`Description`].
@@ -261,152 +219,7 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
     let (materials, material_index) =
         super::toml_material::materials(ctx, &f.materials, &texture_index, &d.textures)?;
     d.materials.extend(materials);
-    // Index of the default material, added on demand for shapes that name none.
-    let mut default_material = None;
-
-    for (i, s) in f.shapes.iter().enumerate() {
-        let st = s.get_ref();
-        let table = format!("[[shapes]] #{}", i + 1);
-        let set = [
-            ("path", st.path.is_some()),
-            ("center", st.center.is_some()),
-            ("radius", st.radius.is_some()),
-        ];
-        let xf = match &st.transform {
-            None => Mat4::IDENTITY,
-            Some(t) => t
-                .to_mat4()
-                .map_err(|e| ctx.at(s, format!("{table}: {e}")))?,
-        };
-        let emission = st
-            .emission
-            .map(|e| vec3_finite(ctx, s, "emission", e))
-            .transpose()?;
-        // The named material, if any; quads and spheres without one share a default grey.
-        let named = match &st.material {
-            Some(n) => match material_index.get(n) {
-                Some(&m) => Some(m),
-                None => return Err(ctx.at(s, format!("{table}: material `{n}` is not defined"))),
-            },
-            None => None,
-        };
-        let mut material_or_default = |d: &mut Description| {
-            named.unwrap_or_else(|| {
-                *default_material.get_or_insert_with(|| {
-                    d.materials.push(Material::default());
-                    d.materials.len() - 1
-                })
-            })
-        };
-        match st.kind.as_str() {
-            "quad" => {
-                only(ctx, s, &table, "quad", &set, &[])?;
-                let material = material_or_default(&mut d);
-                let mut mesh = unit_quad(material, emission, table.clone());
-                transform_mesh(&mut mesh, &xf);
-                d.meshes.push(mesh);
-            }
-            "sphere" => {
-                only(ctx, s, &table, "sphere", &set, &["center", "radius"])?;
-                let material = material_or_default(&mut d);
-                let radius = st.radius.unwrap_or(1.0);
-                if !(radius > 0.0 && radius.is_finite()) {
-                    return Err(ctx.at(s, format!("{table}: radius must be positive")));
-                }
-                let center = vec3_finite(ctx, s, "center", st.center.unwrap_or([0.0; 3]))?;
-                let (scale, _, _) = xf.to_scale_rotation_translation();
-                if (scale.x - scale.y).abs() > 1e-4 * scale.x.abs()
-                    || (scale.x - scale.z).abs() > 1e-4 * scale.x.abs()
-                {
-                    return Err(ctx.at(
-                        s,
-                        format!("{table}: a sphere's transform must scale uniformly"),
-                    ));
-                }
-                d.spheres.push(Sphere {
-                    center: xf.transform_point3(center),
-                    radius: radius * scale.x.abs(),
-                    material,
-                    emission,
-                    world_to_object: Mat4::from_translation(-center) * xf.inverse(),
-                });
-            }
-            "obj" | "gltf" => {
-                only(ctx, s, &table, &st.kind, &set, &["path"])?;
-                let path = ctx.resolve(require(ctx, s, &table, "path", st.path.as_deref())?);
-                let material = named;
-                let before = d.meshes.len();
-                if st.kind == "obj" {
-                    super::obj::load_into(&path, &mut d, material)?;
-                } else {
-                    super::gltf::load_into(&path, &mut d, material, false)?;
-                }
-                for m in &mut d.meshes[before..] {
-                    transform_mesh(m, &xf);
-                    if emission.is_some() {
-                        m.emission = emission;
-                    }
-                }
-            }
-            other => {
-                return Err(ctx.at(
-                    s,
-                    format!(
-                        "{table}: unknown shape type `{other}`, expected obj, gltf, quad or sphere"
-                    ),
-                ))
-            }
-        }
-    }
-
-    for (i, l) in f.lights.iter().enumerate() {
-        let lt = l.get_ref();
-        let table = format!("[[lights]] #{}", i + 1);
-        let set = [
-            ("position", lt.position.is_some()),
-            ("intensity", lt.intensity.is_some()),
-            ("direction", lt.direction.is_some()),
-            ("irradiance", lt.irradiance.is_some()),
-            ("radiance", lt.radiance.is_some()),
-            ("path", lt.path.is_some()),
-            ("scale", lt.scale.is_some()),
-        ];
-        let light = match lt.kind.as_str() {
-            "point" => {
-                only(ctx, l, &table, "point", &set, &["position", "intensity"])?;
-                Light::Point(PointLight {
-                    position: vec3_finite(ctx, l, "position", require(ctx, l, &table, "position", lt.position)?)?,
-                    intensity: vec3_finite(ctx, l, "intensity", lt.intensity.unwrap_or([1.0; 3]))?,
-                })
-            }
-            "directional" => {
-                only(ctx, l, &table, "directional", &set, &["direction", "irradiance"])?;
-                let dir = vec3_finite(ctx, l, "direction", require(ctx, l, &table, "direction", lt.direction)?)?;
-                if dir.length_squared() == 0.0 {
-                    return Err(ctx.at(l, format!("{table}: direction must be non-zero")));
-                }
-                Light::Directional(DirectionalLight {
-                    direction: dir.normalize(),
-                    irradiance: vec3_finite(ctx, l, "irradiance", lt.irradiance.unwrap_or([1.0; 3]))?,
-                })
-            }
-            "constant" => {
-                only(ctx, l, &table, "constant", &set, &["radiance"])?;
-                Light::Constant(ConstantLight { radiance: vec3_finite(ctx, l, "radiance", lt.radiance.unwrap_or([1.0; 3]))? })
-            }
-            "envmap" => {
-                only(ctx, l, &table, "envmap", &set, &["path", "scale"])?;
-                let path = ctx.resolve(require(ctx, l, &table, "path", lt.path.as_deref())?);
-                let image = Image::load(&path, None)?;
-                let scale = lt.scale.unwrap_or(1.0);
-                if !(scale >= 0.0 && scale.is_finite()) {
-                    return Err(ctx.at(l, format!("{table}: scale must be non-negative")));
-                }
-                Light::EnvMap(EnvMapLight::new(image, scale))
-            }
-            other => return Err(ctx.at(l, format!("{table}: unknown light type `{other}`, expected point, directional, constant or envmap"))),
-        };
-        d.lights.push(light);
-    }
+    super::toml_shape::shapes(ctx, &f.shapes, &material_index, &mut d)?;
+    super::toml_shape::lights(ctx, &f.lights, &mut d)?;
     Ok(d)
 }

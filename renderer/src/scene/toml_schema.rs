@@ -1,7 +1,6 @@
 //! The serde schema of weft's TOML scene files: one struct per table, every one rejecting
 //! unknown keys. Conversion into a [`super::description::Description`] is in `toml.rs`.
 
-use super::transform::TransformSpec;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use toml::Spanned;
@@ -17,9 +16,9 @@ pub(super) struct FileT {
     #[serde(default)]
     pub(super) materials: BTreeMap<String, Spanned<super::params::RawTable>>,
     #[serde(default)]
-    pub(super) shapes: Vec<Spanned<ShapeT>>,
+    pub(super) shapes: Vec<Spanned<super::params::RawTable>>,
     #[serde(default)]
-    pub(super) lights: Vec<Spanned<LightT>>,
+    pub(super) lights: Vec<Spanned<super::params::RawTable>>,
 }
 
 #[derive(Deserialize)]
@@ -50,31 +49,4 @@ pub(super) struct IntegratorT {
     #[serde(rename = "type")]
     pub(super) kind: Option<Spanned<String>>,
     pub(super) max_depth: Option<Spanned<i64>>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct ShapeT {
-    #[serde(rename = "type")]
-    pub(super) kind: String,
-    pub(super) path: Option<String>,
-    pub(super) material: Option<String>,
-    pub(super) emission: Option<[f32; 3]>,
-    pub(super) transform: Option<TransformSpec>,
-    pub(super) center: Option<[f32; 3]>,
-    pub(super) radius: Option<f32>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct LightT {
-    #[serde(rename = "type")]
-    pub(super) kind: String,
-    pub(super) position: Option<[f32; 3]>,
-    pub(super) intensity: Option<[f32; 3]>,
-    pub(super) direction: Option<[f32; 3]>,
-    pub(super) irradiance: Option<[f32; 3]>,
-    pub(super) radiance: Option<[f32; 3]>,
-    pub(super) path: Option<String>,
-    pub(super) scale: Option<f32>,
 }
