@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::run_weft;
+use common::{random_tiling, render_bytes, run_weft};
 use std::path::{Path, PathBuf};
 use weft_synth::{metrics, Image};
 
@@ -22,27 +22,6 @@ fn exemplar() -> PathBuf {
 }
 
 /// Random non-overlapping `b`-pixel blocks of the exemplar: the baseline every method must beat.
-fn random_tiling(ex: &Image, w: usize, h: usize, b: usize, seed: u32) -> Image {
-    let mut out = Image::new(w, h, ex.channels);
-    let mut s = seed;
-    let mut next = |n: usize| {
-        s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-        (s >> 8) as usize % n
-    };
-    for by in (0..h).step_by(b) {
-        for bx in (0..w).step_by(b) {
-            let (sx, sy) = (next(ex.width - b + 1), next(ex.height - b + 1));
-            for j in 0..b.min(h - by) {
-                for i in 0..b.min(w - bx) {
-                    out.pixel_mut(bx + i, by + j)
-                        .copy_from_slice(ex.pixel(sx + i, sy + j));
-                }
-            }
-        }
-    }
-    out
-}
-
 fn quilt(out: &Path, extra: &[&str]) -> (i32, String) {
     let ex = exemplar();
     let mut args = vec![
@@ -84,7 +63,7 @@ fn quilting_beats_random_tiling() {
     let q = Image::load(&out).unwrap();
     // Quilting's blocks start every patch − overlap = 27 pixels; the baseline's every 32.
     let mq = metrics::evaluate(&ex, &q, Some(27));
-    let r = random_tiling(&ex, 192, 192, 32, 9);
+    let r = random_tiling(&ex, 192, 192, 32, 9).0;
     let mr = metrics::evaluate(&ex, &r, Some(32));
     assert!(
         mq.coherence.p99 <= COHERENCE_P99_RATIO * mr.coherence.p99,
@@ -303,20 +282,7 @@ fn synth_and_procedural_textures_in_scenes() {
     std::fs::copy(exemplar(), dir.path().join("textures/bricks_color.png")).unwrap();
     let scene = dir.path().join("synth.toml");
     std::fs::copy(Path::new(ROOT).join("scenes/synth.toml"), &scene).unwrap();
-    let render = |out: &str| {
-        let o = dir.path().join(out);
-        let (code, _, err) = run_weft(&[
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            o.to_str().unwrap(),
-            "--spp",
-            "4",
-            "-q",
-        ]);
-        assert_eq!(code, 0, "{err}");
-        std::fs::read(o).unwrap()
-    };
+    let render = |out: &str| render_bytes(&scene, &dir.path().join(out));
     let first = render("a.exr");
     let cache: Vec<_> = std::fs::read_dir(dir.path().join(".weft-cache"))
         .unwrap()
@@ -380,7 +346,7 @@ fn tile_blend_beats_random_tiling_on_gravel() {
     let ex = Image::load(&ex_path).unwrap();
     let tb = Image::load(&out).unwrap();
     let mt = metrics::evaluate(&ex, &tb, Some(64));
-    let mr = metrics::evaluate(&ex, &random_tiling(&ex, 256, 256, 64, 3), Some(64));
+    let mr = metrics::evaluate(&ex, &random_tiling(&ex, 256, 256, 64, 3).0, Some(64));
     assert!(
         mt.coherence.p99 <= TILE_BLEND_COHERENCE_P99_RATIO * mr.coherence.p99,
         "{} vs {}",

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::run_weft;
+use common::{random_tiling, run_weft};
 use std::path::Path;
 use weft_synth::{metrics, Image};
 
@@ -80,21 +80,7 @@ fn a_compaction_is_more_complete_than_a_crop() {
     );
     // Its own coherence beats random non-overlapping 32-pixel tiling of the input (recorded:
     // at most 0.8 of it).
-    let mut random = Image::new(96, 96, 3);
-    let mut s = 5u32;
-    for by in (0..96).step_by(32) {
-        for bx in (0..96).step_by(32) {
-            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            let (sx, sy) = ((s >> 8) as usize % 448, (s >> 20) as usize % 128);
-            for j in 0..32 {
-                for i in 0..32 {
-                    random
-                        .pixel_mut(bx + i, by + j)
-                        .copy_from_slice(x.pixel(sx + i, sy + j));
-                }
-            }
-        }
-    }
+    let (random, _) = random_tiling(&x, 96, 96, 32, 5);
     let mr = metrics::evaluate(&x, &random, None);
     assert!(
         mz.coherence.p99 <= 0.8 * mr.coherence.p99,

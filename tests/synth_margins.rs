@@ -4,6 +4,9 @@
 //! tile-and-blend on the regular bricks, see `margins`). The table of measured
 //! values prints with `cargo test --release --test synth_margins -- --nocapture`.
 
+mod common;
+
+use common::random_tiling;
 use std::path::Path;
 use weft_synth::graphcut::Graphcut;
 use weft_synth::optimize::Optimize;
@@ -41,30 +44,6 @@ fn margins(method: &str, exemplar: &str) -> (f64, f64) {
         ("pixel", _) => (0.97, 0.6),
         (m, _) => panic!("no margin for {m}"),
     }
-}
-
-/// Random non-overlapping `b`-pixel blocks of the exemplar: the baseline every method must beat.
-fn random_tiling(ex: &Image, w: usize, h: usize, b: usize, seed: u32) -> (Image, Vec<[i32; 2]>) {
-    let mut out = Image::new(w, h, ex.channels);
-    let mut src = vec![[0i32; 2]; w * h];
-    let mut s = seed;
-    let mut next = |n: usize| {
-        s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-        (s >> 8) as usize % n
-    };
-    for by in (0..h).step_by(b) {
-        for bx in (0..w).step_by(b) {
-            let (sx, sy) = (next(ex.width - b + 1), next(ex.height - b + 1));
-            for j in 0..b.min(h - by) {
-                for i in 0..b.min(w - bx) {
-                    out.pixel_mut(bx + i, by + j)
-                        .copy_from_slice(ex.pixel(sx + i, sy + j));
-                    src[(by + j) * w + bx + i] = [(sx + i) as i32, (sy + j) as i32];
-                }
-            }
-        }
-    }
-    (out, src)
 }
 
 /// The top-left `side`² of `img` (the whole of a smaller one): the 512² photographs are

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::run_weft;
+use common::{render_bytes, run_weft};
 use std::path::{Path, PathBuf};
 use weft_synth::{metrics, Image};
 
@@ -147,20 +147,7 @@ fn every_exemplar_method_in_one_scene() {
     .unwrap();
     let scene = dir.path().join("synth_methods.toml");
     std::fs::copy(Path::new(ROOT).join("scenes/synth_methods.toml"), &scene).unwrap();
-    let render = |out: &str| {
-        let o = dir.path().join(out);
-        let (code, _, err) = run_weft(&[
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            o.to_str().unwrap(),
-            "--spp",
-            "4",
-            "-q",
-        ]);
-        assert_eq!(code, 0, "{err}");
-        std::fs::read(o).unwrap()
-    };
+    let render = |out: &str| render_bytes(&scene, &dir.path().join(out));
     let first = render("a.exr");
     let cached = std::fs::read_dir(dir.path().join(".weft-cache"))
         .unwrap()

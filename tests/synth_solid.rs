@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::run_weft;
+use common::{random_tiling, render_bytes, run_weft};
 use std::path::{Path, PathBuf};
 use weft_synth::volume::Volume;
 use weft_synth::{metrics, Image};
@@ -101,21 +101,7 @@ fn a_solid_is_alike_along_its_three_axes() {
     assert!(hi / lo <= AXIS_SPREAD, "per-axis p99 {p99:?}");
     // Against random non-overlapping 32-pixel tiling of the exemplar, at a slice's size.
     let e = Image::load(&ex).unwrap();
-    let mut random = Image::new(64, 64, 3);
-    let mut s = 17u32;
-    for by in (0..64).step_by(32) {
-        for bx in (0..64).step_by(32) {
-            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            let (sx, sy) = ((s >> 8) as usize % 128, (s >> 16) as usize % 128);
-            for j in 0..32 {
-                for i in 0..32 {
-                    random
-                        .pixel_mut(bx + i, by + j)
-                        .copy_from_slice(e.pixel(sx + i, sy + j));
-                }
-            }
-        }
-    }
+    let (random, _) = random_tiling(&e, 64, 64, 32, 17);
     let r = metrics::evaluate(&e, &random, None).coherence.p99;
     assert!(hi <= SOLID_VS_RANDOM * r, "solid p99 {hi} vs random {r}");
     // The volume file is what the format says.
@@ -138,20 +124,7 @@ fn volume_textures_in_scenes() {
         .unwrap()
         .replace("[64, 64, 64]", "[32, 32, 32]");
     std::fs::write(&scene, &text).unwrap();
-    let render = |out: &str| {
-        let o = dir.path().join(out);
-        let (code, _, err) = weft(&[
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            o.to_str().unwrap(),
-            "--spp",
-            "4",
-            "-q",
-        ]);
-        assert_eq!(code, 0, "{err}");
-        std::fs::read(o).unwrap()
-    };
+    let render = |out: &str| render_bytes(&scene, &dir.path().join(out));
     let first = render("a.exr");
     let cached = std::fs::read_dir(dir.path().join(".weft-cache"))
         .unwrap()

@@ -70,3 +70,51 @@ pub fn run_weft(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// Random non-overlapping `b`-pixel blocks of `ex` filling `w` × `h` (a simple LCG, so the
+/// baseline is the same on every run): what every synthesis method must beat. Also returns
+/// each output pixel's source in the exemplar, for seam measures.
+pub fn random_tiling(
+    ex: &weft_synth::Image,
+    w: usize,
+    h: usize,
+    b: usize,
+    seed: u32,
+) -> (weft_synth::Image, Vec<[i32; 2]>) {
+    let mut out = weft_synth::Image::new(w, h, ex.channels);
+    let mut src = vec![[0i32; 2]; w * h];
+    let mut s = seed;
+    let mut next = |n: usize| {
+        s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        (s >> 8) as usize % n
+    };
+    for by in (0..h).step_by(b) {
+        for bx in (0..w).step_by(b) {
+            let (sx, sy) = (next(ex.width - b + 1), next(ex.height - b + 1));
+            for j in 0..b.min(h - by) {
+                for i in 0..b.min(w - bx) {
+                    out.pixel_mut(bx + i, by + j)
+                        .copy_from_slice(ex.pixel(sx + i, sy + j));
+                    src[(by + j) * w + bx + i] = [(sx + i) as i32, (sy + j) as i32];
+                }
+            }
+        }
+    }
+    (out, src)
+}
+
+/// Renders `scene` with the `weft` binary at 4 spp, quietly, to `out`; returns the file's
+/// bytes (for bit-identity checks between runs).
+pub fn render_bytes(scene: &Path, out: &Path) -> Vec<u8> {
+    let (code, _, err) = run_weft(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--spp",
+        "4",
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{}: {err}", scene.display());
+    std::fs::read(out).unwrap()
+}

@@ -162,12 +162,14 @@ pub(super) fn lights(ctx: &Ctx, entries: &[Spanned<RawTable>], d: &mut Descripti
                 }
                 Light::EnvMap(EnvMapLight::new(image, scale))
             }
-            other => return Err(t.err_at(
-                "type",
-                format!(
+            other => {
+                return Err(t.err_at(
+                    "type",
+                    format!(
                     "unknown light type `{other}`, expected point, directional, constant or envmap"
                 ),
-            )),
+                ))
+            }
         };
         t.finish(&kind)?;
         d.lights.push(light);
