@@ -105,10 +105,13 @@ fn null_test_and_brightness_bias() {
     assert!(null.passed, "a new seed must pass: {null:?}");
     let two = test(&biased(&new, 0.02), e.test_spp, &reference);
     assert!(!two.passed, "a 2% bias must fail: {two:?}");
-    assert_eq!(
-        smallest_detected(&e, &new, &reference),
-        Some(QUAD_SMALLEST_BIAS),
-        "re-record"
+    // Detection power: at most the recorded smallest detected bias (a more powerful test may
+    // detect a smaller one).
+    let found = smallest_detected(&e, &new, &reference);
+    assert!(
+        found.is_some_and(|b| b <= QUAD_SMALLEST_BIAS),
+        "detected {found:?}, recorded {}",
+        QUAD_SMALLEST_BIAS
     );
 }
 
@@ -126,10 +129,13 @@ fn smallest_bias_detected_on_a_noisy_scene() {
     let reference = reference("cornell");
     let new = render(&scenes(), &e, 7);
     assert!(test(&new, e.test_spp, &reference).passed, "null test");
-    assert_eq!(
-        smallest_detected(&e, &new, &reference),
-        Some(CORNELL_SMALLEST_BIAS),
-        "re-record"
+    // Detection power: at most the recorded smallest detected bias (a more powerful test may
+    // detect a smaller one).
+    let found = smallest_detected(&e, &new, &reference);
+    assert!(
+        found.is_some_and(|b| b <= CORNELL_SMALLEST_BIAS),
+        "detected {found:?}, recorded {}",
+        CORNELL_SMALLEST_BIAS
     );
     // Only the pixels whose every channel is noisy in both images.
     let noisy: Vec<usize> = (0..new.mean.len() / 3)
@@ -165,10 +171,13 @@ fn smallest_bias_detected_on_a_noisy_scene() {
         var: pick(&reference.var),
         spp: reference.spp,
     };
-    assert_eq!(
-        smallest_detected(&e, &sub, &sub_ref),
-        Some(CORNELL_NOISY_SMALLEST_BIAS),
-        "re-record"
+    // Detection power: at most the recorded smallest detected bias (a more powerful test may
+    // detect a smaller one).
+    let found = smallest_detected(&e, &sub, &sub_ref);
+    assert!(
+        found.is_some_and(|b| b <= CORNELL_NOISY_SMALLEST_BIAS),
+        "detected {found:?}, recorded {}",
+        CORNELL_NOISY_SMALLEST_BIAS
     );
     let z = |b: f32| {
         let x = biased(&sub, b);
@@ -182,7 +191,10 @@ fn smallest_bias_detected_on_a_noisy_scene() {
     };
     assert!(z(0.0).abs() < MEAN_Z_LIMIT, "null: z = {}", z(0.0));
     let found = BIASES.iter().copied().find(|&b| z(b).abs() > MEAN_Z_LIMIT);
-    assert_eq!(found, Some(CORNELL_NOISY_SMALLEST_BIAS_MEAN_Z), "re-record");
+    assert!(
+        found.is_some_and(|b| b <= CORNELL_NOISY_SMALLEST_BIAS_MEAN_Z),
+        "detected {found:?}, recorded {CORNELL_NOISY_SMALLEST_BIAS_MEAN_Z}"
+    );
 }
 
 #[test]

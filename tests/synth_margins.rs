@@ -1,8 +1,11 @@
 //! Every exemplar method of weft-synth against random non-overlapping patch tiling, on every
 //! exemplar in scenes/textures: lower 99th-percentile coherence (no broken structure) and lower
 //! seam energy (no visible block edges), each by a recorded margin (one recorded exception:
-//! tile-and-blend on the regular bricks, see `margins`). The table of measured
-//! values prints with `cargo test --release --test synth_margins -- --nocapture`.
+//! tile-and-blend on the regular bricks, see `margins`) — and the exemplar's sharpness kept:
+//! the finest detail band's energy, over the whole result and over its least detailed tenth
+//! (`metrics::sharpness`, `metrics::local_sharpness`), each at least a recorded fraction of the
+//! exemplar's. The table of measured values prints with
+//! `cargo test --release --test synth_margins -- --nocapture`.
 
 mod common;
 
@@ -19,6 +22,14 @@ use weft_synth::{metrics, Image, Options, Synthesizer};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 const SIZE: usize = 192;
+
+/// Every method keeps at least this fraction of the exemplar's finest-band detail energy
+/// (worst measured: 0.72, transfer and pixel on grass).
+const SHARPNESS_MIN: f64 = 0.65;
+/// And its least detailed tenth of 16² tiles at least this fraction of the exemplar's (worst
+/// measured: 0.54, optimize on brick; next 0.75, transfer on grass). Before optimize's final
+/// copy passes its brick result was 0.37 at seed 0 (0.62 with them): the blotches this catches.
+const LOCAL_SHARPNESS_MIN: f64 = 0.5;
 
 /// Recorded margins: a method's p99 coherence and seam energy are at most these fractions of
 /// random tiling's with blocks of the method's patch size. The worst measured ratios (seed 11)
@@ -142,12 +153,13 @@ fn every_method_beats_random_tiling_on_every_exemplar() {
             // baseline's then.
             let rs = if seam.is_some() { rs_sources } else { rs };
             let (mc, ms) = margins(method, name);
+            let (sh, lsh) = (img.sharpness[0], img.local_sharpness);
             rows.push(format!(
-                "{name:14} {method:10} p99 {c:.4} vs {rc:.4} ({:.2})  seam {s:.3} vs {rs:.3} ({:.2})",
+                "{name:14} {method:10} p99 {c:.4} vs {rc:.4} ({:.2})  seam {s:.3} vs {rs:.3} ({:.2})  sharpness {sh:.3} local {lsh:.3}",
                 c / rc,
                 s / rs
             ));
-            if c > mc * rc || s > ms * rs {
+            if c > mc * rc || s > ms * rs || sh < SHARPNESS_MIN || lsh < LOCAL_SHARPNESS_MIN {
                 failures.push(rows.last().unwrap().clone());
             }
         }

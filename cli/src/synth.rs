@@ -98,6 +98,10 @@ pub enum Method {
         /// varying texture (say, a compaction from `weft synth inverse`) under new control.
         #[arg(long)]
         control: Option<PathBuf>,
+        /// Final passes at the finest level that copy each pixel from its best-matching
+        /// neighbourhood instead of averaging them (sharper; each costs about one iteration).
+        #[arg(long, default_value_t = weft_synth::optimize::Optimize::default().copy_passes)]
+        copy_passes: usize,
     },
     /// Inverse texture synthesis (Wei et al. 2008): a --size compaction that best summarises a
     /// large input (forward coherence + inverse completeness, texture optimization's EM);
@@ -457,6 +461,18 @@ pub fn run_eval(a: &EvalArgs) -> Result<(), Error> {
     println!(
         "spectrum      {:.4} (RMS log10 power difference)",
         m.spectrum_distance
+    );
+    println!(
+        "sharpness     {} (detail energy per band, finest first, over the exemplar's; 1 = as sharp)",
+        m.sharpness
+            .iter()
+            .map(|v| format!("{v:.3}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    println!(
+        "local sharp.  {:.3} (the least detailed tenth of 16² tiles, finest band, over the exemplar's)",
+        m.local_sharpness
     );
     if let Some(e) = m.seam_energy {
         println!("seam energy   {e:.3} (block boundaries / elsewhere; 1 = invisible)");

@@ -8,7 +8,10 @@
 //! - per-channel histogram Wasserstein-1 distance;
 //! - the distance between radially averaged log power spectra;
 //! - seam energy: the gradient across block boundaries (a grid of the given step) and across
-//!   the wrap, each relative to the gradient elsewhere (1 means invisible).
+//!   the wrap, each relative to the gradient elsewhere (1 means invisible);
+//! - sharpness: the detail energy of the finest bands of an undecimated Laplacian pyramid
+//!   relative to the exemplar's (1 means as sharp; averaging overlapping neighbourhoods, as
+//!   optimization-based methods can, shows as values well below 1 in the finest band).
 //!
 //! Patch distance: root mean square difference per value over 7 × 7 patches (all channels).
 //! Nearest neighbours come from a kd-tree (kiddo) over the patches' 16 leading principal
@@ -74,6 +77,10 @@ pub struct Metrics {
     /// straddle the middle row and column: a seam makes patches the exemplar does not have
     /// (1 means the wrap is as good as any interior line).
     pub wrap_coherence_ratio: f64,
+    /// Detail energy of the finest [`SHARPNESS_BANDS`] bands over the exemplar's, finest first.
+    pub sharpness: [f64; SHARPNESS_BANDS],
+    /// [`local_sharpness`]: the least detailed tenth of the result against the exemplar's.
+    pub local_sharpness: f64,
 }
 
 /// `img` rolled by half its size, so that its wrap seams cross its middle.
@@ -130,21 +137,125 @@ fn patches(img: &Image, stride: usize) -> Vec<Vec<f32>> {
     out
 }
 
+/// A set of patches with its search index, built once and queried many times.
+struct PatchSet {
+    patches: Vec<Vec<f32>>,
+    index: Option<Index>,
+}
+
+impl PatchSet {
+    fn new(patches: Vec<Vec<f32>>) -> Self {
+        let index =
+            (!patches.is_empty()).then(|| Index::build(patches.len(), |i| patches[i].clone()));
+        PatchSet { patches, index }
+    }
+
+    /// Distance from each query patch to its nearest patch of the set.
+    fn nearest(&self, queries: &[Vec<f32>]) -> Vec<f64> {
+        let Some(index) = &self.index else {
+            return Vec::new();
+        };
+        queries
+            .par_iter()
+            .map(|q| {
+                let d2 = index
+                    .nearest(q, |i| crate::nearest::distance2(q, &self.patches[i]))
+                    .1;
+                (d2 / q.len() as f64).sqrt()
+            })
+            .collect()
+    }
+}
+
 /// Distance from each query patch to its nearest patch of `set`.
 fn nearest(set: &[Vec<f32>], queries: &[Vec<f32>]) -> Vec<f64> {
-    if set.is_empty() || queries.is_empty() {
-        return Vec::new();
+    PatchSet::new(set.to_vec()).nearest(queries)
+}
+
+/// Detail bands the sharpness measure reports, finest first.
+pub const SHARPNESS_BANDS: usize = 3;
+
+/// Mean square of each of the finest detail bands of `img`'s channel-mean plane: band k is
+/// G_k − G_{k+1} with G_0 the plane and G_{k+1} = G_k blurred by the binomial [1 4 6 4 1] / 16
+/// with taps 2^k apart along each axis (an undecimated Laplacian pyramid, edges clamped).
+fn band_energies(img: &Image) -> [f64; SHARPNESS_BANDS] {
+    band_maps(img).map(|b| b.iter().map(|v| v * v).sum::<f64>() / b.len().max(1) as f64)
+}
+
+/// The finest detail bands themselves (see [`band_energies`]), each a `w × h` plane.
+fn band_maps(img: &Image) -> [Vec<f64>; SHARPNESS_BANDS] {
+    let (w, h, ch) = (img.width, img.height, img.channels);
+    let mut g: Vec<f64> = img
+        .data
+        .chunks_exact(ch)
+        .map(|p| p.iter().map(|&v| v as f64).sum::<f64>() / ch as f64)
+        .collect();
+    let taps = [1.0, 4.0, 6.0, 4.0, 1.0].map(|t| t / 16.0);
+    let mut out: [Vec<f64>; SHARPNESS_BANDS] = std::array::from_fn(|_| Vec::new());
+    for (k, e) in out.iter_mut().enumerate() {
+        let step = 1i64 << k;
+        let blur = |src: &[f64], horizontal: bool| -> Vec<f64> {
+            let mut dst = vec![0.0; w * h];
+            for y in 0..h {
+                for x in 0..w {
+                    let mut acc = 0.0;
+                    for (t, &wt) in taps.iter().enumerate() {
+                        let o = (t as i64 - 2) * step;
+                        let (sx, sy) = if horizontal {
+                            ((x as i64 + o).clamp(0, w as i64 - 1) as usize, y)
+                        } else {
+                            (x, (y as i64 + o).clamp(0, h as i64 - 1) as usize)
+                        };
+                        acc += wt * src[sy * w + sx];
+                    }
+                    dst[y * w + x] = acc;
+                }
+            }
+            dst
+        };
+        let next = blur(&blur(&g, true), false);
+        *e = g.iter().zip(&next).map(|(a, b)| a - b).collect();
+        g = next;
     }
-    let index = Index::build(set.len(), |i| set[i].clone());
-    queries
-        .par_iter()
-        .map(|q| {
-            let d2 = index
-                .nearest(q, |i| crate::nearest::distance2(q, &set[i]))
-                .1;
-            (d2 / q.len() as f64).sqrt()
-        })
-        .collect()
+    out
+}
+
+/// Side of the tiles over which [`local_sharpness`] measures detail.
+pub const SHARPNESS_TILE: usize = 16;
+
+/// The low tail of local detail: the 10th percentile over `SHARPNESS_TILE`² tiles of the
+/// finest band's energy, the result's over the exemplar's. Blotches — regions where
+/// overlapping neighbourhoods were averaged instead of matched — pull it down while the image
+/// as a whole can stay as sharp as the exemplar.
+pub fn local_sharpness(exemplar: &Image, result: &Image) -> f64 {
+    let p10 = |img: &Image| {
+        let band = &band_maps(img)[0];
+        let (w, h, t) = (img.width, img.height, SHARPNESS_TILE);
+        let mut e: Vec<f64> = Vec::new();
+        for ty in 0..h / t {
+            for tx in 0..w / t {
+                let mut acc = 0.0;
+                for y in ty * t..(ty + 1) * t {
+                    for x in tx * t..(tx + 1) * t {
+                        acc += band[y * w + x] * band[y * w + x];
+                    }
+                }
+                e.push(acc / (t * t) as f64);
+            }
+        }
+        if e.is_empty() {
+            return 0.0;
+        }
+        e.sort_by(f64::total_cmp);
+        e[e.len() / 10]
+    };
+    p10(result) / p10(exemplar).max(1e-12)
+}
+
+/// The result's detail energy per band over the exemplar's, finest first (1 = as sharp).
+pub fn sharpness(exemplar: &Image, result: &Image) -> [f64; SHARPNESS_BANDS] {
+    let (a, b) = (band_energies(exemplar), band_energies(result));
+    std::array::from_fn(|k| b[k] / a[k].max(1e-12))
 }
 
 /// Wasserstein-1 distance between two samples of values, from 1024 quantiles.
@@ -304,9 +415,9 @@ pub fn seam_energy_of_sources(exemplar: &Image, result: &Image, sources: &[[i32;
 /// (seams between pixel k·step − 1 and k·step), if known.
 pub fn evaluate(exemplar: &Image, result: &Image, grid: Option<usize>) -> Metrics {
     assert_eq!(exemplar.channels, result.channels, "channel counts differ");
-    let ex = patches(exemplar, 1);
+    let ex = PatchSet::new(patches(exemplar, 1));
     let out = patches(result, 2);
-    let coh = nearest(&ex, &out);
+    let coh = ex.nearest(&out);
     let exact = coh.iter().filter(|&&d| d < 1e-6).count() as f64 / coh.len().max(1) as f64;
     let comp = nearest(&patches(result, 1), &patches(exemplar, 2));
     let histogram_w1 = (0..exemplar.channels)
@@ -332,8 +443,8 @@ pub fn evaluate(exemplar: &Image, result: &Image, grid: Option<usize>) -> Metric
     let (w, h) = (result.width, result.height);
     let (a, b) = gradient_split(result, |x, _| x + 1 == w, |_, y| y + 1 == h, true);
     let r = rolled(result);
-    let across = nearest(&ex, &straddling(&r, w - w / 2, h - h / 2));
-    let middle = nearest(&ex, &straddling(result, w / 2, h / 2));
+    let across = ex.nearest(&straddling(&r, w - w / 2, h - h / 2));
+    let middle = ex.nearest(&straddling(result, w / 2, h / 2));
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
     let wrap_coherence_ratio = mean(&across) / mean(&middle).max(1e-12);
     Metrics {
@@ -343,6 +454,8 @@ pub fn evaluate(exemplar: &Image, result: &Image, grid: Option<usize>) -> Metric
         histogram_w1,
         spectrum_distance,
         seam_energy,
+        sharpness: sharpness(exemplar, result),
+        local_sharpness: local_sharpness(exemplar, result),
         wrap_seam_energy: a / b.max(1e-12),
         wrap_coherence_ratio,
     }

@@ -10,9 +10,17 @@
 //! histograms are matched to the exemplar's.
 //!
 //! Parameters: `iterations` — EM iterations per level and neighbourhood size (default 4);
-//! `levels` — pyramid levels (default 3, fewer if the exemplar gets smaller than 16 pixels).
+//! `levels` — pyramid levels (default 3, fewer if the exemplar gets smaller than 16 pixels);
+//! `copy_passes` — the final copy passes (default 3, see below).
 //! The coarsest output starts as exemplar pixels drawn at random; each finer level starts as
 //! the coarser result upsampled. With `tileable` the neighbourhoods wrap around the output.
+//! A final pass at the finest level copies, for every pixel, the value its best-matching
+//! covering neighbourhood proposes (no averaging), so that regions where neighbourhoods
+//! disagree do not stay blurred. Measured on 192² results from 256² crops (seed 11): the least
+//! detailed tenth of the brick result kept 0.28 of the exemplar's fine detail without the
+//! passes (`metrics::local_sharpness`), 0.51 with one and 0.54 with three; gravel 0.87 → 0.97;
+//! mean coherence halves, while p99 coherence rises by about 15% (pixels copied from different
+//! sources meet) and the time grows by a third per pass.
 
 use crate::em::{match_histograms, neighbourhood, origins, Level, ROBUST, SAMPLES};
 use crate::{Error, Image, Options, Result, Synthesizer};
@@ -30,6 +38,10 @@ pub struct Optimize {
     /// and the output's are held to this map (resampled to each level) instead of being
     /// synthesized — a globally varying texture re-synthesized under the user's control.
     pub control: Option<Image>,
+    /// Final passes at the finest level that copy each pixel from its best-matching
+    /// neighbourhood instead of averaging (each costs about one EM iteration there; 0 turns
+    /// them off).
+    pub copy_passes: usize,
 }
 
 impl Default for Optimize {
@@ -38,13 +50,14 @@ impl Default for Optimize {
             iterations: 4,
             levels: 3,
             control: None,
+            copy_passes: 3,
         }
     }
 }
 
 impl Optimize {
-    /// Texture optimization from parameters `iterations`, `levels` and `control` (an image
-    /// path; defaults: [`Default`]).
+    /// Texture optimization from parameters `iterations`, `levels`, `control` (an image path)
+    /// and `copy_passes` (defaults: [`Default`]).
     pub fn from_params(p: &mut crate::params::Params) -> Result<Self> {
         let d = Self::default();
         Ok(Optimize {
@@ -54,6 +67,7 @@ impl Optimize {
                 Some(path) => Some(Image::load(&path)?),
                 None => d.control,
             },
+            copy_passes: p.usize("copy_passes", d.copy_passes)?,
         })
     }
 }
@@ -68,6 +82,53 @@ fn impose(out: &mut Image, control: &Image) {
 }
 
 impl Optimize {
+    /// The final pass at the finest level: one more E-step, then each pixel takes the value its
+    /// best-matching covering neighbourhood proposes, instead of the weighted mean of all of
+    /// them — so no region stays an average of disagreeing neighbourhoods (the blotches that
+    /// pull `metrics::local_sharpness` down), and every pixel is an exemplar pixel.
+    fn copy_pass(&self, out: &Image, level: &Level, torus: bool) -> Image {
+        let n = level.n;
+        let (w, h, ch) = (out.width, out.height, out.channels);
+        let (xs, ys) = (
+            origins(w, n, (n / 4).max(1), torus),
+            origins(h, n, (n / 4).max(1), torus),
+        );
+        let sites: Vec<(usize, usize)> = ys
+            .iter()
+            .flat_map(|&y| xs.iter().map(move |&x| (x, y)))
+            .collect();
+        let matches: Vec<((usize, usize), f64)> = sites
+            .par_iter()
+            .map(|&(x, y)| level.nearest(&neighbourhood(out, x, y, n, torus)))
+            .collect();
+        let mut best = vec![f64::INFINITY; w * h];
+        let mut next = out.clone();
+        // In site order, a strictly better match wins: deterministic.
+        for (&(x, y), &((zx, zy), d)) in sites.iter().zip(&matches) {
+            for j in 0..n {
+                for i in 0..n {
+                    let (px, py) = if torus {
+                        ((x + i) % w, (y + j) % h)
+                    } else if x + i < w && y + j < h {
+                        (x + i, y + j)
+                    } else {
+                        continue;
+                    };
+                    let p = py * w + px;
+                    if d < best[p] {
+                        best[p] = d;
+                        next.data[p * ch..(p + 1) * ch]
+                            .copy_from_slice(level.ex.pixel(zx + i, zy + j));
+                    }
+                }
+            }
+        }
+        if let Some(c) = &self.control {
+            impose(&mut next, c);
+        }
+        next
+    }
+
     /// One EM iteration at one level: returns the new output.
     fn iterate(&self, out: &Image, level: &Level, torus: bool) -> Image {
         let n = level.n;
@@ -199,6 +260,7 @@ impl Synthesizer for Optimize {
         let total = (plan.len() * self.iterations) as f32;
         let mut done = 0;
         let mut current = exs.len() - 1;
+        let mut last = None;
         for (l, n) in plan {
             if l != current {
                 out = out.resized(sizes[l].0, sizes[l].1);
@@ -213,9 +275,14 @@ impl Synthesizer for Optimize {
                 done += 1;
                 o.report(done as f32 / total);
             }
+            last = Some(level);
         }
         if current != 0 {
             out = out.resized(w, h);
+        } else if let Some(level) = &last {
+            for _ in 0..self.copy_passes {
+                out = self.copy_pass(&out, level, o.tileable);
+            }
         }
         Ok(out)
     }
