@@ -3,7 +3,8 @@
 //! The generator is PCG32 (O'Neill 2014), hand-written here rather than taken from `rand`
 //! because references depend on its exact output stream: it must never change with a crate
 //! upgrade. Each pixel sample gets its own stream, seeded from (seed, pixel, sample index),
-//! so renders are bit-identical whatever the thread count.
+//! so renders are bit-identical whatever the thread count. This is weft's one random-number
+//! policy, which weft-synth follows too (see `weft_synth::rng`).
 
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
