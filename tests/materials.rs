@@ -57,17 +57,51 @@ fn gltf_metallic_roughness_maps_to_plastic_or_metal() {
         "{:?}",
         s.notes
     );
-    // In between, the material is rounded, and weft says so.
+    // In between, or with a metallic-roughness texture, a per-texel mixture.
     let (_d, p) = box_with(r#"{"metallicFactor": 0.3, "roughnessFactor": 0.2}"#);
     let s = Scene::load(&p).unwrap();
-    assert!(matches!(s.materials[0], Material::RoughPlastic { .. }));
-    assert!(
-        s.notes
-            .iter()
-            .any(|n| n.contains("metallic 0.30 is rounded")),
-        "{:?}",
-        s.notes
+    match &s.materials[0] {
+        Material::MetalRough {
+            metallic,
+            roughness,
+            texture: None,
+            ..
+        } => assert_eq!((*metallic, *roughness), (0.3, 0.2)),
+        m => panic!("a partly metallic glTF material became {m:?}"),
+    }
+    // The checker as the metallic-roughness texture: metal where it is white, plastic where
+    // black. Every pixel is finite, and the render differs from the all-metal one.
+    let (_d, p) = box_with(
+        r#"{"metallicFactor": 1.0, "roughnessFactor": 0.8, "metallicRoughnessTexture": {"index": 0}}"#,
     );
+    let s = Scene::load(&p).unwrap();
+    let Material::MetalRough {
+        texture: Some(t), ..
+    } = &s.materials[0]
+    else {
+        panic!("{:?}", s.materials[0]);
+    };
+    assert_eq!(s.textures[*t].image.width, s.textures[0].image.width);
+    let out = render_file(&p);
+    assert!(out.pixels.iter().all(|v| v.is_finite()));
+    let (_d2, p2) = box_with(r#"{"metallicFactor": 1.0, "roughnessFactor": 0.8}"#);
+    let metal = render_file(&p2);
+    let diff = out
+        .pixels
+        .iter()
+        .zip(&metal.pixels)
+        .map(|(a, b)| (a - b).abs() as f64)
+        .sum::<f64>()
+        / out.pixels.len() as f64;
+    assert!(
+        diff > 1e-2,
+        "per-texel metallic changed the image by only {diff}"
+    );
+    let e = weft_render::export::mitsuba::export(&s, &_d.path().join("x"))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("per-texel metallic-roughness"), "{e}");
 }
 
 #[test]

@@ -3,6 +3,7 @@
 
 pub mod dielectric;
 pub mod diffuse;
+pub mod metal_rough;
 pub mod microfacet;
 pub mod mirror;
 pub mod rough_conductor;
@@ -10,6 +11,7 @@ pub mod rough_plastic;
 
 pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
+pub use metal_rough::MetalRough;
 pub use mirror::Mirror;
 pub use rough_conductor::RoughConductor;
 pub use rough_plastic::{CoatingLut, RoughPlastic};
@@ -102,6 +104,8 @@ pub enum SurfaceBsdf<'a> {
     RoughConductor(RoughConductor),
     /// GGX-coated diffuse base.
     RoughPlastic(RoughPlastic<'a>),
+    /// glTF's per-texel metal/dielectric mixture.
+    MetalRough(MetalRough<'a>),
 }
 
 impl SurfaceBsdf<'_> {
@@ -112,6 +116,7 @@ impl SurfaceBsdf<'_> {
             SurfaceBsdf::Dielectric(b) => b,
             SurfaceBsdf::RoughConductor(b) => b,
             SurfaceBsdf::RoughPlastic(b) => b,
+            SurfaceBsdf::MetalRough(b) => b,
         }
     }
 }

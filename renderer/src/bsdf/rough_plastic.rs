@@ -135,12 +135,31 @@ pub struct RoughPlastic<'a> {
     pub specular_weight: f32,
     /// The coating's tables.
     pub lut: &'a CoatingLut,
+    /// Tables at a rougher α to interpolate towards (the same as `lut` for a fixed α).
+    pub lut_hi: &'a CoatingLut,
+    /// Weight of `lut_hi` (0 for a fixed α).
+    pub lut_w: f32,
 }
 
 impl RoughPlastic<'_> {
+    /// The coating's transmittance at μ, interpolated between the two tables.
+    fn t(&self, mu: f32) -> f32 {
+        let a = self.lut.t(mu);
+        if self.lut_w == 0.0 {
+            return a;
+        }
+        a + (self.lut_hi.t(mu) - a) * self.lut_w
+    }
+
+    /// The coating's internal reflectance, interpolated between the two tables.
+    fn internal_reflectance(&self) -> f32 {
+        let a = self.lut.internal_reflectance;
+        a + (self.lut_hi.internal_reflectance - a) * self.lut_w
+    }
+
     /// Probability of sampling the coating's lobe for `wi`.
     fn prob_specular(&self, wi: Vec3) -> f32 {
-        let t = self.lut.t(wi.z);
+        let t = self.t(wi.z);
         let s = (1.0 - t) * self.specular_weight;
         let d = t * (1.0 - self.specular_weight);
         if s + d > 0.0 {
@@ -164,13 +183,13 @@ impl Bsdf for RoughPlastic<'_> {
         let (f, _, _) = fresnel_dielectric(wi.dot(h), self.eta);
         let spec =
             self.specular_reflectance * (f * self.ggx.d(h) * self.ggx.g(wi, wo, h) / (4.0 * wi.z));
-        let r = self.lut.internal_reflectance;
+        let r = self.internal_reflectance();
         let denom = if self.nonlinear {
             Vec3::ONE - self.diffuse * r
         } else {
             Vec3::splat(1.0 - r)
         };
-        let t = self.lut.t(wi.z) * self.lut.t(wo.z);
+        let t = self.t(wi.z) * self.t(wo.z);
         let diff = self.diffuse / denom * (FRAC_1_PI / (self.eta * self.eta) * wo.z * t);
         spec + diff
     }
@@ -242,6 +261,8 @@ mod tests {
             nonlinear: false,
             specular_weight: 1.0 / (1.0 + (0.8 + 0.4 + 0.1) / 3.0),
             lut: &lut,
+            lut_hi: &lut,
+            lut_w: 0.0,
         };
         let wis = [
             Vec3::new(0.1, 0.0, 0.995).normalize(),

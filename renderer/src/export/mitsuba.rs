@@ -109,6 +109,7 @@ fn textured(m: &Material) -> Option<Spectrum> {
             specular_reflectance,
             ..
         } => Some(*specular_reflectance),
+        Material::MetalRough { base, .. } => Some(*base),
         _ => None,
     }
 }
@@ -141,6 +142,8 @@ fn bsdf_xml(scene: &Scene, m: &Material) -> String {
             rgb(*k),
             reflectance_xml(scene, "specular_reflectance", specular_reflectance)
         ),
+        // Refused before anything is written (see `export`).
+        Material::MetalRough { .. } => String::new(),
         Material::RoughPlastic {
             diffuse_reflectance,
             alpha,
@@ -169,6 +172,15 @@ pub fn export(scene: &Scene, dir: &Path) -> Result<()> {
     {
         return Err(Error::Usage(
             "this scene has a solid (3D procedural) texture, which Mitsuba 3 cannot evaluate; it cannot be exported".into(),
+        ));
+    }
+    if scene
+        .materials
+        .iter()
+        .any(|m| matches!(m, Material::MetalRough { .. }))
+    {
+        return Err(Error::Usage(
+            "this scene has a glTF material with per-texel metallic-roughness (a metal/dielectric mixture with textured roughness), which Mitsuba 3's plugins cannot express; it cannot be exported".into(),
         ));
     }
     std::fs::create_dir_all(dir).map_err(|e| Error::file(dir, format!("cannot create: {e}")))?;

@@ -13,7 +13,7 @@ use crate::geometry::{Frame, Ray, RayDifferential};
 use crate::sampling::Rng;
 use crate::scene::{IntegratorKind, Material, Scene, Spectrum};
 use crate::texture::{FilterStats, UvFootprint};
-use glam::{Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 
 /// What one camera sample returns: radiance and the first hit's AOVs.
 #[derive(Clone, Copy, Debug, Default)]
@@ -111,6 +111,7 @@ pub fn surface_bsdf<'a>(
     si: &SurfaceInteraction,
     wi: Vec3,
     albedo: Vec3,
+    metal_rough: Vec2,
 ) -> (SurfaceBsdf<'a>, Frame) {
     let toward = if wi.dot(si.ng) < 0.0 { -si.ns } else { si.ns };
     match &scene.materials[si.material] {
@@ -153,10 +154,76 @@ pub fn surface_bsdf<'a>(
                 nonlinear: *nonlinear,
                 specular_weight: *specular_weight,
                 lut,
+                lut_hi: lut,
+                lut_w: 0.0,
             }),
             Frame::from_normal(toward),
         ),
+        Material::MetalRough {
+            specular_weight,
+            luts,
+            ..
+        } => {
+            let (m, r) = (metal_rough.x, metal_rough.y);
+            let ggx = crate::bsdf::microfacet::Ggx {
+                alpha: (r * r).max(1e-3),
+            };
+            let x = r * (luts.len() - 1) as f32;
+            let k = (x as usize).min(luts.len() - 2);
+            (
+                SurfaceBsdf::MetalRough(crate::bsdf::MetalRough {
+                    metallic: m,
+                    metal: crate::bsdf::RoughConductor {
+                        ggx,
+                        eta: Vec3::ZERO,
+                        k: Vec3::ONE,
+                        specular_reflectance: albedo,
+                    },
+                    dielectric: crate::bsdf::RoughPlastic {
+                        ggx,
+                        eta: 1.5,
+                        diffuse: albedo,
+                        specular_reflectance: Vec3::ONE,
+                        nonlinear: false,
+                        specular_weight: *specular_weight,
+                        lut: &luts[k],
+                        lut_hi: &luts[k + 1],
+                        lut_w: x - k as f32,
+                    },
+                }),
+                Frame::from_normal(toward),
+            )
+        }
     }
+}
+
+/// A glTF metal-rough material's (metallic, roughness) at the hit: the factors times the
+/// texture's blue and green channels (one lookup with the texture's filter), clamped to [0, 1];
+/// zero for every other material (which does not read it).
+pub fn surface_metal_rough(
+    scene: &Scene,
+    si: &SurfaceInteraction,
+    fp: &UvFootprint,
+    u: Vec4,
+    c: &mut Counters,
+) -> Vec2 {
+    let Material::MetalRough {
+        metallic,
+        roughness,
+        texture,
+        ..
+    } = &scene.materials[si.material]
+    else {
+        return Vec2::ZERO;
+    };
+    let t = match texture {
+        Some(i) => eval_spectrum(scene, Spectrum::Texture(*i), fp, u, c),
+        None => Vec3::ONE,
+    };
+    Vec2::new(
+        (metallic * t.z).clamp(0.0, 1.0),
+        (roughness * t.y).clamp(0.0, 1.0),
+    )
 }
 
 /// The albedo reported by the `albedo` integrator and AOV, and the reflectance a BSDF is built
@@ -176,6 +243,7 @@ pub fn surface_albedo(
             diffuse_reflectance,
             ..
         } => *diffuse_reflectance,
+        Material::MetalRough { base, .. } => *base,
         Material::Mirror { reflectance } => return *reflectance,
         Material::Dielectric { .. } => return Vec3::ONE,
         Material::RoughConductor {

@@ -6,7 +6,10 @@
 //! `max_depth` = 2 and no roulette.
 
 use super::footprint::{propagate, uv_footprint, PathFootprint};
-use super::{surface_albedo, surface_bsdf, Counters, Integrator, PathSample, RenderContext};
+use super::{
+    surface_albedo, surface_bsdf, surface_metal_rough, Counters, Integrator, PathSample,
+    RenderContext,
+};
 use crate::bsdf::{Bsdf, Lobes};
 use crate::geometry::{offset_origin, Ray, RayDifferential};
 use crate::light::{Emitter, EmitterHit};
@@ -91,7 +94,8 @@ impl Integrator for PathIntegrator {
             };
             let wi = -ray.d;
             let fp = uv_footprint(&pfp, &si, &ray);
-            let albedo = surface_albedo(scene, &si, &fp, rng.next_4d(), c);
+            let lookup_u = rng.next_4d();
+            let albedo = surface_albedo(scene, &si, &fp, lookup_u, c);
             if depth == 0 {
                 out.albedo = albedo;
                 out.normal = si.ns;
@@ -116,7 +120,8 @@ impl Integrator for PathIntegrator {
             if depth + 1 >= max_depth {
                 break;
             }
-            let (bsdf, frame) = surface_bsdf(scene, &si, wi, albedo);
+            let mr = surface_metal_rough(scene, &si, &fp, lookup_u, c);
+            let (bsdf, frame) = surface_bsdf(scene, &si, wi, albedo, mr);
             let wi_l = frame.to_local(wi);
             // Next-event estimation.
             if bsdf.lobes().has_smooth() && n_lights > 0 {

@@ -356,7 +356,7 @@ fn gltf_material(
         None => Spectrum::Constant(factor.truncate()),
     };
     let emissive = Vec3::from(mat.emissive_factor()) * mat.emissive_strength().unwrap_or(1.0);
-    let material = metallic_roughness(mat, &pbr, albedo, images, d, path)?;
+    let material = metallic_roughness(&pbr, albedo, images, d, path)?;
     d.materials.push(material);
     Ok((
         d.materials.len() - 1,
@@ -365,47 +365,72 @@ fn gltf_material(
     ))
 }
 
+/// Roughness values at which a per-texel material's coating tables are precomputed.
+const ROUGHNESS_STEPS: usize = 17;
+
 /// The glTF metallic-roughness model as a weft material: α = roughness² (the glTF BRDF's
-/// convention); a dielectric (metallic < ½) is a `roughplastic` whose base is the base colour
-/// under a coating of index 1.5 (glTF's F0 = 0.04); a metal is a `roughconductor` with F = 1
-/// tinted by the base colour (glTF's F0 = base colour). A `metallicRoughnessTexture` (metal in
-/// blue, roughness in green) is averaged, and a metallic factor strictly between 0 and 1 is
-/// rounded; both say so in a note (weft has no per-texel mix of the two yet).
+/// convention). With constant factors, a dielectric (metallic 0) is a `roughplastic` whose base
+/// is the base colour under a coating of index 1.5 (glTF's F0 = 0.04), a metal (metallic 1) a
+/// `roughconductor` with F = 1 tinted by the base colour (glTF's F0 = base colour). With a
+/// `metallicRoughnessTexture` (metal in blue, roughness in green, linear) or a metallic factor
+/// in between, a `MetalRough` mixture read per texel.
 fn metallic_roughness(
-    mat: &gltf::Material,
     pbr: &gltf::material::PbrMetallicRoughness,
     base: Spectrum,
     images: &[gltf::image::Data],
     d: &mut Description,
     path: &Path,
 ) -> Result<Material> {
-    let name = mat.name().unwrap_or("(unnamed)");
-    let (mut metallic, mut roughness) = (pbr.metallic_factor(), pbr.roughness_factor());
-    if let Some(info) = pbr.metallic_roughness_texture() {
-        let data = images
-            .get(info.texture().source().index())
-            .ok_or_else(|| Error::file(path, "glTF texture refers to a missing image"))?;
-        let img = to_image(data, Vec4::ONE, false, path)?;
-        let n = img.texels.len().max(1) as f32;
-        let (g, b) = img
-            .texels
-            .iter()
-            .fold((0.0, 0.0), |(g, b), t| (g + t.y, b + t.z));
-        roughness *= g / n;
-        metallic *= b / n;
-        d.notes.push(format!(
-            "glTF material `{name}`: its metallic-roughness texture is averaged (metallic {metallic:.2}, roughness {roughness:.2})"
-        ));
-    }
-    let metal = metallic >= 0.5;
-    if metallic > 0.0 && metallic < 1.0 {
-        d.notes.push(format!(
-            "glTF material `{name}`: metallic {metallic:.2} is rounded to {}",
-            if metal { "a metal" } else { "a dielectric" }
-        ));
+    let (metallic, roughness) = (pbr.metallic_factor(), pbr.roughness_factor());
+    let d_mean = match base {
+        Spectrum::Texture(i) => d.textures[i].mean_rgb().element_sum() / 3.0,
+        Spectrum::Constant(c) => c.element_sum() / 3.0,
+        Spectrum::Solid(_) => 0.5,
+    };
+    let specular_weight = 1.0 / (1.0 + d_mean);
+    let texture = match pbr.metallic_roughness_texture() {
+        Some(info) => {
+            let tex = info.texture();
+            let data = images
+                .get(tex.source().index())
+                .ok_or_else(|| Error::file(path, "glTF texture refers to a missing image"))?;
+            let sampler = tex.sampler();
+            d.textures.push(ImageTexture {
+                image: Arc::new(to_image(data, Vec4::ONE, false, path)?),
+                wrap: Wrap {
+                    u: wrap_mode(sampler.wrap_s()),
+                    v: wrap_mode(sampler.wrap_t()),
+                },
+                filter: match sampler.mag_filter() {
+                    Some(gltf::texture::MagFilter::Nearest) => FilterKind::Point,
+                    _ => FilterKind::Bilinear,
+                },
+                max_anisotropy: 16.0,
+                mip: None,
+                rip: None,
+            });
+            Some(d.textures.len() - 1)
+        }
+        None => None,
+    };
+    if texture.is_some() || (metallic > 0.0 && metallic < 1.0) {
+        let luts = (0..ROUGHNESS_STEPS)
+            .map(|k| {
+                let r = k as f32 / (ROUGHNESS_STEPS - 1) as f32;
+                CoatingLut::new((r * r).max(1e-3), 1.5)
+            })
+            .collect();
+        return Ok(Material::MetalRough {
+            base,
+            metallic,
+            roughness,
+            texture,
+            specular_weight,
+            luts: Arc::new(luts),
+        });
     }
     let alpha = (roughness * roughness).clamp(1e-3, 1.0);
-    Ok(if metal {
+    Ok(if metallic >= 1.0 {
         Material::RoughConductor {
             alpha,
             eta: Vec3::ZERO,
@@ -413,11 +438,6 @@ fn metallic_roughness(
             specular_reflectance: base,
         }
     } else {
-        let d_mean = match base {
-            Spectrum::Texture(i) => d.textures[i].mean_rgb().element_sum() / 3.0,
-            Spectrum::Constant(c) => c.element_sum() / 3.0,
-            Spectrum::Solid(_) => 0.5,
-        };
         Material::RoughPlastic {
             diffuse_reflectance: base,
             alpha,
@@ -425,7 +445,7 @@ fn metallic_roughness(
             ext_ior: 1.0,
             specular_reflectance: Vec3::ONE,
             nonlinear: false,
-            specular_weight: 1.0 / (1.0 + d_mean),
+            specular_weight,
             lut: Arc::new(CoatingLut::new(alpha, 1.5)),
         }
     })

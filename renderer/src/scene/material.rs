@@ -63,6 +63,22 @@ pub enum Material {
         /// The coating's transmittance and internal reflectance tables.
         lut: Arc<CoatingLut>,
     },
+    /// glTF's metallic-roughness model read per texel: a mixture of a rough conductor and a
+    /// rough plastic (index 1.5) weighted by the texel's metallic value, at α = roughness².
+    MetalRough {
+        /// Base colour (a constant or an image texture).
+        base: Spectrum,
+        /// Metallic factor (× the texture's blue channel).
+        metallic: f32,
+        /// Roughness factor (× the texture's green channel).
+        roughness: f32,
+        /// The metallic-roughness texture (linear values), if any.
+        texture: Option<usize>,
+        /// Probability weight of the plastic's coating lobe, s̄ / (s̄ + ρ̄).
+        specular_weight: f32,
+        /// Coating tables at roughness k / (n − 1), k = 0…n − 1.
+        luts: Arc<Vec<CoatingLut>>,
+    },
 }
 
 impl Default for Material {
