@@ -167,11 +167,6 @@ impl PatchSet {
     }
 }
 
-/// Distance from each query patch to its nearest patch of `set`.
-fn nearest(set: &[Vec<f32>], queries: &[Vec<f32>]) -> Vec<f64> {
-    PatchSet::new(set.to_vec()).nearest(queries)
-}
-
 /// Detail bands the sharpness measure reports, finest first.
 pub const SHARPNESS_BANDS: usize = 3;
 
@@ -419,7 +414,7 @@ pub fn evaluate(exemplar: &Image, result: &Image, grid: Option<usize>) -> Metric
     let out = patches(result, 2);
     let coh = ex.nearest(&out);
     let exact = coh.iter().filter(|&&d| d < 1e-6).count() as f64 / coh.len().max(1) as f64;
-    let comp = nearest(&patches(result, 1), &patches(exemplar, 2));
+    let comp = PatchSet::new(patches(result, 1)).nearest(&patches(exemplar, 2));
     let histogram_w1 = (0..exemplar.channels)
         .map(|c| wasserstein1(exemplar.plane(c), result.plane(c)))
         .collect();
@@ -478,7 +473,7 @@ pub fn evaluate_volume(exemplars: &[Image], v: &crate::volume::Volume) -> [Slice
     let len = [v.width, v.height, v.depth];
     std::array::from_fn(|axis| {
         let ex = &exemplars[if exemplars.len() == 3 { axis } else { 0 }];
-        let set = patches(ex, 1);
+        let set = PatchSet::new(patches(ex, 1));
         let slices: Vec<Image> = [1, 2, 3]
             .iter()
             .map(|&q| v.slice(axis, len[axis] * q / 4))
@@ -491,7 +486,7 @@ pub fn evaluate_volume(exemplars: &[Image], v: &crate::volume::Volume) -> [Slice
             })
             .collect();
         SliceMetrics {
-            coherence: Spread::of(nearest(&set, &queries)),
+            coherence: Spread::of(set.nearest(&queries)),
             histogram_w1,
         }
     })
@@ -551,7 +546,7 @@ mod tests {
         );
         // Spot-check the kd-tree against the exact FFT search on a few patches.
         let qs = patches(&other, 9);
-        let tree = nearest(&patches(&ex, 1), &qs);
+        let tree = PatchSet::new(patches(&ex, 1)).nearest(&qs);
         for (q, d) in qs.iter().zip(&tree).take(8) {
             let e = exact_nearest(&ex, q);
             assert!(*d >= e - 1e-9 && *d <= e * 1.15, "tree {d} exact {e}");

@@ -81,6 +81,31 @@ fn impose(out: &mut Image, control: &Image) {
     }
 }
 
+/// Neighbourhood sites (top-left corners, a quarter neighbourhood apart) of `out` at `level`'s
+/// size, in row order.
+type Sites = Vec<(usize, usize)>;
+/// Each site's nearest exemplar neighbourhood (top-left) and its distance.
+type Matches = Vec<((usize, usize), f64)>;
+
+/// The E-step: every site's nearest exemplar neighbourhood (independent: parallel, and returned
+/// in site order so the M-steps that follow are deterministic).
+fn e_step(out: &Image, level: &Level, torus: bool) -> (Sites, Matches) {
+    let n = level.n;
+    let (xs, ys) = (
+        origins(out.width, n, (n / 4).max(1), torus),
+        origins(out.height, n, (n / 4).max(1), torus),
+    );
+    let sites: Sites = ys
+        .iter()
+        .flat_map(|&y| xs.iter().map(move |&x| (x, y)))
+        .collect();
+    let matches = sites
+        .par_iter()
+        .map(|&(x, y)| level.nearest(&neighbourhood(out, x, y, n, torus)))
+        .collect();
+    (sites, matches)
+}
+
 impl Optimize {
     /// The final pass at the finest level: one more E-step, then each pixel takes the value its
     /// best-matching covering neighbourhood proposes, instead of the weighted mean of all of
@@ -89,18 +114,7 @@ impl Optimize {
     fn copy_pass(&self, out: &Image, level: &Level, torus: bool) -> Image {
         let n = level.n;
         let (w, h, ch) = (out.width, out.height, out.channels);
-        let (xs, ys) = (
-            origins(w, n, (n / 4).max(1), torus),
-            origins(h, n, (n / 4).max(1), torus),
-        );
-        let sites: Vec<(usize, usize)> = ys
-            .iter()
-            .flat_map(|&y| xs.iter().map(move |&x| (x, y)))
-            .collect();
-        let matches: Vec<((usize, usize), f64)> = sites
-            .par_iter()
-            .map(|&(x, y)| level.nearest(&neighbourhood(out, x, y, n, torus)))
-            .collect();
+        let (sites, matches) = e_step(out, level, torus);
         let mut best = vec![f64::INFINITY; w * h];
         let mut next = out.clone();
         // In site order, a strictly better match wins: deterministic.
@@ -133,19 +147,7 @@ impl Optimize {
     fn iterate(&self, out: &Image, level: &Level, torus: bool) -> Image {
         let n = level.n;
         let (w, h, ch) = (out.width, out.height, out.channels);
-        let (xs, ys) = (
-            origins(w, n, (n / 4).max(1), torus),
-            origins(h, n, (n / 4).max(1), torus),
-        );
-        let sites: Vec<(usize, usize)> = ys
-            .iter()
-            .flat_map(|&y| xs.iter().map(move |&x| (x, y)))
-            .collect();
-        // E-step: every neighbourhood's nearest exemplar neighbourhood (independent: parallel).
-        let matches: Vec<((usize, usize), f64)> = sites
-            .par_iter()
-            .map(|&(x, y)| level.nearest(&neighbourhood(out, x, y, n, torus)))
-            .collect();
+        let (sites, matches) = e_step(out, level, torus);
         // M-step: robust weighted mean of the proposals (in site order: deterministic).
         let mut sum = vec![0.0f64; w * h * ch];
         let mut weight = vec![0.0f64; w * h];

@@ -118,6 +118,17 @@ impl CoatingLut {
     }
 }
 
+/// The probability weight of the coating's lobe, s̄ / (s̄ + ρ̄), from the mean specular and
+/// diffuse reflectances (½ when both are zero).
+pub fn specular_weight(specular_mean: f32, diffuse_mean: f32) -> f32 {
+    let sum = specular_mean + diffuse_mean;
+    if sum > 0.0 {
+        specular_mean / sum
+    } else {
+        0.5
+    }
+}
+
 /// A rough plastic at a surface point.
 #[derive(Clone, Copy, Debug)]
 pub struct RoughPlastic<'a> {

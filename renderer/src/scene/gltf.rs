@@ -311,6 +311,37 @@ fn check_external_files(path: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Adds glTF texture `tex` (its image × `factor`, sRGB-decoded when `srgb`, with its
+/// sampler's wrap modes and magnification filter) to `d`; returns its index.
+fn push_texture(
+    tex: &gltf::Texture,
+    images: &[gltf::image::Data],
+    factor: Vec4,
+    srgb: bool,
+    d: &mut Description,
+    path: &Path,
+) -> Result<usize> {
+    let data = images
+        .get(tex.source().index())
+        .ok_or_else(|| Error::file(path, "glTF texture refers to a missing image"))?;
+    let sampler = tex.sampler();
+    d.textures.push(ImageTexture {
+        image: Arc::new(to_image(data, factor, srgb, path)?),
+        wrap: Wrap {
+            u: wrap_mode(sampler.wrap_s()),
+            v: wrap_mode(sampler.wrap_t()),
+        },
+        filter: match sampler.mag_filter() {
+            Some(gltf::texture::MagFilter::Nearest) => FilterKind::Point,
+            _ => FilterKind::Bilinear,
+        },
+        max_anisotropy: 16.0,
+        mip: None,
+        rip: None,
+    });
+    Ok(d.textures.len() - 1)
+}
+
 /// A converted glTF material: (material index, KHR_texture_transform as
 /// [offset x, offset y, rotation, scale x, scale y, unused], emission).
 type GltfMaterial = (usize, Option<[f32; 6]>, Option<Vec3>);
@@ -327,31 +358,12 @@ fn gltf_material(
     let mut uv_xf = None;
     let albedo = match pbr.base_color_texture() {
         Some(info) => {
-            let tex = info.texture();
-            let data = images
-                .get(tex.source().index())
-                .ok_or_else(|| Error::file(path, "glTF texture refers to a missing image"))?;
-            let sampler = tex.sampler();
-            let filter = match sampler.mag_filter() {
-                Some(gltf::texture::MagFilter::Nearest) => FilterKind::Point,
-                _ => FilterKind::Bilinear,
-            };
-            d.textures.push(ImageTexture {
-                image: Arc::new(to_image(data, factor, true, path)?),
-                wrap: Wrap {
-                    u: wrap_mode(sampler.wrap_s()),
-                    v: wrap_mode(sampler.wrap_t()),
-                },
-                filter,
-                max_anisotropy: 16.0,
-                mip: None,
-                rip: None,
-            });
+            let index = push_texture(&info.texture(), images, factor, true, d, path)?;
             if let Some(t) = info.texture_transform() {
                 let (o, s) = (t.offset(), t.scale());
                 uv_xf = Some([o[0], o[1], t.rotation(), s[0], s[1], 0.0]);
             }
-            Spectrum::Texture(d.textures.len() - 1)
+            Spectrum::Texture(index)
         }
         None => Spectrum::Constant(factor.truncate()),
     };
@@ -382,35 +394,18 @@ fn metallic_roughness(
     path: &Path,
 ) -> Result<Material> {
     let (metallic, roughness) = (pbr.metallic_factor(), pbr.roughness_factor());
-    let d_mean = match base {
-        Spectrum::Texture(i) => d.textures[i].mean_rgb().element_sum() / 3.0,
-        Spectrum::Constant(c) => c.element_sum() / 3.0,
-        Spectrum::Solid(_) => 0.5,
-    };
-    let specular_weight = 1.0 / (1.0 + d_mean);
+    // glTF's base colour is a constant or an image, never a solid.
+    let specular_weight =
+        crate::bsdf::rough_plastic::specular_weight(1.0, base.mean(&d.textures).unwrap_or(0.5));
     let texture = match pbr.metallic_roughness_texture() {
-        Some(info) => {
-            let tex = info.texture();
-            let data = images
-                .get(tex.source().index())
-                .ok_or_else(|| Error::file(path, "glTF texture refers to a missing image"))?;
-            let sampler = tex.sampler();
-            d.textures.push(ImageTexture {
-                image: Arc::new(to_image(data, Vec4::ONE, false, path)?),
-                wrap: Wrap {
-                    u: wrap_mode(sampler.wrap_s()),
-                    v: wrap_mode(sampler.wrap_t()),
-                },
-                filter: match sampler.mag_filter() {
-                    Some(gltf::texture::MagFilter::Nearest) => FilterKind::Point,
-                    _ => FilterKind::Bilinear,
-                },
-                max_anisotropy: 16.0,
-                mip: None,
-                rip: None,
-            });
-            Some(d.textures.len() - 1)
-        }
+        Some(info) => Some(push_texture(
+            &info.texture(),
+            images,
+            Vec4::ONE,
+            false,
+            d,
+            path,
+        )?),
         None => None,
     };
     if texture.is_some() || (metallic > 0.0 && metallic < 1.0) {

@@ -15,6 +15,18 @@ pub enum Spectrum {
     Solid(usize),
 }
 
+impl Spectrum {
+    /// The mean over channels (and over a texture's texels) of this reflectance; `None` for a
+    /// solid texture, whose mean is not known at load.
+    pub fn mean(&self, textures: &[crate::texture::ImageTexture]) -> Option<f32> {
+        match self {
+            Spectrum::Constant(c) => Some(c.element_sum() / 3.0),
+            Spectrum::Texture(i) => Some(textures[*i].mean_rgb().element_sum() / 3.0),
+            Spectrum::Solid(_) => None,
+        }
+    }
+}
+
 /// One of the scene's materials.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Material {

@@ -97,21 +97,16 @@ pub(super) fn materials(
             },
             "roughplastic" => {
                 let diffuse = albedo(&mut t, "diffuse_reflectance", textures)?;
-                let d_mean = match diffuse {
-                    Spectrum::Constant(c) => c.element_sum() / 3.0,
-                    Spectrum::Texture(i) => images[i].mean_rgb().element_sum() / 3.0,
-                    Spectrum::Solid(_) => {
-                        return Err(t.err_at(
-                            "diffuse_reflectance",
-                            "a rough plastic's diffuse_reflectance is a colour or an image texture, not a solid",
-                        ))
-                    }
-                };
+                let d_mean = diffuse.mean(images).ok_or_else(|| {
+                    t.err_at(
+                        "diffuse_reflectance",
+                        "a rough plastic's diffuse_reflectance is a colour or an image texture, not a solid",
+                    )
+                })?;
                 let alpha = positive(&mut t, "alpha", 0.1)?;
                 let int_ior = positive(&mut t, "int_ior", 1.49)?;
                 let ext_ior = positive(&mut t, "ext_ior", 1.000277)?;
                 let spec = rgb(&mut t, "specular_reflectance", Vec3::ONE)?;
-                let s_mean = spec.element_sum() / 3.0;
                 Material::RoughPlastic {
                     diffuse_reflectance: diffuse,
                     alpha,
@@ -119,7 +114,10 @@ pub(super) fn materials(
                     ext_ior,
                     specular_reflectance: spec,
                     nonlinear: t.or("nonlinear", false)?,
-                    specular_weight: if s_mean + d_mean > 0.0 { s_mean / (s_mean + d_mean) } else { 0.5 },
+                    specular_weight: crate::bsdf::rough_plastic::specular_weight(
+                        spec.element_sum() / 3.0,
+                        d_mean,
+                    ),
                     lut: Arc::new(CoatingLut::new(alpha, int_ior / ext_ior)),
                 }
             }
