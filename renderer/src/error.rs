@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A problem at a known line and column of a text file (TOML syntax, unknown key, bad value).
-    #[error("{}:{line}:{col}: {msg}", file.display())]
+    #[error("{}:{line}:{col}: {msg}", escape_path(file))]
     At {
         /// The file.
         file: PathBuf,
@@ -18,7 +18,7 @@ pub enum Error {
         msg: String,
     },
     /// A problem with a file as a whole (missing, unreadable, corrupt, inconsistent).
-    #[error("{}: {msg}", file.display())]
+    #[error("{}: {msg}", escape_path(file))]
     File {
         /// The file.
         file: PathBuf,
@@ -29,7 +29,7 @@ pub enum Error {
     #[error(transparent)]
     Image(#[from] crate::texture::ImageError),
     /// A bad option or argument (not tied to a file).
-    #[error("{0}")]
+    #[error("{}", escape(.0))]
     Usage(String),
 }
 
@@ -63,9 +63,16 @@ pub fn line_col(src: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
-/// Collapses a multi-line message to one line.
+/// Collapses a multi-line message to one line, escaping any other control characters.
 pub fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
+    escape(&s.split_whitespace().collect::<Vec<_>>().join(" "))
+}
+
+pub use weft_synth::error::escape;
+
+/// A path for a message: control characters (a newline in a file name) escaped.
+pub fn escape_path(p: &Path) -> String {
+    escape(&p.display().to_string())
 }
 
 /// Shorthand for results of this crate.

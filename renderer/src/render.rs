@@ -130,8 +130,8 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                             let (ray, diff) = scene.camera.generate_ray(p);
                             let diff = diff.scaled(&ray, diff_scale);
                             let mut r = integ.sample(&ctx, ray, &diff, &mut rng, &mut c);
-                            if !r.radiance.is_finite() {
-                                bad += 1;
+                            let mut dropped = !r.radiance.is_finite();
+                            if dropped {
                                 r.radiance = glam::Vec3::ZERO;
                             }
                             values[..3].copy_from_slice(&r.radiance.to_array());
@@ -158,6 +158,13 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                                 let xyz = crate::color::srgb_to_xyz(r.radiance);
                                 values[k..k + 3].copy_from_slice(&(xyz * xyz).to_array());
                             }
+                            // A NaN in an AOV (a degenerate texture lookup) is dropped like a
+                            // NaN radiance: every written image is finite.
+                            for v in values.iter_mut().filter(|v| !v.is_finite()) {
+                                *v = 0.0;
+                                dropped = true;
+                            }
+                            bad += u64::from(dropped);
                             block.splat(filter, p, &values);
                         }
                     }

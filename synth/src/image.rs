@@ -196,18 +196,16 @@ impl Image {
             .collect()
     }
 
-    /// Loads PNG (8- or 16-bit), JPEG or EXR; 8/16-bit values map to 0–1.
+    /// Loads PNG (8- or 16-bit), JPEG or EXR; 8/16-bit values map to 0–1. Refuses, naming the
+    /// file: non-regular files, images whose decoded size exceeds the memory limit (checked on
+    /// the header, before decoding), and texels that are NaN or infinite.
     pub fn load(path: &Path) -> Result<Image> {
         let bad = |msg: String| Error::File {
             file: path.to_owned(),
             msg,
         };
-        let img = image::ImageReader::open(path)
-            .map_err(|e| bad(format!("cannot open: {e}")))?
-            .with_guessed_format()
-            .map_err(|e| bad(format!("cannot read: {e}")))?
-            .decode()
-            .map_err(|e| bad(format!("cannot decode image: {e}")))?;
+        let bytes = crate::io::read_input(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+        let img = decode_within_limit(&bytes).map_err(bad)?;
         let (w, h) = (img.width() as usize, img.height() as usize);
         if w == 0 || h == 0 {
             return Err(bad("the image is empty".into()));
@@ -220,6 +218,15 @@ impl Image {
             _ => img.into_rgba32f().into_raw(),
         };
         let channels = channels.min(4);
+        if let Some(i) = data.iter().position(|v| !v.is_finite()) {
+            let p = i / channels;
+            return Err(bad(format!(
+                "texel ({}, {}) is {}: images must hold finite values",
+                p % w,
+                p / w,
+                data[i]
+            )));
+        }
         Ok(Image {
             width: w,
             height: h,
@@ -277,11 +284,20 @@ impl Image {
             ("exr", _, _) => img,
             _ => return Err(bad("unknown output type: expected .png or .exr".into())),
         };
-        crate::io::write_atomic(path, |tmp| {
+        if let Some(i) = self.data.iter().position(|v| !v.is_finite()) {
+            let p = i / self.channels;
+            return Err(bad(format!(
+                "refusing to write: pixel ({}, {}) is {} (every written image is finite)",
+                p % self.width,
+                p / self.width,
+                self.data[i]
+            )));
+        }
+        crate::io::write_atomic(path, |sink| {
             if ext == "exr" {
-                write_exr(&out, tmp)
+                write_exr(&out, sink)
             } else {
-                out.save_with_format(tmp, image::ImageFormat::Png)
+                out.write_to(sink, image::ImageFormat::Png)
                     .map_err(|e| e.to_string())
             }
         })
@@ -289,10 +305,37 @@ impl Image {
     }
 }
 
+/// Decodes an encoded image (format guessed from its bytes) after checking, from its header,
+/// that the decoded image (as f32 RGBA, plus the decoder's own buffer) fits the memory limit;
+/// the decoder itself is held to the same limit. Errors are one line.
+pub fn decode_within_limit(bytes: &[u8]) -> std::result::Result<image::DynamicImage, String> {
+    let reader = || {
+        image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| format!("cannot read: {e}"))
+    };
+    let (w, h) = reader()?
+        .into_dimensions()
+        .map_err(|e| format!("cannot decode image: {e}"))?;
+    let texels = u64::from(w) * u64::from(h);
+    crate::memory::check(
+        &format!("decoding this {w}×{h} image"),
+        crate::memory::bytes_of(texels, 16 + 16),
+    )?;
+    let mut r = reader()?;
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(crate::memory::limit());
+    r.limits(limits);
+    r.decode().map_err(|e| format!("cannot decode image: {e}"))
+}
+
 /// Writes an RGB or RGBA float image as EXR in increasing line order: the image crate's
 /// encoder leaves the order unspecified and writes chunks as its threads finish them, so the
 /// same pixels would give different files from run to run.
-fn write_exr(img: &image::DynamicImage, path: &Path) -> std::result::Result<(), String> {
+fn write_exr(
+    img: &image::DynamicImage,
+    sink: &mut crate::io::Sink,
+) -> std::result::Result<(), String> {
     use exr::prelude::*;
     let (w, h) = (img.width() as usize, img.height() as usize);
     let (data, names): (Vec<f32>, &[&str]) = match img {
@@ -321,7 +364,7 @@ fn write_exr(img: &image::DynamicImage, path: &Path) -> std::result::Result<(), 
     );
     exr::prelude::Image::from_layer(layer)
         .write()
-        .to_file(path)
+        .to_buffered(sink)
         .map_err(|e| e.to_string())
 }
 

@@ -1,48 +1,205 @@
-//! The one atomic file writer of weft (both crates write through it): the data goes to a
-//! uniquely named temporary file in the target's own folder, is flushed to disk, and is renamed
-//! over the target only when complete — so a failed or interrupted write never leaves a broken
-//! file or loses the old one. Built on `tempfile` (unique names, removal on failure, `persist`).
+//! The one file reader and the one atomic file writer of weft (both crates go through them).
+//!
+//! Reading: [`read_input`] opens only regular files (a FIFO or a device would block or never
+//! end), refuses files larger than the memory limit, and reads them whole.
+//!
+//! Writing: [`write_atomic`] streams the data into a uniquely named temporary file in the
+//! target's own folder, checks every write, flushes, fsyncs, and only then renames it over the
+//! target — so a full disk, an I/O error or an interrupted run never leaves a broken file and
+//! never loses the old one. Temporary files are registered while they exist so that a signal
+//! handler ([`remove_temporaries`]) can delete them before the process exits. [`check_output`]
+//! tells, before any work starts, whether a path can be written at all.
+//!
+//! Fault injection (for the write-path tests): the environment variable `WEFT_FAULT_INJECT`
+//! set to `write-error-at=N` makes every temporary file's writer fail with "No space left on
+//! device" once N bytes have been written; `pause-mid-write=MS` sleeps MS milliseconds after
+//! the first byte is written (so a test can deliver a signal mid-write).
 
-use std::path::Path;
+use std::io::{Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
-/// Writes `path` atomically: `write` fills a temporary file (given its path; the name keeps
-/// `path`'s extension, so format-by-extension writers work), which then replaces `path`.
-/// Errors are the writer's message, or the file system's.
-pub fn write_atomic(
-    path: &Path,
-    write: impl FnOnce(&Path) -> Result<(), String>,
-) -> Result<(), String> {
-    let dir = match path.parent() {
+/// Paths of the temporary files being written now, for [`remove_temporaries`].
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Reads a whole input file: regular files only, no larger than [`crate::memory::limit`].
+/// Errors are one line without the path (callers name the file).
+pub fn read_input(path: &Path) -> Result<Vec<u8>, String> {
+    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err(if meta.is_dir() {
+            "is a directory, not a file".into()
+        } else {
+            "is not a regular file (a FIFO, socket or device would block)".into()
+        });
+    }
+    crate::memory::check("reading the file", meta.len())?;
+    std::fs::read(path).map_err(|e| e.to_string())
+}
+
+/// [`read_input`] for text: the file must be UTF-8.
+pub fn read_text(path: &Path) -> Result<String, String> {
+    String::from_utf8(read_input(path)?).map_err(|e| {
+        format!(
+            "is not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
+/// Checks, before any work, that `path` can be written: it is not a directory, its folder
+/// exists and is a folder, and a file can be created there. Errors are one line without the
+/// path.
+pub fn check_output(path: &Path) -> Result<(), String> {
+    if path.as_os_str().is_empty() {
+        return Err("the output path is empty".into());
+    }
+    if path.is_dir() {
+        return Err("is a directory; give a file name".into());
+    }
+    if let Ok(meta) = std::fs::metadata(path) {
+        if !meta.is_file() {
+            return Err("exists and is not a regular file".into());
+        }
+    }
+    let dir = folder_of(path);
+    match std::fs::metadata(dir) {
+        Ok(m) if m.is_dir() => {}
+        Ok(_) => return Err(format!("`{}` is not a folder", dir.display())),
+        Err(_) => return Err(format!("folder `{}` does not exist", dir.display())),
+    }
+    tempfile::Builder::new()
+        .prefix(".weft-probe.")
+        .tempfile_in(dir)
+        .map(drop)
+        .map_err(|e| format!("cannot create files in `{}`: {e}", dir.display()))
+}
+
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
-    };
+    }
+}
+
+/// The writer [`write_atomic`] hands out: a buffered temporary file that counts its bytes
+/// (and fails where fault injection asks it to).
+pub struct Sink {
+    file: std::io::BufWriter<std::fs::File>,
+    written: u64,
+    fail_at: Option<u64>,
+    pause_ms: Option<u64>,
+}
+
+impl Sink {
+    fn new(file: std::fs::File) -> Sink {
+        let (mut fail_at, mut pause_ms) = (None, None);
+        if let Ok(spec) = std::env::var("WEFT_FAULT_INJECT") {
+            if let Some(n) = spec.strip_prefix("write-error-at=") {
+                fail_at = n.parse().ok();
+            } else if let Some(ms) = spec.strip_prefix("pause-mid-write=") {
+                pause_ms = ms.parse().ok();
+            }
+        }
+        Sink {
+            file: std::io::BufWriter::with_capacity(1 << 16, file),
+            written: 0,
+            fail_at,
+            pause_ms,
+        }
+    }
+
+    /// Flushes the buffer and fsyncs the file, reporting any error.
+    fn finish(mut self) -> std::io::Result<()> {
+        self.file.flush()?;
+        let file = self.file.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()
+    }
+}
+
+impl Write for Sink {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let mut n = buf.len();
+        if let Some(at) = self.fail_at {
+            if self.written + n as u64 > at {
+                n = at.saturating_sub(self.written) as usize;
+                if n == 0 {
+                    return Err(std::io::Error::from_raw_os_error(28)); // ENOSPC
+                }
+            }
+        }
+        let n = self.file.write(&buf[..n])?;
+        if self.written == 0 && n > 0 {
+            if let Some(ms) = self.pause_ms.take() {
+                self.file.flush()?;
+                std::thread::sleep(std::time::Duration::from_millis(ms));
+            }
+        }
+        self.written += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
+impl Seek for Sink {
+    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+        self.file.seek(pos)
+    }
+}
+
+/// Writes `path` atomically: `write` streams the contents into a [`Sink`] (a temporary file in
+/// the same folder); after every write, the flush and the fsync have succeeded it replaces
+/// `path`. On any failure the temporary file is removed and `path` is untouched. Errors are
+/// the writer's message, or the file system's.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut Sink) -> Result<(), String>,
+) -> Result<(), String> {
+    if path.is_dir() {
+        return Err("is a directory".into());
+    }
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let suffix = path
-        .extension()
-        .map(|e| format!(".{}", e.to_string_lossy()))
-        .unwrap_or_default();
     let tmp = tempfile::Builder::new()
         .prefix(&format!(".{name}."))
-        .suffix(&suffix)
-        .tempfile_in(dir)
+        .suffix(".tmp")
+        .tempfile_in(folder_of(path))
         .map_err(|e| e.to_string())?;
-    write(tmp.path())?;
-    // The writer may have replaced the file by path; sync what is there now.
-    std::fs::File::open(tmp.path())
-        .and_then(|f| f.sync_all())
-        .map_err(|e| e.to_string())?;
-    tmp.persist(path).map_err(|e| e.error.to_string())?;
-    Ok(())
+    let tmp_path = tmp.path().to_owned();
+    TEMPORARIES
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .push(tmp_path.clone());
+    let result = (|| {
+        let mut sink = Sink::new(tmp.reopen().map_err(|e| e.to_string())?);
+        write(&mut sink)?;
+        sink.finish().map_err(|e| e.to_string())?;
+        tmp.persist(path).map_err(|e| e.error.to_string())?;
+        Ok(())
+    })();
+    TEMPORARIES
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .retain(|p| p != &tmp_path);
+    result
 }
 
 /// [`write_atomic`] for bytes already in memory.
 pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    write_atomic(path, |tmp| {
-        std::fs::write(tmp, bytes).map_err(|e| e.to_string())
-    })
+    write_atomic(path, |w| w.write_all(bytes).map_err(|e| e.to_string()))
+}
+
+/// Deletes every temporary file being written now (for a signal handler, just before exit).
+pub fn remove_temporaries() {
+    let list = TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner());
+    for p in list.iter() {
+        let _ = std::fs::remove_file(p);
+    }
 }
 
 #[cfg(test)]
@@ -54,8 +211,8 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("out.png");
         std::fs::write(&p, b"old").unwrap();
-        let r = write_atomic(&p, |tmp| {
-            std::fs::write(tmp, b"half").unwrap();
+        let r = write_atomic(&p, |w| {
+            w.write_all(b"half").unwrap();
             Err("disk full".into())
         });
         assert_eq!(r, Err("disk full".into()));
@@ -64,17 +221,40 @@ mod tests {
         write_bytes_atomic(&p, b"new").unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"new");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        assert!(TEMPORARIES.lock().unwrap().is_empty());
     }
 
     #[test]
-    fn temporary_keeps_the_extension() {
+    fn a_write_error_at_any_byte_keeps_the_old_file() {
         let dir = tempfile::tempdir().unwrap();
-        let p = dir.path().join("a.b.exr");
-        write_atomic(&p, |tmp| {
-            assert_eq!(tmp.extension().unwrap(), "exr");
-            assert_eq!(tmp.parent().unwrap(), dir.path());
-            std::fs::write(tmp, b"x").map_err(|e| e.to_string())
-        })
-        .unwrap();
+        let p = dir.path().join("out.bin");
+        std::fs::write(&p, b"old").unwrap();
+        let data = vec![7u8; 200_000]; // larger than the buffer: errors surface in write and in flush
+        for at in [0u64, 1, 65_535, 65_536, 199_999] {
+            let mut sink_fail = |w: &mut Sink| {
+                w.fail_at = Some(at);
+                w.write_all(&data).map_err(|e| e.to_string())
+            };
+            let r = write_atomic(&p, &mut sink_fail);
+            assert!(r.unwrap_err().contains("No space left"), "at {at}");
+            assert_eq!(std::fs::read(&p).unwrap(), b"old", "at {at}");
+            assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "at {at}");
+        }
+    }
+
+    #[test]
+    fn inputs_must_be_regular_files_and_outputs_writable_places() {
+        let dir = tempfile::tempdir().unwrap();
+        assert!(read_input(dir.path()).unwrap_err().contains("directory"));
+        assert!(read_input(Path::new("/dev/null"))
+            .unwrap_err()
+            .contains("not a regular file"));
+        assert!(check_output(dir.path()).unwrap_err().contains("directory"));
+        let missing = dir.path().join("nope").join("a.exr");
+        assert!(check_output(&missing)
+            .unwrap_err()
+            .contains("does not exist"));
+        check_output(&dir.path().join("a.exr")).unwrap();
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     }
 }

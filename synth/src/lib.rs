@@ -14,6 +14,7 @@ pub mod inverse;
 pub mod io;
 pub mod masked_ssd;
 pub mod maxflow;
+pub mod memory;
 pub mod method;
 pub mod metrics;
 pub mod nearest;

@@ -81,9 +81,14 @@ impl Volume {
             file: path.to_owned(),
             msg,
         };
-        crate::io::write_atomic(path, |tmp| {
-            let write = || -> std::io::Result<()> {
-                let mut f = std::io::BufWriter::new(std::fs::File::create(tmp)?);
+        if let Some(i) = self.data.iter().position(|v| !v.is_finite()) {
+            return Err(bad(format!(
+                "refusing to write: value {i} is {} (every written volume is finite)",
+                self.data[i]
+            )));
+        }
+        crate::io::write_atomic(path, |f| {
+            let mut write = || -> std::io::Result<()> {
                 writeln!(f, "{MAGIC}")?;
                 writeln!(
                     f,
@@ -93,7 +98,7 @@ impl Volume {
                 for v in &self.data {
                     f.write_all(&v.to_le_bytes())?;
                 }
-                f.flush()
+                Ok(())
             };
             write().map_err(|e| e.to_string())
         })
@@ -106,7 +111,7 @@ impl Volume {
             file: path.to_owned(),
             msg,
         };
-        let bytes = std::fs::read(path).map_err(|e| bad(format!("cannot open: {e}")))?;
+        let bytes = crate::io::read_input(path).map_err(|e| bad(format!("cannot open: {e}")))?;
         let mut lines = bytes.splitn(3, |&b| b == b'\n');
         let magic = lines.next().unwrap_or_default();
         if magic != MAGIC.as_bytes() {
@@ -123,21 +128,29 @@ impl Volume {
         let [w, h, d, c] = n[..] else {
             return Err(bad(format!("bad size line `{dims}`: expected W H D C")));
         };
-        if w == 0 || h == 0 || d == 0 || c == 0 || w * h * d * c > (1 << 31) {
-            return Err(bad(format!("bad size {w}x{h}x{d}, {c} channels")));
-        }
+        let values = [w, h, d, c]
+            .iter()
+            .try_fold(1usize, |a, &b| a.checked_mul(b))
+            .filter(|&n| n > 0 && n <= 1 << 31)
+            .ok_or_else(|| bad(format!("bad size {w}x{h}x{d}, {c} channels")))?;
         let body = lines.next().unwrap_or_default();
-        if body.len() != w * h * d * c * 4 {
+        if body.len() != values * 4 {
             return Err(bad(format!(
                 "{} bytes of voxels, expected {} for {w}x{h}x{d}x{c}",
                 body.len(),
-                w * h * d * c * 4
+                values * 4
             )));
         }
-        let data = body
+        let data: Vec<f32> = body
             .chunks_exact(4)
             .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
             .collect();
+        if let Some(i) = data.iter().position(|v| !v.is_finite()) {
+            return Err(bad(format!(
+                "value {i} is {}: volumes must hold finite values",
+                data[i]
+            )));
+        }
         Ok(Volume {
             width: w,
             height: h,

@@ -60,6 +60,31 @@ fn visible_mean(g: &Ggx, wi: Vec3, f: impl Fn(Vec3) -> f64) -> f64 {
 }
 
 impl CoatingLut {
+    /// [`CoatingLut::new`], memoized for the process: scenes repeat the same coatings (and the
+    /// tables take milliseconds to integrate). At most 256 are kept; then the memo restarts.
+    pub fn shared(alpha: f32, eta: f32) -> std::sync::Arc<CoatingLut> {
+        use std::collections::HashMap;
+        use std::sync::{Arc, Mutex};
+        static MEMO: Mutex<Option<HashMap<(u32, u32), Arc<CoatingLut>>>> = Mutex::new(None);
+        let key = (alpha.to_bits(), eta.to_bits());
+        if let Some(l) = MEMO
+            .lock()
+            .ok()
+            .and_then(|m| m.as_ref()?.get(&key).cloned())
+        {
+            return l;
+        }
+        let lut = Arc::new(CoatingLut::new(alpha, eta));
+        if let Ok(mut m) = MEMO.lock() {
+            let map = m.get_or_insert_with(HashMap::new);
+            if map.len() >= 256 {
+                map.clear();
+            }
+            map.insert(key, lut.clone());
+        }
+        lut
+    }
+
     /// The tables for a GGX coating of roughness `alpha` and relative index `eta` (inside over
     /// outside).
     pub fn new(alpha: f32, eta: f32) -> Self {

@@ -16,8 +16,30 @@ pub fn read_exr_channels(
     path: &Path,
     names: [&str; 3],
 ) -> Result<Option<(usize, usize, Vec<f32>)>> {
-    use exr::prelude::read_all_flat_layers_from_file;
-    let img = read_all_flat_layers_from_file(path)
+    use exr::prelude::{read, ReadChannels, ReadLayers};
+    let bytes = crate::io::read_input(path).map_err(|e| Error::file(path, e))?;
+    // The header first: a data window claiming billions of pixels is refused before the exr
+    // crate allocates for it.
+    let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(&bytes), false)
+        .map_err(|e| Error::file(path, format!("cannot read EXR: {e}")))?;
+    let values: u64 = meta
+        .headers
+        .iter()
+        .map(|h| {
+            let n = h.layer_size.width() as u64 * h.layer_size.height() as u64;
+            n.saturating_mul(h.channels.list.len() as u64)
+        })
+        .fold(0u64, u64::saturating_add);
+    weft_synth::memory::check("reading this EXR", values.saturating_mul(4 + 4 + 12))
+        .map_err(|e| Error::file(path, e))?;
+    let img = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .non_parallel()
+        .from_buffered(std::io::Cursor::new(&bytes))
         .map_err(|e| Error::file(path, format!("cannot read EXR: {e}")))?;
     let Some(layer) = img.layer_data.first() else {
         return Ok(None);

@@ -6,6 +6,7 @@ use crate::color::linear_to_srgb;
 use crate::error::{Error, Result};
 use crate::render::RenderOutput;
 use std::path::Path;
+use weft_synth::io::Sink;
 
 /// Output formats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -57,9 +58,24 @@ pub fn channel_names(out: &RenderOutput) -> Vec<&'static str> {
 /// Writes `out` to `path` atomically (temporary file + rename).
 pub fn write(out: &RenderOutput, path: &Path) -> Result<()> {
     let format = format_of(path)?;
-    weft_synth::io::write_atomic(path, |tmp| match format {
-        Format::Exr => write_exr(out, tmp),
-        Format::Png => write_png(out, tmp),
+    if let Some(i) = out.pixels.iter().position(|v| !v.is_finite()) {
+        let c = out.channels();
+        let names = channel_names(out);
+        let p = i / c;
+        return Err(Error::file(
+            path,
+            format!(
+                "refusing to write: channel {} of pixel ({}, {}) is {} (every written image is finite)",
+                names[i % c],
+                p % out.width,
+                p / out.width,
+                out.pixels[i]
+            ),
+        ));
+    }
+    weft_synth::io::write_atomic(path, |sink| match format {
+        Format::Exr => write_exr(out, sink),
+        Format::Png => write_png(out, sink),
     })
     .map_err(|msg| Error::file(path, format!("cannot write image: {msg}")))
 }
@@ -77,7 +93,7 @@ pub fn write_rgb(width: usize, height: usize, rgb: Vec<f32>, path: &Path) -> Res
     write(&out, path)
 }
 
-fn write_exr(out: &RenderOutput, path: &Path) -> std::result::Result<(), String> {
+fn write_exr(out: &RenderOutput, sink: &mut Sink) -> std::result::Result<(), String> {
     use exr::prelude::*;
     let c = out.channels();
     let names = channel_names(out);
@@ -105,11 +121,12 @@ fn write_exr(out: &RenderOutput, path: &Path) -> std::result::Result<(), String>
     );
     Image::from_layer(layer)
         .write()
-        .to_file(path)
+        .to_buffered(sink)
         .map_err(|e| e.to_string())
 }
 
-fn write_png(out: &RenderOutput, path: &Path) -> std::result::Result<(), String> {
+fn write_png(out: &RenderOutput, sink: &mut Sink) -> std::result::Result<(), String> {
+    use image::ImageEncoder;
     let c = out.channels();
     let bytes: Vec<u8> = out
         .pixels
@@ -118,13 +135,12 @@ fn write_png(out: &RenderOutput, path: &Path) -> std::result::Result<(), String>
             [p[0], p[1], p[2]].map(|v| (linear_to_srgb(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8)
         })
         .collect();
-    image::save_buffer_with_format(
-        path,
-        &bytes,
-        out.width as u32,
-        out.height as u32,
-        image::ExtendedColorType::Rgb8,
-        image::ImageFormat::Png,
-    )
-    .map_err(|e| e.to_string())
+    image::codecs::png::PngEncoder::new(sink)
+        .write_image(
+            &bytes,
+            out.width as u32,
+            out.height as u32,
+            image::ExtendedColorType::Rgb8,
+        )
+        .map_err(|e| e.to_string())
 }

@@ -93,9 +93,7 @@ pub fn load_into(
     material: Option<usize>,
     with_camera: bool,
 ) -> Result<()> {
-    check_external_files(path)?;
-    let (doc, buffers, images) =
-        gltf::import(path).map_err(|e| Error::file(path, format!("cannot load glTF: {e}")))?;
+    let (doc, buffers, images) = read(path)?;
     let scene = doc
         .default_scene()
         .or_else(|| doc.scenes().next())
@@ -277,19 +275,40 @@ pub fn load_into(
     Ok(())
 }
 
-/// Names a missing external buffer or image, which `gltf::import` reports without its name.
-fn check_external_files(path: &Path) -> Result<()> {
-    let Ok(g) = gltf::Gltf::open(path) else {
-        return Ok(());
-    }; // import reports the parse error
+/// Reads the document, its buffers and its images: the file through weft's reader (regular
+/// files, memory limit), the JSON checked by [`super::gltf_check`], external files named when
+/// missing, and the `gltf` crate's own panics contained.
+fn read(
+    path: &Path,
+) -> Result<(
+    gltf::Document,
+    Vec<gltf::buffer::Data>,
+    Vec<gltf::image::Data>,
+)> {
+    let bytes = crate::io::read_input(path).map_err(|e| Error::file(path, e))?;
+    let cannot = |e: gltf::Error| Error::file(path, format!("cannot load glTF: {e}"));
+    super::contain::contain(path, "the gltf crate", || {
+        let g = gltf::Gltf::from_slice(&bytes).map_err(cannot)?;
+        super::gltf_check::check(g.document.as_json(), path)?;
+        check_external_files(&g.document, path)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let buffers = gltf::import_buffers(&g.document, Some(dir), g.blob).map_err(cannot)?;
+        let images = gltf::import_images(&g.document, Some(dir), &buffers).map_err(cannot)?;
+        Ok((g.document, buffers, images))
+    })
+}
+
+/// Names a missing external buffer or image (which the crate reports without its name) and
+/// refuses ones that are not regular files (a FIFO would block) or exceed the memory limit.
+fn check_external_files(doc: &gltf::Document, path: &Path) -> Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
-    let uris = g
+    let uris = doc
         .buffers()
         .filter_map(|b| match b.source() {
             gltf::buffer::Source::Uri(u) => Some(u.to_owned()),
             _ => None,
         })
-        .chain(g.images().filter_map(|i| match i.source() {
+        .chain(doc.images().filter_map(|i| match i.source() {
             gltf::image::Source::Uri { uri, .. } => Some(uri.to_owned()),
             _ => None,
         }));
@@ -298,7 +317,7 @@ fn check_external_files(path: &Path) -> Result<()> {
             continue;
         }
         let file = dir.join(uri.replace("%20", " "));
-        if !file.exists() {
+        let Ok(meta) = std::fs::metadata(&file) else {
             return Err(Error::file(
                 path,
                 format!(
@@ -306,7 +325,15 @@ fn check_external_files(path: &Path) -> Result<()> {
                     file.display()
                 ),
             ));
+        };
+        if !meta.is_file() {
+            return Err(Error::file(
+                path,
+                format!("refers to `{uri}`, which is not a regular file"),
+            ));
         }
+        weft_synth::memory::check(&format!("reading `{uri}`"), meta.len())
+            .map_err(|e| Error::file(path, e))?;
     }
     Ok(())
 }
@@ -409,19 +436,27 @@ fn metallic_roughness(
         None => None,
     };
     if texture.is_some() || (metallic > 0.0 && metallic < 1.0) {
-        let luts = (0..ROUGHNESS_STEPS)
-            .map(|k| {
-                let r = k as f32 / (ROUGHNESS_STEPS - 1) as f32;
-                CoatingLut::new((r * r).max(1e-3), 1.5)
+        // The same tables for every such material: computed once per process.
+        static LUTS: std::sync::OnceLock<Arc<Vec<CoatingLut>>> = std::sync::OnceLock::new();
+        let luts = LUTS
+            .get_or_init(|| {
+                Arc::new(
+                    (0..ROUGHNESS_STEPS)
+                        .map(|k| {
+                            let r = k as f32 / (ROUGHNESS_STEPS - 1) as f32;
+                            CoatingLut::new((r * r).max(1e-3), 1.5)
+                        })
+                        .collect(),
+                )
             })
-            .collect();
+            .clone();
         return Ok(Material::MetalRough {
             base,
             metallic,
             roughness,
             texture,
             specular_weight,
-            luts: Arc::new(luts),
+            luts,
         });
     }
     let alpha = (roughness * roughness).clamp(1e-3, 1.0);
@@ -441,7 +476,7 @@ fn metallic_roughness(
             specular_reflectance: Vec3::ONE,
             nonlinear: false,
             specular_weight,
-            lut: Arc::new(CoatingLut::new(alpha, 1.5)),
+            lut: CoatingLut::shared(alpha, 1.5),
         }
     })
 }

@@ -1,8 +1,10 @@
 //! Scenes: what is rendered, loaded from weft's TOML, from OBJ or from glTF 2.0.
 
+mod contain;
 pub mod description;
 pub mod frame;
 pub mod gltf;
+mod gltf_check;
 pub mod material;
 pub mod obj;
 mod params;

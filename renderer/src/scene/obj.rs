@@ -18,9 +18,28 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, mtls) = tobj::load_obj(path, &opts)
-        .map_err(|e| Error::file(path, format!("cannot load OBJ: {e}")))?;
+    let text = crate::io::read_text(path).map_err(|e| Error::file(path, e))?;
     let dir = path.parent().unwrap_or(Path::new("."));
+    let mtl_problem: std::cell::RefCell<Option<Error>> = Default::default();
+    let (models, mtls) = super::contain::contain(path, "the tobj crate", || {
+        tobj::load_obj_buf(&mut text.as_bytes(), &opts, |lib| {
+            let file = dir.join(lib);
+            let checked = crate::io::read_text(&file)
+                .map_err(|e| Error::file(&file, e))
+                .and_then(|t| check_mtl(&file, &t).map(|()| t));
+            match checked {
+                Ok(t) => tobj::load_mtl_buf(&mut t.as_bytes()),
+                Err(e) => {
+                    *mtl_problem.borrow_mut() = Some(e);
+                    Err(tobj::LoadError::OpenFileFailed)
+                }
+            }
+        })
+        .map_err(|e| Error::file(path, format!("cannot load OBJ: {e}")))
+    })?;
+    if let Some(e) = mtl_problem.into_inner() {
+        return Err(e);
+    }
     // MTL problems are not fatal in OBJ practice, but say so.
     let mtls = mtls.unwrap_or_else(|e| {
         d.notes.push(format!(
@@ -46,15 +65,25 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
                     });
                     Spectrum::Texture(d.textures.len() - 1)
                 }
-                None => Spectrum::Constant(Vec3::from(m.diffuse.unwrap_or([0.5; 3]))),
+                None => {
+                    let kd = Vec3::from(m.diffuse.unwrap_or([0.5; 3]));
+                    if !kd.is_finite() {
+                        return Err(Error::file(
+                            path,
+                            format!("material `{}`: Kd is not finite", m.name),
+                        ));
+                    }
+                    Spectrum::Constant(kd)
+                }
             };
             mtl_index.push(d.materials.len());
             d.materials.push(Material::Diffuse { albedo });
+            // tobj 4 reads `Ke` itself; older versions left it among the unknown parameters.
             let ke = m
-                .unknown_param
-                .get("Ke")
-                .and_then(|s| parse_rgb(s))
-                .filter(|e| e.max_element() > 0.0);
+                .emissive
+                .map(Vec3::from)
+                .or_else(|| m.unknown_param.get("Ke").and_then(|s| parse_rgb(s)))
+                .filter(|e| e.is_finite() && e.max_element() > 0.0);
             mtl_emission.push(ke);
         }
     }
@@ -68,6 +97,17 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
             .chunks_exact(3)
             .map(|p| Vec3::new(p[0], p[1], p[2]))
             .collect();
+        if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(Error::file(
+                path,
+                format!(
+                    "object `{}`: vertex {} is not finite ({:?})",
+                    model.name,
+                    i + 1,
+                    positions[i].to_array()
+                ),
+            ));
+        }
         let normals: Vec<Vec3> = if mesh.normals.len() == n * 3 {
             mesh.normals
                 .chunks_exact(3)
@@ -123,6 +163,27 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
     }
     if d.meshes.is_empty() {
         return Err(Error::file(path, "OBJ has no faces"));
+    }
+    Ok(())
+}
+
+/// Colour statements of an MTL file with fewer than three numbers, which `tobj` cannot read
+/// (it panics on them), refused at their line.
+fn check_mtl(file: &Path, text: &str) -> Result<()> {
+    for (k, line) in text.lines().enumerate() {
+        let mut tokens = line.split_whitespace();
+        let Some(key) = tokens.next() else { continue };
+        if matches!(key, "Ka" | "Kd" | "Ks" | "Ke" | "Kt" | "Tf") && tokens.count() < 3 {
+            return Err(Error::At {
+                file: file.to_owned(),
+                line: k + 1,
+                col: 1,
+                msg: format!(
+                    "`{}` needs three numbers (r g b)",
+                    crate::error::escape(key)
+                ),
+            });
+        }
     }
     Ok(())
 }

@@ -18,7 +18,6 @@ use crate::error::Result;
 use crate::texture::ImageTexture;
 use glam::Vec3;
 use std::collections::BTreeMap;
-use std::sync::Arc;
 use toml::Spanned;
 
 /// A colour key: a number (grey), `[r, g, b]`, or (where textures are allowed) a name.
@@ -118,7 +117,7 @@ pub(super) fn materials(
                         spec.element_sum() / 3.0,
                         d_mean,
                     ),
-                    lut: Arc::new(CoatingLut::new(alpha, int_ior / ext_ior)),
+                    lut: CoatingLut::shared(alpha, int_ior / ext_ior),
                 }
             }
             other => {

@@ -19,7 +19,7 @@ pub enum ColorSpace {
 #[derive(Debug, thiserror::Error)]
 pub enum ImageError {
     /// The file does not exist or cannot be read.
-    #[error("{path}: cannot read image: {source}")]
+    #[error("{}: cannot read image: {source}", crate::error::escape_path(path))]
     Io {
         /// The file.
         path: PathBuf,
@@ -27,7 +27,11 @@ pub enum ImageError {
         source: std::io::Error,
     },
     /// The file is not an image this module can decode.
-    #[error("{path}: cannot decode image: {msg}")]
+    #[error(
+        "{}: cannot decode image: {}",
+        crate::error::escape_path(path),
+        weft_synth::error::escape(msg)
+    )]
     Decode {
         /// The file.
         path: PathBuf,
@@ -61,16 +65,18 @@ impl Image {
     }
 
     /// Loads `path`; `space` overrides the default (sRGB for integer formats, linear for float).
+    /// Only regular files are read, and an image whose decoded size exceeds weft's memory limit
+    /// ([`weft_synth::memory`]) is refused from its header, before anything is decoded.
     pub fn load(path: &Path, space: Option<ColorSpace>) -> Result<Self, ImageError> {
-        let bytes = std::fs::read(path).map_err(|source| ImageError::Io {
+        let bytes = weft_synth::io::read_input(path).map_err(|msg| ImageError::Decode {
             path: path.to_owned(),
-            source,
+            msg,
         })?;
         Self::decode(&bytes, path, space)
     }
 
     /// Decodes an in-memory encoded image (`path` only names it in errors and picks the format
-    /// when the bytes do not).
+    /// when the bytes do not). Texels that are NaN or infinite are refused.
     pub fn decode(
         bytes: &[u8],
         path: &Path,
@@ -80,17 +86,29 @@ impl Image {
             path: path.to_owned(),
             msg,
         };
-        let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes));
-        reader = reader
-            .with_guessed_format()
-            .map_err(|e| err(e.to_string()))?;
-        if reader.format().is_none() {
-            if let Ok(f) = image::ImageFormat::from_path(path) {
-                reader.set_format(f);
+        let reader = || -> Result<_, ImageError> {
+            let mut r = image::ImageReader::new(std::io::Cursor::new(bytes))
+                .with_guessed_format()
+                .map_err(|e| err(e.to_string()))?;
+            if r.format().is_none() {
+                if let Ok(f) = image::ImageFormat::from_path(path) {
+                    r.set_format(f);
+                }
             }
-        }
+            Ok(r)
+        };
+        let (w, h) = reader()?
+            .into_dimensions()
+            .map_err(|e| err(e.to_string()))?;
+        // The RGBA f32 texels, the decoder's buffer and a pyramid's third more.
+        weft_synth::memory::check(
+            &format!("the {w}×{h} texture"),
+            weft_synth::memory::bytes_of(u64::from(w) * u64::from(h), 16 * 2 + 6),
+        )
+        .map_err(err)?;
+        let mut reader = reader()?;
         let mut limits = image::Limits::default();
-        limits.max_alloc = Some(8 << 30);
+        limits.max_alloc = Some(weft_synth::memory::limit());
         reader.limits(limits);
         let dynimg = reader.decode().map_err(|e| err(e.to_string()))?;
         let float_format = matches!(
@@ -115,10 +133,18 @@ impl Image {
                 c
             }
         };
-        let texels = rgba
+        let texels: Vec<Vec4> = rgba
             .pixels()
             .map(|p| Vec4::new(decode(p[0]), decode(p[1]), decode(p[2]), p[3]))
             .collect();
+        if let Some(i) = texels.iter().position(|t| !t.is_finite()) {
+            return Err(err(format!(
+                "texel ({}, {}) is not finite ({:?}): textures must hold finite values",
+                i % width,
+                i / width,
+                texels[i].to_array()
+            )));
+        }
         Ok(Image {
             width,
             height,
