@@ -32,7 +32,7 @@ pub fn run_lookup(a: &LookupArgs) -> Result<(), Error> {
     let img = Image::load(&a.texture, None)?;
     let mut tex = ImageTexture::new(img, Wrap::default(), a.filter, a.max_anisotropy.max(1.0));
     tex.prepare(a.filter);
-    let text = std::fs::read_to_string(&a.footprints)
+    let text = weft_render::io::read_text(&a.footprints)
         .map_err(|e| Error::file(&a.footprints, format!("cannot read: {e}")))?;
     let mut out = String::new();
     let mut rng = weft_render::sampling::Rng::new(0, 0);

@@ -22,6 +22,11 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
+    /// Memory limit, e.g. 8G or 512M (default: three quarters of physical memory). Renders,
+    /// textures, synthesis and meshes whose estimated memory exceeds it are refused before
+    /// they start, with the estimate and the limit in the message.
+    #[arg(long, global = true, value_parser = weft_synth::memory::parse_size)]
+    pub max_memory: Option<u64>,
 }
 
 /// weft's subcommands.
@@ -69,8 +74,15 @@ fn verdict(passed: bool) -> i32 {
 
 /// Parses arguments and runs; exits with 0, 1 (a failed statistical test) or 2 (bad input).
 fn main() {
-    let matches = Cli::command().get_matches();
-    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    let matches = match Cli::command().try_get_matches() {
+        Ok(m) => m,
+        Err(e) => usage_error(e),
+    };
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| usage_error(e));
+    if let Some(limit) = cli.max_memory {
+        weft_synth::memory::set_limit(limit);
+    }
+    remove_temporaries_on_signals();
     let synth_matches = matches.subcommand_matches("synth");
     let r = match &cli.command {
         Command::Render(a) => render::run_render(a).map(|()| 0),
@@ -89,8 +101,49 @@ fn main() {
         Command::Export(a) => export::run(a).map(|()| 0),
     };
     let code = r.unwrap_or_else(|e| {
-        eprintln!("error: {e}");
+        eprintln!("error: {}", one_line(&e.to_string()));
         2
     });
     std::process::exit(code);
+}
+
+/// `s` as one line with control characters escaped (the libraries' messages already are; this
+/// is the last guard before the terminal).
+fn one_line(s: &str) -> String {
+    weft_synth::error::escape(&s.split(['\n', '\r']).collect::<Vec<_>>().join(" "))
+}
+
+/// Help and version go to stdout as clap prints them; an argument error becomes one line on
+/// stderr (clap's first line, without its usage block) and exit code 2.
+fn usage_error(e: clap::Error) -> ! {
+    use clap::error::ErrorKind;
+    if matches!(
+        e.kind(),
+        ErrorKind::DisplayHelp
+            | ErrorKind::DisplayVersion
+            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        e.exit()
+    }
+    let text = e.to_string();
+    let first = text.lines().next().unwrap_or("bad arguments");
+    let first = first.strip_prefix("error: ").unwrap_or(first);
+    eprintln!("error: {} (see weft --help)", one_line(first));
+    std::process::exit(2)
+}
+
+/// On SIGINT, SIGTERM or SIGHUP: delete the temporary files being written (the outputs they
+/// would replace stay as they were) and exit with 128 + the signal's number.
+fn remove_temporaries_on_signals() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            weft_synth::io::remove_temporaries();
+            eprintln!("error: interrupted by signal {sig}; temporary files removed, outputs not yet written left as they were");
+            std::process::exit(128 + sig);
+        }
+    });
 }

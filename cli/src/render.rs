@@ -106,6 +106,7 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 /// Runs `weft render`.
 pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
     let format = weft_render::io::output::format_of(&a.output)?;
+    weft_render::io::check_output(&a.output).map_err(|e| Error::file(&a.output, e))?;
     if a.aov.is_some_and(|x| x != Aovs::default()) && format != weft_render::io::output::Format::Exr
     {
         return Err(Error::Usage(format!(
@@ -132,6 +133,8 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
             eprintln!("note: {n}");
         }
     }
+    weft_render::render::check_memory(&scene, a.aov.unwrap_or_default())
+        .map_err(|e| Error::file(&a.scene, e.to_string()))?;
     let accel = Accel::build_with(&scene, a.bvh.into());
     let opts = RenderOptions {
         threads: a.threads.map(|t| t as usize),

@@ -92,7 +92,7 @@ pub fn run(a: &SolidArgs) -> Result<(), Error> {
     let start = std::time::Instant::now();
     let vol = pool
         .install(|| solid.synthesize(&exemplars, a.size, &opts))
-        .map_err(synth_error)?;
+        .map_err(|e| crate::synth::output_error(e, &a.output))?;
     bar.finish_and_clear();
     vol.save(&a.output).map_err(synth_error)?;
     if !a.quiet {

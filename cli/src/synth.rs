@@ -232,6 +232,15 @@ pub(crate) fn synth_error(e: weft_synth::Error) -> Error {
     }
 }
 
+/// A synthesis error as one line naming the file being made (parameter errors have no file
+/// of their own).
+pub(crate) fn output_error(e: weft_synth::Error, output: &std::path::Path) -> Error {
+    match e {
+        weft_synth::Error::File { file, msg } => Error::File { file, msg },
+        weft_synth::Error::Param(m) => Error::file(output, m),
+    }
+}
+
 fn load_stack(paths: &[PathBuf]) -> Result<(Image, Vec<usize>), Error> {
     let maps: Vec<Image> = paths
         .iter()
@@ -349,9 +358,9 @@ pub fn run_synth(m: &Method, matches: &ArgMatches) -> Result<(), Error> {
         .build()
         .map_err(|e| Error::Usage(format!("cannot start threads: {e}")))?;
     let start = std::time::Instant::now();
-    let out = pool
-        .install(|| method.synthesize(&ex, common.size.0, common.size.1, &opts))
-        .map_err(synth_error)?;
+    let out = weft_synth::method::check_memory(common.size.0, common.size.1, ex.channels)
+        .and_then(|()| pool.install(|| method.synthesize(&ex, common.size.0, common.size.1, &opts)))
+        .map_err(|e| output_error(e, &common.output))?;
     bar.finish_and_clear();
     let mut from = 0;
     for (k, &n) in widths.iter().enumerate() {

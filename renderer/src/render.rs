@@ -72,6 +72,30 @@ impl RenderOutput {
     }
 }
 
+/// Bytes a render of `scene` with `aovs` needs beyond the scene itself: the f64 film with its
+/// weights, the resolved f64 and f32 images, the EXR writer's per-channel copies, and the
+/// acceleration structure (about 128 bytes per triangle, build scratch included).
+pub fn memory_needed(scene: &Scene, aovs: Aovs) -> u64 {
+    let px = u64::from(scene.film.width) * u64::from(scene.film.height);
+    let c = aovs.channels() as u64;
+    let per_pixel = (c + 1) * 8 + c * 8 + c * 4 + c * 4;
+    px.saturating_mul(per_pixel)
+        .saturating_add(scene.triangle_count() as u64 * 128)
+}
+
+/// Refuses a render whose [`memory_needed`] exceeds the memory limit
+/// ([`weft_synth::memory`]), naming the film size and layers.
+pub fn check_memory(scene: &Scene, aovs: Aovs) -> crate::error::Result<()> {
+    let what = format!(
+        "rendering {}×{} with {} channels ({} triangles)",
+        scene.film.width,
+        scene.film.height,
+        aovs.channels(),
+        scene.triangle_count()
+    );
+    weft_synth::memory::check(&what, memory_needed(scene, aovs)).map_err(crate::error::Error::Usage)
+}
+
 /// Renders `scene` with `accel`.
 pub fn render(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderOutput {
     let mut builder = rayon::ThreadPoolBuilder::new();

@@ -36,3 +36,19 @@ pub trait Synthesizer: Sync {
         o: &Options,
     ) -> Result<Image>;
 }
+
+/// Copies of the output a method may hold at once (the output, its distances and candidates,
+/// pyramid levels): the basis of [`check_memory`]'s estimate.
+pub const WORKING_COPIES: u64 = 8;
+
+/// Refuses an output of `width` × `height` × `channels` whose working memory (estimated as
+/// [`WORKING_COPIES`] f32 copies plus per-texel bookkeeping) exceeds the memory limit.
+pub fn check_memory(width: usize, height: usize, channels: usize) -> Result<()> {
+    let texels = (width as u64).saturating_mul(height as u64);
+    let per_texel = (channels as u64 * 4 + 16) * WORKING_COPIES;
+    crate::memory::check(
+        &format!("synthesizing a {width}×{height} texture of {channels} channels"),
+        crate::memory::bytes_of(texels, per_texel),
+    )
+    .map_err(crate::Error::Param)
+}

@@ -114,8 +114,9 @@ impl<'a> Params<'a> {
     }
 
     /// A real number, if given (integers are accepted).
+    /// NaN and infinities are refused (no parameter of weft means anything with them).
     pub fn opt_f64(&mut self, key: &str) -> Result<Option<f64>> {
-        Ok(match self.src.take(key) {
+        let v = match self.src.take(key) {
             None => None,
             Some(Value::Float(f)) => Some(f),
             Some(Value::Int(i)) => Some(i as f64),
@@ -123,7 +124,14 @@ impl<'a> Params<'a> {
                 Some(t.trim().parse().unwrap_or_default())
             }
             Some(v) => return Err(bad(key, &v, "a number")),
-        })
+        };
+        match v {
+            Some(f) if !f.is_finite() || f.abs() > f32::MAX as f64 => Err(Error::Param(format!(
+                "`{key}` = {f}: expected a finite number (at most {:e})",
+                f32::MAX
+            ))),
+            v => Ok(v),
+        }
     }
 
     /// A real number, `default` when not given.

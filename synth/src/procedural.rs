@@ -106,6 +106,10 @@ pub struct Procedural {
     pub tileable: bool,
 }
 
+/// The most cells per unit any pattern parameter may ask for: f32 texture coordinates have 24
+/// bits, so finer detail resolves nothing, and larger values overflow the octave sums.
+pub const MAX_FREQUENCY: f64 = 1e6;
+
 impl Procedural {
     /// `kind` with the default parameters.
     pub fn new(kind: Kind, seed: u64) -> Self {
@@ -146,7 +150,8 @@ impl Procedural {
         Ok(v)
     }
 
-    /// Checks the parameters (and, for tileable output, that every octave has whole periods).
+    /// Checks the parameters — each finite and small enough that the pattern stays finite —
+    /// (and, for tileable output, that every octave has whole periods).
     pub fn check(&self) -> Result<()> {
         let bad = |m: String| Err(Error::Param(m));
         if !(self.frequency > 0.0 && self.frequency.is_finite()) {
@@ -163,6 +168,26 @@ impl Procedural {
         }
         if !(self.roughness > 0.0 && self.roughness < 1.0) {
             return bad(format!("roughness {} must be in (0, 1)", self.roughness));
+        }
+        // The finest octave's cells per unit: beyond this, f32 texture coordinates resolve
+        // nothing and the sums overflow (1e30 gives NaN everywhere).
+        let top = self.frequency * self.lacunarity.powi(self.octaves as i32 - 1);
+        if !(top <= MAX_FREQUENCY) {
+            return bad(format!(
+                "`frequency` {} × `lacunarity` {}^{} = {top:e} cells in the finest octave: at most {MAX_FREQUENCY:e}",
+                self.frequency, self.lacunarity, self.octaves - 1
+            ));
+        }
+        for (name, v) in [
+            ("stripes", self.stripes),
+            ("rings", self.rings),
+            ("distortion", self.distortion),
+        ] {
+            if !(v.abs() <= MAX_FREQUENCY) {
+                return bad(format!(
+                    "`{name}` {v} must be at most {MAX_FREQUENCY:e} in size"
+                ));
+            }
         }
         if self.tileable && self.kind != Kind::DiamondSquare {
             let top = self.frequency * self.lacunarity.powi(self.octaves as i32 - 1);

@@ -111,6 +111,14 @@ impl Solid {
                 SIDES.end()
             )));
         }
+        let channels = exemplars[0].channels as u64;
+        let voxels = size.iter().map(|&s| s as u64).product::<u64>();
+        // The volume, its candidate maps and the pyramid above it.
+        crate::memory::check(
+            &format!("a {}×{}×{} solid", size[0], size[1], size[2]),
+            crate::memory::bytes_of(voxels, (channels * 4 + 16) * 3),
+        )
+        .map_err(Error::Param)?;
         if self.iterations == 0 || self.levels == 0 {
             return Err(Error::Param(
                 "iterations and levels must be at least 1".into(),

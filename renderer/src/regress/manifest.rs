@@ -86,7 +86,7 @@ pub struct Entry {
 /// Reads `dir/references.toml`.
 pub fn load(dir: &Path) -> Result<Vec<Entry>> {
     let file = dir.join(FILE_NAME);
-    let src = std::fs::read_to_string(&file)
+    let src = crate::io::read_text(&file)
         .map_err(|e| Error::file(&file, format!("cannot read the reference manifest: {e}")))?;
     parse(&file, &src)
 }

@@ -158,7 +158,7 @@ pub fn update(
 
 /// Reads `NAME.json`.
 pub fn read_info(path: &Path) -> Result<RefInfo> {
-    let s = std::fs::read_to_string(path).map_err(|e| {
+    let s = crate::io::read_text(path).map_err(|e| {
         Error::file(
             path,
             format!("cannot read reference info ({e}); make it with `weft regress --update`"),

@@ -75,6 +75,12 @@ impl<'c> Table<'c> {
         let Some(v) = self.entries.get(key) else {
             return Ok(None);
         };
+        if let Some(f) = first_unusable_float(v.get_ref()) {
+            return Err(self.err_at(
+                key,
+                format!("`{key}`: {f} is not a usable number (weft computes in f32: finite, at most {:e})", f32::MAX),
+            ));
+        }
         T::deserialize(v.get_ref().clone())
             .map(Some)
             .map_err(|e| self.err_at(key, format!("`{key}`: {}", e.message())))
@@ -134,6 +140,17 @@ impl<'c> Table<'c> {
                 format!("key `{k}` does not apply to a table of type `{kind}`"),
             )),
         }
+    }
+}
+
+/// The first float in `v` (or in its arrays and tables) that is NaN, infinite or beyond f32's
+/// range: such a value would turn into NaN or infinity in the renderer's arithmetic.
+fn first_unusable_float(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(f) if !f.is_finite() || f.abs() > f32::MAX as f64 => Some(*f),
+        toml::Value::Array(a) => a.iter().find_map(first_unusable_float),
+        toml::Value::Table(t) => t.values().find_map(first_unusable_float),
+        _ => None,
     }
 }
 

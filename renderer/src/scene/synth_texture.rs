@@ -102,10 +102,11 @@ pub struct SynthSpec {
 
 /// Synthesizes (or reads from the cache) a `synth` texture.
 pub fn synthesized(spec: &SynthSpec) -> weft_synth::Result<Image> {
-    let bytes = std::fs::read(&spec.exemplar).map_err(|e| weft_synth::Error::File {
-        file: spec.exemplar.clone(),
-        msg: format!("cannot read exemplar: {e}"),
-    })?;
+    let bytes =
+        weft_synth::io::read_input(&spec.exemplar).map_err(|e| weft_synth::Error::File {
+            file: spec.exemplar.clone(),
+            msg: format!("cannot read exemplar: {e}"),
+        })?;
     let float = spec
         .exemplar
         .extension()
@@ -135,6 +136,7 @@ pub fn synthesized(spec: &SynthSpec) -> weft_synth::Result<Image> {
         tileable: spec.tileable,
         progress: None,
     };
+    weft_synth::method::check_memory(spec.resolution.0, spec.resolution.1, ex.channels)?;
     let out = method.synthesize(&ex, spec.resolution.0, spec.resolution.1, &opts)?;
     if out.channels <= 4 && std::fs::create_dir_all(&spec.cache).is_ok() {
         let _ = out.save(&cached, false);

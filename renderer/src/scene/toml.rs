@@ -56,7 +56,7 @@ pub fn parse(file: &Path, src: &str) -> Result<Description> {
 
 /// Loads and parses a scene file.
 pub fn load(path: &Path) -> Result<Description> {
-    let src = std::fs::read_to_string(path)
+    let src = crate::io::read_text(path)
         .map_err(|e| Error::file(path, format!("cannot read scene: {e}")))?;
     parse(path, &src)
 }

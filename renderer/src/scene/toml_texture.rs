@@ -65,8 +65,12 @@ fn resolution(t: &mut Table) -> Result<(usize, usize)> {
 /// `scale` of a solid texture: object units to texture periods.
 fn solid_scale(t: &mut Table) -> Result<f32> {
     let scale: f32 = t.or("scale", 1.0)?;
-    if !(scale > 0.0 && scale.is_finite()) {
-        return Err(t.err_at("scale", "scale must be positive"));
+    let max = weft_synth::procedural::MAX_FREQUENCY as f32;
+    if !(scale > 0.0 && scale <= max) {
+        return Err(t.err_at(
+            "scale",
+            format!("scale {scale} must be positive and at most {max:e} periods per unit"),
+        ));
     }
     Ok(scale)
 }
@@ -137,7 +141,7 @@ fn synth(t: &mut Table) -> Result<(Made, String)> {
     // The cache key: every given method value, and the bytes of every file they name.
     let mut params: Vec<String> = t.taken.iter().map(|(k, v)| format!("{k}={v}")).collect();
     for p in &t.paths {
-        let bytes = std::fs::read(p).unwrap_or_default();
+        let bytes = crate::io::read_input(p).unwrap_or_default();
         params.push(format!("{}:{:016x}", p.display(), fnv1a(&[&bytes])));
     }
     let spec = SynthSpec {

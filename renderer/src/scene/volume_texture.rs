@@ -44,7 +44,7 @@ pub fn volume(
             seed,
             solid,
         } => {
-            let bytes = std::fs::read(path).map_err(|e| weft_synth::Error::File {
+            let bytes = weft_synth::io::read_input(path).map_err(|e| weft_synth::Error::File {
                 file: path.clone(),
                 msg: format!("cannot read exemplar: {e}"),
             })?;
