@@ -91,19 +91,35 @@ impl Frame {
     }
 }
 
-/// Relative epsilon for spawning rays: offsets scale with the magnitude of the hit position.
-pub const RAY_EPSILON: f32 = 2e-5;
-
-/// Moves `p` off its surface (geometric normal `ng`) to the side that `d` points into.
+/// γ(n) = nε / (1 − nε) with ε the unit roundoff: the relative error bound of n chained f32
+/// operations (Higham; pbrt-v4's `gamma`).
 #[inline]
-pub fn offset_origin(p: Vec3, ng: Vec3, d: Vec3) -> Vec3 {
-    let mag = 1.0 + p.abs().max_element();
-    let off = ng * (mag * RAY_EPSILON);
-    if d.dot(ng) >= 0.0 {
-        p + off
+pub fn gamma(n: u32) -> f32 {
+    let e = n as f32 * (f32::EPSILON * 0.5);
+    e / (1.0 - e)
+}
+
+/// Moves `p`, computed with absolute rounding error at most `p_error` per axis, off its surface
+/// (geometric normal `ng`) to the side `d` points into: by the error bound projected on the
+/// normal, then one float further on each axis that moved — so that a ray leaving it cannot
+/// hit the surface it left, however far from the origin it is (pbrt-v4's `OffsetRayOrigin`).
+#[inline]
+pub fn offset_origin(p: Vec3, p_error: Vec3, ng: Vec3, d: Vec3) -> Vec3 {
+    let dist = ng.abs().dot(p_error);
+    let off = if d.dot(ng) >= 0.0 {
+        ng * dist
     } else {
-        p - off
+        -ng * dist
+    };
+    let mut po = p + off;
+    for i in 0..3 {
+        if off[i] > 0.0 {
+            po[i] = po[i].next_up();
+        } else if off[i] < 0.0 {
+            po[i] = po[i].next_down();
+        }
     }
+    po
 }
 
 /// Mirror reflection of `wi` (pointing away from the surface) about `n`.

@@ -2,7 +2,7 @@
 //! and emission, computed from the BVH's hit and the scene's shapes.
 
 use super::{Accel, Hit};
-use crate::geometry::{Ray, RayDifferential};
+use crate::geometry::{gamma, Ray, RayDifferential};
 use crate::scene::{Scene, ShapeRef};
 use crate::texture::UvFootprint;
 use glam::{Vec2, Vec3};
@@ -13,6 +13,8 @@ use std::f32::consts::PI;
 pub struct SurfaceInteraction {
     /// Hit position.
     pub p: Vec3,
+    /// Bound of `p`'s absolute rounding error per axis (for [`crate::geometry::offset_origin`]).
+    pub p_error: Vec3,
     /// Distance along the ray.
     pub t: f32,
     /// Geometric normal: counter-clockwise side for triangles, outwards for spheres.
@@ -46,12 +48,12 @@ impl SurfaceInteraction {
                 let (e1, e2) = (b - a, c - a);
                 let n = e1.cross(e2);
                 let ng = n.normalize_or_zero();
-                // Barycentrics of the hit point (projected onto the plane).
-                let inv = 1.0 / n.length_squared().max(f32::MIN_POSITIVE);
-                let w = p - a;
-                let b1 = w.cross(e2).dot(n) * inv;
-                let b2 = e1.cross(w).dot(n) * inv;
-                let b0 = 1.0 - b1 - b2;
+                let (b0, b1, b2) = barycentrics(ray, a, e1, e2, n, p);
+                // The hit point from its barycentrics, which lie on the triangle whatever the
+                // ray's length (o + t·d drifts off it far from the origin), with pbrt-v4's
+                // bound of its error.
+                let p = a * b0 + b * b1 + c * b2;
+                let p_error = gamma(7) * ((a * b0).abs() + (b * b1).abs() + (c * b2).abs());
                 let ns = if m.normals.is_empty() {
                     ng
                 } else {
@@ -86,6 +88,7 @@ impl SurfaceInteraction {
                 };
                 SurfaceInteraction {
                     p,
+                    p_error,
                     t: hit.t,
                     ng,
                     ns,
@@ -114,6 +117,9 @@ impl SurfaceInteraction {
                 let dpdv = ng.cross(dpdu).normalize_or(Vec3::Y) * (PI * s.radius);
                 SurfaceInteraction {
                     p,
+                    // The point re-projected onto the sphere: its error is that of
+                    // center + r·n, rounded at the magnitude of each term (pbrt-v4's bound).
+                    p_error: gamma(5) * (s.center.abs() + (ng * s.radius).abs()),
                     t: hit.t,
                     ng,
                     ns: ng,
@@ -191,10 +197,100 @@ impl SurfaceInteraction {
     }
 }
 
+/// Barycentrics (b0, b1, b2) of `ray`'s hit on the triangle a, a + e1, a + e2 (normal `n`
+/// = e1 × e2), computed from the ray (Möller–Trumbore) and clamped onto the triangle; for a
+/// ray nearly parallel to it, from the hit point `p` projected onto its plane.
+fn barycentrics(ray: &Ray, a: Vec3, e1: Vec3, e2: Vec3, n: Vec3, p: Vec3) -> (f32, f32, f32) {
+    let pvec = ray.d.cross(e2);
+    let det = e1.dot(pvec);
+    let (b1, b2) = if det.abs() > 1e-12 * e1.length() * e2.length() {
+        let inv = 1.0 / det;
+        let tvec = ray.o - a;
+        (tvec.dot(pvec) * inv, ray.d.dot(tvec.cross(e1)) * inv)
+    } else {
+        let inv = 1.0 / n.length_squared().max(f32::MIN_POSITIVE);
+        let w = p - a;
+        (w.cross(e2).dot(n) * inv, e1.cross(w).dot(n) * inv)
+    };
+    let (b1, b2) = (b1.clamp(0.0, 1.0), b2.clamp(0.0, 1.0));
+    let s = b1 + b2;
+    let (b1, b2) = if s > 1.0 { (b1 / s, b2 / s) } else { (b1, b2) };
+    (1.0 - b1 - b2, b1, b2)
+}
+
 impl Accel {
     /// Closest hit of `ray` turned into a [`SurfaceInteraction`].
     pub fn intersect_surface(&self, scene: &Scene, ray: &Ray) -> Option<SurfaceInteraction> {
         self.intersect(ray)
             .map(|h| SurfaceInteraction::new(scene, self, ray, h))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::accel::Accel;
+    use crate::render::{render, RenderOptions};
+    use crate::scene::Scene;
+    use std::path::Path;
+
+    /// A 4 × 4 grey plane under a directional light, seen from `distance` units away through a
+    /// lens narrow enough that it fills the image: with direct lighting every pixel is exactly
+    /// albedo / π · E · cos θ — a shadow ray that hits the plane it left shows as a dark pixel.
+    fn lit_plane_worst_error(distance: f32) -> (f32, usize) {
+        let (d, h) = (distance * 0.8, distance * 0.6);
+        let fov = 2.0 * (1.2 / distance).atan().to_degrees();
+        let src = format!(
+            r#"
+            [film]
+            width = 64
+            height = 48
+            spp = 2
+            [camera]
+            eye = [0.0, {h}, {d}]
+            target = [0.0, 0.0, 0.0]
+            fov = {fov}
+            [integrator]
+            type = "direct"
+            [materials.grey]
+            type = "diffuse"
+            albedo = 0.5
+            [[shapes]]
+            type = "quad"
+            material = "grey"
+            transform = {{ rotate = {{ axis = [1, 0, 0], angle = -90 }}, scale = {s} }}
+            [[lights]]
+            type = "directional"
+            direction = [0.3, -1.0, -0.2]
+            irradiance = [1.0, 1.0, 1.0]
+            "#,
+            s = 2.0
+        );
+        let desc = crate::scene::toml::parse(Path::new("far.toml"), &src).unwrap();
+        let mut scene: Scene = desc.build().unwrap();
+        scene.prepare_textures();
+        let accel = Accel::build(&scene);
+        let out = render(&scene, &accel, &RenderOptions::default());
+        let cos = 1.0 / glam::Vec3::new(0.3, -1.0, -0.2).length();
+        let expected = 0.5 / std::f32::consts::PI * cos;
+        let mut worst = 0.0f32;
+        let mut dark = 0;
+        for px in out.pixels.chunks_exact(3) {
+            let e = (px[0] - expected).abs() / expected;
+            worst = worst.max(e);
+            dark += usize::from(px[0] < 0.99 * expected);
+        }
+        (worst, dark)
+    }
+
+    #[test]
+    fn a_lit_plane_is_exact_from_near_and_far() {
+        for distance in [10.0, 100.0, 1000.0, 1e4] {
+            let (worst, dark) = lit_plane_worst_error(distance);
+            assert_eq!(dark, 0, "{dark} dark pixels at distance {distance}");
+            assert!(
+                worst < 1e-4,
+                "relative error {worst} at distance {distance}"
+            );
+        }
     }
 }

@@ -145,6 +145,7 @@ mod tests {
     fn plane_hit(p: Vec3, t: f32) -> SurfaceInteraction {
         SurfaceInteraction {
             p,
+            p_error: Vec3::ZERO,
             t,
             ng: Vec3::Z,
             ns: Vec3::Z,

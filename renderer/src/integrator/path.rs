@@ -141,7 +141,7 @@ impl Integrator for PathIntegrator {
                         bsdf.lobes().contains(Lobes::TRANSMISSION)
                     };
                     if f != Vec3::ZERO && same_side == reflect && allowed {
-                        let o = offset_origin(si.p, si.ng, es.wi);
+                        let o = offset_origin(si.p, si.p_error, si.ng, es.wi);
                         let tmax = if es.dist.is_finite() {
                             es.dist * (1.0 - 2e-4)
                         } else {
@@ -209,7 +209,7 @@ impl Integrator for PathIntegrator {
                 }
                 throughput /= q;
             }
-            ray = Ray::new(offset_origin(si.p, si.ng, wo), wo);
+            ray = Ray::new(offset_origin(si.p, si.p_error, si.ng, wo), wo);
         }
         out
     }
