@@ -359,3 +359,68 @@ fn regress_fails_on_a_missing_reference_and_a_biased_scene() {
         "{err}"
     );
 }
+
+#[test]
+fn a_reference_mixed_from_two_updates_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let (scn, refd) = (dir.path().join("scenes"), dir.path().join("reference"));
+    std::fs::create_dir_all(&scn).unwrap();
+    std::fs::create_dir_all(&refd).unwrap();
+    for f in ["quad_direct.toml", "uvgrid.png"] {
+        std::fs::copy(scenes().join(f), scn.join(f)).unwrap();
+    }
+    std::fs::write(
+        refd.join("references.toml"),
+        "[defaults]\nspp = 64\n[[scene]]\npath = \"quad_direct.toml\"\n",
+    )
+    .unwrap();
+    let report = dir.path().join("report");
+    let run = |extra: &[&str]| {
+        let mut a = vec![
+            "regress",
+            "--scenes",
+            scn.to_str().unwrap(),
+            "--reference",
+            refd.to_str().unwrap(),
+            "--report",
+            report.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        run_weft(&a)
+    };
+    let (code, _, err) = run(&["--update"]);
+    assert_eq!(code, 0, "{err}");
+    let files: Vec<_> = std::fs::read_dir(&refd)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("quad_direct"))
+        .collect();
+    assert_eq!(files.len(), 4, "{files:?}");
+    let old_var = std::fs::read(refd.join("quad_direct.var.exr")).unwrap();
+    // A second update at another sample count, then the first update's variance put back:
+    // what an update interrupted between two renames would leave.
+    std::fs::write(
+        refd.join("references.toml"),
+        "[defaults]\nspp = 96\n[[scene]]\npath = \"quad_direct.toml\"\n",
+    )
+    .unwrap();
+    let (code, _, err) = run(&["--update"]);
+    assert_eq!(code, 0, "{err}");
+    assert_ne!(
+        std::fs::read(refd.join("quad_direct.var.exr")).unwrap(),
+        old_var
+    );
+    std::fs::write(refd.join("quad_direct.var.exr"), &old_var).unwrap();
+    let (code, _, err) = run(&[]);
+    assert_eq!(code, 1, "{err}");
+    let json = std::fs::read_to_string(report.join("report.json")).unwrap();
+    assert!(
+        json.contains("does not match the hash its reference's JSON records"),
+        "{json}"
+    );
+    // Updating again makes it whole.
+    let (code, _, err) = run(&["--update"]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = run(&[]);
+    assert_eq!(code, 0, "{err}");
+}

@@ -29,6 +29,7 @@ pub struct LookupArgs {
 /// Runs `weft lookup`.
 pub fn run_lookup(a: &LookupArgs) -> Result<(), Error> {
     use weft_render::texture::{FilterStats, Image, ImageTexture, UvFootprint, Wrap};
+    crate::check_output(&a.output)?;
     let img = Image::load(&a.texture, None)?;
     let mut tex = ImageTexture::new(img, Wrap::default(), a.filter, a.max_anisotropy.max(1.0));
     tex.prepare(a.filter);

@@ -107,6 +107,12 @@ fn main() {
     std::process::exit(code);
 }
 
+/// Refuses, before any work, an output that cannot be written (a folder, a missing folder, a
+/// read-only place): a long run must not fail only at its last step.
+pub(crate) fn check_output(path: &std::path::Path) -> Result<(), weft_render::error::Error> {
+    weft_render::io::check_output(path).map_err(|e| weft_render::error::Error::file(path, e))
+}
+
 /// `s` as one line with control characters escaped (the libraries' messages already are; this
 /// is the last guard before the terminal).
 fn one_line(s: &str) -> String {

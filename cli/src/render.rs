@@ -106,7 +106,7 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 /// Runs `weft render`.
 pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
     let format = weft_render::io::output::format_of(&a.output)?;
-    weft_render::io::check_output(&a.output).map_err(|e| Error::file(&a.output, e))?;
+    crate::check_output(&a.output)?;
     if a.aov.is_some_and(|x| x != Aovs::default()) && format != weft_render::io::output::Format::Exr
     {
         return Err(Error::Usage(format!(

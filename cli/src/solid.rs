@@ -73,6 +73,7 @@ pub fn run(a: &SolidArgs) -> Result<(), Error> {
             "unknown output type: a solid is written as .wvol",
         ));
     }
+    crate::check_output(&a.output)?;
     let exemplars = load_all(&a.exemplar)?;
     let bar = crate::progress::bar(!a.quiet, 1000);
     let progress = |f: f32| bar.set_position((f * 1000.0) as u64);

@@ -345,7 +345,11 @@ pub fn run_synth(m: &Method, matches: &ArgMatches) -> Result<(), Error> {
             "unknown output type: expected .png or .exr",
         ));
     }
+    crate::check_output(&common.output)?;
     let (ex, widths) = load_stack(&common.exemplar)?;
+    for k in 1..widths.len() {
+        crate::check_output(&stack_output(&common.output, k))?;
+    }
     let bar = crate::progress::bar(!common.quiet, 1000);
     let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
     let opts = Options {
@@ -547,6 +551,7 @@ pub struct ProceduralArgs {
 pub fn run_procedural(a: &ProceduralArgs, matches: &ArgMatches) -> Result<(), Error> {
     use weft_synth::procedural::{Kind, Procedural};
     let kind = Kind::parse(&a.kind).map_err(synth_error)?;
+    crate::check_output(&a.output)?;
     let cmd =
         command(&["procedural"]).ok_or_else(|| Error::Usage("no procedural command".into()))?;
     let mut src = given(matches, &cmd, &["kind", "output", "size", "sixteen_bit"]);

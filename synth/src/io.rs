@@ -194,6 +194,68 @@ pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
     write_atomic(path, |w| w.write_all(bytes).map_err(|e| e.to_string()))
 }
 
+/// Writes several files as one update: each is written to a temporary file beside it and
+/// fsynced; only when all are complete are they renamed into place, in order — so give the
+/// file that records the others (a manifest with their hashes) last. A failure before the
+/// renames leaves every old file; a signal cannot interrupt the renames (the handler waits
+/// for them); only a crash or power loss between two renames can leave the set mixed, which
+/// the manifest's hashes reveal.
+pub fn write_atomic_all(files: &[(&Path, &[u8])]) -> Result<(), String> {
+    let mut staged = Vec::with_capacity(files.len());
+    let unregister = |staged: &[(tempfile::NamedTempFile, &Path)]| {
+        let mut list = TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner());
+        list.retain(|p| !staged.iter().any(|(t, _)| t.path() == p));
+    };
+    for (path, bytes) in files {
+        if path.is_dir() {
+            unregister(&staged);
+            return Err(format!("{}: is a directory", path.display()));
+        }
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let made = tempfile::Builder::new()
+            .prefix(&format!(".{name}."))
+            .suffix(".tmp")
+            .tempfile_in(folder_of(path))
+            .map_err(|e| format!("{}: {e}", path.display()));
+        let tmp = match made {
+            Ok(t) => t,
+            Err(e) => {
+                unregister(&staged);
+                return Err(e);
+            }
+        };
+        TEMPORARIES
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(tmp.path().to_owned());
+        let written = tmp
+            .reopen()
+            .map(Sink::new)
+            .and_then(|mut sink| sink.write_all(bytes).and_then(|()| sink.finish()));
+        staged.push((tmp, *path));
+        if let Err(e) = written {
+            unregister(&staged);
+            return Err(format!("{}: {e}", path.display()));
+        }
+    }
+    // The commit: hold the registry so that a signal handler waits until every rename is done.
+    let mut list = TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner());
+    let mut result = Ok(());
+    for (tmp, path) in staged {
+        let tmp_path = tmp.path().to_owned();
+        list.retain(|p| p != &tmp_path);
+        if result.is_ok() {
+            if let Err(e) = tmp.persist(path) {
+                result = Err(format!("{}: {}", path.display(), e.error));
+            }
+        }
+    }
+    result
+}
+
 /// Deletes every temporary file being written now (for a signal handler, just before exit).
 pub fn remove_temporaries() {
     let list = TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner());
@@ -240,6 +302,27 @@ mod tests {
             assert_eq!(std::fs::read(&p).unwrap(), b"old", "at {at}");
             assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "at {at}");
         }
+    }
+
+    #[test]
+    fn a_set_is_written_whole_or_not_at_all() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.exr"), dir.path().join("a.json"));
+        std::fs::write(&a, b"old a").unwrap();
+        std::fs::write(&b, b"old b").unwrap();
+        // The second file cannot be written (its name is a folder): neither changes.
+        let sub = dir.path().join("sub");
+        std::fs::create_dir(&sub).unwrap();
+        let r = write_atomic_all(&[(&a, b"new a"), (&sub, b"x"), (&b, b"new b")]);
+        assert!(r.is_err());
+        assert_eq!(std::fs::read(&a).unwrap(), b"old a");
+        assert_eq!(std::fs::read(&b).unwrap(), b"old b");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+        write_atomic_all(&[(&a, b"new a"), (&b, b"new b")]).unwrap();
+        assert_eq!(std::fs::read(&a).unwrap(), b"new a");
+        assert_eq!(std::fs::read(&b).unwrap(), b"new b");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+        assert!(TEMPORARIES.lock().unwrap().is_empty());
     }
 
     #[test]

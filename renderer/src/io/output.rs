@@ -93,7 +93,28 @@ pub fn write_rgb(width: usize, height: usize, rgb: Vec<f32>, path: &Path) -> Res
     write(&out, path)
 }
 
-fn write_exr(out: &RenderOutput, sink: &mut Sink) -> std::result::Result<(), String> {
+/// An RGB float image (as [`write_rgb`] takes it) encoded as EXR bytes, for writers that
+/// commit several files together ([`weft_synth::io::write_atomic_all`]).
+pub fn encode_rgb_exr(width: usize, height: usize, rgb: Vec<f32>) -> Result<Vec<u8>> {
+    let out = RenderOutput {
+        width,
+        height,
+        aovs: Default::default(),
+        pixels: rgb,
+        stats: Default::default(),
+    };
+    if out.pixels.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Usage("refusing to encode a non-finite image".into()));
+    }
+    let mut cursor = std::io::Cursor::new(Vec::new());
+    write_exr(&out, &mut cursor).map_err(Error::Usage)?;
+    Ok(cursor.into_inner())
+}
+
+fn write_exr(
+    out: &RenderOutput,
+    sink: &mut (impl std::io::Write + std::io::Seek),
+) -> std::result::Result<(), String> {
     use exr::prelude::*;
     let c = out.channels();
     let names = channel_names(out);

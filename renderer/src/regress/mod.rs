@@ -42,6 +42,35 @@ pub struct RefInfo {
     pub weft: String,
     /// Texture-filter override, if any.
     pub filter: Option<String>,
+    /// Content hash of each image file of the reference (file name → FNV-1a 64, hex), written
+    /// with them in one update: a file that disagrees is from another update (an interrupted
+    /// one) and the reference is refused.
+    #[serde(default)]
+    pub files: std::collections::BTreeMap<String, String>,
+}
+
+/// The content hash [`RefInfo::files`] records.
+pub fn content_hash(bytes: &[u8]) -> String {
+    format!("{:016x}", crate::scene::synth_texture::fnv1a(&[bytes]))
+}
+
+/// Checks that `file` (of a reference described by `info`) has the bytes `info` recorded.
+fn verify(info: &RefInfo, file: &Path, bytes: &[u8]) -> Result<()> {
+    let name = file
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    match info.files.get(&name) {
+        Some(h) if *h == content_hash(bytes) => Ok(()),
+        Some(_) => Err(Error::file(
+            file,
+            "does not match the hash its reference's JSON records (a mixed reference, from an interrupted update?); re-run `weft regress --update` for it",
+        )),
+        None => Err(Error::file(
+            file,
+            "its reference's JSON records no hash for it; re-run `weft regress --update` for it",
+        )),
+    }
 }
 
 /// One scene rendered: the mean image, the variance of its mean, and timing.
@@ -118,7 +147,8 @@ pub fn reference_files(dir: &Path, name: &str) -> (PathBuf, PathBuf, PathBuf) {
     )
 }
 
-/// Renders reference `e` at its spp and seed and writes its three files.
+/// Renders reference `e` at its spp and seed and writes its four files as one update
+/// (`NAME.exr`, `NAME.var.exr`, `NAME.xyzvar.exr`, then `NAME.json` with their hashes).
 pub fn update(
     scenes: &Path,
     refs: &Path,
@@ -132,6 +162,21 @@ pub fn update(
         std::fs::create_dir_all(parent)
             .map_err(|err| Error::file(parent, format!("cannot create folder: {err}")))?;
     }
+    let xyz = refs.join(format!("{}.xyzvar.exr", e.name));
+    let images = [
+        (
+            &img,
+            crate::io::output::encode_rgb_exr(r.width, r.height, r.mean)?,
+        ),
+        (
+            &var,
+            crate::io::output::encode_rgb_exr(r.width, r.height, r.var)?,
+        ),
+        (
+            &xyz,
+            crate::io::output::encode_rgb_exr(r.width, r.height, r.var_xyz)?,
+        ),
+    ];
     let info = RefInfo {
         scene: e.path.clone(),
         spp: e.spp,
@@ -142,17 +187,23 @@ pub fn update(
         threads: threads.unwrap_or_else(rayon::current_num_threads),
         weft: env!("CARGO_PKG_VERSION").into(),
         filter: e.filter.map(|f| f.name().to_string()),
+        files: images
+            .iter()
+            .map(|(p, b)| {
+                let name = p.file_name().unwrap_or_default().to_string_lossy();
+                (name.into_owned(), content_hash(b))
+            })
+            .collect(),
     };
-    crate::io::output::write_rgb(r.width, r.height, r.mean, &img)?;
-    crate::io::output::write_rgb(r.width, r.height, r.var, &var)?;
-    let xyz = refs.join(format!("{}.xyzvar.exr", e.name));
-    crate::io::output::write_rgb(r.width, r.height, r.var_xyz, &xyz)?;
-    crate::io::write_bytes(
-        &json,
-        serde_json::to_string_pretty(&info)
-            .unwrap_or_default()
-            .as_bytes(),
-    )?;
+    let json_bytes = serde_json::to_string_pretty(&info).unwrap_or_default();
+    // All four files or none; the JSON, which holds the others' hashes, goes last.
+    let mut set: Vec<(&Path, &[u8])> = images
+        .iter()
+        .map(|(p, b)| (p.as_path(), b.as_slice()))
+        .collect();
+    set.push((&json, json_bytes.as_bytes()));
+    weft_synth::io::write_atomic_all(&set)
+        .map_err(|m| Error::file(&json, format!("cannot write the reference: {m}")))?;
     Ok(info)
 }
 
@@ -230,6 +281,10 @@ pub fn check(
     let (img, var, json) = reference_files(refs, &e.name);
     let reference = (|| -> Result<_> {
         let info = read_info(&json)?;
+        for f in [&img, &var] {
+            let bytes = crate::io::read_input(f).map_err(|m| Error::file(f, m))?;
+            verify(&info, f, &bytes)?;
+        }
         let (w, h, mean) = read_rgb_exr(&img)?;
         let (wv, hv, v) = read_rgb_exr(&var)?;
         if (w, h) != (r.width, r.height) || (wv, hv) != (w, h) {

@@ -24,7 +24,7 @@ fn fnv1a_extend(mut h: u64, bytes: &[u8]) -> u64 {
 /// FNV-1a, 64-bit, of `parts`, each followed by a 0xff separator (so part boundaries count):
 /// a stable content hash for cache names (std's hasher may change between Rust releases, which
 /// would orphan every cache entry). Hand-written: a few lines, no crate needed.
-pub(super) fn fnv1a(parts: &[&[u8]]) -> u64 {
+pub(crate) fn fnv1a(parts: &[&[u8]]) -> u64 {
     parts
         .iter()
         .fold(FNV_OFFSET, |h, p| fnv1a_extend(fnv1a_extend(h, p), &[0xff]))

@@ -1,0 +1,655 @@
+//! The hardening contract (RELIABILITY.md), one test per class of hostile input: exit code 2,
+//! one line naming the file, no panic text, the old output untouched, no temporary files left,
+//! and every written image finite.
+
+mod common;
+use common::*;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// Runs `weft args` in a folder holding `out` (pre-filled with old bytes) and checks the
+/// failure contract; returns the error line.
+fn expect_one_line_failure(args: &[&str], out: &Path) -> String {
+    std::fs::write(out, b"old output").unwrap();
+    let before: Vec<_> = listing(out.parent().unwrap());
+    let (code, stdout, stderr) = run_weft(args);
+    assert_eq!(code, 2, "{args:?}: stdout {stdout} stderr {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "want one line: {stderr:?}");
+    assert!(lines[0].starts_with("error: "), "{stderr}");
+    assert!(
+        !lines[0].contains('\u{1b}'),
+        "raw control bytes echoed: {stderr:?}"
+    );
+    assert_eq!(
+        std::fs::read(out).unwrap(),
+        b"old output",
+        "old output touched"
+    );
+    assert_eq!(listing(out.parent().unwrap()), before, "files left behind");
+    lines[0].to_string()
+}
+
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// A folder with an output to protect, `out.EXT`.
+fn out_dir(ext: &str) -> (tempfile::TempDir, PathBuf) {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join(format!("out.{ext}"));
+    (d, out)
+}
+
+fn box_gltf() -> serde_json::Value {
+    let text = std::fs::read_to_string(Path::new(ROOT).join("scenes/box.gltf")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+/// Writes a glTF document beside a copy of its image and renders it, expecting failure.
+fn gltf_failure(doc: &serde_json::Value) -> String {
+    let (d, out) = out_dir("exr");
+    std::fs::copy(
+        Path::new(ROOT).join("scenes/checker.png"),
+        d.path().join("checker.png"),
+    )
+    .unwrap();
+    let scene = d.path().join("s.gltf");
+    std::fs::write(&scene, serde_json::to_string(doc).unwrap()).unwrap();
+    let e = expect_one_line_failure(&["render", s(&scene), "-o", s(&out), "--spp", "1"], &out);
+    assert!(e.contains("s.gltf"), "{e}");
+    e
+}
+
+#[test]
+fn class_1_gltf_node_cycles_are_refused_at_once() {
+    let mut g = box_gltf();
+    g["nodes"][0]["children"] = serde_json::json!([1]);
+    g["nodes"][1]["children"] = serde_json::json!([0]);
+    let t = Instant::now();
+    let e = gltf_failure(&g);
+    assert!(
+        e.contains("more than one parent") || e.contains("own descendant"),
+        "{e}"
+    );
+    assert!(t.elapsed() < Duration::from_secs(20));
+    let mut g = box_gltf();
+    g["nodes"][0]["children"] = serde_json::json!([0]);
+    let e = gltf_failure(&g);
+    assert!(e.contains("trees"), "{e}");
+}
+
+/// CRC-32 of the PNG specification (to forge headers in tests).
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut c = !0u32;
+    for &b in bytes {
+        c ^= b as u32;
+        for _ in 0..8 {
+            c = if c & 1 != 0 {
+                0xedb8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
+        }
+    }
+    !c
+}
+
+/// A few hundred bytes of PNG whose header claims `w` × `h`.
+fn huge_png(w: u32, h: u32) -> Vec<u8> {
+    let mut png = Vec::new();
+    image::RgbImage::new(4, 4)
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    png[16..20].copy_from_slice(&w.to_be_bytes());
+    png[20..24].copy_from_slice(&h.to_be_bytes());
+    let crc = crc32(&png[12..29]);
+    png[29..33].copy_from_slice(&crc.to_be_bytes());
+    png
+}
+
+#[test]
+fn class_2_images_claiming_huge_sizes_are_refused_before_decoding() {
+    let (d, out) = out_dir("exr");
+    let tex = d.path().join("huge.png");
+    std::fs::write(&tex, huge_png(40000, 20000)).unwrap();
+    let scene = d.path().join("s.toml");
+    std::fs::write(
+        &scene,
+        "[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\n[textures.t]\ntype = \"image\"\npath = \"huge.png\"\n\
+         [materials.m]\ntype = \"diffuse\"\nalbedo = \"t\"\n[[shapes]]\ntype = \"sphere\"\nmaterial = \"m\"\n",
+    )
+    .unwrap();
+    let args = ["render", s(&scene), "-o", s(&out), "--max-memory", "4G"];
+    let e = expect_one_line_failure(&args, &out);
+    assert!(e.contains("huge.png") && e.contains("40000×20000"), "{e}");
+    assert!(e.contains("memory limit of 4.0 GiB"), "{e}");
+    // The synthesis loader refuses the same file the same way.
+    let (_d2, out2) = out_dir("png");
+    let args = [
+        "synth",
+        "quilt",
+        s(&tex),
+        "-o",
+        s(&out2),
+        "--size",
+        "32x32",
+        "--max-memory",
+        "4G",
+    ];
+    let e = expect_one_line_failure(&args, &out2);
+    assert!(e.contains("huge.png") && e.contains("memory limit"), "{e}");
+    // An EXR whose data window is enormous.
+    let mut exr = Vec::new();
+    image::DynamicImage::ImageRgb32F(image::Rgb32FImage::new(4, 4))
+        .write_to(
+            &mut std::io::Cursor::new(&mut exr),
+            image::ImageFormat::OpenExr,
+        )
+        .unwrap();
+    let key = b"dataWindow\0box2i\0";
+    let at = exr.windows(key.len()).position(|w| w == key).unwrap() + key.len() + 4;
+    exr[at + 8..at + 12].copy_from_slice(&300_000i32.to_le_bytes());
+    exr[at + 12..at + 16].copy_from_slice(&300_000i32.to_le_bytes());
+    let bad = d.path().join("window.exr");
+    std::fs::write(&bad, &exr).unwrap();
+    let (_d3, out3) = out_dir("png");
+    let args = ["synth", "quilt", s(&bad), "-o", s(&out3), "--size", "32x32"];
+    let e = expect_one_line_failure(&args, &out3);
+    assert!(e.contains("window.exr"), "{e}");
+}
+
+#[test]
+fn class_3_mtl_colours_with_too_few_numbers() {
+    let (d, out) = out_dir("png");
+    std::fs::write(d.path().join("m.mtl"), "newmtl a\nKd 0.5 0.5\n").unwrap();
+    let obj = d.path().join("m.obj");
+    std::fs::write(
+        &obj,
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n",
+    )
+    .unwrap();
+    let e = expect_one_line_failure(&["render", s(&obj), "-o", s(&out)], &out);
+    assert!(
+        e.contains("m.mtl:2:1") && e.contains("three numbers"),
+        "{e}"
+    );
+}
+
+#[test]
+fn class_4_gltf_accessors_the_crate_does_not_validate() {
+    let g = box_gltf();
+    let pos = g["meshes"][0]["primitives"][0]["attributes"]["POSITION"]
+        .as_u64()
+        .unwrap() as usize;
+    let view = g["accessors"][pos]["bufferView"].as_u64().unwrap() as usize;
+    let mut small_stride = g.clone();
+    small_stride["bufferViews"][view]["byteStride"] = serde_json::json!(4);
+    let e = gltf_failure(&small_stride);
+    assert!(e.contains("byte stride of 4"), "{e}");
+    let idx = g["meshes"][0]["primitives"][0]["indices"].as_u64().unwrap() as usize;
+    let mut float_indices = g.clone();
+    float_indices["accessors"][idx]["componentType"] = serde_json::json!(5126);
+    let e = gltf_failure(&float_indices);
+    assert!(e.contains("indices") && e.contains("F32"), "{e}");
+    let mut no_accessors = g.clone();
+    no_accessors.as_object_mut().unwrap().remove("accessors");
+    gltf_failure(&no_accessors);
+    let mut too_many = g.clone();
+    let count = too_many["accessors"][pos]["count"].as_u64().unwrap();
+    too_many["accessors"][pos]["count"] = serde_json::json!(count * 1000);
+    let e = gltf_failure(&too_many);
+    assert!(e.contains("runs past the end"), "{e}");
+}
+
+fn nan_exemplar(dir: &Path) -> PathBuf {
+    let mut img = image::Rgb32FImage::from_pixel(16, 16, image::Rgb([0.5, 0.5, 0.5]));
+    img.put_pixel(3, 5, image::Rgb([f32::NAN, 0.0, 0.0]));
+    img.put_pixel(4, 5, image::Rgb([f32::INFINITY, 0.0, 0.0]));
+    let p = dir.join("nan.exr");
+    image::DynamicImage::ImageRgb32F(img).save(&p).unwrap();
+    p
+}
+
+#[test]
+fn class_5_non_finite_exemplars_are_refused_by_every_method() {
+    let d = tempfile::tempdir().unwrap();
+    let ex = nan_exemplar(d.path());
+    for method in ["optimize", "graphcut", "tile-blend", "quilt"] {
+        let (_o, out) = out_dir("exr");
+        let args = ["synth", method, s(&ex), "-o", s(&out), "--size", "32x32"];
+        let e = expect_one_line_failure(&args, &out);
+        assert!(
+            e.contains("nan.exr") && e.contains("texel (3, 5) is NaN"),
+            "{method}: {e}"
+        );
+    }
+    let (_o, out) = out_dir("wvol");
+    let args = [
+        "synth",
+        "solid",
+        s(&ex),
+        "-o",
+        s(&out),
+        "--size",
+        "32x32x32",
+    ];
+    let e = expect_one_line_failure(&args, &out);
+    assert!(e.contains("nan.exr"), "{e}");
+    // The same exemplar as a scene's volume texture, and as an image texture.
+    for table in [
+        "type = \"volume\"\nexemplar = \"nan.exr\"\nresolution = [32, 32, 32]",
+        "type = \"image\"\npath = \"nan.exr\"",
+    ] {
+        let scene = d.path().join("v.toml");
+        std::fs::write(
+            &scene,
+            format!(
+                "[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\n[textures.t]\n{table}\n\
+                 [materials.m]\ntype = \"diffuse\"\nalbedo = \"t\"\n[[shapes]]\ntype = \"sphere\"\nmaterial = \"m\"\n"
+            ),
+        )
+        .unwrap();
+        let (_o, out) = out_dir("exr");
+        let e = expect_one_line_failure(&["render", s(&scene), "-o", s(&out)], &out);
+        assert!(e.contains("nan.exr") && e.contains("finite"), "{e}");
+    }
+}
+
+#[test]
+fn class_6_parameters_that_overflow_are_named() {
+    let (_d, out) = out_dir("png");
+    for (flag, value) in [("--lacunarity", "1e30"), ("--frequency", "1e30")] {
+        let args = [
+            "procedural",
+            "fbm",
+            "-o",
+            s(&out),
+            "--size",
+            "16x16",
+            flag,
+            value,
+        ];
+        let e = expect_one_line_failure(&args, &out);
+        assert!(e.contains(&flag[2..]) && e.contains("finest octave"), "{e}");
+    }
+    let args = [
+        "procedural",
+        "fbm",
+        "-o",
+        s(&out),
+        "--size",
+        "16x16",
+        "--persistence",
+        "nan",
+    ];
+    let e = expect_one_line_failure(&args, &out);
+    assert!(e.contains("persistence") && e.contains("finite"), "{e}");
+    let d = tempfile::tempdir().unwrap();
+    for (table, key) in [
+        ("pattern = \"fbm\"\nsolid = true\nscale = 1e30", "scale"),
+        (
+            "pattern = \"fbm\"\nresolution = [16, 16]\nfrequency = 1e30",
+            "frequency",
+        ),
+        (
+            "pattern = \"marble\"\nresolution = [16, 16]\nstripes = 1e38",
+            "stripes",
+        ),
+        (
+            "pattern = \"fbm\"\nresolution = [16, 16]\nlacunarity = inf",
+            "lacunarity",
+        ),
+    ] {
+        let scene = d.path().join("p.toml");
+        std::fs::write(
+            &scene,
+            format!(
+                "[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\n[textures.t]\ntype = \"procedural\"\n{table}\n\
+                 [materials.m]\ntype = \"diffuse\"\nalbedo = \"t\"\n[[shapes]]\ntype = \"sphere\"\nmaterial = \"m\"\n"
+            ),
+        )
+        .unwrap();
+        let (_o, out) = out_dir("exr");
+        let e = expect_one_line_failure(&["render", s(&scene), "-o", s(&out)], &out);
+        assert!(e.contains("p.toml:") && e.contains(key), "{key}: {e}");
+    }
+    // In range, every layer of the render is finite, albedo included.
+    let (_o, out) = out_dir("exr");
+    let scene = Path::new(ROOT).join("scenes/solid.toml");
+    let (code, _, err) = run_weft(&[
+        "render",
+        s(&scene),
+        "-o",
+        s(&out),
+        "--spp",
+        "2",
+        "--size",
+        "48x32",
+        "--aov",
+        "albedo,normal,depth",
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let img = exr::prelude::read_all_flat_layers_from_file(&out).unwrap();
+    let values: usize = img.layer_data[0]
+        .channel_data
+        .list
+        .iter()
+        .map(|c| {
+            let n = c.sample_data.len();
+            assert!(
+                (0..n).all(|i| c.sample_data.value_by_flat_index(i).to_f32().is_finite()),
+                "{} has non-finite values",
+                c.name
+            );
+            n
+        })
+        .sum();
+    assert_eq!(values, 48 * 32 * 10);
+}
+
+/// Mounts a tmpfs of `kib` KiB on a fresh folder, if this process may (root on Linux).
+struct Tmpfs(tempfile::TempDir);
+
+impl Tmpfs {
+    fn mount(kib: u32) -> Option<Tmpfs> {
+        let d = tempfile::tempdir().ok()?;
+        let ok = std::process::Command::new("mount")
+            .args([
+                "-t",
+                "tmpfs",
+                "-o",
+                &format!("size={kib}k"),
+                "tmpfs",
+                s(d.path()),
+            ])
+            .stderr(std::process::Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        ok.then_some(Tmpfs(d))
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount")
+            .arg(self.0.path())
+            .status();
+    }
+}
+
+#[test]
+fn class_7_a_full_disk_keeps_the_old_file() {
+    let scene = Path::new(ROOT).join("scenes/default.toml");
+    // Injected: the writer fails at byte N, for N across the file.
+    for at in ["0", "1", "100", "5000"] {
+        let (_d, out) = out_dir("png");
+        std::fs::write(&out, b"old output").unwrap();
+        let out_s = s(&out).to_owned();
+        let o = std::process::Command::new(weft_bin())
+            .args(["render", s(&scene), "-o", &out_s, "--spp", "1", "-q"])
+            .env("WEFT_FAULT_INJECT", format!("write-error-at={at}"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "at {at}: {err}");
+        assert!(
+            err.contains("No space left on device") && err.lines().count() == 1,
+            "{err}"
+        );
+        assert_eq!(std::fs::read(&out).unwrap(), b"old output");
+        assert_eq!(listing(out.parent().unwrap()), ["out.png"]);
+    }
+    // A real full file system, where this machine lets the test mount one.
+    let Some(fs) = Tmpfs::mount(64) else {
+        eprintln!("note: cannot mount a tmpfs here; the injected faults above still ran");
+        return;
+    };
+    let out = fs.0.path().join("out.png");
+    std::fs::write(&out, b"old output").unwrap();
+    let filler = fs.0.path().join("filler");
+    let mut f = std::fs::File::create(&filler).unwrap();
+    let chunk = vec![0u8; 1024];
+    while std::io::Write::write_all(&mut f, &chunk).is_ok() {}
+    drop(f);
+    let (code, _, err) = run_weft(&["render", s(&scene), "-o", s(&out), "--spp", "1", "-q"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("out.png") && err.lines().count() == 1, "{err}");
+    assert_eq!(std::fs::read(&out).unwrap(), b"old output");
+    assert_eq!(listing(fs.0.path()), ["filler", "out.png"]);
+}
+
+#[test]
+fn class_8_a_signal_mid_write_leaves_no_temporary_and_the_old_file() {
+    let scene = Path::new(ROOT).join("scenes/default.toml");
+    let (d, out) = out_dir("png");
+    std::fs::write(&out, b"old output").unwrap();
+    let mut child = std::process::Command::new(weft_bin())
+        .args(["render", s(&scene), "-o", s(&out), "--spp", "1", "-q"])
+        .env("WEFT_FAULT_INJECT", "pause-mid-write=20000")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for the temporary file to appear: the write has begun.
+    let start = Instant::now();
+    while listing(d.path()).len() < 2 {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no temporary file appeared"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let tmp = listing(d.path())
+        .into_iter()
+        .find(|n| n != "out.png")
+        .unwrap();
+    assert!(
+        tmp.starts_with(".out.png.") && tmp.ends_with(".tmp"),
+        "{tmp}"
+    );
+    let ok = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(128 + 15));
+    assert_eq!(listing(d.path()), ["out.png"], "temporary file left");
+    assert_eq!(std::fs::read(&out).unwrap(), b"old output");
+    // Synthesis writes through unique temporary names: a user's `out.tmp.png` is not touched.
+    let ex = Path::new(ROOT).join("scenes/textures/brick.png");
+    let (d, out) = out_dir("png");
+    let mine = d.path().join("out.tmp.png");
+    std::fs::write(&mine, b"mine").unwrap();
+    let (code, _, err) = run_weft(&[
+        "synth",
+        "tile-blend",
+        s(&ex),
+        "-o",
+        s(&out),
+        "--size",
+        "32x32",
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read(&mine).unwrap(), b"mine");
+    assert_eq!(listing(d.path()), ["out.png", "out.tmp.png"]);
+}
+
+#[test]
+fn class_10_fifos_and_bad_outputs_fail_at_once() {
+    let d = tempfile::tempdir().unwrap();
+    let fifo = d.path().join("scene.toml");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        let (_o, out) = out_dir("exr");
+        let t = Instant::now();
+        let e = expect_one_line_failure(&["render", s(&fifo), "-o", s(&out)], &out);
+        assert!(e.contains("not a regular file"), "{e}");
+        assert!(t.elapsed() < Duration::from_secs(20));
+        let (_o, out) = out_dir("png");
+        let fifo_ex = d.path().join("ex.png");
+        std::process::Command::new("mkfifo")
+            .arg(&fifo_ex)
+            .status()
+            .unwrap();
+        let args = [
+            "synth",
+            "quilt",
+            s(&fifo_ex),
+            "-o",
+            s(&out),
+            "--size",
+            "32x32",
+        ];
+        let e = expect_one_line_failure(&args, &out);
+        assert!(e.contains("not a regular file"), "{e}");
+    }
+    // Outputs are checked before a render that would take minutes.
+    let scene = Path::new(ROOT).join("scenes/cornell.toml");
+    let missing = d.path().join("no/such/folder/out.exr");
+    let t = Instant::now();
+    let (code, _, err) = run_weft(&["render", s(&scene), "-o", s(&missing), "--spp", "100000"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("does not exist") && err.lines().count() == 1,
+        "{err}"
+    );
+    assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
+    let folder = d.path().join("a.exr");
+    std::fs::create_dir(&folder).unwrap();
+    let (code, _, err) = run_weft(&["render", s(&scene), "-o", s(&folder), "--spp", "100000"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("is a directory"), "{err}");
+}
+
+#[test]
+fn class_11_memory_is_estimated_and_refused_with_both_figures() {
+    let scene = Path::new(ROOT).join("scenes/default.toml");
+    let (_d, out) = out_dir("exr");
+    let args = [
+        "render",
+        s(&scene),
+        "-o",
+        s(&out),
+        "--size",
+        "16384x16384",
+        "--pixel-filter",
+        "box",
+        "--aov",
+        "albedo,normal,depth,variance",
+        "--max-memory",
+        "16G",
+    ];
+    let e = expect_one_line_failure(&args, &out);
+    assert!(e.contains("16384×16384 with 13 channels"), "{e}");
+    assert!(
+        e.contains("needs about 80.0 GiB, more than the memory limit of 16.0 GiB"),
+        "{e}"
+    );
+    let args = [
+        "render",
+        s(&scene),
+        "-o",
+        s(&out),
+        "--size",
+        "16384x16384",
+        "--max-memory",
+        "8G",
+    ];
+    let e = expect_one_line_failure(&args, &out);
+    assert!(
+        e.contains("with 3 channels") && e.contains("limit of 8.0 GiB"),
+        "{e}"
+    );
+    // Synthesis sizes, naming the output.
+    let ex = Path::new(ROOT).join("scenes/textures/brick.png");
+    let (_d, out) = out_dir("png");
+    let args = [
+        "synth",
+        "quilt",
+        s(&ex),
+        "-o",
+        s(&out),
+        "--size",
+        "16384x16384",
+        "--max-memory",
+        "1G",
+    ];
+    let e = expect_one_line_failure(&args, &out);
+    assert!(
+        e.contains("out.png") && e.contains("synthesizing a 16384×16384"),
+        "{e}"
+    );
+    // Textures.
+    let (_d, out) = out_dir("exr");
+    let args = ["render", s(&scene), "-o", s(&out), "--max-memory", "1M"];
+    let e = expect_one_line_failure(&args, &out);
+    assert!(e.contains("memory limit of 1.0 MiB"), "{e}");
+}
+
+#[test]
+fn class_13_messages_are_one_escaped_line() {
+    let (d, out) = out_dir("exr");
+    // Argument errors: one line, not clap's usage block.
+    let e = expect_one_line_failure(&["render", "x.toml", "-o", s(&out), "--bogus"], &out);
+    assert!(e.contains("--bogus") && e.contains("weft --help"), "{e}");
+    let e = expect_one_line_failure(&["render", "x.toml", "-o", s(&out), "--spp", "0"], &out);
+    assert!(e.contains("--spp"), "{e}");
+    // Control bytes from the input are escaped, not echoed.
+    let scene = d.path().join("ctl.toml");
+    std::fs::write(&scene, "[film]\nwidth = \"\u{1b}[31mred\"\n").unwrap();
+    let e = expect_one_line_failure(&["render", s(&scene), "-o", s(&out)], &out);
+    assert!(e.contains("ctl.toml:2:"), "{e}");
+    // A key holding an escape character (TOML's \u001b) is echoed escaped.
+    let scene = d.path().join("key.toml");
+    let toml = "[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\n[[shapes]]\ntype = \"sphere\"\n\"w\\u001b[31m\" = 1\n";
+    std::fs::write(&scene, toml).unwrap();
+    let e = expect_one_line_failure(&["render", s(&scene), "-o", s(&out)], &out);
+    assert!(e.contains("key.toml:") && e.contains("\\u{1b}[31m"), "{e}");
+    // A file name with a newline stays on one line.
+    let odd = d.path().join("two\nlines.toml");
+    std::fs::write(&odd, "[film]\nwidth = = 1\n").unwrap();
+    let e = expect_one_line_failure(&["render", s(&odd), "-o", s(&out)], &out);
+    assert!(e.contains("two\\nlines.toml"), "{e}");
+    // Synthesis size errors name the file being made.
+    let ex = Path::new(ROOT).join("scenes/textures/brick.png");
+    let (_o, out2) = out_dir("png");
+    let args = [
+        "synth",
+        "inverse",
+        s(&ex),
+        "-o",
+        s(&out2),
+        "--size",
+        "4000x4000",
+    ];
+    let e = expect_one_line_failure(&args, &out2);
+    assert!(e.contains("out.png") && e.contains("4000x4000"), "{e}");
+    let args = [
+        "synth",
+        "graphcut",
+        s(&ex),
+        "-o",
+        s(&out2),
+        "--size",
+        "64x64",
+        "--patch",
+        "3000",
+    ];
+    let e = expect_one_line_failure(&args, &out2);
+    assert!(e.contains("out.png: patch 3000"), "{e}");
+}
