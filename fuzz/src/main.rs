@@ -36,7 +36,8 @@ struct Cli {
 enum Cmd {
     /// Fuzz one target, or `all` of them in turn.
     Run {
-        /// Target name (see `weft-fuzz list`), or `all`.
+        /// Target name (see `weft-fuzz list`), or `all` (every target but the slow
+        /// `scene-synth`, which synthesizes on most inputs).
         target: String,
         /// Inputs to try per target.
         #[arg(long, default_value_t = 10_000)]
@@ -112,7 +113,11 @@ fn main() {
             root,
         } => {
             let names: Vec<&str> = if target == "all" {
-                targets::TARGETS.iter().map(|t| t.name).collect()
+                targets::TARGETS
+                    .iter()
+                    .filter(|t| !t.slow)
+                    .map(|t| t.name)
+                    .collect()
             } else {
                 vec![target.as_str()]
             };

@@ -14,6 +14,8 @@ pub struct Target {
     pub ext: &'static str,
     /// Whether text-level mutations apply.
     pub text: bool,
+    /// Seconds per input rather than milliseconds (left out of `all`).
+    pub slow: bool,
     /// What it reads, for `--help` and reports.
     pub about: &'static str,
     /// Seeds from the project's assets (`root` is the repository).
@@ -22,7 +24,7 @@ pub struct Target {
     pub run: fn(&Path) -> Result<(), String>,
     /// Repairs what a format checksums after mutation (PNG chunk CRCs), so that mutations
     /// reach the decoder instead of the checksum test.
-    pub fixup: Option<fn(&mut Vec<u8>)>,
+    pub fixup: Option<fn(&mut [u8])>,
 }
 
 /// Every target.
@@ -31,6 +33,7 @@ pub const TARGETS: &[Target] = &[
         name: "scene-toml",
         ext: "toml",
         text: true,
+        slow: false,
         about: "weft TOML scenes, loaded, built and rendered at 4x4, 1 spp",
         seeds: toml_seeds,
         run: run_scene,
@@ -40,6 +43,7 @@ pub const TARGETS: &[Target] = &[
         name: "scene-synth",
         ext: "toml",
         text: true,
+        slow: true,
         about:
             "weft TOML scenes that synthesize textures (slow: each new parameter set synthesizes)",
         seeds: synth_toml_seeds,
@@ -50,6 +54,7 @@ pub const TARGETS: &[Target] = &[
         name: "obj",
         ext: "obj",
         text: true,
+        slow: false,
         about: "Wavefront OBJ meshes (as scenes)",
         seeds: obj_seeds,
         run: run_scene,
@@ -59,6 +64,7 @@ pub const TARGETS: &[Target] = &[
         name: "mtl",
         ext: "mtl",
         text: true,
+        slow: false,
         about: "MTL material libraries, through an OBJ that uses one",
         seeds: mtl_seeds,
         run: run_mtl,
@@ -68,6 +74,7 @@ pub const TARGETS: &[Target] = &[
         name: "gltf",
         ext: "gltf",
         text: true,
+        slow: false,
         about: "glTF 2.0 JSON scenes (embedded buffer, external image)",
         seeds: gltf_seeds,
         run: run_scene,
@@ -77,6 +84,7 @@ pub const TARGETS: &[Target] = &[
         name: "glb",
         ext: "glb",
         text: false,
+        slow: false,
         about: "binary glTF scenes",
         seeds: glb_seeds,
         run: run_scene,
@@ -86,6 +94,7 @@ pub const TARGETS: &[Target] = &[
         name: "png",
         ext: "png",
         text: false,
+        slow: false,
         about: "PNG images, through the texture loader and the exemplar loader",
         seeds: png_seeds,
         run: run_image,
@@ -95,6 +104,7 @@ pub const TARGETS: &[Target] = &[
         name: "jpeg",
         ext: "jpg",
         text: false,
+        slow: false,
         about: "JPEG images, through both loaders",
         seeds: jpeg_seeds,
         run: run_image,
@@ -104,6 +114,7 @@ pub const TARGETS: &[Target] = &[
         name: "tga",
         ext: "tga",
         text: false,
+        slow: false,
         about: "TGA images, through the texture loader",
         seeds: tga_seeds,
         run: run_texture,
@@ -113,6 +124,7 @@ pub const TARGETS: &[Target] = &[
         name: "hdr",
         ext: "hdr",
         text: false,
+        slow: false,
         about: "Radiance HDR images, through the texture loader",
         seeds: hdr_seeds,
         run: run_texture,
@@ -122,6 +134,7 @@ pub const TARGETS: &[Target] = &[
         name: "exr",
         ext: "exr",
         text: false,
+        slow: false,
         about: "OpenEXR images, through both loaders and the comparison reader",
         seeds: exr_seeds,
         run: run_exr,
@@ -131,6 +144,7 @@ pub const TARGETS: &[Target] = &[
         name: "wvol",
         ext: "wvol",
         text: false,
+        slow: false,
         about: "weft .wvol volumes",
         seeds: wvol_seeds,
         run: run_wvol,
@@ -378,7 +392,7 @@ fn run_texture(file: &Path) -> Result<(), String> {
 
 /// Rewrites every PNG chunk's CRC-32 (ISO 3309, the PNG specification's; a few lines, no
 /// crate needed) so that a mutated chunk is decoded rather than rejected by its checksum.
-fn fix_png_crcs(v: &mut Vec<u8>) {
+fn fix_png_crcs(v: &mut [u8]) {
     let mut table = [0u32; 256];
     for (n, t) in table.iter_mut().enumerate() {
         let mut c = n as u32;

@@ -31,28 +31,29 @@ fn rays(c: &mut Criterion) {
     for layout in [BvhLayout::Bvh2, BvhLayout::CwBvh] {
         let accel = Accel::build_with(&scene, layout);
         // Hit points and their normals, for the secondary rays.
-        let hits: Vec<(Vec3, Vec3)> = camera_rays
+        let hits: Vec<(Vec3, Vec3, Vec3)> = camera_rays
             .iter()
             .filter_map(|r| {
-                accel
-                    .intersect_surface(&scene, r)
-                    .map(|si| (si.p, if si.ng.dot(r.d) < 0.0 { si.ng } else { -si.ng }))
+                accel.intersect_surface(&scene, r).map(|si| {
+                    let n = if si.ng.dot(r.d) < 0.0 { si.ng } else { -si.ng };
+                    (si.p, si.p_error, n)
+                })
             })
             .collect();
         let mut rng = Rng::new(1, 2);
         let bounce: Vec<Ray> = hits
             .iter()
-            .map(|&(p, n)| {
+            .map(|&(p, e, n)| {
                 let d = Frame::from_normal(n).to_world(square_to_cosine_hemisphere(rng.next_2d()));
-                Ray::new(offset_origin(p, n, d), d)
+                Ray::new(offset_origin(p, e, n, d), d)
             })
             .collect();
         let shadow: Vec<(Vec3, Vec3, f32)> = hits
             .iter()
-            .map(|&(p, n)| {
+            .map(|&(p, e, n)| {
                 let to = light - p;
                 let d = to.normalize();
-                (offset_origin(p, n, d), d, to.length())
+                (offset_origin(p, e, n, d), d, to.length())
             })
             .collect();
         eprintln!(

@@ -293,11 +293,11 @@ mod tests {
         std::fs::write(&p, b"old").unwrap();
         let data = vec![7u8; 200_000]; // larger than the buffer: errors surface in write and in flush
         for at in [0u64, 1, 65_535, 65_536, 199_999] {
-            let mut sink_fail = |w: &mut Sink| {
+            let sink_fail = |w: &mut Sink| {
                 w.fail_at = Some(at);
                 w.write_all(&data).map_err(|e| e.to_string())
             };
-            let r = write_atomic(&p, &mut sink_fail);
+            let r = write_atomic(&p, sink_fail);
             assert!(r.unwrap_err().contains("No space left"), "at {at}");
             assert_eq!(std::fs::read(&p).unwrap(), b"old", "at {at}");
             assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "at {at}");

@@ -172,7 +172,7 @@ impl Procedural {
         // The finest octave's cells per unit: beyond this, f32 texture coordinates resolve
         // nothing and the sums overflow (1e30 gives NaN everywhere).
         let top = self.frequency * self.lacunarity.powi(self.octaves as i32 - 1);
-        if !(top <= MAX_FREQUENCY) {
+        if top.is_nan() || top > MAX_FREQUENCY {
             return bad(format!(
                 "`frequency` {} × `lacunarity` {}^{} = {top:e} cells in the finest octave: at most {MAX_FREQUENCY:e}",
                 self.frequency, self.lacunarity, self.octaves - 1
@@ -183,7 +183,7 @@ impl Procedural {
             ("rings", self.rings),
             ("distortion", self.distortion),
         ] {
-            if !(v.abs() <= MAX_FREQUENCY) {
+            if v.is_nan() || v.abs() > MAX_FREQUENCY {
                 return bad(format!(
                     "`{name}` {v} must be at most {MAX_FREQUENCY:e} in size"
                 ));

@@ -65,7 +65,8 @@ impl CoatingLut {
     pub fn shared(alpha: f32, eta: f32) -> std::sync::Arc<CoatingLut> {
         use std::collections::HashMap;
         use std::sync::{Arc, Mutex};
-        static MEMO: Mutex<Option<HashMap<(u32, u32), Arc<CoatingLut>>>> = Mutex::new(None);
+        type Memo = HashMap<(u32, u32), Arc<CoatingLut>>;
+        static MEMO: Mutex<Option<Memo>> = Mutex::new(None);
         let key = (alpha.to_bits(), eta.to_bits());
         if let Some(l) = MEMO
             .lock()
