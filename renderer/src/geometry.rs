@@ -103,9 +103,16 @@ pub fn gamma(n: u32) -> f32 {
 /// (geometric normal `ng`) to the side `d` points into: by the error bound projected on the
 /// normal, then one float further on each axis that moved — so that a ray leaving it cannot
 /// hit the surface it left, however far from the origin it is (pbrt-v4's `OffsetRayOrigin`).
+/// pbrt-v4's intersector also rejects hits within its own error of t = 0; obvhs's does not,
+/// so the bound here adds the error of that test (γ(4)·|p|, measured from the point, not from
+/// the ray's origin) and is never zero (a point on an axis-aligned plane through the origin
+/// has no error at all along its normal).
 #[inline]
 pub fn offset_origin(p: Vec3, p_error: Vec3, ng: Vec3, d: Vec3) -> Vec3 {
-    let dist = ng.abs().dot(p_error);
+    let dist = ng
+        .abs()
+        .dot(p_error + gamma(4) * p.abs())
+        .max(f32::MIN_POSITIVE);
     let off = if d.dot(ng) >= 0.0 {
         ng * dist
     } else {

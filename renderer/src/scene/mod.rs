@@ -165,6 +165,22 @@ impl Scene {
         }
         let mut scene = desc.build()?;
         scene.filter_override = o.filter;
+        let pyramids: u64 = scene
+            .textures
+            .iter()
+            .map(|t| {
+                let kind = o.filter.unwrap_or(t.filter);
+                ImageTexture::memory_estimate(t.image.width, t.image.height, kind)
+            })
+            .fold(0, u64::saturating_add);
+        weft_synth::memory::check(
+            &format!(
+                "the scene's {} textures with their pyramids",
+                scene.textures.len()
+            ),
+            pyramids,
+        )
+        .map_err(|m| Error::file(path, m))?;
         scene.prepare_textures();
         Ok(scene)
     }

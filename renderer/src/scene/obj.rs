@@ -97,17 +97,6 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
             .chunks_exact(3)
             .map(|p| Vec3::new(p[0], p[1], p[2]))
             .collect();
-        if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
-            return Err(Error::file(
-                path,
-                format!(
-                    "object `{}`: vertex {} is not finite ({:?})",
-                    model.name,
-                    i + 1,
-                    positions[i].to_array()
-                ),
-            ));
-        }
         let normals: Vec<Vec3> = if mesh.normals.len() == n * 3 {
             mesh.normals
                 .chunks_exact(3)

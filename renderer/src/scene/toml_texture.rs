@@ -59,6 +59,9 @@ fn resolution(t: &mut Table) -> Result<(usize, usize)> {
             format!("resolution sides must be in 1..={MAX_SIDE}"),
         ));
     }
+    let bytes = ImageTexture::memory_estimate(w as usize, h as usize, FilterKind::Ripmap);
+    weft_synth::memory::check(&format!("a {w}×{h} texture"), bytes)
+        .map_err(|m| t.err_at("resolution", m))?;
     Ok((w as usize, h as usize))
 }
 
@@ -243,6 +246,10 @@ fn levels(t: &mut Table) -> Result<Made> {
         return Err(t.err_at("size", format!("size must be in 1..={MAX_SIDE}")));
     }
     let filter = t.or("filter", FilterKind::default())?;
+    // Level markers build both pyramids.
+    let bytes = ImageTexture::memory_estimate(size as usize, size as usize, FilterKind::Ripmap);
+    weft_synth::memory::check(&format!("a {size}×{size} level-marker texture"), bytes)
+        .map_err(|m| t.err_at("size", m))?;
     let aniso = t.or("max_anisotropy", MAX_ANISOTROPY)?;
     if !(aniso >= 1.0 && f32::is_finite(aniso)) {
         return Err(t.err_at("max_anisotropy", "max_anisotropy must be ≥ 1"));

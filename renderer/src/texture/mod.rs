@@ -97,6 +97,23 @@ impl ImageTexture {
         }
     }
 
+    /// Bytes a `width` × `height` texture needs with the pyramids `filter` reads: level 0 as
+    /// RGBA f32, a mipmap's third more, a ripmap's four times level 0 (estimated before
+    /// anything is allocated, for the memory limit).
+    pub fn memory_estimate(width: usize, height: usize, filter: FilterKind) -> u64 {
+        let level0 = (width as u64)
+            .saturating_mul(height as u64)
+            .saturating_mul(16);
+        let mut total = level0;
+        if filter.needs_mipmap() {
+            total = total.saturating_add(level0.saturating_mul(4) / 3);
+        }
+        if filter == FilterKind::Ripmap {
+            total = total.saturating_add(level0.saturating_mul(4));
+        }
+        total
+    }
+
     /// Bytes held by the pyramids (level 0 included in each, as it is stored in each).
     pub fn pyramid_bytes(&self) -> usize {
         self.mip.as_ref().map_or(0, |m| m.memory_bytes())
