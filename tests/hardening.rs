@@ -78,6 +78,7 @@ fn class_1_gltf_node_cycles_are_refused_at_once() {
     let mut g = box_gltf();
     g["nodes"][0]["children"] = serde_json::json!([1]);
     g["nodes"][1]["children"] = serde_json::json!([0]);
+    weft_bin(); // built (once) before the clock starts
     let t = Instant::now();
     let e = gltf_failure(&g);
     assert!(
@@ -496,6 +497,7 @@ fn class_10_fifos_and_bad_outputs_fail_at_once() {
     let made = std::process::Command::new("mkfifo").arg(&fifo).status();
     if made.is_ok_and(|s| s.success()) {
         let (_o, out) = out_dir("exr");
+        weft_bin(); // built (once) before the clock starts
         let t = Instant::now();
         let e = expect_one_line_failure(&["render", s(&fifo), "-o", s(&out)], &out);
         assert!(e.contains("not a regular file"), "{e}");
@@ -521,6 +523,7 @@ fn class_10_fifos_and_bad_outputs_fail_at_once() {
     // Outputs are checked before a render that would take minutes.
     let scene = Path::new(ROOT).join("scenes/cornell.toml");
     let missing = d.path().join("no/such/folder/out.exr");
+    weft_bin(); // built (once) before the clock starts
     let t = Instant::now();
     let (code, _, err) = run_weft(&["render", s(&scene), "-o", s(&missing), "--spp", "100000"]);
     assert_eq!(code, 2);
@@ -652,4 +655,38 @@ fn class_13_messages_are_one_escaped_line() {
     ];
     let e = expect_one_line_failure(&args, &out2);
     assert!(e.contains("out.png: patch 3000"), "{e}");
+}
+
+#[test]
+fn read_only_folders_are_refused_before_work() {
+    let Some(fs) = Tmpfs::mount(256) else {
+        eprintln!("note: cannot mount a tmpfs here; read-only folders untested");
+        return;
+    };
+    let out = fs.0.path().join("out.png");
+    std::fs::write(&out, b"old output").unwrap();
+    let remounted = std::process::Command::new("mount")
+        .args(["-o", "remount,ro", s(fs.0.path())])
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(remounted);
+    let scene = Path::new(ROOT).join("scenes/cornell.toml");
+    weft_bin(); // built (once) before the clock starts
+    let t = Instant::now();
+    let (code, _, err) = run_weft(&["render", s(&scene), "-o", s(&out), "--spp", "100000"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("out.png") && err.contains("cannot create files"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        t.elapsed() < Duration::from_secs(20),
+        "not refused before work"
+    );
+    assert_eq!(std::fs::read(&out).unwrap(), b"old output");
+    let ex = Path::new(ROOT).join("scenes/textures/brick.png");
+    let (code, _, err) = run_weft(&["synth", "quilt", s(&ex), "-o", s(&out), "--size", "64x64"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("Read-only file system"), "{err}");
 }

@@ -72,7 +72,7 @@ fn solid_scale(t: &mut Table) -> Result<f32> {
     if !(scale > 0.0 && scale <= max) {
         return Err(t.err_at(
             "scale",
-            format!("scale {scale} must be positive and at most {max:e} periods per unit"),
+            format!("scale must be positive and at most {max:e} periods per unit (got {scale})"),
         ));
     }
     Ok(scale)
