@@ -1,6 +1,7 @@
 //! The hardening contract (RELIABILITY.md), one test per class of hostile input: exit code 2,
 //! one line naming the file, no panic text, the old output untouched, no temporary files left,
-//! and every written image finite.
+//! and every written image finite. The write path under faults (classes 7 and 8) is in
+//! `write_path.rs`.
 
 mod common;
 use common::*;
@@ -9,48 +10,18 @@ use std::time::{Duration, Instant};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-/// Runs `weft args` in a folder holding `out` (pre-filled with old bytes) and checks the
-/// failure contract; returns the error line.
-fn expect_one_line_failure(args: &[&str], out: &Path) -> String {
-    std::fs::write(out, b"old output").unwrap();
-    let before: Vec<_> = listing(out.parent().unwrap());
-    let (code, stdout, stderr) = run_weft(args);
-    assert_eq!(code, 2, "{args:?}: stdout {stdout} stderr {stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "want one line: {stderr:?}");
-    assert!(lines[0].starts_with("error: "), "{stderr}");
-    assert!(
-        !lines[0].contains('\u{1b}'),
-        "raw control bytes echoed: {stderr:?}"
-    );
-    assert_eq!(
-        std::fs::read(out).unwrap(),
-        b"old output",
-        "old output touched"
-    );
-    assert_eq!(listing(out.parent().unwrap()), before, "files left behind");
-    lines[0].to_string()
-}
-
-fn listing(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-/// A folder with an output to protect, `out.EXT`.
-fn out_dir(ext: &str) -> (tempfile::TempDir, PathBuf) {
-    let d = tempfile::tempdir().unwrap();
-    let out = d.path().join(format!("out.{ext}"));
-    (d, out)
+/// A scene in `dir`, `name`, of a sphere whose diffuse albedo is texture `t` given by `table`.
+fn sphere_scene(dir: &Path, name: &str, table: &str) -> PathBuf {
+    let scene = dir.join(name);
+    std::fs::write(
+        &scene,
+        format!(
+            "[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\n[textures.t]\n{table}\n\
+             [materials.m]\ntype = \"diffuse\"\nalbedo = \"t\"\n[[shapes]]\ntype = \"sphere\"\nmaterial = \"m\"\n"
+        ),
+    )
+    .unwrap();
+    scene
 }
 
 fn box_gltf() -> serde_json::Value {
@@ -126,13 +97,7 @@ fn class_2_images_claiming_huge_sizes_are_refused_before_decoding() {
     let (d, out) = out_dir("exr");
     let tex = d.path().join("huge.png");
     std::fs::write(&tex, huge_png(40000, 20000)).unwrap();
-    let scene = d.path().join("s.toml");
-    std::fs::write(
-        &scene,
-        "[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\n[textures.t]\ntype = \"image\"\npath = \"huge.png\"\n\
-         [materials.m]\ntype = \"diffuse\"\nalbedo = \"t\"\n[[shapes]]\ntype = \"sphere\"\nmaterial = \"m\"\n",
-    )
-    .unwrap();
+    let scene = sphere_scene(d.path(), "s.toml", "type = \"image\"\npath = \"huge.png\"");
     let args = ["render", s(&scene), "-o", s(&out), "--max-memory", "4G"];
     let e = expect_one_line_failure(&args, &out);
     assert!(e.contains("huge.png") && e.contains("40000×20000"), "{e}");
@@ -254,15 +219,7 @@ fn class_5_non_finite_exemplars_are_refused_by_every_method() {
         "type = \"volume\"\nexemplar = \"nan.exr\"\nresolution = [32, 32, 32]",
         "type = \"image\"\npath = \"nan.exr\"",
     ] {
-        let scene = d.path().join("v.toml");
-        std::fs::write(
-            &scene,
-            format!(
-                "[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\n[textures.t]\n{table}\n\
-                 [materials.m]\ntype = \"diffuse\"\nalbedo = \"t\"\n[[shapes]]\ntype = \"sphere\"\nmaterial = \"m\"\n"
-            ),
-        )
-        .unwrap();
+        let scene = sphere_scene(d.path(), "v.toml", table);
         let (_o, out) = out_dir("exr");
         let e = expect_one_line_failure(&["render", s(&scene), "-o", s(&out)], &out);
         assert!(e.contains("nan.exr") && e.contains("finite"), "{e}");
@@ -314,15 +271,8 @@ fn class_6_parameters_that_overflow_are_named() {
             "lacunarity",
         ),
     ] {
-        let scene = d.path().join("p.toml");
-        std::fs::write(
-            &scene,
-            format!(
-                "[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\n[textures.t]\ntype = \"procedural\"\n{table}\n\
-                 [materials.m]\ntype = \"diffuse\"\nalbedo = \"t\"\n[[shapes]]\ntype = \"sphere\"\nmaterial = \"m\"\n"
-            ),
-        )
-        .unwrap();
+        let table = format!("type = \"procedural\"\n{table}");
+        let scene = sphere_scene(d.path(), "p.toml", &table);
         let (_o, out) = out_dir("exr");
         let e = expect_one_line_failure(&["render", s(&scene), "-o", s(&out)], &out);
         assert!(e.contains("p.toml:") && e.contains(key), "{key}: {e}");
@@ -360,134 +310,6 @@ fn class_6_parameters_that_overflow_are_named() {
         })
         .sum();
     assert_eq!(values, 48 * 32 * 10);
-}
-
-/// Mounts a tmpfs of `kib` KiB on a fresh folder, if this process may (root on Linux).
-struct Tmpfs(tempfile::TempDir);
-
-impl Tmpfs {
-    fn mount(kib: u32) -> Option<Tmpfs> {
-        let d = tempfile::tempdir().ok()?;
-        let ok = std::process::Command::new("mount")
-            .args([
-                "-t",
-                "tmpfs",
-                "-o",
-                &format!("size={kib}k"),
-                "tmpfs",
-                s(d.path()),
-            ])
-            .stderr(std::process::Stdio::null())
-            .status()
-            .is_ok_and(|s| s.success());
-        ok.then_some(Tmpfs(d))
-    }
-}
-
-impl Drop for Tmpfs {
-    fn drop(&mut self) {
-        let _ = std::process::Command::new("umount")
-            .arg(self.0.path())
-            .status();
-    }
-}
-
-#[test]
-fn class_7_a_full_disk_keeps_the_old_file() {
-    let scene = Path::new(ROOT).join("scenes/default.toml");
-    // Injected: the writer fails at byte N, for N across the file.
-    for at in ["0", "1", "100", "5000"] {
-        let (_d, out) = out_dir("png");
-        std::fs::write(&out, b"old output").unwrap();
-        let out_s = s(&out).to_owned();
-        let o = std::process::Command::new(weft_bin())
-            .args(["render", s(&scene), "-o", &out_s, "--spp", "1", "-q"])
-            .env("WEFT_FAULT_INJECT", format!("write-error-at={at}"))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "at {at}: {err}");
-        assert!(
-            err.contains("No space left on device") && err.lines().count() == 1,
-            "{err}"
-        );
-        assert_eq!(std::fs::read(&out).unwrap(), b"old output");
-        assert_eq!(listing(out.parent().unwrap()), ["out.png"]);
-    }
-    // A real full file system, where this machine lets the test mount one.
-    let Some(fs) = Tmpfs::mount(64) else {
-        eprintln!("note: cannot mount a tmpfs here; the injected faults above still ran");
-        return;
-    };
-    let out = fs.0.path().join("out.png");
-    std::fs::write(&out, b"old output").unwrap();
-    let filler = fs.0.path().join("filler");
-    let mut f = std::fs::File::create(&filler).unwrap();
-    let chunk = vec![0u8; 1024];
-    while std::io::Write::write_all(&mut f, &chunk).is_ok() {}
-    drop(f);
-    let (code, _, err) = run_weft(&["render", s(&scene), "-o", s(&out), "--spp", "1", "-q"]);
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("out.png") && err.lines().count() == 1, "{err}");
-    assert_eq!(std::fs::read(&out).unwrap(), b"old output");
-    assert_eq!(listing(fs.0.path()), ["filler", "out.png"]);
-}
-
-#[test]
-fn class_8_a_signal_mid_write_leaves_no_temporary_and_the_old_file() {
-    let scene = Path::new(ROOT).join("scenes/default.toml");
-    let (d, out) = out_dir("png");
-    std::fs::write(&out, b"old output").unwrap();
-    let mut child = std::process::Command::new(weft_bin())
-        .args(["render", s(&scene), "-o", s(&out), "--spp", "1", "-q"])
-        .env("WEFT_FAULT_INJECT", "pause-mid-write=20000")
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    // Wait for the temporary file to appear: the write has begun.
-    let start = Instant::now();
-    while listing(d.path()).len() < 2 {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "no temporary file appeared"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let tmp = listing(d.path())
-        .into_iter()
-        .find(|n| n != "out.png")
-        .unwrap();
-    assert!(
-        tmp.starts_with(".out.png.") && tmp.ends_with(".tmp"),
-        "{tmp}"
-    );
-    let ok = std::process::Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(ok.success());
-    let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(128 + 15));
-    assert_eq!(listing(d.path()), ["out.png"], "temporary file left");
-    assert_eq!(std::fs::read(&out).unwrap(), b"old output");
-    // Synthesis writes through unique temporary names: a user's `out.tmp.png` is not touched.
-    let ex = Path::new(ROOT).join("scenes/textures/brick.png");
-    let (d, out) = out_dir("png");
-    let mine = d.path().join("out.tmp.png");
-    std::fs::write(&mine, b"mine").unwrap();
-    let (code, _, err) = run_weft(&[
-        "synth",
-        "tile-blend",
-        s(&ex),
-        "-o",
-        s(&out),
-        "--size",
-        "32x32",
-        "-q",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    assert_eq!(std::fs::read(&mine).unwrap(), b"mine");
-    assert_eq!(listing(d.path()), ["out.png", "out.tmp.png"]);
 }
 
 #[test]
@@ -655,38 +477,4 @@ fn class_13_messages_are_one_escaped_line() {
     ];
     let e = expect_one_line_failure(&args, &out2);
     assert!(e.contains("out.png: patch 3000"), "{e}");
-}
-
-#[test]
-fn read_only_folders_are_refused_before_work() {
-    let Some(fs) = Tmpfs::mount(256) else {
-        eprintln!("note: cannot mount a tmpfs here; read-only folders untested");
-        return;
-    };
-    let out = fs.0.path().join("out.png");
-    std::fs::write(&out, b"old output").unwrap();
-    let remounted = std::process::Command::new("mount")
-        .args(["-o", "remount,ro", s(fs.0.path())])
-        .status()
-        .is_ok_and(|s| s.success());
-    assert!(remounted);
-    let scene = Path::new(ROOT).join("scenes/cornell.toml");
-    weft_bin(); // built (once) before the clock starts
-    let t = Instant::now();
-    let (code, _, err) = run_weft(&["render", s(&scene), "-o", s(&out), "--spp", "100000"]);
-    assert_eq!(code, 2, "{err}");
-    assert!(
-        err.contains("out.png") && err.contains("cannot create files"),
-        "{err}"
-    );
-    assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(
-        t.elapsed() < Duration::from_secs(20),
-        "not refused before work"
-    );
-    assert_eq!(std::fs::read(&out).unwrap(), b"old output");
-    let ex = Path::new(ROOT).join("scenes/textures/brick.png");
-    let (code, _, err) = run_weft(&["synth", "quilt", s(&ex), "-o", s(&out), "--size", "64x64"]);
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("Read-only file system"), "{err}");
 }

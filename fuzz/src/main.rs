@@ -55,6 +55,10 @@ enum Cmd {
         /// Largest input in bytes.
         #[arg(long, default_value_t = 1 << 20)]
         max_len: usize,
+        /// Stop each target after this many seconds even if fewer than --execs inputs ran
+        /// (the summary says how many did).
+        #[arg(long)]
+        max_seconds: Option<f64>,
         /// Folder for failing inputs and the JSON summary.
         #[arg(long, default_value = "target/fuzz")]
         out: PathBuf,
@@ -109,6 +113,7 @@ fn main() {
             timeout,
             alloc_cap_mib,
             max_len,
+            max_seconds,
             out,
             root,
         } => {
@@ -127,6 +132,7 @@ fn main() {
                 timeout: Duration::from_secs_f64(timeout),
                 alloc_cap_mib,
                 max_len,
+                max_seconds,
                 out,
                 root,
             };
@@ -153,6 +159,7 @@ struct RunConfig {
     timeout: Duration,
     alloc_cap_mib: u64,
     max_len: usize,
+    max_seconds: Option<f64>,
     out: PathBuf,
     root: PathBuf,
 }
@@ -257,6 +264,12 @@ fn run(name: &str, cfg: &RunConfig) -> Result<Summary, String> {
     let start = Instant::now();
     let mut last_print = Instant::now();
     for i in 0..cfg.execs {
+        if cfg
+            .max_seconds
+            .is_some_and(|m| start.elapsed().as_secs_f64() > m)
+        {
+            break;
+        }
         // The seeds themselves first, then mutations.
         let input = match seeds.get(i as usize) {
             Some(seed) => seed.clone(),

@@ -150,14 +150,9 @@ impl Seek for Sink {
     }
 }
 
-/// Writes `path` atomically: `write` streams the contents into a [`Sink`] (a temporary file in
-/// the same folder); after every write, the flush and the fsync have succeeded it replaces
-/// `path`. On any failure the temporary file is removed and `path` is untouched. Errors are
-/// the writer's message, or the file system's.
-pub fn write_atomic(
-    path: &Path,
-    write: impl FnOnce(&mut Sink) -> Result<(), String>,
-) -> Result<(), String> {
+/// A new, uniquely named temporary file beside `path` (`.NAME.XXXXXX.tmp`), registered for
+/// [`remove_temporaries`].
+fn temporary_beside(path: &Path) -> Result<tempfile::NamedTempFile, String> {
     if path.is_dir() {
         return Err("is a directory".into());
     }
@@ -170,11 +165,23 @@ pub fn write_atomic(
         .suffix(".tmp")
         .tempfile_in(folder_of(path))
         .map_err(|e| e.to_string())?;
-    let tmp_path = tmp.path().to_owned();
     TEMPORARIES
         .lock()
         .unwrap_or_else(|e| e.into_inner())
-        .push(tmp_path.clone());
+        .push(tmp.path().to_owned());
+    Ok(tmp)
+}
+
+/// Writes `path` atomically: `write` streams the contents into a [`Sink`] (a temporary file in
+/// the same folder); after every write, the flush and the fsync have succeeded it replaces
+/// `path`. On any failure the temporary file is removed and `path` is untouched. Errors are
+/// the writer's message, or the file system's.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut Sink) -> Result<(), String>,
+) -> Result<(), String> {
+    let tmp = temporary_beside(path)?;
+    let tmp_path = tmp.path().to_owned();
     let result = (|| {
         let mut sink = Sink::new(tmp.reopen().map_err(|e| e.to_string())?);
         write(&mut sink)?;
@@ -207,30 +214,13 @@ pub fn write_atomic_all(files: &[(&Path, &[u8])]) -> Result<(), String> {
         list.retain(|p| !staged.iter().any(|(t, _)| t.path() == p));
     };
     for (path, bytes) in files {
-        if path.is_dir() {
-            unregister(&staged);
-            return Err(format!("{}: is a directory", path.display()));
-        }
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let made = tempfile::Builder::new()
-            .prefix(&format!(".{name}."))
-            .suffix(".tmp")
-            .tempfile_in(folder_of(path))
-            .map_err(|e| format!("{}: {e}", path.display()));
-        let tmp = match made {
+        let tmp = match temporary_beside(path) {
             Ok(t) => t,
             Err(e) => {
                 unregister(&staged);
-                return Err(e);
+                return Err(format!("{}: {e}", path.display()));
             }
         };
-        TEMPORARIES
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .push(tmp.path().to_owned());
         let written = tmp
             .reopen()
             .map(Sink::new)

@@ -118,3 +118,47 @@ pub fn render_bytes(scene: &Path, out: &Path) -> Vec<u8> {
     assert_eq!(code, 0, "{}: {err}", scene.display());
     std::fs::read(out).unwrap()
 }
+
+/// Runs `weft args` in a folder holding `out` (pre-filled with old bytes) and checks the
+/// failure contract; returns the error line.
+pub fn expect_one_line_failure(args: &[&str], out: &Path) -> String {
+    std::fs::write(out, b"old output").unwrap();
+    let before: Vec<_> = listing(out.parent().unwrap());
+    let (code, stdout, stderr) = run_weft(args);
+    assert_eq!(code, 2, "{args:?}: stdout {stdout} stderr {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "want one line: {stderr:?}");
+    assert!(lines[0].starts_with("error: "), "{stderr}");
+    assert!(
+        !lines[0].contains('\u{1b}'),
+        "raw control bytes echoed: {stderr:?}"
+    );
+    assert_eq!(
+        std::fs::read(out).unwrap(),
+        b"old output",
+        "old output touched"
+    );
+    assert_eq!(listing(out.parent().unwrap()), before, "files left behind");
+    lines[0].to_string()
+}
+
+pub fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+pub fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// A folder with an output to protect, `out.EXT`.
+pub fn out_dir(ext: &str) -> (tempfile::TempDir, PathBuf) {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join(format!("out.{ext}"));
+    (d, out)
+}

@@ -83,26 +83,24 @@ pub fn write(out: &RenderOutput, path: &Path) -> Result<()> {
 /// Writes a `width` × `height` RGB float image (row-major, 3 floats per pixel) as EXR or PNG
 /// by `path`'s extension, atomically as [`write`] does.
 pub fn write_rgb(width: usize, height: usize, rgb: Vec<f32>, path: &Path) -> Result<()> {
-    let out = RenderOutput {
+    write(&rgb_output(width, height, rgb), path)
+}
+
+/// A plain RGB image as a [`RenderOutput`] (no layers, no statistics).
+fn rgb_output(width: usize, height: usize, pixels: Vec<f32>) -> RenderOutput {
+    RenderOutput {
         width,
         height,
         aovs: Default::default(),
-        pixels: rgb,
+        pixels,
         stats: Default::default(),
-    };
-    write(&out, path)
+    }
 }
 
 /// An RGB float image (as [`write_rgb`] takes it) encoded as EXR bytes, for writers that
 /// commit several files together ([`weft_synth::io::write_atomic_all`]).
 pub fn encode_rgb_exr(width: usize, height: usize, rgb: Vec<f32>) -> Result<Vec<u8>> {
-    let out = RenderOutput {
-        width,
-        height,
-        aovs: Default::default(),
-        pixels: rgb,
-        stats: Default::default(),
-    };
+    let out = rgb_output(width, height, rgb);
     if out.pixels.iter().any(|v| !v.is_finite()) {
         return Err(Error::Usage("refusing to encode a non-finite image".into()));
     }
