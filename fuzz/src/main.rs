@@ -21,9 +21,9 @@ use std::time::{Duration, Instant};
 #[global_allocator]
 static ALLOC: alloc::Capped = alloc::Capped;
 
-/// weft's memory limit inside the child: every reader must refuse, with an error, what does
-/// not fit in it.
-const CHILD_MEMORY_LIMIT: u64 = 256 << 20;
+/// weft's memory limit inside the child by default (MiB): every reader must refuse, with an
+/// error, what does not fit in it.
+const CHILD_MEMORY_LIMIT_MIB: u64 = 256;
 
 #[derive(Parser)]
 #[command(about = "Mutation fuzzer for weft's readers (stable Rust; no nightly, no AFL).")]
@@ -52,6 +52,10 @@ enum Cmd {
         /// that allocated without checking weft's 256 MiB memory limit).
         #[arg(long, default_value_t = 1024)]
         alloc_cap_mib: u64,
+        /// weft's memory limit in the child, MiB (`--max-memory`): readers must refuse what
+        /// does not fit with an error. Lower is faster (mutated headers ask for less).
+        #[arg(long, default_value_t = CHILD_MEMORY_LIMIT_MIB)]
+        memory_limit_mib: u64,
         /// Largest input in bytes.
         #[arg(long, default_value_t = 1 << 20)]
         max_len: usize,
@@ -84,6 +88,7 @@ enum Cmd {
         target: String,
         root: PathBuf,
         alloc_cap_mib: u64,
+        memory_limit_mib: u64,
     },
 }
 
@@ -105,13 +110,15 @@ fn main() {
             target,
             root,
             alloc_cap_mib,
-        } => child(&target, &root, alloc_cap_mib),
+            memory_limit_mib,
+        } => child(&target, &root, alloc_cap_mib, memory_limit_mib),
         Cmd::Run {
             target,
             execs,
             seed,
             timeout,
             alloc_cap_mib,
+            memory_limit_mib,
             max_len,
             max_seconds,
             out,
@@ -131,6 +138,7 @@ fn main() {
                 seed,
                 timeout: Duration::from_secs_f64(timeout),
                 alloc_cap_mib,
+                memory_limit_mib,
                 max_len,
                 max_seconds,
                 out,
@@ -158,6 +166,7 @@ struct RunConfig {
     seed: u64,
     timeout: Duration,
     alloc_cap_mib: u64,
+    memory_limit_mib: u64,
     max_len: usize,
     max_seconds: Option<f64>,
     out: PathBuf,
@@ -201,6 +210,7 @@ impl Worker {
             .arg(target)
             .arg(&cfg.root)
             .arg(cfg.alloc_cap_mib.to_string())
+            .arg(cfg.memory_limit_mib.to_string())
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::from(log))
@@ -347,7 +357,7 @@ fn run(name: &str, cfg: &RunConfig) -> Result<Summary, String> {
         "wall_s": s.wall.as_secs_f64(),
         "timeout_s": cfg.timeout.as_secs_f64(),
         "alloc_cap_mib": cfg.alloc_cap_mib,
-        "memory_limit_mib": CHILD_MEMORY_LIMIT >> 20,
+        "memory_limit_mib": cfg.memory_limit_mib,
     });
     std::fs::write(
         cfg.out.join(format!("{name}.json")),
@@ -367,7 +377,7 @@ fn run(name: &str, cfg: &RunConfig) -> Result<Summary, String> {
 }
 
 /// The child: a work folder with the assets, then one input after another from stdin.
-fn child(name: &str, root: &Path, alloc_cap_mib: u64) -> i32 {
+fn child(name: &str, root: &Path, alloc_cap_mib: u64, memory_limit_mib: u64) -> i32 {
     let Some(target) = targets::find(name) else {
         return 2;
     };
@@ -379,7 +389,7 @@ fn child(name: &str, root: &Path, alloc_cap_mib: u64) -> i32 {
         eprintln!("cannot prepare the work folder: {e}");
         return 2;
     }
-    weft_synth::memory::set_limit(CHILD_MEMORY_LIMIT);
+    weft_synth::memory::set_limit(memory_limit_mib << 20);
     alloc::CAP.store(
         alloc::live() as u64 + (alloc_cap_mib << 20),
         std::sync::atomic::Ordering::Relaxed,
@@ -442,7 +452,7 @@ fn repro(name: &str, input: &Path, root: &Path) -> i32 {
         eprintln!("weft-fuzz: cannot prepare the work folder: {e}");
         return 2;
     }
-    weft_synth::memory::set_limit(CHILD_MEMORY_LIMIT);
+    weft_synth::memory::set_limit(CHILD_MEMORY_LIMIT_MIB << 20);
     alloc::CAP.store(
         alloc::live() as u64 + (1024 << 20),
         std::sync::atomic::Ordering::Relaxed,

@@ -18,13 +18,13 @@ pub enum ColorSpace {
 /// Why an image could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum ImageError {
-    /// The file does not exist or cannot be read.
-    #[error("{}: cannot read image: {source}", crate::error::escape_path(path))]
+    /// The file does not exist, cannot be read, or is not a regular file.
+    #[error("{}: cannot read image: {}", crate::error::escape_path(path), weft_synth::error::escape(msg))]
     Io {
         /// The file.
         path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause, one line.
+        msg: String,
     },
     /// The file is not an image this module can decode.
     #[error(
@@ -68,7 +68,7 @@ impl Image {
     /// Only regular files are read, and an image whose decoded size exceeds weft's memory limit
     /// ([`weft_synth::memory`]) is refused from its header, before anything is decoded.
     pub fn load(path: &Path, space: Option<ColorSpace>) -> Result<Self, ImageError> {
-        let bytes = weft_synth::io::read_input(path).map_err(|msg| ImageError::Decode {
+        let bytes = weft_synth::io::read_input(path).map_err(|msg| ImageError::Io {
             path: path.to_owned(),
             msg,
         })?;
