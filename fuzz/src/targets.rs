@@ -51,6 +51,16 @@ pub const TARGETS: &[Target] = &[
         fixup: None,
     },
     Target {
+        name: "manifest",
+        ext: "toml",
+        text: true,
+        slow: false,
+        about: "the reference manifest (reference/references.toml)",
+        seeds: manifest_seeds,
+        run: run_manifest,
+        fixup: None,
+    },
+    Target {
         name: "obj",
         ext: "obj",
         text: true,
@@ -371,6 +381,19 @@ fn run_scene(file: &Path) -> Result<(), String> {
         Some(v) => panic!("the render holds a non-finite value {v}"),
         None => Ok(()),
     }
+}
+
+fn manifest_seeds(root: &Path) -> Vec<Vec<u8>> {
+    std::fs::read(root.join("reference/references.toml"))
+        .map(|b| vec![b])
+        .unwrap_or_default()
+}
+
+fn run_manifest(file: &Path) -> Result<(), String> {
+    let text = weft_render::io::read_text(file)?;
+    weft_render::regress::manifest::parse(file, &text)
+        .map(drop)
+        .map_err(|e| e.to_string())
 }
 
 fn run_mtl(file: &Path) -> Result<(), String> {
