@@ -160,7 +160,16 @@ fn temporary_beside(path: &Path) -> Result<tempfile::NamedTempFile, String> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let tmp = tempfile::Builder::new()
+    // The file a user gets has the permissions of the one it replaces, or the ordinary ones
+    // (0666 less the umask) — not a temporary file's private 0600.
+    let mut builder = tempfile::Builder::new();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(path).map_or(0o666, |m| m.permissions().mode() & 0o7777);
+        builder.permissions(std::fs::Permissions::from_mode(mode));
+    }
+    let tmp = builder
         .prefix(&format!(".{name}."))
         .suffix(".tmp")
         .tempfile_in(folder_of(path))
@@ -258,6 +267,16 @@ pub fn remove_temporaries() {
 mod tests {
     use super::*;
 
+    /// Whether a temporary inside `dir` is still registered (other tests run concurrently and
+    /// register their own).
+    fn registered_in(dir: &Path) -> bool {
+        TEMPORARIES
+            .lock()
+            .unwrap()
+            .iter()
+            .any(|p| p.starts_with(dir))
+    }
+
     #[test]
     fn failure_keeps_the_old_file_and_leaves_no_temporary() {
         let dir = tempfile::tempdir().unwrap();
@@ -273,7 +292,10 @@ mod tests {
         write_bytes_atomic(&p, b"new").unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"new");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
-        assert!(TEMPORARIES.lock().unwrap().is_empty());
+        assert!(
+            !registered_in(dir.path()),
+            "a temporary is still registered"
+        );
     }
 
     #[test]
@@ -312,7 +334,26 @@ mod tests {
         assert_eq!(std::fs::read(&a).unwrap(), b"new a");
         assert_eq!(std::fs::read(&b).unwrap(), b"new b");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
-        assert!(TEMPORARIES.lock().unwrap().is_empty());
+        assert!(
+            !registered_in(dir.path()),
+            "a temporary is still registered"
+        );
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn outputs_get_ordinary_permissions_or_keep_the_old_ones() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("new.png");
+        write_bytes_atomic(&p, b"x").unwrap();
+        let mode = std::fs::metadata(&p).unwrap().permissions().mode() & 0o777;
+        assert_ne!(mode, 0o600, "a private temporary file's mode leaked");
+        assert_eq!(mode & 0o600, 0o600);
+        std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o640)).unwrap();
+        write_bytes_atomic(&p, b"y").unwrap();
+        let mode = std::fs::metadata(&p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o640);
     }
 
     #[test]

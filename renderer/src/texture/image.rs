@@ -19,7 +19,11 @@ pub enum ColorSpace {
 #[derive(Debug, thiserror::Error)]
 pub enum ImageError {
     /// The file does not exist, cannot be read, or is not a regular file.
-    #[error("{}: cannot read image: {}", crate::error::escape_path(path), weft_synth::error::escape(msg))]
+    #[error(
+        "{}: cannot read image: {}",
+        crate::error::escape_path(path),
+        weft_synth::error::escape(msg)
+    )]
     Io {
         /// The file.
         path: PathBuf,
