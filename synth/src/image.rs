@@ -205,7 +205,7 @@ impl Image {
             msg,
         };
         let bytes = crate::io::read_input(path).map_err(|e| bad(format!("cannot read: {e}")))?;
-        let img = decode_within_limit(&bytes).map_err(bad)?;
+        let img = decode_within_limit(&bytes, None).map_err(bad)?;
         let (w, h) = (img.width() as usize, img.height() as usize);
         if w == 0 || h == 0 {
             return Err(bad("the image is empty".into()));
@@ -305,14 +305,22 @@ impl Image {
     }
 }
 
-/// Decodes an encoded image (format guessed from its bytes) after checking, from its header,
-/// that the decoded image (as f32 RGBA, plus the decoder's own buffer) fits the memory limit;
-/// the decoder itself is held to the same limit. Errors are one line.
-pub fn decode_within_limit(bytes: &[u8]) -> std::result::Result<image::DynamicImage, String> {
+/// Decodes an encoded image (format guessed from its bytes, else `hint`: TGA has no magic
+/// number) after checking, from its header, that the decoded image (as f32 RGBA, plus the
+/// decoder's own buffer) fits the memory limit; the decoder itself is held to the same limit.
+/// The one image decoder of weft (textures use it too). Errors are one line.
+pub fn decode_within_limit(
+    bytes: &[u8],
+    hint: Option<image::ImageFormat>,
+) -> std::result::Result<image::DynamicImage, String> {
     let reader = || {
-        image::ImageReader::new(std::io::Cursor::new(bytes))
+        let mut r = image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
-            .map_err(|e| format!("cannot read: {e}"))
+            .map_err(|e| format!("cannot read: {e}"))?;
+        if let (None, Some(f)) = (r.format(), hint) {
+            r.set_format(f);
+        }
+        Ok::<_, String>(r)
     };
     let (w, h) = reader()?
         .into_dimensions()

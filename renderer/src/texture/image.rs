@@ -90,31 +90,14 @@ impl Image {
             path: path.to_owned(),
             msg,
         };
-        let reader = || -> Result<_, ImageError> {
-            let mut r = image::ImageReader::new(std::io::Cursor::new(bytes))
-                .with_guessed_format()
-                .map_err(|e| err(e.to_string()))?;
-            if r.format().is_none() {
-                if let Ok(f) = image::ImageFormat::from_path(path) {
-                    r.set_format(f);
-                }
-            }
-            Ok(r)
-        };
-        let (w, h) = reader()?
-            .into_dimensions()
-            .map_err(|e| err(e.to_string()))?;
-        // The RGBA f32 texels, the decoder's buffer and a pyramid's third more.
-        weft_synth::memory::check(
-            &format!("the {w}×{h} texture"),
-            weft_synth::memory::bytes_of(u64::from(w) * u64::from(h), 16 * 2 + 6),
-        )
-        .map_err(err)?;
-        let mut reader = reader()?;
-        let mut limits = image::Limits::default();
-        limits.max_alloc = Some(weft_synth::memory::limit());
-        reader.limits(limits);
-        let dynimg = reader.decode().map_err(|e| err(e.to_string()))?;
+        // weft-synth's decoder: the memory check from the header, the limit on the decoder.
+        let hint = image::ImageFormat::from_path(path).ok();
+        let dynimg = weft_synth::image::decode_within_limit(bytes, hint).map_err(|m| {
+            err(m
+                .strip_prefix("cannot decode image: ")
+                .unwrap_or(&m)
+                .to_owned())
+        })?;
         let float_format = matches!(
             dynimg.color(),
             image::ColorType::Rgb32F | image::ColorType::Rgba32F
