@@ -404,7 +404,8 @@ fn compare_passes_the_null_and_detects_a_two_percent_bias() {
         out.contains("\"passed\": false") && out.contains("\"flip_mean\""),
         "{out}"
     );
-    // A Gaussian pixel filter shares samples between pixels: no variance layer then.
+    // Samples are drawn from the pixel filter, never shared between pixels: a Gaussian render
+    // has a variance layer too.
     let g = dir.path().join("g.toml");
     std::fs::write(
         &g,
@@ -419,5 +420,11 @@ fn compare_passes_the_null_and_detects_a_two_percent_bias() {
         "--aov",
         "variance",
     ]);
-    assert_eq!(code, 2, "{err}");
+    assert_eq!(code, 0, "{err}");
+    let var = weft_render::io::exr::read_exr_channels(
+        &dir.path().join("g.exr"),
+        ["variance.R", "variance.G", "variance.B"],
+    )
+    .unwrap();
+    assert!(var.is_some_and(|(_, _, v)| v.iter().any(|&x| x > 0.0)));
 }

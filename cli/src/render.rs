@@ -9,6 +9,7 @@ use weft_render::film::Aovs;
 use weft_render::render::{render, RenderOptions};
 use weft_render::scene::toml::{MAX_SIDE, MAX_SPP};
 use weft_render::scene::{Overrides, PixelFilter, Scene};
+use weft_render::sampler::SamplerKind;
 use weft_render::texture::FilterKind;
 
 /// The BVH layouts `--bvh` offers.
@@ -62,7 +63,8 @@ pub struct RenderArgs {
     pub threads: Option<u32>,
     /// Extra EXR layers, comma-separated: albedo (albedo.R/G/B), normal (normal.X/Y/Z),
     /// depth (depth.Z, distance along the camera ray), variance (variance.R/G/B: variance of
-    /// each pixel's mean from the sample moments; box pixel filter only). EXR output only.
+    /// each pixel's mean, s²/n of its samples; unbiased with --sampler independent, an
+    /// over-estimate with stratified and sobol). EXR output only.
     #[arg(long, value_parser = Aovs::parse)]
     pub aov: Option<Aovs>,
     /// Texture filter for every texture, overriding each texture's `filter`: point, bilinear,
@@ -73,6 +75,12 @@ pub struct RenderArgs {
     /// (Mitsuba's, standard deviation 0.5 pixel).
     #[arg(long, value_parser = parse_pixel_filter)]
     pub pixel_filter: Option<PixelFilter>,
+    /// Sampler, overriding [film] sampler: sobol (the default: padded Owen-scrambled Sobol,
+    /// lowest error at equal spp), stratified (jittered strata in every dimension), independent
+    /// (uniform random; the only one whose variance layer is unbiased) or center (every sample
+    /// at the pixel centre with one-pixel footprints: filter evaluation at 1 spp).
+    #[arg(long, value_parser = |s: &str| s.parse::<SamplerKind>())]
+    pub sampler: Option<SamplerKind>,
     /// BVH layout to trace with: bvh2 (binary, the default: faster on this project's
     /// benchmarks) or cwbvh (compressed 8-wide).
     #[arg(long, value_enum, default_value = "bvh2")]
@@ -120,14 +128,9 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
         seed: a.seed,
         filter: a.filter,
         pixel_filter: a.pixel_filter,
+        sampler: a.sampler,
     };
     let scene = Scene::load_with(&a.scene, &overrides)?;
-    if a.aov.is_some_and(|x| x.variance) && scene.film.pixel_filter != PixelFilter::Box {
-        return Err(Error::Usage(format!(
-            "{}: --aov variance needs pixel_filter = \"box\" (a Gaussian shares samples between pixels)",
-            a.scene.display()
-        )));
-    }
     if !a.quiet {
         for n in &scene.notes {
             eprintln!("note: {n}");

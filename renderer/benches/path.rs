@@ -14,6 +14,8 @@ fn path(c: &mut Criterion) {
         std::path::Path::new(file),
         &Overrides {
             spp: Some(4),
+            // Mitsuba's independent sampler, so that the two renderers do the same work.
+            sampler: Some(weft_render::sampler::SamplerKind::Independent),
             ..Default::default()
         },
     )

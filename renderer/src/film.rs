@@ -1,21 +1,30 @@
-//! The film: pixel reconstruction filters and the weighted accumulation of samples and AOVs.
+//! The film: pixel reconstruction filters, sampled rather than splatted, and the per-pixel
+//! accumulation of samples and AOVs.
 //!
-//! Samples are splatted Mitsuba-style: a sample at film position p adds w(p − centre) × value
-//! to every pixel whose centre lies within the filter radius, and a pixel's value is the
-//! weighted sum divided by the sum of weights. Splatting is done per band of rows into a
-//! private buffer, and bands are merged in order, so results never depend on thread count.
+//! Each camera sample's position is drawn from the pixel filter itself (pbrt-v4's
+//! `FilterSampler`): the offset from the pixel centre has the filter's density, so the sample
+//! belongs to exactly one pixel with weight f/pdf — a constant for weft's filters, which are
+//! non-negative — and a pixel is the plain mean of its own samples. Pixels share no samples
+//! whatever the filter, so per-pixel variances (Welford's algorithm) are valid with the
+//! Gaussian too. Mitsuba splats instead; its expectation is the same, which is why the
+//! cross-check scenes still use `box`, where both methods are the same estimator.
 
 use glam::Vec2;
+use std::sync::OnceLock;
 
 /// How samples are weighted into pixels.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum PixelFilter {
-    /// One pixel wide: each sample counts only in the pixel it falls in.
+    /// One pixel wide: samples uniform over the pixel.
     #[default]
     Box,
     /// Mitsuba's Gaussian: standard deviation 0.5 pixel, radius 2 pixels.
     Gaussian,
 }
+
+/// Segments of the tabulated 1D Gaussian the sampler inverts (piecewise linear: the sampled
+/// density matches the filter to about 10⁻⁵ relative, so the weight f/pdf is taken as 1).
+const GAUSSIAN_SEGMENTS: usize = 2048;
 
 impl PixelFilter {
     /// Support radius in pixels.
@@ -26,7 +35,7 @@ impl PixelFilter {
         }
     }
 
-    /// 1D weight at offset `x` from a pixel centre.
+    /// 1D weight at offset `x` from a pixel centre (the 2D filter is the product per axis).
     #[inline]
     pub fn eval_1d(self, x: f32) -> f32 {
         match self {
@@ -45,6 +54,93 @@ impl PixelFilter {
             }
         }
     }
+
+    /// The offset from the pixel centre of a sample drawn from the filter, for `u` in
+    /// [0, 1)²: `u − ½` for the box; for the Gaussian each axis inverts the filter's CDF, so
+    /// stratification of `u` carries over.
+    #[inline]
+    pub fn sample(self, u: Vec2) -> Vec2 {
+        match self {
+            PixelFilter::Box => u - Vec2::splat(0.5),
+            PixelFilter::Gaussian => {
+                let t = gaussian_table();
+                Vec2::new(t.sample(u.x), t.sample(u.y))
+            }
+        }
+    }
+
+    /// The filter's normalised 2D density at offset `d` (what [`PixelFilter::sample`] draws).
+    pub fn pdf(self, d: Vec2) -> f64 {
+        match self {
+            PixelFilter::Box => {
+                if d.x.abs() <= 0.5 && d.y.abs() <= 0.5 {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            PixelFilter::Gaussian => {
+                let t = gaussian_table();
+                (self.eval_1d(d.x) as f64 / t.total) * (self.eval_1d(d.y) as f64 / t.total)
+            }
+        }
+    }
+}
+
+/// A piecewise-linear tabulation of a 1D filter on [−r, r], for inversion.
+struct Table1d {
+    r: f64,
+    values: Vec<f64>,
+    cdf: Vec<f64>,
+    total: f64,
+}
+
+fn gaussian_table() -> &'static Table1d {
+    static T: OnceLock<Table1d> = OnceLock::new();
+    T.get_or_init(|| {
+        let f = PixelFilter::Gaussian;
+        let r = f.radius() as f64;
+        let n = GAUSSIAN_SEGMENTS;
+        let h = 2.0 * r / n as f64;
+        let values: Vec<f64> = (0..=n)
+            .map(|i| f.eval_1d((-r + h * i as f64) as f32) as f64)
+            .collect();
+        let mut cdf = vec![0.0; n + 1];
+        for i in 0..n {
+            cdf[i + 1] = cdf[i] + 0.5 * (values[i] + values[i + 1]) * h;
+        }
+        let total = cdf[n];
+        Table1d {
+            r,
+            values,
+            cdf,
+            total,
+        }
+    })
+}
+
+impl Table1d {
+    /// The x with CDF(x) = u under the piecewise-linear density (exact inversion per segment).
+    fn sample(&self, u: f32) -> f32 {
+        let n = self.values.len() - 1;
+        let h = 2.0 * self.r / n as f64;
+        let target = u as f64 * self.total;
+        let i = self.cdf.partition_point(|&c| c <= target).clamp(1, n) - 1;
+        let (f0, f1) = (self.values[i], self.values[i + 1]);
+        // Area from the segment's start: f0·s·h + (f1 − f0)·s²·h/2 = rest, for s in [0, 1].
+        let rest = (target - self.cdf[i]) / h;
+        let (a, b) = ((f1 - f0) * 0.5, f0);
+        let s = if a.abs() < 1e-12 {
+            if b > 0.0 {
+                rest / b
+            } else {
+                0.5
+            }
+        } else {
+            2.0 * rest / (b + (b * b + 4.0 * a * rest).max(0.0).sqrt())
+        };
+        (-self.r + h * (i as f64 + s.clamp(0.0, 1.0))) as f32
+    }
 }
 
 /// Which extra layers (AOVs) the film records besides RGB.
@@ -56,12 +152,12 @@ pub struct Aovs {
     pub normal: bool,
     /// First-hit distance (1 channel).
     pub depth: bool,
-    /// Per-pixel variance of the RGB mean, from the sample moments (3 channels; box pixel
-    /// filter only, where every sample counts once in one pixel).
+    /// Per-pixel variance of the RGB mean, s²/n from the pixel's samples (3 channels): unbiased
+    /// with the `independent` sampler, an over-estimate with `stratified` and `sobol`.
     pub variance: bool,
-    /// Per-pixel variance of the CIE XYZ mean (3 channels, after `variance`; box filter
-    /// only): Mitsuba 3's `moment` integrator records moments in XYZ, and an RGB variance
-    /// cannot be converted without the channels' covariances.
+    /// Per-pixel variance of the CIE XYZ mean (3 channels, after `variance`): Mitsuba 3's
+    /// `moment` integrator records moments in XYZ, and an RGB variance cannot be converted
+    /// without the channels' covariances.
     pub variance_xyz: bool,
 }
 
@@ -88,108 +184,90 @@ impl Aovs {
 
     /// Channels per pixel: RGB plus the AOVs.
     pub fn channels(self) -> usize {
-        3 + 3 * self.albedo as usize
-            + 3 * self.normal as usize
-            + self.depth as usize
-            + 3 * self.variance as usize
-            + 3 * self.variance_xyz as usize
+        self.mean_channels() + 3 * self.variance as usize + 3 * self.variance_xyz as usize
+    }
+
+    /// Channels that are per-pixel means (RGB, albedo, normal, depth), before the variances.
+    pub fn mean_channels(self) -> usize {
+        3 + 3 * self.albedo as usize + 3 * self.normal as usize + self.depth as usize
     }
 }
 
-/// Weighted sums for a block of rows `[y0, y0 + rows)`, `channels` values plus a weight each.
-#[derive(Clone, Debug)]
-pub struct FilmBlock {
-    /// First row (may be negative for the filter's margin).
-    pub y0: i64,
-    /// Rows held.
-    pub rows: usize,
-    /// Image width.
-    pub width: usize,
-    /// Values per pixel excluding the weight.
-    pub channels: usize,
-    /// (channels + 1) sums per pixel, in f64: an f32 sum of a million samples loses four
-    /// digits, and the variance layer's E[x²] − E[x]² cancels the rest.
-    pub data: Vec<f64>,
+/// Most channels a pixel can have (RGB and every AOV).
+pub const MAX_CHANNELS: usize = 16;
+
+/// One pixel's running statistics (Welford 1962): the mean of every mean channel and the
+/// summed squared deviations of RGB and XYZ radiance, in f64 so that a million samples keep
+/// their digits.
+#[derive(Clone, Copy, Debug)]
+pub struct PixelStats {
+    n: u64,
+    mean: [f64; MAX_CHANNELS],
+    mean_xyz: [f64; 3],
+    m2: [f64; 6],
 }
 
-impl FilmBlock {
-    /// A zeroed block.
-    pub fn new(y0: i64, rows: usize, width: usize, channels: usize) -> Self {
-        FilmBlock {
-            y0,
-            rows,
-            width,
-            channels,
-            data: vec![0.0; rows * width * (channels + 1)],
+impl Default for PixelStats {
+    fn default() -> Self {
+        PixelStats {
+            n: 0,
+            mean: [0.0; MAX_CHANNELS],
+            mean_xyz: [0.0; 3],
+            m2: [0.0; 6],
         }
     }
+}
 
-    /// Splats `values` taken at film position `p` with `filter`.
-    pub fn splat(&mut self, filter: PixelFilter, p: Vec2, values: &[f32]) {
-        let stride = self.channels + 1;
-        if filter == PixelFilter::Box {
-            let (x, y) = (p.x.floor() as i64, p.y.floor() as i64 - self.y0);
-            if x < 0 || y < 0 || x as usize >= self.width || y as usize >= self.rows {
-                return;
+impl PixelStats {
+    /// Adds one sample: `values` holds the mean channels, RGB first.
+    #[inline]
+    pub fn add(&mut self, values: &[f32], aovs: Aovs) {
+        self.n += 1;
+        let inv = 1.0 / self.n as f64;
+        for (c, (m, &v)) in self.mean.iter_mut().zip(values).enumerate() {
+            let d = v as f64 - *m;
+            *m += d * inv;
+            if c < 3 {
+                self.m2[c] += d * (v as f64 - *m);
             }
-            let i = (y as usize * self.width + x as usize) * stride;
-            for (d, v) in self.data[i..i + self.channels].iter_mut().zip(values) {
-                *d += *v as f64;
-            }
-            self.data[i + self.channels] += 1.0;
-            return;
         }
-        let r = filter.radius();
-        let x_lo = (p.x - 0.5 - r).ceil() as i64;
-        let x_hi = (p.x - 0.5 + r).floor() as i64;
-        let y_lo = (p.y - 0.5 - r).ceil() as i64;
-        let y_hi = (p.y - 0.5 + r).floor() as i64;
-        for y in y_lo.max(self.y0)..=y_hi.min(self.y0 + self.rows as i64 - 1) {
-            let wy = filter.eval_1d(y as f32 + 0.5 - p.y);
-            if wy == 0.0 {
-                continue;
-            }
-            for x in x_lo.max(0)..=x_hi.min(self.width as i64 - 1) {
-                let w = wy * filter.eval_1d(x as f32 + 0.5 - p.x);
-                if w == 0.0 {
-                    continue;
-                }
-                let i = (((y - self.y0) as usize) * self.width + x as usize) * stride;
-                for (d, v) in self.data[i..i + self.channels].iter_mut().zip(values) {
-                    *d += (w * v) as f64;
-                }
-                self.data[i + self.channels] += w as f64;
+        if aovs.variance_xyz {
+            let rgb = [values[0] as f64, values[1] as f64, values[2] as f64];
+            let xyz =
+                crate::color::SRGB_TO_XYZ.map(|row| row[0] * rgb[0] + row[1] * rgb[1] + row[2] * rgb[2]);
+            for c in 0..3 {
+                let d = xyz[c] - self.mean_xyz[c];
+                self.mean_xyz[c] += d * inv;
+                self.m2[3 + c] += d * (xyz[c] - self.mean_xyz[c]);
             }
         }
     }
 
-    /// Adds `other` (any rows overlapping this block) into `self`.
-    pub fn merge(&mut self, other: &FilmBlock) {
-        let stride = self.channels + 1;
-        for oy in 0..other.rows {
-            let y = other.y0 + oy as i64 - self.y0;
-            if y < 0 || y as usize >= self.rows {
-                continue;
+    /// The pixel's channels in output order: the means, then the variances of the mean
+    /// (s²/n; zero with fewer than two samples).
+    pub fn resolve(&self, aovs: Aovs, out: &mut [f64]) {
+        let k = aovs.mean_channels();
+        out[..k].copy_from_slice(&self.mean[..k]);
+        let n = self.n as f64;
+        let var = |m2: f64| {
+            if self.n > 1 {
+                (m2 / (n - 1.0) / n).max(0.0)
+            } else {
+                0.0
             }
-            let dst = &mut self.data
-                [y as usize * self.width * stride..(y as usize + 1) * self.width * stride];
-            let src = &other.data[oy * other.width * stride..(oy + 1) * other.width * stride];
-            for (d, s) in dst.iter_mut().zip(src) {
-                *d += s;
+        };
+        let mut i = k;
+        if aovs.variance {
+            for c in 0..3 {
+                out[i + c] = var(self.m2[c]);
+            }
+            i += 3;
+        }
+        if aovs.variance_xyz {
+            for c in 0..3 {
+                out[i + c] = var(self.m2[3 + c]);
             }
         }
-    }
-
-    /// Normalised channel values per pixel (zero where no weight landed).
-    pub fn resolve(&self) -> Vec<f64> {
-        let stride = self.channels + 1;
-        let mut out = Vec::with_capacity(self.rows * self.width * self.channels);
-        for px in self.data.chunks_exact(stride) {
-            let w = px[self.channels];
-            let inv = if w > 0.0 { 1.0 / w } else { 0.0 };
-            out.extend(px[..self.channels].iter().map(|v| v * inv));
-        }
-        out
     }
 }
 
@@ -206,12 +284,46 @@ mod tests {
     }
 
     #[test]
-    fn box_splat_averages_within_pixel() {
-        let mut b = FilmBlock::new(0, 2, 2, 3);
-        b.splat(PixelFilter::Box, Vec2::new(1.2, 0.7), &[1.0, 2.0, 3.0]);
-        b.splat(PixelFilter::Box, Vec2::new(1.9, 0.1), &[3.0, 2.0, 1.0]);
-        let r = b.resolve();
-        assert_eq!(&r[3..6], &[2.0, 2.0, 2.0]);
-        assert_eq!(&r[0..3], &[0.0, 0.0, 0.0]);
+    fn box_samples_the_pixel_uniformly() {
+        assert_eq!(PixelFilter::Box.sample(Vec2::new(0.25, 0.75)), Vec2::new(-0.25, 0.25));
+    }
+
+    #[test]
+    fn gaussian_sampling_has_the_filters_density() {
+        let f = PixelFilter::Gaussian;
+        let o = crate::chi2::test_plane(
+            [-2.0, 2.0, -2.0, 2.0],
+            24,
+            400_000,
+            7,
+            |u| f.sample(u),
+            |d| f.pdf(d),
+        );
+        assert!((o.pdf_integral - 1.0).abs() < 1e-3, "{}", o.pdf_integral);
+        assert!(o.p_value > crate::chi2::sidak(1), "p = {}", o.p_value);
+        // The inversion is monotone and symmetric.
+        assert!(f.sample(Vec2::splat(0.5)).length() < 1e-3);
+        assert!((f.sample(Vec2::splat(0.1)).x + f.sample(Vec2::splat(0.9)).x).abs() < 1e-3);
+    }
+
+    #[test]
+    fn welford_gives_the_mean_and_the_variance_of_the_mean() {
+        let a = Aovs {
+            variance: true,
+            variance_xyz: true,
+            ..Default::default()
+        };
+        let mut p = PixelStats::default();
+        let xs = [1.0f32, 2.0, 4.0, 7.0];
+        for x in xs {
+            p.add(&[x, 2.0 * x, 0.5], a);
+        }
+        let mut out = [0.0; 9];
+        p.resolve(a, &mut out);
+        // mean 3.5; s² = (6.25 + 2.25 + 0.25 + 12.25) / 3 = 7; s²/n = 1.75.
+        assert!((out[0] - 3.5).abs() < 1e-12 && (out[1] - 7.0).abs() < 1e-12);
+        assert!((out[3] - 1.75).abs() < 1e-12, "{}", out[3]);
+        assert!((out[4] - 7.0).abs() < 1e-12 && out[5].abs() < 1e-12);
+        assert!(out[6] > 0.0);
     }
 }

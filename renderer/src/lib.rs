@@ -21,6 +21,7 @@ pub mod metrics;
 pub mod progress;
 pub mod regress;
 pub mod render;
+pub mod sampler;
 pub mod sampling;
 pub mod scene;
 pub mod shape;

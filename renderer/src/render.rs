@@ -1,12 +1,12 @@
-//! The render loop: bands of rows in parallel, one independent random stream per pixel
-//! sample, splatting into band-private film blocks merged in order — so the output is
-//! bit-identical whatever the thread count.
+//! The render loop: bands of rows in parallel, one sample stream per pixel sample from the
+//! film's sampler, each sample drawn from the pixel filter and averaged into its own pixel —
+//! so the output is bit-identical whatever the thread count.
 
 use crate::accel::Accel;
-use crate::film::{Aovs, FilmBlock};
+use crate::film::{Aovs, PixelStats};
 use crate::integrator::{self, Counters, RenderContext};
 use crate::progress::{self, Progress};
-use crate::sampling::Rng;
+use crate::sampler::{PixelSampler, SamplerKind};
 use crate::scene::Scene;
 use glam::Vec2;
 use rayon::prelude::*;
@@ -96,6 +96,17 @@ pub fn check_memory(scene: &Scene, aovs: Aovs) -> crate::error::Result<()> {
     weft_synth::memory::check(&what, memory_needed(scene, aovs)).map_err(crate::error::Error::Usage)
 }
 
+/// How much camera ray differentials are scaled: pbrt-v4's max(1/8, 1/√spp) — footprints
+/// shrink as more samples share a pixel — except with the `center` sampler, whose samples all
+/// sit at the pixel centre and so each stand for the whole pixel (scale 1).
+pub fn differential_scale(sampler: SamplerKind, spp: u32) -> f32 {
+    if sampler == SamplerKind::Center {
+        1.0
+    } else {
+        (1.0 / (spp as f32).sqrt()).max(0.125)
+    }
+}
+
 /// Renders `scene` with `accel`.
 pub fn render(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderOutput {
     let mut builder = rayon::ThreadPoolBuilder::new();
@@ -113,11 +124,11 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     let spp = scene.film.spp;
     let filter = scene.film.pixel_filter;
-    let channels = opts.aovs.channels();
-    let margin = (filter.radius() - 0.5).ceil() as usize;
+    let sampler = scene.film.sampler;
+    let aovs = opts.aovs;
+    let channels = aovs.channels();
     let integ = integrator::from_scene(scene);
-    // pbrt-v4's scale: footprints shrink with more samples per pixel, down to 1/8.
-    let diff_scale = (1.0 / (spp as f32).sqrt()).max(0.125);
+    let diff_scale = differential_scale(sampler, spp);
     let ctx = RenderContext {
         scene,
         accel,
@@ -126,109 +137,72 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
     let n_bands = h.div_ceil(BAND_ROWS);
     let done = std::sync::atomic::AtomicU64::new(0);
     progress::report(&opts.progress, 0, n_bands as u64);
-    let mut film = FilmBlock::new(0, h, w, channels);
+    let mut pixels: Vec<f64> = Vec::with_capacity(w * h * channels);
     let mut totals = Counters::default();
     let mut invalid = 0u64;
     for chunk_start in (0..n_bands).step_by(BANDS_PER_CHUNK) {
         let chunk_end = (chunk_start + BANDS_PER_CHUNK).min(n_bands);
-        let blocks: Vec<(FilmBlock, Counters, u64)> = (chunk_start..chunk_end)
+        let bands: Vec<(Vec<f64>, Counters, u64)> = (chunk_start..chunk_end)
             .into_par_iter()
             .map(|band| {
                 let y_start = band * BAND_ROWS;
                 let y_end = (y_start + BAND_ROWS).min(h);
-                let mut block = FilmBlock::new(
-                    y_start as i64 - margin as i64,
-                    y_end - y_start + 2 * margin,
-                    w,
-                    channels,
-                );
+                let mut out = vec![0.0f64; (y_end - y_start) * w * channels];
                 let mut c = Counters::default();
                 let mut bad = 0u64;
-                let mut values = vec![0.0f32; channels];
+                let mut values = [0.0f32; crate::film::MAX_CHANNELS];
+                let k_mean = aovs.mean_channels();
                 for y in y_start..y_end {
                     for x in 0..w {
                         let pixel = (y * w + x) as u64;
+                        let mut stats = PixelStats::default();
                         for s in 0..spp {
-                            let mut rng = Rng::for_sample(scene.film.seed, pixel, s as u64);
-                            let p = Vec2::new(x as f32, y as f32) + rng.next_2d();
+                            let mut smp =
+                                PixelSampler::new(sampler, scene.film.seed, pixel, s, spp);
+                            let centre = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+                            let p = centre + filter.sample(smp.pixel_2d());
                             let (ray, diff) = scene.camera.generate_ray(p);
                             let diff = diff.scaled(&ray, diff_scale);
-                            let mut r = integ.sample(&ctx, ray, &diff, &mut rng, &mut c);
+                            let mut r = integ.sample(&ctx, ray, &diff, &mut smp, &mut c);
                             let mut dropped = !r.radiance.is_finite();
                             if dropped {
                                 r.radiance = glam::Vec3::ZERO;
                             }
                             values[..3].copy_from_slice(&r.radiance.to_array());
                             let mut k = 3;
-                            if opts.aovs.albedo {
+                            if aovs.albedo {
                                 values[k..k + 3].copy_from_slice(&r.albedo.to_array());
                                 k += 3;
                             }
-                            if opts.aovs.normal {
+                            if aovs.normal {
                                 values[k..k + 3].copy_from_slice(&r.normal.to_array());
                                 k += 3;
                             }
-                            if opts.aovs.depth {
+                            if aovs.depth {
                                 values[k] = r.depth;
-                                k += 1;
-                            }
-                            if opts.aovs.variance {
-                                // Second moments; turned into the variance of the mean below.
-                                let m2 = r.radiance * r.radiance;
-                                values[k..k + 3].copy_from_slice(&m2.to_array());
-                                k += 3;
-                            }
-                            if opts.aovs.variance_xyz {
-                                let xyz = crate::color::srgb_to_xyz(r.radiance);
-                                values[k..k + 3].copy_from_slice(&(xyz * xyz).to_array());
                             }
                             // A NaN in an AOV (a degenerate texture lookup) is dropped like a
                             // NaN radiance: every written image is finite.
-                            for v in values.iter_mut().filter(|v| !v.is_finite()) {
+                            for v in values[..k_mean].iter_mut().filter(|v| !v.is_finite()) {
                                 *v = 0.0;
                                 dropped = true;
                             }
                             bad += u64::from(dropped);
-                            block.splat(filter, p, &values);
+                            stats.add(&values[..k_mean], aovs);
                         }
+                        let i = ((y - y_start) * w + x) * channels;
+                        stats.resolve(aovs, &mut out[i..i + channels]);
                     }
                 }
                 let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                 progress::report(&opts.progress, d, n_bands as u64);
-                (block, c, bad)
+                (out, c, bad)
             })
             .collect();
-        for (b, c, bad) in &blocks {
-            film.merge(b);
-            totals += *c;
+        for (b, c, bad) in bands {
+            pixels.extend_from_slice(&b);
+            totals += c;
             invalid += bad;
-        }
-    }
-    let mut pixels = film.resolve();
-    // var(mean) = (E[x²] − E[x]²) / (n − 1) for n samples per pixel (box filter), in f64.
-    let n = spp as f64;
-    let to_var = |m2: f64, m1: f64| {
-        if spp > 1 {
-            (m2 - m1 * m1).max(0.0) / (n - 1.0)
-        } else {
-            0.0
-        }
-    };
-    let xyz_off = channels - 3;
-    let rgb_off = xyz_off - 3 * opts.aovs.variance_xyz as usize;
-    for px in pixels.chunks_exact_mut(channels) {
-        if opts.aovs.variance_xyz {
-            // The XYZ mean is the matrix applied to the RGB mean (linear), in f64.
-            let (r, g, b) = (px[0], px[1], px[2]);
-            let m1 = crate::color::SRGB_TO_XYZ.map(|row| row[0] * r + row[1] * g + row[2] * b);
-            for c in 0..3 {
-                px[xyz_off + c] = to_var(px[xyz_off + c], m1[c]);
-            }
-        }
-        if opts.aovs.variance {
-            for c in 0..3 {
-                px[rgb_off + c] = to_var(px[rgb_off + c], px[c]);
-            }
         }
     }
     let pixels: Vec<f32> = pixels.into_iter().map(|v| v as f32).collect();

@@ -10,7 +10,7 @@ pub use path::PathIntegrator;
 use crate::accel::{Accel, SurfaceInteraction};
 use crate::bsdf::{Dielectric, Diffuse, Mirror, SurfaceBsdf};
 use crate::geometry::{Frame, Ray, RayDifferential};
-use crate::sampling::Rng;
+use crate::sampler::Sampler;
 use crate::scene::{IntegratorKind, Material, Scene, Spectrum};
 use crate::texture::{FilterStats, UvFootprint};
 use glam::{Vec2, Vec3, Vec4};
@@ -65,7 +65,7 @@ pub trait Integrator: Sync {
         ctx: &RenderContext,
         ray: Ray,
         diff: &RayDifferential,
-        rng: &mut Rng,
+        rng: &mut dyn Sampler,
         c: &mut Counters,
     ) -> PathSample;
 }

@@ -13,7 +13,8 @@ use super::{
 use crate::bsdf::{Bsdf, Lobes};
 use crate::geometry::{offset_origin, Ray, RayDifferential};
 use crate::light::{Emitter, EmitterHit};
-use crate::sampling::{mis_power, Rng};
+use crate::sampler::Sampler;
+use crate::sampling::mis_power;
 use crate::scene::Scene;
 use glam::Vec3;
 
@@ -49,7 +50,7 @@ impl Integrator for PathIntegrator {
         ctx: &RenderContext,
         ray: Ray,
         diff: &RayDifferential,
-        rng: &mut Rng,
+        rng: &mut dyn Sampler,
         c: &mut Counters,
     ) -> PathSample {
         let scene = ctx.scene;

@@ -89,7 +89,8 @@ pub struct Rendered {
     pub seconds: f64,
 }
 
-/// Renders `e` from `scenes` at (`spp`, `seed`) with the variance layer and the box filter.
+/// Renders `e` from `scenes` at (`spp`, `seed`) with the variance layer, the box filter and
+/// the independent sampler.
 pub fn render_entry(
     scenes: &Path,
     e: &Entry,
@@ -103,6 +104,8 @@ pub fn render_entry(
         seed: Some(seed),
         filter: e.filter,
         pixel_filter: Some(PixelFilter::Box),
+        // The Welch test needs unbiased per-pixel variances: independent samples only.
+        sampler: Some(crate::sampler::SamplerKind::Independent),
         ..Default::default()
     };
     let scene = Scene::load_with(&scenes.join(&e.path), &o)?;

@@ -52,6 +52,8 @@ pub struct Film {
     pub pixel_filter: PixelFilter,
     /// Seed of every pixel's sample streams.
     pub seed: u64,
+    /// Where samples go in the pixel and along the path (`[film] sampler`).
+    pub sampler: crate::sampler::SamplerKind,
 }
 
 impl Default for Film {
@@ -62,6 +64,7 @@ impl Default for Film {
             spp: 16,
             pixel_filter: PixelFilter::Box,
             seed: 0,
+            sampler: crate::sampler::SamplerKind::default(),
         }
     }
 }
@@ -89,6 +92,9 @@ pub struct Overrides {
     /// Pixel filter forced on the film (references use `box`: per-pixel variance needs
     /// pixels that share no samples).
     pub pixel_filter: Option<PixelFilter>,
+    /// Sampler forced on the film (references use `independent`: only independent samples give
+    /// unbiased per-pixel variances).
+    pub sampler: Option<crate::sampler::SamplerKind>,
 }
 
 /// Everything a render needs except the acceleration structure.
@@ -162,6 +168,9 @@ impl Scene {
         }
         if let Some(f) = o.pixel_filter {
             desc.film.pixel_filter = f;
+        }
+        if let Some(k) = o.sampler {
+            desc.film.sampler = k;
         }
         let mut scene = desc.build()?;
         scene.filter_override = o.filter;

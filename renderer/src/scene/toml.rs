@@ -131,6 +131,9 @@ fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
         if let Some(seed) = film.seed {
             d.film.seed = seed;
         }
+        if let Some(k) = &film.sampler {
+            d.film.sampler = k.get_ref().parse().map_err(|m: String| ctx.at(k, m))?;
+        }
     }
     if let Some(c) = &f.camera {
         if let Some(k) = &c.kind {

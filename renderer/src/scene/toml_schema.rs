@@ -29,6 +29,7 @@ pub(super) struct FilmT {
     pub(super) spp: Option<Spanned<i64>>,
     pub(super) pixel_filter: Option<Spanned<String>>,
     pub(super) seed: Option<u64>,
+    pub(super) sampler: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
