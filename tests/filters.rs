@@ -20,10 +20,10 @@ const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 // Measured, grazing:   0.03646 0.03042 0.02530 0.02203 0.02119 0.02122 0.03445
 // Measured, zoneplate: 0.07120 0.04435 0.04051 0.04132 0.04029 0.04115 0.06994
 // Measured, mirror:    0.06424 0.06259 0.04131 0.04368 0.04494 0.04315 0.06169
-const GRAZING: [f64; FilterKind::COUNT] = [0.0402, 0.0335, 0.0279, 0.0243, 0.0234, 0.0234, 0.0379];
+const GRAZING: [f64; FilterKind::COUNT] = [0.0402, 0.0335, 0.0279, 0.0243, 0.0234, 0.0234, 0.0379, 0.0234];
 const ZONEPLATE: [f64; FilterKind::COUNT] =
-    [0.0784, 0.0488, 0.0446, 0.0455, 0.0444, 0.0453, 0.0770];
-const MIRROR: [f64; FilterKind::COUNT] = [0.0707, 0.0689, 0.0455, 0.0481, 0.0495, 0.0475, 0.0679];
+    [0.0784, 0.0488, 0.0446, 0.0455, 0.0444, 0.0453, 0.0770, 0.0453];
+const MIRROR: [f64; FilterKind::COUNT] = [0.0707, 0.0689, 0.0455, 0.0481, 0.0495, 0.0475, 0.0679, 0.0475];
 /// Stochastic filtering's RMSE at 16 spp may be at most this multiple of EWA's (measured 1.62:
 /// one texel per lookup leaves the checker's full contrast as per-sample variance).
 const STOCHASTIC_MARGIN: f64 = 1.75;

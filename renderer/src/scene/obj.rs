@@ -60,6 +60,8 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
                         wrap: Wrap::default(),
                         filter: FilterKind::default(),
                         max_anisotropy: 16.0,
+                        lod_bias: 0.0,
+                        ewa_alpha: crate::texture::ewa::DEFAULT_ALPHA,
                         mip: None,
                         rip: None,
                     });

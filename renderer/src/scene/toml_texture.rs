@@ -23,6 +23,12 @@ const LEVELS_SIZE: u32 = 1024;
 const VOLUME_SIDE: u32 = 64;
 /// Default cap on footprint eccentricity for anisotropic filters.
 const MAX_ANISOTROPY: f32 = 16.0;
+/// Default `lod_bias`: mip-based filters read the level their footprint calls for.
+const LOD_BIAS: f32 = 0.0;
+/// Largest |`lod_bias`| accepted (a pyramid of a 16384² image has 15 levels).
+const MAX_LOD_BIAS: f32 = 16.0;
+/// Default `ewa_alpha` (Heckbert's and pbrt-v4's α = 2).
+const EWA_ALPHA: f32 = crate::texture::ewa::DEFAULT_ALPHA;
 
 /// `wrap`: one mode for both axes, or `[u, v]`.
 #[derive(serde::Deserialize)]
@@ -32,19 +38,66 @@ enum WrapT {
     PerAxis([WrapMode; 2]),
 }
 
-/// How an image texture is looked up: `wrap`, `filter`, `max_anisotropy`.
-fn sampling(t: &mut Table) -> Result<(Wrap, FilterKind, f32)> {
+/// How an image texture is looked up: `wrap`, `filter`, `max_anisotropy`, `lod_bias`,
+/// `ewa_alpha`.
+struct Sampling {
+    wrap: Wrap,
+    filter: FilterKind,
+    max_anisotropy: f32,
+    lod_bias: f32,
+    ewa_alpha: f32,
+}
+
+impl Sampling {
+    /// `image` as a texture looked up this way.
+    fn texture(&self, image: Image) -> ImageTexture {
+        let mut tex = ImageTexture::new(image, self.wrap, self.filter, self.max_anisotropy);
+        self.tune(&mut tex);
+        tex
+    }
+
+    fn tune(&self, tex: &mut ImageTexture) {
+        tex.lod_bias = self.lod_bias;
+        tex.ewa_alpha = self.ewa_alpha;
+    }
+}
+
+/// Reads the lookup keys of an image texture.
+fn sampling(t: &mut Table) -> Result<Sampling> {
     let wrap = match t.get::<WrapT>("wrap")? {
         None => Wrap::default(),
         Some(WrapT::Both(m)) => Wrap::both(m),
         Some(WrapT::PerAxis([u, v])) => Wrap { u, v },
     };
     let filter = t.or("filter", FilterKind::default())?;
+    let (max_anisotropy, lod_bias, ewa_alpha) = lookup_tuning(t)?;
+    Ok(Sampling {
+        wrap,
+        filter,
+        max_anisotropy,
+        lod_bias,
+        ewa_alpha,
+    })
+}
+
+/// `max_anisotropy` (≥ 1), `lod_bias` (|bias| ≤ 16 levels) and `ewa_alpha` (in (0, 64]).
+fn lookup_tuning(t: &mut Table) -> Result<(f32, f32, f32)> {
     let max_anisotropy = t.or("max_anisotropy", MAX_ANISOTROPY)?;
     if !(max_anisotropy >= 1.0 && max_anisotropy.is_finite()) {
         return Err(t.err_at("max_anisotropy", "max_anisotropy must be ≥ 1"));
     }
-    Ok((wrap, filter, max_anisotropy))
+    let lod_bias: f32 = t.or("lod_bias", LOD_BIAS)?;
+    if lod_bias.abs() > MAX_LOD_BIAS {
+        return Err(t.err_at(
+            "lod_bias",
+            format!("lod_bias must be within ±{MAX_LOD_BIAS} levels"),
+        ));
+    }
+    let ewa_alpha: f32 = t.or("ewa_alpha", EWA_ALPHA)?;
+    if !(ewa_alpha > 0.0 && ewa_alpha <= 64.0) {
+        return Err(t.err_at("ewa_alpha", "ewa_alpha must be in (0, 64]"));
+    }
+    Ok((max_anisotropy, lod_bias, ewa_alpha))
 }
 
 /// `resolution = [width, height]` of a synthesized or procedural image.
@@ -128,8 +181,7 @@ fn image(t: &mut Table) -> Result<Made> {
     let path: String = t.require("path")?;
     let space: Option<ColorSpace> = t.get("color_space")?;
     let image = Image::load(&t.resolve(&path), space)?;
-    let (wrap, filter, aniso) = sampling(t)?;
-    Ok(Made::Image(ImageTexture::new(image, wrap, filter, aniso)))
+    Ok(Made::Image(sampling(t)?.texture(image)))
 }
 
 /// `type = "synth"`: an exemplar-based method from weft-synth's registry, cached.
@@ -158,9 +210,8 @@ fn synth(t: &mut Table) -> Result<(Made, String)> {
         cache: synth_texture::cache_dir(&t.resolve("")),
     };
     let image = synth_texture::synthesized(&spec).map_err(|e| t.synth_error(e))?;
-    let (wrap, filter, aniso) = sampling(t)?;
     Ok((
-        Made::Image(ImageTexture::new(image, wrap, filter, aniso)),
+        Made::Image(sampling(t)?.texture(image)),
         format!("synth (method {method})"),
     ))
 }
@@ -185,8 +236,7 @@ fn procedural(t: &mut Table) -> Result<Made> {
     }
     let p = t.synth(|p| Procedural::from_params(kind, p))?;
     let image = synth_texture::procedural(&p, resolution(t)?).map_err(|e| t.synth_error(e))?;
-    let (wrap, filter, aniso) = sampling(t)?;
-    Ok(Made::Image(ImageTexture::new(image, wrap, filter, aniso)))
+    Ok(Made::Image(sampling(t)?.texture(image)))
 }
 
 /// `type = "volume"`: a solid synthesized from an exemplar (cached), or a `.wvol` file.
@@ -250,13 +300,9 @@ fn levels(t: &mut Table) -> Result<Made> {
     let bytes = ImageTexture::memory_estimate(size as usize, size as usize, FilterKind::Ripmap);
     weft_synth::memory::check(&format!("a {size}×{size} level-marker texture"), bytes)
         .map_err(|m| t.err_at("size", m))?;
-    let aniso = t.or("max_anisotropy", MAX_ANISOTROPY)?;
-    if !(aniso >= 1.0 && f32::is_finite(aniso)) {
-        return Err(t.err_at("max_anisotropy", "max_anisotropy must be ≥ 1"));
-    }
-    Ok(Made::Image(ImageTexture::level_markers(
-        size as usize,
-        filter,
-        aniso,
-    )))
+    let (aniso, lod_bias, ewa_alpha) = lookup_tuning(t)?;
+    let mut tex = ImageTexture::level_markers(size as usize, filter, aniso);
+    tex.lod_bias = lod_bias;
+    tex.ewa_alpha = ewa_alpha;
+    Ok(Made::Image(tex))
 }

@@ -40,7 +40,12 @@ impl Ellipse {
         } else {
             Vec2::Y
         };
-        let (mut la, mut lb) = (l1.sqrt(), l2.sqrt());
+        // σ₂ = |det J| / σ₁: the eigenvalue difference (tr − disc) / 2 cancels catastrophically
+        // in f32 for eccentric footprints.
+        let det = (a.x * b.y - a.y * b.x).abs();
+        let la = l1.sqrt();
+        let lb = if la > 0.0 { (det / la).min(la) } else { l2.sqrt() };
+        let (mut la, mut lb) = (la, lb);
         if !(la.is_finite() && lb.is_finite()) {
             la = 0.0;
             lb = 0.0;

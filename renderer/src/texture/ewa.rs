@@ -3,6 +3,9 @@
 //! blended. Eccentricity is clamped at `max_anisotropy` (the minor axis grows), which bounds
 //! the texels read; weights come from a lookup table indexed by r². Magnified footprints
 //! (smaller than a texel in every direction) are reconstructed bilinearly.
+//!
+//! The kernel is pbrt-v4's exp(−α r²) − exp(−α): it falls to zero at the ellipse's edge
+//! (r = 1) instead of jumping from e^(−α) to 0 there. α is the texture's `ewa_alpha`.
 
 use super::ellipse::Ellipse;
 use super::pyramid::{level_of, MipMap};
@@ -10,17 +13,25 @@ use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint, Wrap};
 use glam::{Vec2, Vec4};
 use std::sync::OnceLock;
 
-/// Falloff of the Gaussian: weight = exp(−α r²) for r² < 1 (r = 1 on the ellipse).
-pub const ALPHA: f32 = 2.0;
-const LUT_SIZE: usize = 128;
+/// Default falloff of the Gaussian (pbrt-v4's and Heckbert's α = 2): weight
+/// exp(−α r²) − exp(−α) for r² < 1 (r = 1 on the ellipse).
+pub const DEFAULT_ALPHA: f32 = 2.0;
+const LUT_SIZE: usize = 256;
 
+/// The kernel's weight at squared radius `r2` (< 1) for falloff `alpha`.
+#[inline]
+pub fn ewa_weight(r2: f32, alpha: f32) -> f32 {
+    (-alpha * r2).exp() - (-alpha).exp()
+}
+
+/// The default kernel tabulated over r² (other α values evaluate the exponential).
 fn weight_lut() -> &'static [f32; LUT_SIZE] {
     static LUT: OnceLock<[f32; LUT_SIZE]> = OnceLock::new();
     LUT.get_or_init(|| {
         let mut t = [0.0; LUT_SIZE];
         for (i, w) in t.iter_mut().enumerate() {
             let r2 = (i as f32 + 0.5) / LUT_SIZE as f32;
-            *w = (-ALPHA * r2).exp();
+            *w = ewa_weight(r2, DEFAULT_ALPHA);
         }
         t
     })
@@ -67,7 +78,15 @@ pub fn ellipse_at_level(
 
 /// Gaussian-weighted sum over the texels whose centres fall inside the ellipse on `img`.
 /// Returns (value, texels read).
-pub fn ewa_level(img: &Image, wrap: Wrap, c: Vec2, major: Vec2, minor: Vec2) -> (Vec4, u64) {
+pub fn ewa_level(
+    img: &Image,
+    wrap: Wrap,
+    c: Vec2,
+    major: Vec2,
+    minor: Vec2,
+    alpha: f32,
+) -> (Vec4, u64) {
+    let use_lut = alpha == DEFAULT_ALPHA;
     // Implicit form q·M·q < 1 with M = Σ axis axisᵀ / |axis|⁴.
     let (la2, lb2) = (major.length_squared(), minor.length_squared());
     let a = major.x * major.x / (la2 * la2) + minor.x * minor.x / (lb2 * lb2);
@@ -99,7 +118,11 @@ pub fn ewa_level(img: &Image, wrap: Wrap, c: Vec2, major: Vec2, minor: Vec2) -> 
             if r2 >= 1.0 {
                 continue;
             }
-            let w = lut[((r2 * LUT_SIZE as f32) as usize).min(LUT_SIZE - 1)];
+            let w = if use_lut {
+                lut[((r2 * LUT_SIZE as f32) as usize).min(LUT_SIZE - 1)]
+            } else {
+                ewa_weight(r2, alpha)
+            };
             acc += img.texel(wrap.u.apply(x, img.width), yy) * w;
             wsum += w;
             n += 1;
@@ -113,24 +136,23 @@ pub fn ewa_level(img: &Image, wrap: Wrap, c: Vec2, major: Vec2, minor: Vec2) -> 
     }
 }
 
-/// How many levels coarser than the one where the minor semi-axis spans one texel EWA reads.
+/// Levels coarser than the one where the minor semi-axis spans one texel that EWA reads, by
+/// default: zero, Heckbert's choice (a texture's `lod_bias` adds to it).
 ///
-/// Zero: Heckbert's choice. Measured against the exactly integrated ellipse
-/// (`renderer/benches/compare_oiio.py`, minor semi-axis log-uniform in [1, 8] texels), bias 0
-/// gives mean errors 0.018 / 0.0054 / 0.0023 at eccentricity 1 / 4 / 16 reading 10 / 36 / 145
-/// texels. With the minor semi-axis fixed at 2 texels, bias 0.5 gave 0.041 / 0.014 / 0.0045 at
-/// 6 / 19 / 75 texels, and 1.5 reached 38 texels at eccentricity 16 but over-blurred isotropic
-/// footprints (0.105). On the 16-spp filter scenes the extra blur of a positive bias lowers
-/// RMSE slightly (it trades aliasing variance for bias), but a filter should compute its
-/// kernel, so fidelity wins.
+/// Measured against the exactly integrated ellipse (`renderer/benches/compare_oiio.py`, minor
+/// semi-axis log-uniform in [1, 8] texels), bias 0 gives mean errors 0.018 / 0.0054 / 0.0023
+/// at eccentricity 1 / 4 / 16 reading 10 / 36 / 145 texels; positive biases read fewer texels
+/// but over-blur isotropic footprints (1.5: error 0.105). A filter should compute its kernel,
+/// so fidelity wins.
 pub const LEVEL_BIAS: f32 = 0.0;
 
 /// Below this weight a mipmap level is left out of the blend (see `lookup`).
 const LEVEL_EPSILON: f32 = 1.0 / 1024.0;
 
-/// The continuous level EWA uses for ellipse `e` on `mip`.
-pub fn ewa_level_of(e: &Ellipse, mip: &MipMap) -> f32 {
-    level_of(e.minor_len() * LEVEL_BIAS.exp2(), mip.levels.len())
+/// The continuous level EWA uses for ellipse `e` on `mip`, `lod_bias` levels coarser than
+/// the minor axis's.
+pub fn ewa_level_of(e: &Ellipse, mip: &MipMap, lod_bias: f32) -> f32 {
+    level_of(e.minor_len() * (LEVEL_BIAS + lod_bias).exp2(), mip.levels.len())
 }
 
 impl TextureFilter for Ewa {
@@ -150,7 +172,7 @@ impl TextureFilter for Ewa {
         if e.major_len() < 1.0 {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         }
-        let level = ewa_level_of(&e, mip);
+        let level = ewa_level_of(&e, mip, tex.lod_bias);
         let mut l0 = level.floor() as usize;
         let mut f = level - l0 as f32;
         // A level weighted below 1/1024 changes the result by less than 0.1% of the difference
@@ -166,7 +188,7 @@ impl TextureFilter for Ewa {
         let mut eval = |l: usize| {
             let img = &mip.levels[l];
             let (c, ma, mi) = ellipse_at_level(&e, &tex.image, img, 1.0);
-            let (v, n) = ewa_level(img, tex.wrap, c, ma, mi);
+            let (v, n) = ewa_level(img, tex.wrap, c, ma, mi, tex.ewa_alpha);
             total += n;
             v
         };

@@ -1,6 +1,7 @@
 //! The filter trait and the names a scene or `--filter` can ask for.
 
 use super::aniso::Aniso;
+use super::area::Area;
 use super::bilinear::Bilinear;
 use super::ewa::Ewa;
 use super::point::Point;
@@ -43,6 +44,9 @@ pub enum FilterKind {
     Ewa,
     /// One texel per lookup drawn from the EWA weights (Pharr et al. 2024).
     Stochastic,
+    /// The exact integral over the box pixel's footprint parallelogram of a level's bilinear
+    /// reconstruction: what a box-filtered render converges to.
+    Area,
 }
 
 impl FilterKind {
@@ -56,6 +60,7 @@ impl FilterKind {
             FilterKind::Aniso => &Aniso,
             FilterKind::Ewa => &Ewa,
             FilterKind::Stochastic => &Stochastic,
+            FilterKind::Area => &Area,
         }
     }
 
@@ -63,14 +68,18 @@ impl FilterKind {
     pub fn needs_mipmap(self) -> bool {
         matches!(
             self,
-            FilterKind::Trilinear | FilterKind::Aniso | FilterKind::Ewa | FilterKind::Stochastic
+            FilterKind::Trilinear
+                | FilterKind::Aniso
+                | FilterKind::Ewa
+                | FilterKind::Stochastic
+                | FilterKind::Area
         )
     }
 }
 
 impl FilterKind {
-    /// Every filter, in the order of increasing quality the docs list them (and `as usize`).
-    pub const ALL: [FilterKind; 7] = [
+    /// Every filter, in the order the docs list them (and `as usize`; `area` came last).
+    pub const ALL: [FilterKind; 8] = [
         FilterKind::Point,
         FilterKind::Bilinear,
         FilterKind::Trilinear,
@@ -78,6 +87,7 @@ impl FilterKind {
         FilterKind::Aniso,
         FilterKind::Ewa,
         FilterKind::Stochastic,
+        FilterKind::Area,
     ];
     /// How many filters there are: the length of per-filter tables.
     pub const COUNT: usize = Self::ALL.len();
@@ -90,6 +100,7 @@ impl FilterKind {
         "aniso",
         "ewa",
         "stochastic",
+        "area",
     ];
 
     /// The name the scene format uses for this filter.

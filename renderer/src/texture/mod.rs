@@ -5,6 +5,7 @@
 //! screen-space derivatives) and returns linear RGBA.
 
 pub mod aniso;
+pub mod area;
 pub mod bilinear;
 pub mod ellipse;
 pub mod ewa;
@@ -45,6 +46,10 @@ pub struct ImageTexture {
     pub filter: FilterKind,
     /// Cap on footprint eccentricity for anisotropic filters.
     pub max_anisotropy: f32,
+    /// Levels added to every mip-based filter's level choice (positive: blurrier).
+    pub lod_bias: f32,
+    /// EWA's Gaussian falloff α: weight exp(−α r²) − exp(−α) on the footprint ellipse.
+    pub ewa_alpha: f32,
     /// The mipmap, once [`ImageTexture::prepare`] has built it.
     pub mip: Option<Arc<MipMap>>,
     /// The ripmap, once [`ImageTexture::prepare`] has built it.
@@ -59,6 +64,8 @@ impl ImageTexture {
             wrap,
             filter,
             max_anisotropy,
+            lod_bias: 0.0,
+            ewa_alpha: ewa::DEFAULT_ALPHA,
             mip: None,
             rip: None,
         }
@@ -92,6 +99,8 @@ impl ImageTexture {
             wrap: Wrap::default(),
             filter,
             max_anisotropy,
+            lod_bias: 0.0,
+            ewa_alpha: ewa::DEFAULT_ALPHA,
             mip: Some(Arc::new(mip)),
             rip: Some(Arc::new(RipMap::level_markers(size))),
         }

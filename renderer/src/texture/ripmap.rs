@@ -21,8 +21,9 @@ impl TextureFilter for Ripmap {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         };
         let (w, h) = (tex.image.width as f32, tex.image.height as f32);
-        let su = fp.duv_dx.x.abs().max(fp.duv_dy.x.abs()) * w;
-        let sv = fp.duv_dx.y.abs().max(fp.duv_dy.y.abs()) * h;
+        let bias = tex.lod_bias.exp2();
+        let su = fp.duv_dx.x.abs().max(fp.duv_dy.x.abs()) * w * bias;
+        let sv = fp.duv_dx.y.abs().max(fp.duv_dy.y.abs()) * h * bias;
         let (lu, lv) = (level_of(su, rip.nu), level_of(sv, rip.nv));
         let (iu, iv) = (lu.floor() as usize, lv.floor() as usize);
         let (fu, fv) = (lu - iu as f32, lv - iv as f32);

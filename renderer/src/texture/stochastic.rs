@@ -4,19 +4,40 @@
 //! at a fraction of the texel reads.
 //!
 //! With u = (u₀, u₁, u₂, u₃): u₀ first picks one of the two levels EWA would blend (with the
-//! blend's probability) and is then reused, rescaled, for the radius; the radius follows the
-//! truncated 2D Gaussian exp(−α r²) on r < 1 by inverting its CDF; u₁ gives the angle. At the
+//! blend's probability) and is then reused, rescaled, for the radius; the radius follows EWA's
+//! 2D kernel exp(−α r²) − exp(−α) on r < 1 by inverting its CDF (bisection: it has no closed
+//! form); u₁ gives the angle. At the
 //! sampled point, u₂ and u₃ pick one of the four surrounding texels with its bilinear weight
 //! (stochastic bilinear), so the expected value is the Gaussian over the bilinearly
 //! reconstructed level rather than over its blocky nearest-texel version.
 
 use super::ellipse::Ellipse;
-use super::ewa::{ellipse_at_level, ewa_level_of, ALPHA};
+use super::ewa::{ellipse_at_level, ewa_level_of};
 use super::{FilterStats, ImageTexture, TextureFilter, UvFootprint};
 use glam::{Vec2, Vec4};
 
 /// Stochastic EWA filter.
 pub struct Stochastic;
+
+/// The radius r < 1 at which the fraction `u` of EWA's 2D kernel exp(−α r²) − exp(−α) lies
+/// within r: the inverse of G(x) = (1 − e^(−αx))/α − e^(−α)·x at x = r², by bisection (G is
+/// increasing on [0, 1]).
+pub fn kernel_radius(u: f32, alpha: f32) -> f32 {
+    let a = alpha as f64;
+    let tail = (-a).exp();
+    let g = |x: f64| (1.0 - (-a * x).exp()) / a - tail * x;
+    let target = u as f64 * g(1.0);
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for _ in 0..26 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    (0.5 * (lo + hi)).sqrt() as f32
+}
 
 impl TextureFilter for Stochastic {
     fn lookup(
@@ -30,7 +51,7 @@ impl TextureFilter for Stochastic {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         };
         let e = Ellipse::from_footprint(fp, tex.image.width, tex.image.height, tex.max_anisotropy);
-        let level = ewa_level_of(&e, mip);
+        let level = ewa_level_of(&e, mip, tex.lod_bias);
         let l0 = level.floor() as usize;
         let f = if l0 + 1 < mip.levels.len() {
             level - l0 as f32
@@ -46,7 +67,7 @@ impl TextureFilter for Stochastic {
         // No minimum size: a point sample needs no texel centre inside the ellipse, and the
         // stochastic bilinear step below already reconstructs between texels.
         let (c, major, minor) = ellipse_at_level(&e, &tex.image, img, 0.0);
-        let r = (-(1.0 - ur.min(1.0 - 1e-7) * (1.0 - (-ALPHA).exp())).ln() / ALPHA).sqrt();
+        let r = kernel_radius(ur.min(1.0), tex.ewa_alpha);
         let phi = 2.0 * std::f32::consts::PI * u.y;
         let p = c + major * (r * phi.cos()) + minor * (r * phi.sin());
         // Stochastic bilinear: texel x0 or x0 + 1 with probabilities (1 − fx, fx), same in y.

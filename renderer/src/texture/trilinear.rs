@@ -24,7 +24,7 @@ impl TextureFilter for Trilinear {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         };
         let e = Ellipse::from_footprint(fp, tex.image.width, tex.image.height, f32::INFINITY);
-        let level = level_of(e.major_len(), mip.levels.len());
+        let level = level_of(e.major_len() * tex.lod_bias.exp2(), mip.levels.len());
         let (v, n) = mip.trilinear(level, fp.uv, tex.wrap);
         stats.record(n, 1, false);
         v
