@@ -1,9 +1,13 @@
 //! Image pyramids built once per texture, in linear space, in parallel: the mipmap (Williams
 //! 1983) and the ripmap (every pair of u and v reductions, for axis-aligned anisotropy).
 //!
-//! Each level is made from the previous one with the separable Lanczos-3 filter of
-//! [`super::resample`] (box-filtered levels alias). A side of n texels becomes max(1, ⌈n/2⌉),
-//! so non-power-of-two images keep their exact level 0.
+//! Every level is made directly from level 0 with the separable Lanczos-3 filter of
+//! [`super::resample`] scaled to the level's reduction (as OpenImageIO's maketx does), never
+//! from the level above: a cascade filters each level once more, so coarse levels come out
+//! blurrier than the kernel says. Box-filtered levels would alias. A side of n texels becomes
+//! max(1, ⌈n/2⌉), so non-power-of-two images keep their exact level 0; a level is reduced from
+//! level 0 by its exact size ratio. The price is one pass over level 0 per level (about six
+//! times the cascade's work; pyramids are built once per texture, in parallel).
 
 use super::resample::{resample_x, resample_y};
 use super::{Image, Wrap};
@@ -34,13 +38,14 @@ pub struct MipMap {
 }
 
 impl MipMap {
-    /// Builds every level of `base`.
+    /// Builds every level of `base`, each reduced directly from it.
     pub fn build(base: &Image, wrap: Wrap) -> Self {
         let mut levels = vec![base.clone()];
-        while let Some(last) = levels.last().filter(|l| l.width > 1 || l.height > 1) {
-            let x = resample_x(last, next_side(last.width), wrap.u);
-            let next = resample_y(&x, next_side(last.height), wrap.v);
-            levels.push(next);
+        let (mut w, mut h) = (base.width, base.height);
+        while w > 1 || h > 1 {
+            (w, h) = (next_side(w), next_side(h));
+            let x = resample_x(base, w, wrap.u);
+            levels.push(resample_y(&x, h, wrap.v));
         }
         MipMap { levels }
     }
@@ -66,28 +71,37 @@ pub struct RipMap {
 }
 
 impl RipMap {
-    /// Builds every (u, v) level of `base`: column 0 by halving heights, then each row of
-    /// levels by halving widths.
+    /// Builds every (u, v) level of `base`, each reduced directly from it: level 0 reduced in
+    /// x to each width, each of those reduced in y to each height.
     pub fn build(base: &Image, wrap: Wrap) -> Self {
-        let mut column = vec![base.clone()];
-        while let Some(last) = column.last().filter(|l| l.height > 1) {
-            column.push(resample_y(last, next_side(last.height), wrap.v));
-        }
-        let nv = column.len();
-        let mut rows: Vec<Vec<Image>> = Vec::with_capacity(nv);
-        for first in column {
-            let mut row = vec![first];
-            while let Some(last) = row.last().filter(|l| l.width > 1) {
-                let next = resample_x(last, next_side(last.width), wrap.u);
-                row.push(next);
+        let sides = |n: usize| -> Vec<usize> {
+            std::iter::successors(Some(n), |&s| (s > 1).then(|| next_side(s))).collect()
+        };
+        let (widths, heights) = (sides(base.width), sides(base.height));
+        let columns: Vec<Image> = widths
+            .iter()
+            .map(|&w| {
+                if w == base.width {
+                    base.clone()
+                } else {
+                    resample_x(base, w, wrap.u)
+                }
+            })
+            .collect();
+        let mut levels = Vec::with_capacity(widths.len() * heights.len());
+        for &h in &heights {
+            for col in &columns {
+                levels.push(if h == base.height {
+                    col.clone()
+                } else {
+                    resample_y(col, h, wrap.v)
+                });
             }
-            rows.push(row);
         }
-        let nu = rows[0].len();
         RipMap {
-            nu,
-            nv,
-            levels: rows.into_iter().flatten().collect(),
+            nu: widths.len(),
+            nv: heights.len(),
+            levels,
         }
     }
 
@@ -192,6 +206,68 @@ impl RipMap {
 mod tests {
     use super::*;
     use glam::Vec4;
+
+    /// Normalised 1D Lanczos-3 weights (f64) of output texel `j` of a reduction n → m.
+    fn weights(n: usize, m: usize, j: usize) -> Vec<(i64, f64)> {
+        let s = n as f64 / m as f64;
+        let c = (j as f64 + 0.5) * s;
+        let l3 = |x: f64| {
+            let x = x.abs();
+            if x < 1e-9 {
+                1.0
+            } else if x >= 3.0 {
+                0.0
+            } else {
+                let p = std::f64::consts::PI * x;
+                3.0 * p.sin() * (p / 3.0).sin() / (p * p)
+            }
+        };
+        let lo = (c - 3.0 * s).floor() as i64;
+        let hi = (c + 3.0 * s).ceil() as i64;
+        let w: Vec<(i64, f64)> = (lo..hi).map(|i| (i, l3((i as f64 + 0.5 - c) / s))).collect();
+        let sum: f64 = w.iter().map(|x| x.1).sum();
+        w.into_iter().map(|(i, x)| (i, x / sum)).collect()
+    }
+
+    /// Level k of the mipmap (and ripmap level (k, k)) is the 2D Lanczos-3 reduction of level 0
+    /// by its size ratio, computed here independently in f64 as one 2D sum.
+    #[test]
+    fn every_level_is_a_direct_lanczos3_reduction_of_level_0() {
+        let (w, h) = (40usize, 24usize);
+        let mut img = Image::filled(w, h, Vec4::ONE);
+        let mut state = 12345u32;
+        for t in &mut img.texels {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            *t = Vec4::new((state >> 8) as f32 / 16_777_216.0, 0.5, 0.25, 1.0);
+        }
+        let wrap = Wrap::default();
+        let m = MipMap::build(&img, wrap);
+        let r = RipMap::build(&img, wrap);
+        let mut worst = 0.0f64;
+        for (k, level) in m.levels.iter().enumerate().skip(1) {
+            for y in 0..level.height {
+                let wy = weights(h, level.height, y);
+                for x in 0..level.width {
+                    let wx = weights(w, level.width, x);
+                    let mut want = 0.0f64;
+                    for &(j, b) in &wy {
+                        for &(i, a) in &wx {
+                            let t = img.texel(
+                                wrap.u.apply(i, w),
+                                wrap.v.apply(j, h),
+                            );
+                            want += a * b * t.x as f64;
+                        }
+                    }
+                    let got = level.texel(x, y).x as f64;
+                    worst = worst.max((got - want).abs());
+                    let rip = r.level(k, k).texel(x, y).x as f64;
+                    assert!((rip - want).abs() < 1e-5, "ripmap ({k}, {k}) at ({x}, {y})");
+                }
+            }
+        }
+        assert!(worst < 1e-5, "largest difference {worst}");
+    }
 
     #[test]
     fn non_power_of_two_levels_reach_one_texel() {
