@@ -8,7 +8,9 @@
 //! read per lookup: deterministic, unlike wall time, and what the filters trade for quality.
 
 use std::path::{Path, PathBuf};
-use weft_render::evaluate::{load_for_evaluation, render_frame, rgb};
+use weft_render::evaluate::{load_for_evaluation, render_frame, rgb, Sampling};
+use weft_render::sampler::SamplerKind;
+const SAMPLER: SamplerKind = SamplerKind::Sobol;
 use weft_render::io::read_rgb_exr;
 use weft_render::metrics;
 use weft_render::texture::FilterKind;
@@ -68,7 +70,7 @@ fn measure(scene: &str, frames: u32) -> Measured {
         let mut errs = vec![];
         let mut imgs = vec![];
         for k in 0..frames {
-            let out = render_frame(&mut s, &accel, &base, k, f, spp, None);
+            let out = render_frame(&mut s, &accel, &base, k, f, Sampling::new(SAMPLER, spp), None);
             if k == 0 {
                 m.texels
                     .push(out.stats.filters[f as usize].texels_per_lookup());

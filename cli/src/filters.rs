@@ -5,6 +5,7 @@ use crate::progress::terminal_progress;
 use std::path::PathBuf;
 use weft_render::error::Error;
 use weft_render::scene::toml::MAX_SPP;
+use weft_render::sampler::SamplerKind;
 use weft_render::texture::FilterKind;
 
 /// Arguments of `weft lookup`.
@@ -15,23 +16,55 @@ pub struct LookupArgs {
     /// CSV of footprints, one per line: u,v,dudx,dvdx,dudy,dvdy (uv with v = 0 at the bottom).
     #[arg(long)]
     pub footprints: PathBuf,
-    /// Filter: point, bilinear, trilinear, ripmap, aniso, ewa or stochastic.
+    /// How 8-bit texels are decoded: srgb (the default) or linear, as a scene's `color_space`.
+    #[arg(long, value_parser = ["srgb", "linear"])]
+    pub color_space: Option<String>,
+    /// Wrap mode of both axes: repeat (the default), clamp or mirror, as a scene's `wrap`.
+    #[arg(long, default_value = "repeat", value_parser = ["repeat", "clamp", "mirror"])]
+    pub wrap: String,
+    /// Filter: point, bilinear, trilinear, ripmap, aniso, ewa, stochastic or area.
     #[arg(long, value_parser = |s: &str| s.parse::<FilterKind>())]
     pub filter: FilterKind,
-    /// Cap on footprint eccentricity.
+    /// Cap on footprint eccentricity (pbrt-v4's EWA uses 8).
     #[arg(long, default_value_t = 16.0)]
     pub max_anisotropy: f32,
+    /// Levels added to the mip-based filters' level choice (positive: blurrier).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = crate::render::parse_lod_bias)]
+    pub lod_bias: f32,
+    /// EWA's Gaussian falloff α (weight exp(−α r²) − exp(−α)), in (0, 64].
+    #[arg(long, default_value_t = weft_render::texture::ewa::DEFAULT_ALPHA, value_parser = parse_ewa_alpha)]
+    pub ewa_alpha: f32,
     /// Output CSV (r,g,b,texels per line).
     #[arg(short, long)]
     pub output: PathBuf,
 }
 
+fn parse_ewa_alpha(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(a) if a > 0.0 && a <= 64.0 => Ok(a),
+        _ => Err(format!("ewa alpha `{s}` must be a number in (0, 64]")),
+    }
+}
+
 /// Runs `weft lookup`.
 pub fn run_lookup(a: &LookupArgs) -> Result<(), Error> {
-    use weft_render::texture::{FilterStats, Image, ImageTexture, UvFootprint, Wrap};
+    use weft_render::texture::{
+        ColorSpace, FilterStats, Image, ImageTexture, UvFootprint, Wrap, WrapMode,
+    };
     crate::check_output(&a.output)?;
-    let img = Image::load(&a.texture, None)?;
-    let mut tex = ImageTexture::new(img, Wrap::default(), a.filter, a.max_anisotropy.max(1.0));
+    let space = a.color_space.as_deref().map(|c| match c {
+        "linear" => ColorSpace::Linear,
+        _ => ColorSpace::Srgb,
+    });
+    let mode = match a.wrap.as_str() {
+        "clamp" => WrapMode::Clamp,
+        "mirror" => WrapMode::Mirror,
+        _ => WrapMode::Repeat,
+    };
+    let img = Image::load(&a.texture, space)?;
+    let mut tex = ImageTexture::new(img, Wrap::both(mode), a.filter, a.max_anisotropy.max(1.0));
+    tex.lod_bias = a.lod_bias;
+    tex.ewa_alpha = a.ewa_alpha;
     tex.prepare(a.filter);
     let text = weft_render::io::read_text(&a.footprints)
         .map_err(|e| Error::file(&a.footprints, format!("cannot read: {e}")))?;
@@ -83,6 +116,11 @@ pub struct FiltersArgs {
     /// Filters to compare, comma-separated (default: all of them).
     #[arg(long, value_delimiter = ',', value_parser = |s: &str| s.parse::<FilterKind>())]
     pub filters: Option<Vec<FilterKind>>,
+    /// Samplers to render each filter under, comma-separated: center (one lookup per pixel at
+    /// its centre: the filter's own error), sobol, stratified, independent (at the scene's spp:
+    /// the filter's error plus the sampling error). Default: center and the scene's sampler.
+    #[arg(long, value_delimiter = ',', value_parser = |s: &str| s.parse::<SamplerKind>())]
+    pub sampler: Option<Vec<SamplerKind>>,
     /// Samples per pixel of the ground truth (box pixel filter, bilinear level-0 lookups).
     #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u32).range(1..=MAX_SPP as i64))]
     pub gt_spp: u32,
@@ -103,6 +141,7 @@ pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
         .unwrap_or_else(|| FilterKind::ALL.to_vec());
     let opts = weft_render::evaluate::EvalOptions {
         filters,
+        samplers: a.sampler.clone(),
         gt_spp: a.gt_spp,
         frames: a.frames,
         threads: a.threads.map(|t| t as usize),
@@ -111,10 +150,11 @@ pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
     let r = weft_render::evaluate::evaluate(&a.scene, &a.out, &opts)?;
     crate::filters_report::write_html(&r, &a.out)?;
     println!(
-        "{}: {}x{}, filters at {} spp, ground truth at {} spp ({:.1} s){}",
+        "{}: {}x{}, scene sampler {} at {} spp, ground truth at {} spp ({:.1} s){}",
         r.scene,
         r.width,
         r.height,
+        r.scene_sampler,
         r.spp,
         r.gt_spp,
         r.gt_render_s,
@@ -125,13 +165,25 @@ pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
         }
     );
     println!(
-        "{:<11} {:>9} {:>8} {:>7} {:>9} {:>9} {:>8} {:>13} {:>9}",
-        "filter", "RMSE", "PSNR", "SSIM", "FLIP", "FLIP p95", "time s", "texels/lookup", "flicker"
+        "{:<11} {:<12} {:>5} {:>9} {:>8} {:>7} {:>9} {:>9} {:>8} {:>13} {:>9}",
+        "filter",
+        "sampler",
+        "spp",
+        "RMSE",
+        "PSNR",
+        "SSIM",
+        "FLIP",
+        "FLIP p95",
+        "time s",
+        "texels/lookup",
+        "flicker"
     );
     for x in &r.results {
         println!(
-            "{:<11} {:>9.5} {:>8.2} {:>7.4} {:>9.4} {:>9.4} {:>8.2} {:>13.2} {:>9}",
+            "{:<11} {:<12} {:>5} {:>9.5} {:>8.2} {:>7.4} {:>9.4} {:>9.4} {:>8.2} {:>13.2} {:>9}",
             x.filter,
+            x.sampler,
+            x.spp,
             x.rmse,
             x.psnr,
             x.ssim,
@@ -144,4 +196,43 @@ pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
     }
     println!("report: {}", a.out.join("report.html").display());
     Ok(())
+}
+
+/// Arguments of `weft footprints`.
+#[derive(clap::Args, Debug)]
+pub struct FootprintsArgs {
+    /// Scene file (as for `weft render`).
+    pub scene: PathBuf,
+    /// Output CSV, one row per pixel whose centre ray first hits an image-textured surface:
+    /// x,y,texture,u,v,dudx,dvdx,dudy,dvdy,covered (texture: index in the scene's [textures]
+    /// order; derivatives per one-pixel step; columns 4-9 are `weft lookup`'s input; covered
+    /// is 1 when the rays through the pixel's four corners hit the same shape as its centre).
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+/// Runs `weft footprints`.
+pub fn run_footprints(a: &FootprintsArgs) -> Result<(), Error> {
+    use weft_render::scene::Scene;
+    crate::check_output(&a.output)?;
+    let scene = Scene::load(&a.scene)?;
+    let accel = weft_render::accel::Accel::build(&scene);
+    let mut out = String::new();
+    for l in weft_render::evaluate::footprints::centre_footprints(&scene, &accel) {
+        let f = l.footprint;
+        out += &format!(
+            "{},{},{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{}\n",
+            l.x,
+            l.y,
+            l.texture,
+            f.uv.x,
+            f.uv.y,
+            f.duv_dx.x,
+            f.duv_dx.y,
+            f.duv_dy.x,
+            f.duv_dy.y,
+            u8::from(l.covered)
+        );
+    }
+    weft_render::io::write_bytes(&a.output, out.as_bytes())
 }

@@ -44,12 +44,14 @@ fn plot(
                 .x_desc(x_label)
                 .y_desc(y_label)
                 .draw();
+            let samplers = samplers_of(r);
             for (i, res) in r.results.iter().enumerate() {
-                let c = Palette99::pick(i).to_rgba();
+                let k = samplers.iter().position(|s| *s == res.sampler).unwrap_or(0);
+                let c = Palette99::pick(k).to_rgba();
                 let _ =
                     chart.draw_series(std::iter::once(Circle::new((xs[i], ys[i]), 5, c.filled())));
                 let _ = chart.draw_series(std::iter::once(Text::new(
-                    res.filter.clone(),
+                    format!("{} ({})", res.filter, res.sampler),
                     (xs[i], ys[i]),
                     ("sans-serif", 14).into_font(),
                 )));
@@ -58,6 +60,17 @@ fn plot(
         let _ = root.present();
     }
     svg
+}
+
+/// The samplers in the report, in order of first appearance.
+fn samplers_of(r: &Report) -> Vec<String> {
+    let mut v: Vec<String> = Vec::new();
+    for x in &r.results {
+        if !v.contains(&x.sampler) {
+            v.push(x.sampler.clone());
+        }
+    }
+    v
 }
 
 fn esc(s: &str) -> String {
@@ -77,24 +90,60 @@ pub fn write_html(r: &Report, dir: &Path) -> Result<()> {
           figure{margin:0}figcaption{font-size:13px;text-align:center}img{image-rendering:pixelated;width:384px}\
           .plots{display:flex;gap:24px;flex-wrap:wrap}table.imgs td{border:none;text-align:center;font-size:13px;vertical-align:top}</style></head><body>";
     h += &format!(
-        "<h1>Texture filters on {}</h1><p>{}×{} pixels; filters at {} spp, ground truth at {} spp (box pixel filter, bilinear level-0 lookups: the texture integrated over each pixel){}. SSIM and FLIP see the images after tonemapping: {}. RMSE and PSNR (peak 1) are on linear values.</p>",
+        "<h1>Texture filters on {}</h1><p>{}×{} pixels; the scene's sampler is {} at {} spp; ground truth at {} spp (box pixel filter, bilinear level-0 lookups: the texture integrated over each pixel){}. Under <b>center</b> each pixel is one lookup at its centre with a one-pixel footprint: the error is the filter's own. Under a jittered sampler the error adds the sampling error of lookups at random points of the pixel. SSIM and FLIP see the images after tonemapping: {}. RMSE and PSNR (peak 1) are on linear values.</p>",
         esc(&r.scene),
         r.width,
         r.height,
+        esc(&r.scene_sampler),
         r.spp,
         r.gt_spp,
         if r.frames > 1 { format!("; {} frames of a dolly for the flicker figure", r.frames) } else { String::new() },
         esc(&r.tonemap)
     );
-    h += "<table><tr><th>filter</th><th>RMSE</th><th>PSNR dB</th><th>SSIM</th><th>FLIP mean</th><th>FLIP p95</th><th>render s</th><th>texels/lookup</th><th>max texels</th><th>flicker</th></tr>";
+    // Filtering against sampling error: PSNR per filter under each sampler.
+    let samplers = samplers_of(r);
+    h += "<h2>Filtering and sampling error</h2><table><tr><th>filter</th>";
+    for k in &samplers {
+        h += &format!("<th>PSNR dB, {}</th>", esc(k));
+    }
+    h += "<th>texels/lookup (first)</th></tr>";
+    let mut names: Vec<&str> = Vec::new();
+    for x in &r.results {
+        if !names.contains(&x.filter.as_str()) {
+            names.push(&x.filter);
+        }
+    }
+    for f in names {
+        h += &format!("<tr><td>{f}</td>");
+        let mut texels = None;
+        for k in &samplers {
+            match r.results.iter().find(|x| x.filter == f && &x.sampler == k) {
+                Some(x) => {
+                    texels.get_or_insert(x.texels_per_lookup);
+                    h += &format!("<td>{:.2}</td>", x.psnr);
+                }
+                None => h += "<td>–</td>",
+            }
+        }
+        h += &format!("<td>{:.1}</td></tr>", texels.unwrap_or(0.0));
+    }
+    h += "</table><h2>All figures</h2>";
+    h += "<table><tr><th>filter</th><th>sampler</th><th>spp</th><th>RMSE</th><th>PSNR dB</th><th>SSIM</th><th>FLIP mean</th><th>FLIP p95</th><th>render s</th><th>texels/lookup</th><th>max texels</th><th>flicker</th></tr>";
     for x in &r.results {
         h += &format!(
-            "<tr><td>{}</td><td>{:.5}</td><td>{:.2}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td><td>{}</td></tr>",
-            x.filter, x.rmse, x.psnr, x.ssim, x.flip_mean, x.flip_p95, x.render_s, x.texels_per_lookup, x.max_texels,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.5}</td><td>{:.2}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.2}</td><td>{:.2}</td><td>{}</td><td>{}</td></tr>",
+            x.filter, x.sampler, x.spp, x.rmse, x.psnr, x.ssim, x.flip_mean, x.flip_p95, x.render_s, x.texels_per_lookup, x.max_texels,
             x.flicker.map_or("–".into(), |f| format!("{f:.5}"))
         );
     }
     h += "</table><h2>Error against cost</h2><div class=\"plots\">";
+    h += &plot(
+        r,
+        "texels per lookup",
+        "PSNR (dB)",
+        |x| x.texels_per_lookup,
+        |x| x.psnr,
+    );
     h += &plot(r, "render time (s)", "RMSE", |x| x.render_s, |x| x.rmse);
     h += &plot(
         r,
@@ -106,8 +155,8 @@ pub fn write_html(r: &Report, dir: &Path) -> Result<()> {
     h += "</div><h2>Images</h2><p>Each row: the ground truth, the filter's render, and its FLIP error map. Click an image to open it at full size.</p><table class=\"imgs\">";
     for x in &r.results {
         h += &format!(
-            "<tr><td><a href=\"ground_truth.png\"><img src=\"ground_truth.png\" alt=\"ground truth\"></a><div>ground truth</div></td><td><a href=\"{0}.png\"><img src=\"{0}.png\" alt=\"{0}\"></a><div><b>{0}</b>: RMSE {2:.5}, {3:.1} texels/lookup</div></td><td><a href=\"{0}_flip.png\"><img src=\"{0}_flip.png\" alt=\"{0} FLIP error\"></a><div>FLIP (magma: black 0, yellow 1), mean {1:.4}</div></td></tr>",
-            x.filter, x.flip_mean, x.rmse, x.texels_per_lookup
+            "<tr><td><a href=\"ground_truth.png\"><img src=\"ground_truth.png\" alt=\"ground truth\"></a><div>ground truth</div></td><td><a href=\"{0}.png\"><img src=\"{0}.png\" alt=\"{0}\"></a><div><b>{4}</b> under {5}: RMSE {2:.5}, {3:.1} texels/lookup</div></td><td><a href=\"{0}_flip.png\"><img src=\"{0}_flip.png\" alt=\"{0} FLIP error\"></a><div>FLIP (magma: black 0, yellow 1), mean {1:.4}</div></td></tr>",
+            format!("{}_{}", x.filter, x.sampler), x.flip_mean, x.rmse, x.texels_per_lookup, x.filter, x.sampler
         );
     }
     h += "</table>";

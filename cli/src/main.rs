@@ -40,6 +40,10 @@ pub enum Command {
     /// Filter a list of footprints on one texture, for side-by-side comparisons with other
     /// texture systems: reads CSV rows `u,v,dudx,dvdx,dudy,dvdy`, writes `r,g,b,texels`.
     Lookup(filters::LookupArgs),
+    /// Write the texture footprints of a scene's pixel-centre camera rays (one-pixel
+    /// differentials, first hits on image-textured surfaces) as CSV, for `weft lookup` and
+    /// other texture systems.
+    Footprints(filters::FootprintsArgs),
     /// Export a scene for another renderer: `weft export mitsuba SCENE DIR` writes
     /// DIR/scene.xml for Mitsuba 3 with its meshes (OBJ) and textures (EXR).
     Export(export::ExportArgs),
@@ -88,6 +92,7 @@ fn main() {
         Command::Render(a) => render::run_render(a).map(|()| 0),
         Command::Filters(a) => filters::run_filters(a).map(|()| 0),
         Command::Lookup(a) => filters::run_lookup(a).map(|()| 0),
+        Command::Footprints(a) => filters::run_footprints(a).map(|()| 0),
         Command::Compare(a) => regress::run_compare(a).map(verdict),
         Command::Synth(m) => synth_matches
             .map_or(Ok(()), |sm| synth::run_synth(m, sm))

@@ -68,9 +68,13 @@ pub struct RenderArgs {
     #[arg(long, value_parser = Aovs::parse)]
     pub aov: Option<Aovs>,
     /// Texture filter for every texture, overriding each texture's `filter`: point, bilinear,
-    /// trilinear, ripmap, aniso, ewa or stochastic.
+    /// trilinear, ripmap, aniso, ewa, stochastic or area.
     #[arg(long, value_parser = |s: &str| s.parse::<FilterKind>())]
     pub filter: Option<FilterKind>,
+    /// Levels added to every texture's mip level choice, overriding each texture's `lod_bias`
+    /// (trilinear, ripmap, aniso, ewa, stochastic, area; positive: blurrier, within ±16).
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_lod_bias)]
+    pub lod_bias: Option<f32>,
     /// Pixel filter, overriding [film] pixel_filter: box (one pixel wide) or gaussian
     /// (Mitsuba's, standard deviation 0.5 pixel).
     #[arg(long, value_parser = parse_pixel_filter)]
@@ -92,6 +96,14 @@ pub struct RenderArgs {
     /// Do not print the progress bar or the summary line.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// Parses a level-of-detail bias: a number of levels within ±16.
+pub fn parse_lod_bias(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(b) if b.abs() <= 16.0 => Ok(b),
+        _ => Err(format!("lod bias `{s}` must be a number of levels within ±16")),
+    }
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -129,6 +141,7 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
         filter: a.filter,
         pixel_filter: a.pixel_filter,
         sampler: a.sampler,
+        lod_bias: a.lod_bias,
     };
     let scene = Scene::load_with(&a.scene, &overrides)?;
     if !a.quiet {

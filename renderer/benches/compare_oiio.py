@@ -12,7 +12,16 @@ OpenImageIO reports anisotropic probes, and each of its bilinear-mipmap probes r
 OpenImageIO gets a tiled, Lanczos-3 mipmapped copy of the texture (maketx-equivalent), bilinear
 interpolation, anisotropic mip mode, anisotropy 16, as weft's defaults.
 
-Usage: python3 renderer/benches/compare_oiio.py [--n 2000] [--json OUT]
+Second part (the filter scenes): `weft footprints` writes the footprint of every pixel-centre
+camera ray of scenes/filters/grazing.toml and zoneplate.toml (one-pixel differentials, what
+the `center` sampler looks up); weft (`weft lookup`, every filter, plus pbrt-v4's EWA settings:
+max anisotropy 8) and OpenImageIO's TextureSystem (anisotropic at 16 and 8, bilinear and
+bicubic, and trilinear) filter exactly those footprints on the same texture, and each image is
+scored against the scene's stored 4096-spp box-filtered ground truth
+(reference/filters/NAME_f0.exr) by PSNR over the image. The mirror scene is left out: its
+lookups follow a reflection, which `weft footprints` does not trace.
+
+Usage: python3 renderer/benches/compare_oiio.py [--n 2000] [--json OUT] [--scenes-only]
 Needs: pip install openimageio numpy; cargo build --release.
 """
 import argparse, json, math, os, re, subprocess, sys, tempfile
@@ -108,7 +117,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=2000, help="footprints per eccentricity")
     ap.add_argument("--json")
+    ap.add_argument("--scenes-only", action="store_true", help="only the filter-scene comparison")
     args = ap.parse_args()
+    if args.scenes_only:
+        rows = scene_comparison()
+        if args.json:
+            json.dump({"openimageio": oiio.__version__, "scenes": rows}, open(args.json, "w"), indent=1)
+        return
     tmp = tempfile.mkdtemp(prefix="weft-vs-oiio-")
     img = make_texture()
     flat = os.path.join(tmp, "tex.exr")
@@ -163,8 +178,102 @@ def main():
         err = np.abs(vals - ref).mean()
         rows.append({"set": ecc, "renderer": "openimageio", "filter": "aniso", "mean_abs_error": float(err), "texels_per_lookup": probes * 8, "probes_per_lookup": probes})
         print(f"{ecc:>8} {'OIIO aniso':<14} {err:>11.5f} {probes * 8:>14.2f}  ({probes:.2f} probes)")
+    scenes = scene_comparison()
     if args.json:
-        json.dump({"openimageio": oiio.__version__, "rows": rows}, open(args.json, "w"), indent=1)
+        json.dump({"openimageio": oiio.__version__, "rows": rows, "scenes": scenes}, open(args.json, "w"), indent=1)
+
+
+def read_rgb(path):
+    return oiio.ImageBuf(path).get_pixels(oiio.FLOAT)[..., :3].astype(np.float64)
+
+
+def psnr(img, ref, mask=None):
+    d = (img - ref) ** 2
+    mse = np.mean(d if mask is None else d[mask])
+    return float(10 * np.log10(1.0 / mse))
+
+
+# (scene, its texture, colour space, wrap), as the scene files declare them.
+SCENES = [("grazing", "scenes/checker.png", "srgb", "repeat"),
+          ("zoneplate", "scenes/filters/zoneplate.png", "linear", "clamp")]
+WEFT_CONFIGS = [("trilinear", []), ("aniso", []), ("ewa", []), ("area", []),
+                ("ewa", ["--max-anisotropy", "8"])]
+OIIO_CONFIGS = [("aniso 16 bilinear", oiio.MipMode.Aniso, oiio.InterpMode.Bilinear, 16),
+                ("aniso 16 bicubic", oiio.MipMode.Aniso, oiio.InterpMode.SmartBicubic, 16),
+                ("aniso 8 bilinear", oiio.MipMode.Aniso, oiio.InterpMode.Bilinear, 8),
+                ("trilinear", oiio.MipMode.Trilinear, oiio.InterpMode.Bilinear, 1)]
+
+
+def scene_comparison():
+    """weft and OpenImageIO on weft's own pixel-centre footprints of the filter scenes."""
+    tmp = tempfile.mkdtemp(prefix="weft-vs-oiio-scenes-")
+    rows = []
+    print(f"\nFilter scenes at pixel centres (PSNR against the 4096-spp ground truth)")
+    print("(PSNR covered: over the pixels the surface covers entirely, where the error is the filter's")
+    print(" alone; the edge pixels' coverage error is the same for every filter and texture system)")
+    print(f"{'scene':<10} {'renderer':<12} {'configuration':<22} {'PSNR dB':>8} {'covered':>8} {'texels/lookup':>14}")
+    for name, texture, space, wrap in SCENES:
+        scene = os.path.join(ROOT, "scenes", "filters", name + ".toml")
+        fp_csv = os.path.join(tmp, name + ".csv")
+        r = subprocess.run([WEFT, "footprints", scene, "-o", fp_csv], capture_output=True, text=True)
+        if r.returncode != 0:
+            sys.exit(r.stderr)
+        fp = np.loadtxt(fp_csv, delimiter=",", ndmin=2)
+        ref = read_rgb(os.path.join(ROOT, "reference", "filters", name + "_f0.exr"))
+        h, w, _ = ref.shape
+        xs, ys = fp[:, 0].astype(int), fp[:, 1].astype(int)
+        covered = np.zeros((h, w), bool)
+        covered[ys[fp[:, 9] > 0], xs[fp[:, 9] > 0]] = True
+        lookup_csv = os.path.join(tmp, name + "_lookup.csv")
+        np.savetxt(lookup_csv, fp[:, 3:9], delimiter=",", fmt="%.9e")
+        tex_path = os.path.join(ROOT, texture)
+
+        def image_of(values):
+            img = np.zeros((h, w, 3))
+            img[ys, xs] = values[:, :3]
+            return img
+
+        for filt, extra in WEFT_CONFIGS:
+            out = os.path.join(tmp, f"{name}_{filt}.csv")
+            r = subprocess.run([WEFT, "lookup", tex_path, "--footprints", lookup_csv, "--filter", filt, "--color-space", space, "--wrap", wrap, "-o", out] + extra,
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                sys.exit(r.stderr)
+            res = np.loadtxt(out, delimiter=",", ndmin=2)
+            label = filt + ("" if not extra else " (pbrt-v4: aniso 8)")
+            img = image_of(res)
+            p, pc, t = psnr(img, ref), psnr(img, ref, covered), float(res[:, 3].mean())
+            rows.append({"scene": name, "renderer": "weft", "config": label, "psnr": p, "psnr_covered": pc, "texels_per_lookup": t})
+            print(f"{name:<10} {'weft':<12} {label:<22} {p:>8.2f} {pc:>8.2f} {t:>14.2f}")
+        # OpenImageIO reads the same 8-bit texels, linearised as weft does when the scene says
+        # sRGB, as a float texture with Lanczos-3 levels (maketx's filter), the scene's wrap.
+        src = oiio.ImageBuf(tex_path)
+        lin = oiio.ImageBufAlgo.colorconvert(src, "sRGB", "linear") if space == "srgb" else src
+        flt = oiio.ImageBuf(oiio.ImageSpec(lin.spec().width, lin.spec().height, 3, oiio.FLOAT))
+        # Grey images become RGB, as weft expands them.
+        oiio.ImageBufAlgo.channels(flt, lin, (0, 1, 2) if lin.spec().nchannels >= 3 else (0, 0, 0))
+        tx = os.path.join(tmp, name + ".tx")
+        cfg = oiio.ImageSpec()
+        cfg.attribute("maketx:filtername", "lanczos3")
+        if not oiio.ImageBufAlgo.make_texture(oiio.MakeTxTexture, flt, tx, cfg):
+            sys.exit("make_texture failed: " + oiio.geterror())
+        for label, mip, interp, aniso in OIIO_CONFIGS:
+            ts = oiio.TextureSystem(shared=False)
+            opt = oiio.TextureOpt()
+            opt.interpmode, opt.mipmode, opt.anisotropic = interp, mip, aniso
+            opt.swrap = opt.twrap = oiio.Wrap.Periodic if wrap == "repeat" else oiio.Wrap.Clamp
+            vals = np.array([ts.texture(tx, opt, u, 1 - v, dudx, -dvdx, dudy, -dvdy, 3)
+                             for (u, v, dudx, dvdx, dudy, dvdy) in fp[:, 3:9]])
+            stats = ts.getstats(5)
+            m = re.search(r"Average anisotropic probes\s*:\s*([0-9.]+)", stats)
+            probes = float(m.group(1)) if m else 1.0
+            texels = probes * (8 if interp == oiio.InterpMode.Bilinear else 32)
+            img = image_of(vals)
+            p, pc = psnr(img, ref), psnr(img, ref, covered)
+            rows.append({"scene": name, "renderer": "openimageio", "config": label, "psnr": p, "psnr_covered": pc,
+                         "texels_per_lookup": texels, "probes_per_lookup": probes})
+            print(f"{name:<10} {'OpenImageIO':<12} {label:<22} {p:>8.2f} {pc:>8.2f} {texels:>14.2f}")
+    return rows
 
 
 if __name__ == "__main__":

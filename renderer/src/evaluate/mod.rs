@@ -4,12 +4,16 @@
 //!
 //! Ground truth: the scene at `gt_spp` samples per pixel, box pixel filter, `bilinear` level-0
 //! lookups — the integral of the (bilinearly reconstructed) texture over each pixel. Each filter
-//! renders at the scene's spp, also with the box pixel filter, so that errors measure texture
-//! filtering and not the pixel filter. With `frames` > 1 the camera dollies along its view
+//! renders under each requested sampler, also with the box pixel filter, so that errors
+//! measure texture filtering and not the pixel filter: under `center` (one lookup per pixel at
+//! its centre, footprint one pixel) the error is the filter's alone — how well one lookup
+//! stands for the pixel's integral; under a jittered sampler at the scene's spp it adds the
+//! sampling error of placing lookups at random points of the pixel. With `frames` > 1 the camera dollies along its view
 //! direction by [`DOLLY_STEP`] of the eye–target distance per frame, and each filter gets a
 //! temporal flicker figure: the mean over pixels, channels and frame pairs of
 //! |Δt(filter) − Δt(ground truth)|, Δt being the change between consecutive frames.
 
+pub mod footprints;
 pub mod report;
 
 use crate::accel::Accel;
@@ -17,6 +21,7 @@ use crate::error::{Error, Result};
 use crate::metrics;
 use crate::render::{render, RenderOptions, RenderOutput};
 use crate::scene::{Overrides, PixelFilter, Scene};
+use crate::sampler::SamplerKind;
 use crate::texture::FilterKind;
 use serde::Serialize;
 use std::path::Path;
@@ -29,6 +34,8 @@ pub const DOLLY_STEP: f32 = 0.01;
 pub struct EvalOptions {
     /// Filters to compare.
     pub filters: Vec<FilterKind>,
+    /// Samplers to render each filter under (`None`: `center` and the scene's own).
+    pub samplers: Option<Vec<SamplerKind>>,
     /// Samples per pixel of the ground truth.
     pub gt_spp: u32,
     /// Frames of the dolly (1: a single still).
@@ -44,6 +51,10 @@ pub struct EvalOptions {
 pub struct FilterResult {
     /// Filter name.
     pub filter: String,
+    /// Sampler name.
+    pub sampler: String,
+    /// Samples per pixel of this render (1 under `center`).
+    pub spp: u32,
     /// RMSE on linear RGB.
     pub rmse: f64,
     /// PSNR in dB, peak 1.
@@ -75,8 +86,10 @@ pub struct Report {
     pub width: usize,
     /// Image size.
     pub height: usize,
-    /// Samples per pixel of the filters' renders.
+    /// The scene's samples per pixel (what jittered samplers render with).
     pub spp: u32,
+    /// The scene's own sampler.
+    pub scene_sampler: String,
     /// Samples per pixel of the ground truth.
     pub gt_spp: u32,
     /// Frames rendered.
@@ -98,17 +111,35 @@ pub fn rgb(out: &RenderOutput) -> Vec<f32> {
         .collect()
 }
 
+/// How a filter is rendered: the sampler, and its spp (1 for `center`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sampling {
+    /// The sampler.
+    pub sampler: SamplerKind,
+    /// Samples per pixel.
+    pub spp: u32,
+}
+
+impl Sampling {
+    /// `sampler` at the scene's `spp`, or at 1 spp for `center`.
+    pub fn new(sampler: SamplerKind, spp: u32) -> Self {
+        let spp = if sampler == SamplerKind::Center { 1 } else { spp };
+        Sampling { sampler, spp }
+    }
+}
+
 /// Renders `scene` (already set up) with `filter` forced on every texture.
 fn render_with(
     scene: &mut Scene,
     accel: &Accel,
     filter: FilterKind,
-    spp: u32,
+    sampling: Sampling,
     threads: Option<usize>,
     progress: Option<crate::progress::Progress>,
 ) -> RenderOutput {
     scene.filter_override = Some(filter);
-    scene.film.spp = spp;
+    scene.film.spp = sampling.spp;
+    scene.film.sampler = sampling.sampler;
     let aovs = Default::default();
     render(
         scene,
@@ -142,18 +173,18 @@ pub fn set_frame(scene: &mut Scene, base: &crate::scene::description::CameraSpec
     scene.rebuild_camera();
 }
 
-/// Renders frame `k` of `scene` with `filter` at `spp`, as the evaluator does.
+/// Renders frame `k` of `scene` with `filter` under `sampling`, as the evaluator does.
 pub fn render_frame(
     scene: &mut Scene,
     accel: &Accel,
     base: &crate::scene::description::CameraSpec,
     k: u32,
     filter: FilterKind,
-    spp: u32,
+    sampling: Sampling,
     threads: Option<usize>,
 ) -> RenderOutput {
     set_frame(scene, base, k);
-    render_with(scene, accel, filter, spp, threads, None)
+    render_with(scene, accel, filter, sampling, threads, None)
 }
 
 /// Runs the evaluation of `scene_path` into `out_dir` and returns the report.
@@ -165,20 +196,36 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
         .map_err(|e| Error::file(out_dir, format!("cannot create the report folder: {e}")))?;
     let (mut scene, accel) = load_for_evaluation(scene_path, &opts.filters)?;
     let spp = scene.film.spp;
+    let scene_sampler = scene.film.sampler;
+    let samplers = opts.samplers.clone().unwrap_or_else(|| {
+        let mut v = vec![SamplerKind::Center];
+        if scene_sampler != SamplerKind::Center {
+            v.push(scene_sampler);
+        }
+        v
+    });
+    // Each (filter, sampler) pair, filters outermost.
+    let runs: Vec<(FilterKind, Sampling)> = opts
+        .filters
+        .iter()
+        .flat_map(|&f| samplers.iter().map(move |&k| (f, Sampling::new(k, spp))))
+        .collect();
     let base = scene.camera_spec;
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     let frames = opts.frames.max(1);
     let mut gt_frames: Vec<Vec<f32>> = Vec::new();
-    let mut filter_frames: Vec<Vec<Vec<f32>>> = vec![Vec::new(); opts.filters.len()];
+    let mut run_frames: Vec<Vec<Vec<f32>>> = vec![Vec::new(); runs.len()];
     let mut first: Vec<(RenderOutput, f64)> = Vec::new();
     let mut gt_first: Option<(RenderOutput, f64)> = None;
+    // The ground truth converges fastest with the stratified Sobol points.
+    let gt_sampling = Sampling::new(SamplerKind::Sobol, opts.gt_spp);
     for k in 0..frames {
         set_frame(&mut scene, &base, k);
         let gt = render_with(
             &mut scene,
             &accel,
             FilterKind::Bilinear,
-            opts.gt_spp,
+            gt_sampling,
             opts.threads,
             opts.progress.clone(),
         );
@@ -190,16 +237,16 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
             let t = gt.stats.wall.as_secs_f64();
             gt_first = Some((gt, t));
         }
-        for (i, &f) in opts.filters.iter().enumerate() {
+        for (i, &(f, sampling)) in runs.iter().enumerate() {
             let out = render_with(
                 &mut scene,
                 &accel,
                 f,
-                spp,
+                sampling,
                 opts.threads,
                 opts.progress.clone(),
             );
-            filter_frames[i].push(rgb(&out));
+            run_frames[i].push(rgb(&out));
             if k == 0 {
                 let t = out.stats.wall.as_secs_f64();
                 first.push((out, t));
@@ -211,22 +258,20 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
     crate::io::output::write(&gt_out, &out_dir.join("ground_truth.exr"))?;
     crate::io::output::write(&gt_out, &out_dir.join("ground_truth.png"))?;
     let mut results = Vec::new();
-    for (i, &f) in opts.filters.iter().enumerate() {
+    for (i, &(f, sampling)) in runs.iter().enumerate() {
         let (out, time) = &first[i];
-        let img = &filter_frames[i][0];
+        let img = &run_frames[i][0];
         let fl = metrics::flip(gt, img, w, h);
         let st = out.stats.filters[f as usize];
-        let flicker = (frames > 1).then(|| flicker(&gt_frames, &filter_frames[i]));
-        crate::io::output::write(out, &out_dir.join(format!("{}.exr", f.name())))?;
-        crate::io::output::write(out, &out_dir.join(format!("{}.png", f.name())))?;
-        report::write_error_map(
-            &fl.map,
-            w,
-            h,
-            &out_dir.join(format!("{}_flip.png", f.name())),
-        )?;
+        let flicker = (frames > 1).then(|| flicker(&gt_frames, &run_frames[i]));
+        let stem = image_stem(f, sampling.sampler);
+        crate::io::output::write(out, &out_dir.join(format!("{stem}.exr")))?;
+        crate::io::output::write(out, &out_dir.join(format!("{stem}.png")))?;
+        report::write_error_map(&fl.map, w, h, &out_dir.join(format!("{stem}_flip.png")))?;
         results.push(FilterResult {
             filter: f.name().into(),
+            sampler: sampling.sampler.name().into(),
+            spp: sampling.spp,
             rmse: metrics::rmse(gt, img),
             psnr: metrics::psnr(gt, img),
             ssim: metrics::ssim(gt, img, w, h),
@@ -244,6 +289,7 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
         width: w,
         height: h,
         spp,
+        scene_sampler: scene_sampler.name().into(),
         gt_spp: opts.gt_spp,
         frames,
         gt_render_s: gt_time,
@@ -252,6 +298,11 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
     };
     report::write_json(&rep, &out_dir.join("report.json"))?;
     Ok(rep)
+}
+
+/// The file name (without extension) of a filter's render under a sampler, e.g. `ewa_center`.
+pub fn image_stem(f: FilterKind, sampler: SamplerKind) -> String {
+    format!("{}_{}", f.name(), sampler.name())
 }
 
 /// Mean over pixels, channels and frame pairs of |Δt(filter) − Δt(ground truth)|.

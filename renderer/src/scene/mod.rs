@@ -95,6 +95,8 @@ pub struct Overrides {
     /// Sampler forced on the film (references use `independent`: only independent samples give
     /// unbiased per-pixel variances).
     pub sampler: Option<crate::sampler::SamplerKind>,
+    /// Level-of-detail bias forced on every texture (`weft render --lod-bias`).
+    pub lod_bias: Option<f32>,
 }
 
 /// Everything a render needs except the acceleration structure.
@@ -174,6 +176,11 @@ impl Scene {
         }
         let mut scene = desc.build()?;
         scene.filter_override = o.filter;
+        if let Some(b) = o.lod_bias {
+            for t in &mut scene.textures {
+                t.lod_bias = b;
+            }
+        }
         let pyramids: u64 = scene
             .textures
             .iter()
