@@ -54,6 +54,12 @@ fn each_filter_reads_the_level_its_footprint_calls_for() {
                 (got - want_ewa).abs() < 0.05,
                 "ewa e={e} a={a}: {got} vs {want_ewa}"
             );
+            // The pixel-area filter reads the level of the (clamped) minor singular value.
+            let got = level_read(&t, FilterKind::Area, &fp, Vec4::ZERO);
+            assert!(
+                (got - want_aniso).abs() < 0.05,
+                "area e={e} a={a}: {got} vs {want_aniso}"
+            );
             // Stochastic picks one of EWA's two levels; on average, EWA's level.
             let mut rng = weft_render::sampling::Rng::new(a as u64, e as u64);
             let mean: f32 = (0..400)
@@ -80,5 +86,38 @@ fn each_filter_reads_the_level_its_footprint_calls_for() {
                 );
             }
         }
+    }
+}
+
+/// `lod_bias` moves every mip-based filter's level by that many levels.
+#[test]
+fn lod_bias_shifts_every_mip_based_filter() {
+    let mut t = ImageTexture::level_markers(SIZE, FilterKind::Ewa, 16.0);
+    let fp = footprint(4.0, 0.3);
+    let before: Vec<f32> = [
+        FilterKind::Trilinear,
+        FilterKind::Aniso,
+        FilterKind::Ewa,
+        FilterKind::Area,
+    ]
+    .iter()
+    .map(|&k| level_read(&t, k, &fp, Vec4::ZERO))
+    .collect();
+    t.lod_bias = 1.25;
+    for (i, k) in [
+        FilterKind::Trilinear,
+        FilterKind::Aniso,
+        FilterKind::Ewa,
+        FilterKind::Area,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let after = level_read(&t, k, &fp, Vec4::ZERO);
+        assert!(
+            (after - before[i] - 1.25).abs() < 0.05,
+            "{k:?}: {} → {after}",
+            before[i]
+        );
     }
 }

@@ -4,8 +4,8 @@
 use crate::progress::terminal_progress;
 use std::path::PathBuf;
 use weft_render::error::Error;
-use weft_render::scene::toml::MAX_SPP;
 use weft_render::sampler::SamplerKind;
+use weft_render::scene::toml::MAX_SPP;
 use weft_render::texture::FilterKind;
 
 /// Arguments of `weft lookup`.

@@ -7,9 +7,9 @@ use weft_render::accel::{Accel, BvhLayout};
 use weft_render::error::Error;
 use weft_render::film::Aovs;
 use weft_render::render::{render, RenderOptions};
+use weft_render::sampler::SamplerKind;
 use weft_render::scene::toml::{MAX_SIDE, MAX_SPP};
 use weft_render::scene::{Overrides, PixelFilter, Scene};
-use weft_render::sampler::SamplerKind;
 use weft_render::texture::FilterKind;
 
 /// The BVH layouts `--bvh` offers.
@@ -102,7 +102,9 @@ pub struct RenderArgs {
 pub fn parse_lod_bias(s: &str) -> Result<f32, String> {
     match s.parse::<f32>() {
         Ok(b) if b.abs() <= 16.0 => Ok(b),
-        _ => Err(format!("lod bias `{s}` must be a number of levels within ±16")),
+        _ => Err(format!(
+            "lod bias `{s}` must be a number of levels within ±16"
+        )),
     }
 }
 

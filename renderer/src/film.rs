@@ -233,12 +233,12 @@ impl PixelStats {
         }
         if aovs.variance_xyz {
             let rgb = [values[0] as f64, values[1] as f64, values[2] as f64];
-            let xyz =
-                crate::color::SRGB_TO_XYZ.map(|row| row[0] * rgb[0] + row[1] * rgb[1] + row[2] * rgb[2]);
-            for c in 0..3 {
-                let d = xyz[c] - self.mean_xyz[c];
+            let xyz = crate::color::SRGB_TO_XYZ
+                .map(|row| row[0] * rgb[0] + row[1] * rgb[1] + row[2] * rgb[2]);
+            for (c, v) in xyz.into_iter().enumerate() {
+                let d = v - self.mean_xyz[c];
                 self.mean_xyz[c] += d * inv;
-                self.m2[3 + c] += d * (xyz[c] - self.mean_xyz[c]);
+                self.m2[3 + c] += d * (v - self.mean_xyz[c]);
             }
         }
     }
@@ -285,7 +285,10 @@ mod tests {
 
     #[test]
     fn box_samples_the_pixel_uniformly() {
-        assert_eq!(PixelFilter::Box.sample(Vec2::new(0.25, 0.75)), Vec2::new(-0.25, 0.25));
+        assert_eq!(
+            PixelFilter::Box.sample(Vec2::new(0.25, 0.75)),
+            Vec2::new(-0.25, 0.25)
+        );
     }
 
     #[test]

@@ -20,8 +20,8 @@ use crate::accel::Accel;
 use crate::error::{Error, Result};
 use crate::metrics;
 use crate::render::{render, RenderOptions, RenderOutput};
-use crate::scene::{Overrides, PixelFilter, Scene};
 use crate::sampler::SamplerKind;
+use crate::scene::{Overrides, PixelFilter, Scene};
 use crate::texture::FilterKind;
 use serde::Serialize;
 use std::path::Path;
@@ -123,7 +123,11 @@ pub struct Sampling {
 impl Sampling {
     /// `sampler` at the scene's `spp`, or at 1 spp for `center`.
     pub fn new(sampler: SamplerKind, spp: u32) -> Self {
-        let spp = if sampler == SamplerKind::Center { 1 } else { spp };
+        let spp = if sampler == SamplerKind::Center {
+            1
+        } else {
+            spp
+        };
         Sampling { sampler, spp }
     }
 }

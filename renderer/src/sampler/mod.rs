@@ -125,9 +125,9 @@ impl PixelSampler {
                 PixelSampler::Independent(Rng::for_sample(seed, pixel, index as u64))
             }
             SamplerKind::Center => PixelSampler::Center(Rng::for_sample(seed, pixel, index as u64)),
-            SamplerKind::Stratified => PixelSampler::Stratified(stratified::Stratified::new(
-                seed, pixel, index, spp,
-            )),
+            SamplerKind::Stratified => {
+                PixelSampler::Stratified(stratified::Stratified::new(seed, pixel, index, spp))
+            }
             SamplerKind::Sobol => {
                 PixelSampler::Sobol(sobol::PaddedSobol::new(seed, pixel, index, spp))
             }
@@ -193,7 +193,11 @@ mod tests {
     #[test]
     fn every_sampler_is_uniform_in_every_dimension() {
         let (pixels, spp, bins) = (2000u64, 16u32, 16usize);
-        for kind in [SamplerKind::Independent, SamplerKind::Stratified, SamplerKind::Sobol] {
+        for kind in [
+            SamplerKind::Independent,
+            SamplerKind::Stratified,
+            SamplerKind::Sobol,
+        ] {
             let mut h2 = [vec![0.0; bins * bins], vec![0.0; bins * bins]];
             let mut h1 = vec![0.0; bins];
             for p in 0..pixels {

@@ -78,6 +78,12 @@ mod tests {
         let b: Vec<u32> = (0..64).map(|i| permutation_element(i, 64, 2)).collect();
         assert_ne!(a, b);
         // Not the identity.
-        assert!(a.iter().enumerate().filter(|(i, &p)| *i as u32 == p).count() < 8);
+        assert!(
+            a.iter()
+                .enumerate()
+                .filter(|(i, &p)| *i as u32 == p)
+                .count()
+                < 8
+        );
     }
 }

@@ -141,8 +141,9 @@ mod tests {
         for spp in [16u32, 64] {
             let k = spp.trailing_zeros();
             for pixel in [0u64, 77] {
-                let mut streams: Vec<PaddedSobol> =
-                    (0..spp).map(|i| PaddedSobol::new(5, pixel, i, spp)).collect();
+                let mut streams: Vec<PaddedSobol> = (0..spp)
+                    .map(|i| PaddedSobol::new(5, pixel, i, spp))
+                    .collect();
                 for pair in 0..6 {
                     let pts: Vec<Vec2> = streams.iter_mut().map(|s| s.next_2d()).collect();
                     assert!(is_02_net(&pts, k), "spp {spp} pixel {pixel} pair {pair}");

@@ -27,7 +27,7 @@ pub struct Stratified {
 pub fn grid_of(n: u32) -> (u32, u32) {
     let n = n.max(1);
     let mut nx = (n as f64).sqrt() as u32;
-    while nx > 1 && n % nx != 0 {
+    while nx > 1 && !n.is_multiple_of(nx) {
         nx -= 1;
     }
     let nx = nx.max(1);

@@ -363,8 +363,8 @@ fn push_texture(
             _ => FilterKind::Bilinear,
         },
         max_anisotropy: 16.0,
-                        lod_bias: 0.0,
-                        ewa_alpha: crate::texture::ewa::DEFAULT_ALPHA,
+        lod_bias: 0.0,
+        ewa_alpha: crate::texture::ewa::DEFAULT_ALPHA,
         mip: None,
         rip: None,
     });

@@ -95,10 +95,12 @@ impl Poly {
 
     /// (min, max) of coordinate `axis`.
     fn range(&self, axis: usize) -> (f32, f32) {
-        self.verts().iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| {
-            let x = if axis == 0 { p.x } else { p.y };
-            (lo.min(x), hi.max(x))
-        })
+        self.verts()
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| {
+                let x = if axis == 0 { p.x } else { p.y };
+                (lo.min(x), hi.max(x))
+            })
     }
 
     /// ∫1, ∫x, ∫y, ∫xy over the polygon relative to `origin` (Green's theorem), orientation
@@ -115,7 +117,12 @@ impl Poly {
             m[3] += (p.x * q.y + 2.0 * p.x * p.y + 2.0 * q.x * q.y + q.x * p.y) * c;
         }
         let s = if m[0] < 0.0 { -1.0 } else { 1.0 };
-        [m[0] * 0.5 * s, m[1] / 6.0 * s, m[2] / 6.0 * s, m[3] / 24.0 * s]
+        [
+            m[0] * 0.5 * s,
+            m[1] / 6.0 * s,
+            m[2] / 6.0 * s,
+            m[3] / 24.0 * s,
+        ]
     }
 }
 
@@ -305,9 +312,21 @@ mod tests {
         };
         // Rotated, sheared parallelograms well inside the image: the ramp is linear there.
         for (c, a, b) in [
-            (Vec2::new(20.3, 31.7), Vec2::new(7.0, 2.0), Vec2::new(-1.0, 3.5)),
-            (Vec2::new(32.0, 32.0), Vec2::new(0.3, 0.1), Vec2::new(0.05, 0.4)),
-            (Vec2::new(40.1, 17.9), Vec2::new(12.0, -9.0), Vec2::new(0.5, 0.7)),
+            (
+                Vec2::new(20.3, 31.7),
+                Vec2::new(7.0, 2.0),
+                Vec2::new(-1.0, 3.5),
+            ),
+            (
+                Vec2::new(32.0, 32.0),
+                Vec2::new(0.3, 0.1),
+                Vec2::new(0.05, 0.4),
+            ),
+            (
+                Vec2::new(40.1, 17.9),
+                Vec2::new(12.0, -9.0),
+                Vec2::new(0.5, 0.7),
+            ),
         ] {
             let (v, n) = area_level(&img, wrap, c, a, b).unwrap();
             let want = 0.25 * c.x + 0.5 * c.y;
@@ -323,8 +342,14 @@ mod tests {
         let img = ramp(16, 16);
         // The square [7, 9]²: texels whose tent (one texel either side of its centre) overlaps
         // it have centres 6.5 to 9.5, a 4 × 4 block.
-        let (_, n) = area_level(&img, Wrap::default(), Vec2::new(8.0, 8.0), Vec2::new(2.0, 0.0), Vec2::new(0.0, 2.0))
-            .unwrap();
+        let (_, n) = area_level(
+            &img,
+            Wrap::default(),
+            Vec2::new(8.0, 8.0),
+            Vec2::new(2.0, 0.0),
+            Vec2::new(0.0, 2.0),
+        )
+        .unwrap();
         assert_eq!(n, 16);
     }
 

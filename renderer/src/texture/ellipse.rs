@@ -44,7 +44,11 @@ impl Ellipse {
         // in f32 for eccentric footprints.
         let det = (a.x * b.y - a.y * b.x).abs();
         let la = l1.sqrt();
-        let lb = if la > 0.0 { (det / la).min(la) } else { l2.sqrt() };
+        let lb = if la > 0.0 {
+            (det / la).min(la)
+        } else {
+            l2.sqrt()
+        };
         let (mut la, mut lb) = (la, lb);
         if !(la.is_finite() && lb.is_finite()) {
             la = 0.0;

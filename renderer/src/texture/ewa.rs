@@ -152,7 +152,10 @@ const LEVEL_EPSILON: f32 = 1.0 / 1024.0;
 /// The continuous level EWA uses for ellipse `e` on `mip`, `lod_bias` levels coarser than
 /// the minor axis's.
 pub fn ewa_level_of(e: &Ellipse, mip: &MipMap, lod_bias: f32) -> f32 {
-    level_of(e.minor_len() * (LEVEL_BIAS + lod_bias).exp2(), mip.levels.len())
+    level_of(
+        e.minor_len() * (LEVEL_BIAS + lod_bias).exp2(),
+        mip.levels.len(),
+    )
 }
 
 impl TextureFilter for Ewa {

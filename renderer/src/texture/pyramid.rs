@@ -224,7 +224,9 @@ mod tests {
         };
         let lo = (c - 3.0 * s).floor() as i64;
         let hi = (c + 3.0 * s).ceil() as i64;
-        let w: Vec<(i64, f64)> = (lo..hi).map(|i| (i, l3((i as f64 + 0.5 - c) / s))).collect();
+        let w: Vec<(i64, f64)> = (lo..hi)
+            .map(|i| (i, l3((i as f64 + 0.5 - c) / s)))
+            .collect();
         let sum: f64 = w.iter().map(|x| x.1).sum();
         w.into_iter().map(|(i, x)| (i, x / sum)).collect()
     }
@@ -252,10 +254,7 @@ mod tests {
                     let mut want = 0.0f64;
                     for &(j, b) in &wy {
                         for &(i, a) in &wx {
-                            let t = img.texel(
-                                wrap.u.apply(i, w),
-                                wrap.v.apply(j, h),
-                            );
+                            let t = img.texel(wrap.u.apply(i, w), wrap.v.apply(j, h));
                             want += a * b * t.x as f64;
                         }
                     }
