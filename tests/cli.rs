@@ -219,9 +219,11 @@ fn filters_evaluator_writes_its_report() {
         "report.html",
         "ground_truth.exr",
         "ground_truth.png",
-        "ewa.png",
-        "ewa_flip.png",
-        "bilinear.exr",
+        "ewa_center.png",
+        "ewa_center_flip.png",
+        "ewa_sobol.png",
+        "bilinear_sobol.exr",
+        "bilinear_center.exr",
     ] {
         assert!(out.join(f).exists(), "{f} missing");
     }
@@ -235,11 +237,17 @@ fn filters_evaluator_writes_its_report() {
         "\"render_s\"",
         "\"texels_per_lookup\"",
         "\"flicker\"",
+        "\"sampler\": \"center\"",
+        "\"sampler\": \"sobol\"",
     ] {
         assert!(json.contains(key), "{key} missing from report.json");
     }
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    assert!(html.contains("<svg") && html.contains("ewa_flip.png") && html.contains("tonemapping"));
+    assert!(
+        html.contains("<svg")
+            && html.contains("ewa_center_flip.png")
+            && html.contains("tonemapping")
+    );
 }
 
 /// `--stats` prints, per filter used, texels per lookup and pyramid memory.
@@ -369,6 +377,9 @@ fn compare_passes_the_null_and_detects_a_two_percent_bias() {
             "variance",
             "--seed",
             seed,
+            // The Welch test needs unbiased per-pixel variances: independent samples.
+            "--sampler",
+            "independent",
             "-q",
         ]);
         assert_eq!(code, 0, "{err}");

@@ -118,7 +118,13 @@ def main():
     ap.add_argument("--n", type=int, default=2000, help="footprints per eccentricity")
     ap.add_argument("--json")
     ap.add_argument("--scenes-only", action="store_true", help="only the filter-scene comparison")
+    ap.add_argument("--levels-only", action="store_true", help="only weft's pyramid against maketx's")
     args = ap.parse_args()
+    if args.levels_only:
+        rows = level_comparison()
+        if args.json:
+            json.dump({"openimageio": oiio.__version__, "levels": rows}, open(args.json, "w"), indent=1)
+        return
     if args.scenes_only:
         rows = scene_comparison()
         if args.json:
@@ -179,8 +185,61 @@ def main():
         rows.append({"set": ecc, "renderer": "openimageio", "filter": "aniso", "mean_abs_error": float(err), "texels_per_lookup": probes * 8, "probes_per_lookup": probes})
         print(f"{ecc:>8} {'OIIO aniso':<14} {err:>11.5f} {probes * 8:>14.2f}  ({probes:.2f} probes)")
     scenes = scene_comparison()
+    levels = level_comparison()
     if args.json:
-        json.dump({"openimageio": oiio.__version__, "rows": rows, "scenes": scenes}, open(args.json, "w"), indent=1)
+        json.dump({"openimageio": oiio.__version__, "rows": rows, "scenes": scenes, "levels": levels},
+                  open(args.json, "w"), indent=1)
+
+
+def level_comparison():
+    """weft's mip levels against maketx's (Lanczos-3, the same linear float input), level by level.
+    weft's level k is read through `weft lookup --filter trilinear` at each texel centre with a
+    footprint 2^k texels long, which selects level k exactly (power-of-two textures)."""
+    tmp = tempfile.mkdtemp(prefix="weft-vs-maketx-")
+    rows = []
+    print("\nMip levels, weft (direct Lanczos-3 from level 0) against maketx (lanczos3)")
+    print(f"{'texture':<12} {'level':>5} {'size':>9} {'weft min..max':>18} {'maketx min..max':>18} {'max |diff|':>11}")
+    for name, texture, space, wrap in SCENES:
+        tex_path = os.path.join(ROOT, texture)
+        src = oiio.ImageBuf(tex_path)
+        lin = oiio.ImageBufAlgo.colorconvert(src, "sRGB", "linear") if space == "srgb" else src
+        flt = oiio.ImageBuf(oiio.ImageSpec(lin.spec().width, lin.spec().height, 3, oiio.FLOAT))
+        oiio.ImageBufAlgo.channels(flt, lin, (0, 1, 2) if lin.spec().nchannels >= 3 else (0, 0, 0))
+        tx = os.path.join(tmp, name + ".tx")
+        cfg = oiio.ImageSpec()
+        cfg.set_format(oiio.FLOAT)  # float levels, as weft's (else maketx keeps the PNG's 8 bits)
+        cfg.attribute("maketx:filtername", "lanczos3")
+        cfg.attribute("wrapmodes", "periodic,periodic" if wrap == "repeat" else "clamp,clamp")
+        if not oiio.ImageBufAlgo.make_texture(oiio.MakeTxTexture, flt, tx, cfg):
+            sys.exit("make_texture failed: " + oiio.geterror())
+        w0 = flt.spec().width
+        k = 1
+        while True:
+            lvl = oiio.ImageBuf(tx, 0, k)
+            if lvl.has_error or lvl.spec().width < 1:
+                break
+            ref = lvl.get_pixels(oiio.FLOAT)[..., :3].astype(np.float64)
+            h, w = ref.shape[:2]
+            y, x = np.mgrid[0:h, 0:w] + 0.5
+            fps = np.stack([x.ravel() / w, 1 - y.ravel() / h, np.full(w * h, 2.0 ** k / w0),
+                            np.zeros(w * h), np.zeros(w * h), np.zeros(w * h)], -1)
+            csv = os.path.join(tmp, f"{name}_{k}.csv")
+            np.savetxt(csv, fps, delimiter=",", fmt="%.9e")
+            out = os.path.join(tmp, f"{name}_{k}_out.csv")
+            r = subprocess.run([WEFT, "lookup", tex_path, "--footprints", csv, "--filter", "trilinear",
+                                "--color-space", space, "--wrap", wrap, "-o", out], capture_output=True, text=True)
+            if r.returncode != 0:
+                sys.exit(r.stderr)
+            got = np.loadtxt(out, delimiter=",", ndmin=2)[:, :3].reshape(h, w, 3)
+            d = float(np.abs(got - ref).max())
+            rows.append({"texture": name, "level": k, "width": w, "height": h,
+                         "weft_min": float(got.min()), "weft_max": float(got.max()),
+                         "maketx_min": float(ref.min()), "maketx_max": float(ref.max()), "max_abs_diff": d})
+            print(f"{name:<12} {k:>5} {f'{w}x{h}':>9} {got.min():>8.4f}..{got.max():<8.4f} {ref.min():>8.4f}..{ref.max():<8.4f} {d:>11.5f}")
+            if w == 1 and h == 1:
+                break
+            k += 1
+    return rows
 
 
 def read_rgb(path):
@@ -254,6 +313,7 @@ def scene_comparison():
         oiio.ImageBufAlgo.channels(flt, lin, (0, 1, 2) if lin.spec().nchannels >= 3 else (0, 0, 0))
         tx = os.path.join(tmp, name + ".tx")
         cfg = oiio.ImageSpec()
+        cfg.set_format(oiio.FLOAT)  # float levels, as weft's (else maketx keeps the PNG's 8 bits)
         cfg.attribute("maketx:filtername", "lanczos3")
         if not oiio.ImageBufAlgo.make_texture(oiio.MakeTxTexture, flt, tx, cfg):
             sys.exit("make_texture failed: " + oiio.geterror())
