@@ -19,32 +19,33 @@ use weft_render::texture::FilterKind;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-// In `FilterKind::ALL` order: point, bilinear, trilinear, ripmap, aniso, ewa, stochastic, area.
-// grazing, center1: mean over seeds 100-105 (σ): 0.12002(0.00000) 0.10926(0.00000) 0.05405(0.00000) 0.03032(0.00000) 0.02431(0.00000) 0.01880(0.00000) 0.13308(0.00095) 0.01187(0.00000)
+// In `FilterKind::ALL` order: point, bilinear, trilinear, ripmap, aniso, ewa, stochastic, area;
+// each comment gives the mean over seeds 100-105 and (σ).
+// grazing, center1: 0.12002(0.00000) 0.10926(0.00000) 0.05405(0.00000) 0.03032(0.00000) 0.02431(0.00000) 0.01910(0.00000) 0.13766(0.00104) 0.01214(0.00000)
 const GRAZING_CENTER: [f64; FilterKind::COUNT] = [
-    0.12122, 0.11035, 0.05459, 0.03063, 0.02455, 0.01899, 0.13823, 0.01199,
+    0.12122, 0.11035, 0.05459, 0.03063, 0.02455, 0.01929, 0.14320, 0.01226,
 ];
-// grazing, sobol16: 0.02435(0.00015) 0.01630(0.00021) 0.01846(0.00002) 0.01032(0.00003) 0.00782(0.00001) 0.00679(0.00002) 0.02797(0.00019) 0.00623(0.00003)
+// grazing, sobol16: 0.02435(0.00015) 0.01630(0.00021) 0.01846(0.00002) 0.01032(0.00003) 0.00782(0.00001) 0.00673(0.00002) 0.02829(0.00021) 0.00618(0.00003)
 const GRAZING_SOBOL16: [f64; FilterKind::COUNT] = [
-    0.02518, 0.01731, 0.01874, 0.01054, 0.00795, 0.00692, 0.02902, 0.00642,
+    0.02518, 0.01731, 0.01874, 0.01054, 0.00795, 0.00686, 0.02943, 0.00637,
 ];
-// zoneplate, center1: 0.23572(0.00000) 0.12928(0.00000) 0.09403(0.00000) 0.06499(0.00000) 0.04538(0.00000) 0.03218(0.00000) 0.24305(0.00091) 0.03142(0.00000)
+// zoneplate, center1: 0.23572(0.00000) 0.12928(0.00000) 0.09403(0.00000) 0.06499(0.00000) 0.04538(0.00000) 0.02116(0.00000) 0.28645(0.00053) 0.01167(0.00000)
 const ZONEPLATE_CENTER: [f64; FilterKind::COUNT] = [
-    0.23808, 0.13058, 0.09497, 0.06564, 0.04583, 0.03250, 0.24910, 0.03174,
+    0.23808, 0.13058, 0.09497, 0.06564, 0.04583, 0.02138, 0.29141, 0.01178,
 ];
 // zoneplate, sobol16: 0.04180(0.00025) 0.01323(0.00005) 0.00926(0.00005) 0.00980(0.00004) 0.00966(0.00004) 0.01035(0.00004) 0.06527(0.00029) 0.00963(0.00004)
 const ZONEPLATE_SOBOL16: [f64; FilterKind::COUNT] = [
     0.04323, 0.01358, 0.00955, 0.01006, 0.00993, 0.01059, 0.06709, 0.00989,
 ];
-// mirror, center1: 0.23063(0.00000) 0.22167(0.00000) 0.07685(0.00000) 0.05504(0.00000) 0.03605(0.00000) 0.03944(0.00000) 0.21745(0.00051) 0.03730(0.00000)
+// mirror, center1: 0.23063(0.00000) 0.22167(0.00000) 0.07685(0.00000) 0.05504(0.00000) 0.03605(0.00000) 0.02914(0.00000) 0.23268(0.00035) 0.02655(0.00000)
 const MIRROR_CENTER: [f64; FilterKind::COUNT] = [
-    0.23294, 0.22388, 0.07762, 0.05559, 0.03641, 0.03984, 0.22165, 0.03767,
+    0.23294, 0.22388, 0.07762, 0.05559, 0.03641, 0.02943, 0.23640, 0.02682,
 ];
-// mirror, sobol16: 0.03606(0.00018) 0.03341(0.00020) 0.02209(0.00006) 0.01691(0.00006) 0.01479(0.00005) 0.01482(0.00004) 0.05039(0.00034) 0.01518(0.00004)
+// mirror, sobol16: 0.03606(0.00018) 0.03341(0.00020) 0.02209(0.00006) 0.01691(0.00006) 0.01479(0.00005) 0.01517(0.00005) 0.04963(0.00030) 0.01527(0.00004)
 const MIRROR_SOBOL16: [f64; FilterKind::COUNT] = [
-    0.03714, 0.03452, 0.02254, 0.01733, 0.01513, 0.01514, 0.05224, 0.01549,
+    0.03714, 0.03452, 0.02254, 0.01733, 0.01513, 0.01551, 0.05134, 0.01559,
 ];
-/// Stochastic filtering's RMSE at 16 spp may be at most this multiple of EWA's (measured 4.1
+/// Stochastic filtering's RMSE at 16 spp may be at most this multiple of EWA's (measured 4.2
 /// on the grazing plane with Sobol samples: one texel per lookup leaves the checker's contrast
 /// as per-sample variance that the other filters average away).
 const STOCHASTIC_MARGIN: f64 = 4.5;
@@ -216,6 +217,7 @@ fn mirror_reflecting_a_fine_floor_thresholds() {
     use FilterKind::*;
     let c = measure("mirror", SamplerKind::Center, None, 1);
     check_thresholds("mirror center", &c, MIRROR_CENTER);
+    check_centre_ordering("mirror center", &c);
     // Only the differentials propagated by the mirror let the reflected floor be prefiltered:
     // without them every filter would degrade to a level-0 lookup and match bilinear.
     for f in [Trilinear, Ripmap, Aniso, Ewa, Area] {

@@ -47,18 +47,20 @@ fn each_filter_reads_the_level_its_footprint_calls_for() {
                 (got - want_aniso).abs() < 0.05,
                 "aniso e={e} a={a}: {got} vs {want_aniso}"
             );
-            // EWA reads LEVEL_BIAS levels coarser, leaving part of the minor axis to the pyramid.
+            // EWA reads LEVEL_BIAS levels coarser (−1: one level finer than the minor axis's).
             let want_ewa = want_aniso + weft_render::texture::ewa::LEVEL_BIAS;
             let got = level_read(&t, FilterKind::Ewa, &fp, Vec4::ZERO);
             assert!(
                 (got - want_ewa).abs() < 0.05,
                 "ewa e={e} a={a}: {got} vs {want_ewa}"
             );
-            // The pixel-area filter reads the level of the (clamped) minor singular value.
+            // The pixel-area filter reads the level of the (clamped) minor singular value, half
+            // a level finer.
+            let want_area = want_aniso + weft_render::texture::area::LEVEL_OFFSET;
             let got = level_read(&t, FilterKind::Area, &fp, Vec4::ZERO);
             assert!(
-                (got - want_aniso).abs() < 0.05,
-                "area e={e} a={a}: {got} vs {want_aniso}"
+                (got - want_area).abs() < 0.05,
+                "area e={e} a={a}: {got} vs {want_area}"
             );
             // Stochastic picks one of EWA's two levels; on average, EWA's level.
             let mut rng = weft_render::sampling::Rng::new(a as u64, e as u64);

@@ -14,8 +14,9 @@
 //!
 //! As EWA: eccentricity is clamped at `max_anisotropy` by lengthening the minor singular
 //! value (J' = J + (σ₂' − σ₂)·u₂v₂ᵀ, so the parallelogram keeps its orientation), the level is
-//! log2 of the minor singular value plus `lod_bias` — where the parallelogram is one texel
-//! across its narrow direction — and the two levels around it are blended. Footprints after a
+//! log2 of the minor singular value plus [`LEVEL_OFFSET`] plus `lod_bias` — where the
+//! parallelogram is √2 texels across its narrow direction — and the two levels around it are
+//! blended. Footprints after a
 //! diffuse bounce are ray cones whose two offsets are the cone's width across and along the
 //! surface: `area` integrates over that rectangle, the box of the cone's width, which is the
 //! pixel box the cone stands for.
@@ -27,6 +28,16 @@ use glam::{Vec2, Vec4};
 
 /// The pixel-area (box footprint) filter.
 pub struct Area;
+
+/// Levels added to log2 of the minor singular value: −½, where the parallelogram is √2 texels
+/// across. The integral is exact on any level, so a finer level only removes the pyramid's own
+/// Lanczos blur, at four times the texels per level. Measured at pixel centres against the
+/// box-filtered ground truths (`weft render --sampler center --spp 1 --filter area --lod-bias
+/// B`), RMSE at offsets 0 / −0.5 / −1: grazing 0.0119 / 0.0121 / 0.0162 (38 / 47 / 50 texels;
+/// at −1 the horizon, where the first-order footprint is smallest against the pixel's true
+/// one, loses its blur), zone plate 0.0314 / 0.0117 / 0.0111 (28 / 25 / 21), mirror 0.0373 /
+/// 0.0266 / 0.0269 (44 / 61 / 74).
+pub const LEVEL_OFFSET: f32 = -0.5;
 
 /// Below this weight a mipmap level is left out of the blend (as EWA does).
 const LEVEL_EPSILON: f32 = 1.0 / 1024.0;
@@ -245,7 +256,10 @@ impl TextureFilter for Area {
         if !(minor > 0.0 && minor.is_finite()) {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         }
-        let level = level_of(minor * tex.lod_bias.exp2(), mip.levels.len());
+        let level = level_of(
+            minor * (LEVEL_OFFSET + tex.lod_bias).exp2(),
+            mip.levels.len(),
+        );
         let mut l0 = level.floor() as usize;
         let mut f = level - l0 as f32;
         if f < LEVEL_EPSILON {

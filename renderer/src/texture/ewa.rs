@@ -136,15 +136,18 @@ pub fn ewa_level(
     }
 }
 
-/// Levels coarser than the one where the minor semi-axis spans one texel that EWA reads, by
-/// default: zero, Heckbert's choice (a texture's `lod_bias` adds to it).
+/// Levels coarser than the one where the minor semi-axis spans one texel (Heckbert's and
+/// pbrt-v4's choice) that EWA reads by default: −1, the level where it spans two (a texture's
+/// `lod_bias` adds to it).
 ///
-/// Measured against the exactly integrated ellipse (`renderer/benches/compare_oiio.py`, minor
-/// semi-axis log-uniform in [1, 8] texels), bias 0 gives mean errors 0.018 / 0.0054 / 0.0023
-/// at eccentricity 1 / 4 / 16 reading 10 / 36 / 145 texels; positive biases read fewer texels
-/// but over-blur isotropic footprints (1.5: error 0.105). A filter should compute its kernel,
-/// so fidelity wins.
-pub const LEVEL_BIAS: f32 = 0.0;
+/// Each level is already Lanczos-filtered at its own scale, so the Gaussian over a coarse level
+/// blurs twice; one level finer the pyramid's share of the blur shrinks. Measured at pixel
+/// centres against the box-filtered ground truths (`weft render --sampler center --spp 1
+/// --filter ewa --lod-bias B`), RMSE at offsets 0 / −0.5 / −1: grazing 0.0188 / 0.0186 /
+/// 0.0191 (35 / 49 / 55 texels), zone plate 0.0322 / 0.0216 / 0.0212 (19 / 20 / 17), mirror
+/// 0.0394 / 0.0362 / 0.0291 (37 / 60 / 79). −1 is the only offset at which EWA beats Feline's
+/// probes (`aniso`) on all three.
+pub const LEVEL_BIAS: f32 = -1.0;
 
 /// Below this weight a mipmap level is left out of the blend (see `lookup`).
 const LEVEL_EPSILON: f32 = 1.0 / 1024.0;
