@@ -3,7 +3,7 @@
 
 For footprints with random position and orientation, minor semi-axis log-uniform in [1, 8]
 texels and eccentricity 1, 4 and 16, and for the footprints of the grazing filter scene, on a 1024^2 float texture of mixed sinusoids, it compares each filter's result with
-the exactly integrated ellipse: the EWA Gaussian exp(-2 r^2), r < 1 on the footprint ellipse,
+the exactly integrated ellipse: the EWA kernel exp(-2 r^2) - exp(-2), r < 1 on the footprint ellipse,
 integrated over the bilinearly reconstructed level 0 by 64^2 stratified samples per footprint.
 It reports the mean absolute error and texels read per lookup. weft counts its texel reads;
 OpenImageIO reports anisotropic probes, and each of its bilinear-mipmap probes reads 8 texels
@@ -54,12 +54,12 @@ def bilinear(img, x, y):
 
 
 def exact(img, c, a, b, k=64):
-    """Gaussian-weighted integral over the ellipse c + a cos + b sin (texel units)."""
+    """EWA-kernel-weighted integral over the ellipse c + a cos + b sin (texel units)."""
     i, j = np.meshgrid((np.arange(k) + 0.5) / k, (np.arange(k) + 0.5) / k)
     p = np.stack([2 * i.ravel() - 1, 2 * j.ravel() - 1], -1)
     r2 = (p ** 2).sum(-1)
     keep = r2 < 1
-    p, w = p[keep], np.exp(-2 * r2[keep])
+    p, w = p[keep], np.exp(-2 * r2[keep]) - np.exp(-2.0)
     pts = c + p[:, :1] * a + p[:, 1:] * b
     v = bilinear(img, pts[:, 0], pts[:, 1])
     return (v * w[:, None]).sum(0) / w.sum()

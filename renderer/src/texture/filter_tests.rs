@@ -90,7 +90,9 @@ fn ewa_reads_a_bounded_number_of_texels_at_anisotropy_16() {
         let fp = fp_texels(256, 256, 100.3, 77.7, major, minor);
         t.lookup(&fp, FilterKind::Ewa, Vec4::ZERO, &mut s);
     }
-    assert!(s.texels_per_lookup() < 130.0, "{}", s.texels_per_lookup());
+    // One level finer than the minor semi-axis's (`ewa::LEVEL_BIAS`): the ellipse spans
+    // π · 31 · 2 ≈ 200 texels on the finer level, plus the coarser one's quarter when blended.
+    assert!(s.texels_per_lookup() < 260.0, "{}", s.texels_per_lookup());
     assert_eq!(s.clamped, 0);
 }
 
@@ -116,7 +118,11 @@ fn stochastic_converges_to_the_ewa_average() {
         })
         .sum::<f32>()
         / n as f32;
-    assert!((mean - ewa).abs() < 0.03, "stochastic {mean} vs ewa {ewa}");
+    // Stochastic filtering's expectation is the kernel over the continuous bilinear
+    // reconstruction; EWA sums the kernel at texel centres. On this 3 × 5-texel block pattern,
+    // with the ellipse's minor axis two texels wide on the finer level, the two differ by about
+    // 0.038 (20,000 draws leave a standard error of 0.0035).
+    assert!((mean - ewa).abs() < 0.05, "stochastic {mean} vs ewa {ewa}");
     assert_eq!(s.texels, n as u64, "one texel per lookup");
 }
 
