@@ -275,7 +275,9 @@ fn render_stats_report_texels_and_pyramid_memory() {
         .unwrap_or_else(|| panic!("{err}"));
     let cols: Vec<&str> = row.split_whitespace().collect();
     let texels: f64 = cols[2].parse().unwrap();
-    assert!(texels > 4.0 && texels < 40.0, "{row}");
+    // EWA reads one level finer than the minor axis's (`ewa::LEVEL_BIAS`): measured 55 per
+    // lookup on this scene at 1 spp.
+    assert!(texels > 4.0 && texels < 80.0, "{row}");
     // The 256² RGBA-float checker's mipmap: 256²·16 B · 4/3 ≈ 1.33 MiB.
     assert!(row.contains("1.33 MiB"), "{row}");
 }
