@@ -15,8 +15,8 @@ interpolation, anisotropic mip mode, anisotropy 16, as weft's defaults.
 Second part (the filter scenes): `weft footprints` writes the footprint of every pixel-centre
 camera ray of scenes/filters/grazing.toml and zoneplate.toml (one-pixel differentials, what
 the `center` sampler looks up); weft (`weft lookup`, every filter, plus pbrt-v4's EWA settings:
-max anisotropy 8) and OpenImageIO's TextureSystem (anisotropic at 16 and 8, bilinear and
-bicubic, and trilinear) filter exactly those footprints on the same texture, and each image is
+max anisotropy 8) and OpenImageIO's TextureSystem (anisotropic at 16, 8 and 4, bilinear and
+bicubic, and trilinear; 8 with bilinear probes scored best, and 2 and 32 were worse still) filter exactly those footprints on the same texture, and each image is
 scored against the scene's stored 4096-spp box-filtered ground truth
 (reference/filters/NAME_f0.exr) by PSNR over the image. The mirror scene is left out: its
 lookups follow a reflection, which `weft footprints` does not trace.
@@ -260,6 +260,7 @@ WEFT_CONFIGS = [("trilinear", []), ("aniso", []), ("ewa", []), ("area", []),
 OIIO_CONFIGS = [("aniso 16 bilinear", oiio.MipMode.Aniso, oiio.InterpMode.Bilinear, 16),
                 ("aniso 16 bicubic", oiio.MipMode.Aniso, oiio.InterpMode.SmartBicubic, 16),
                 ("aniso 8 bilinear", oiio.MipMode.Aniso, oiio.InterpMode.Bilinear, 8),
+                ("aniso 4 bilinear", oiio.MipMode.Aniso, oiio.InterpMode.Bilinear, 4),
                 ("trilinear", oiio.MipMode.Trilinear, oiio.InterpMode.Bilinear, 1)]
 
 
