@@ -201,18 +201,8 @@ def level_comparison():
     print(f"{'texture':<12} {'level':>5} {'size':>9} {'weft min..max':>18} {'maketx min..max':>18} {'max |diff|':>11}")
     for name, texture, space, wrap in SCENES:
         tex_path = os.path.join(ROOT, texture)
-        src = oiio.ImageBuf(tex_path)
-        lin = oiio.ImageBufAlgo.colorconvert(src, "sRGB", "linear") if space == "srgb" else src
-        flt = oiio.ImageBuf(oiio.ImageSpec(lin.spec().width, lin.spec().height, 3, oiio.FLOAT))
-        oiio.ImageBufAlgo.channels(flt, lin, (0, 1, 2) if lin.spec().nchannels >= 3 else (0, 0, 0))
         tx = os.path.join(tmp, name + ".tx")
-        cfg = oiio.ImageSpec()
-        cfg.set_format(oiio.FLOAT)  # float levels, as weft's (else maketx keeps the PNG's 8 bits)
-        cfg.attribute("maketx:filtername", "lanczos3")
-        cfg.attribute("wrapmodes", "periodic,periodic" if wrap == "repeat" else "clamp,clamp")
-        if not oiio.ImageBufAlgo.make_texture(oiio.MakeTxTexture, flt, tx, cfg):
-            sys.exit("make_texture failed: " + oiio.geterror())
-        w0 = flt.spec().width
+        w0 = float_texture(tex_path, space, wrap, tx)
         k = 1
         while True:
             lvl = oiio.ImageBuf(tx, 0, k)
@@ -264,6 +254,23 @@ OIIO_CONFIGS = [("aniso 16 bilinear", oiio.MipMode.Aniso, oiio.InterpMode.Biline
                 ("trilinear", oiio.MipMode.Trilinear, oiio.InterpMode.Bilinear, 1)]
 
 
+def float_texture(tex_path, space, wrap, tx):
+    """Writes `tex_path` as OpenImageIO's tiled float texture `tx` with Lanczos-3 levels
+    (maketx's filter): the same 8-bit texels, linearised as weft does when the scene says sRGB,
+    grey expanded to RGB as weft does, with the scene's wrap. Returns its width."""
+    src = oiio.ImageBuf(tex_path)
+    lin = oiio.ImageBufAlgo.colorconvert(src, "sRGB", "linear") if space == "srgb" else src
+    flt = oiio.ImageBuf(oiio.ImageSpec(lin.spec().width, lin.spec().height, 3, oiio.FLOAT))
+    oiio.ImageBufAlgo.channels(flt, lin, (0, 1, 2) if lin.spec().nchannels >= 3 else (0, 0, 0))
+    cfg = oiio.ImageSpec()
+    cfg.set_format(oiio.FLOAT)  # float levels, as weft's (else maketx keeps the PNG's 8 bits)
+    cfg.attribute("maketx:filtername", "lanczos3")
+    cfg.attribute("wrapmodes", "periodic,periodic" if wrap == "repeat" else "clamp,clamp")
+    if not oiio.ImageBufAlgo.make_texture(oiio.MakeTxTexture, flt, tx, cfg):
+        sys.exit("make_texture failed: " + oiio.geterror())
+    return flt.spec().width
+
+
 def scene_comparison():
     """weft and OpenImageIO on weft's own pixel-centre footprints of the filter scenes."""
     tmp = tempfile.mkdtemp(prefix="weft-vs-oiio-scenes-")
@@ -305,19 +312,8 @@ def scene_comparison():
             p, pc, t = psnr(img, ref), psnr(img, ref, covered), float(res[:, 3].mean())
             rows.append({"scene": name, "renderer": "weft", "config": label, "psnr": p, "psnr_covered": pc, "texels_per_lookup": t})
             print(f"{name:<10} {'weft':<12} {label:<22} {p:>8.2f} {pc:>8.2f} {t:>14.2f}")
-        # OpenImageIO reads the same 8-bit texels, linearised as weft does when the scene says
-        # sRGB, as a float texture with Lanczos-3 levels (maketx's filter), the scene's wrap.
-        src = oiio.ImageBuf(tex_path)
-        lin = oiio.ImageBufAlgo.colorconvert(src, "sRGB", "linear") if space == "srgb" else src
-        flt = oiio.ImageBuf(oiio.ImageSpec(lin.spec().width, lin.spec().height, 3, oiio.FLOAT))
-        # Grey images become RGB, as weft expands them.
-        oiio.ImageBufAlgo.channels(flt, lin, (0, 1, 2) if lin.spec().nchannels >= 3 else (0, 0, 0))
         tx = os.path.join(tmp, name + ".tx")
-        cfg = oiio.ImageSpec()
-        cfg.set_format(oiio.FLOAT)  # float levels, as weft's (else maketx keeps the PNG's 8 bits)
-        cfg.attribute("maketx:filtername", "lanczos3")
-        if not oiio.ImageBufAlgo.make_texture(oiio.MakeTxTexture, flt, tx, cfg):
-            sys.exit("make_texture failed: " + oiio.geterror())
+        float_texture(tex_path, space, wrap, tx)
         for label, mip, interp, aniso in OIIO_CONFIGS:
             ts = oiio.TextureSystem(shared=False)
             opt = oiio.TextureOpt()

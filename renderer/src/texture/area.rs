@@ -22,7 +22,7 @@
 //! pixel box the cone stands for.
 
 use super::ellipse::Ellipse;
-use super::pyramid::level_of;
+use super::pyramid::{blend_levels, level_of};
 use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint, Wrap};
 use glam::{Vec2, Vec4};
 
@@ -38,9 +38,6 @@ pub struct Area;
 /// one, loses its blur), zone plate 0.0314 / 0.0117 / 0.0111 (28 / 25 / 21), mirror 0.0373 /
 /// 0.0266 / 0.0269 (44 / 61 / 74).
 pub const LEVEL_OFFSET: f32 = -0.5;
-
-/// Below this weight a mipmap level is left out of the blend (as EWA does).
-const LEVEL_EPSILON: f32 = 1.0 / 1024.0;
 
 /// Most vertices a clipped parallelogram can have (4 + one per clipping line).
 const MAX_VERTS: usize = 8;
@@ -260,17 +257,9 @@ impl TextureFilter for Area {
             minor * (LEVEL_OFFSET + tex.lod_bias).exp2(),
             mip.levels.len(),
         );
-        let mut l0 = level.floor() as usize;
-        let mut f = level - l0 as f32;
-        if f < LEVEL_EPSILON {
-            f = 0.0;
-        } else if f > 1.0 - LEVEL_EPSILON && l0 + 1 < mip.levels.len() {
-            l0 += 1;
-            f = 0.0;
-        }
         let c = Vec2::new(fp.uv.x * w as f32, (1.0 - fp.uv.y) * h as f32);
         let mut total = 0;
-        let mut eval = |l: usize| {
+        let (v, levels) = blend_levels(level, mip.levels.len(), |l| {
             let img = &mip.levels[l];
             let s = Vec2::new(img.width as f32 / w as f32, img.height as f32 / h as f32);
             let (mut al, mut bl) = (a * s, b * s);
@@ -291,13 +280,8 @@ impl TextureFilter for Area {
                     super::bilinear::bilinear_at(img, tex.wrap, c.x * s.x, c.y * s.y)
                 }
             }
-        };
-        let v = if f > 0.0 && l0 + 1 < mip.levels.len() {
-            eval(l0) * (1.0 - f) + eval(l0 + 1) * f
-        } else {
-            eval(l0)
-        };
-        stats.record(total, if f > 0.0 { 2 } else { 1 }, clamped);
+        });
+        stats.record(total, levels, clamped);
         v
     }
 }

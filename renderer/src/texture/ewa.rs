@@ -8,7 +8,7 @@
 //! (r = 1) instead of jumping from e^(−α) to 0 there. α is the texture's `ewa_alpha`.
 
 use super::ellipse::Ellipse;
-use super::pyramid::{level_of, MipMap};
+use super::pyramid::{blend_levels, level_of, MipMap};
 use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint, Wrap};
 use glam::{Vec2, Vec4};
 use std::sync::OnceLock;
@@ -149,9 +149,6 @@ pub fn ewa_level(
 /// probes (`aniso`) on all three.
 pub const LEVEL_BIAS: f32 = -1.0;
 
-/// Below this weight a mipmap level is left out of the blend (see `lookup`).
-const LEVEL_EPSILON: f32 = 1.0 / 1024.0;
-
 /// The continuous level EWA uses for ellipse `e` on `mip`, `lod_bias` levels coarser than
 /// the minor axis's.
 pub fn ewa_level_of(e: &Ellipse, mip: &MipMap, lod_bias: f32) -> f32 {
@@ -179,31 +176,15 @@ impl TextureFilter for Ewa {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         }
         let level = ewa_level_of(&e, mip, tex.lod_bias);
-        let mut l0 = level.floor() as usize;
-        let mut f = level - l0 as f32;
-        // A level weighted below 1/1024 changes the result by less than 0.1% of the difference
-        // between the two levels, yet costs up to 4× the other level's reads (the finer one):
-        // without this, footprints whose level is an integer up to rounding read both.
-        if f < LEVEL_EPSILON {
-            f = 0.0;
-        } else if f > 1.0 - LEVEL_EPSILON && l0 + 1 < mip.levels.len() {
-            l0 += 1;
-            f = 0.0;
-        }
         let mut total = 0;
-        let mut eval = |l: usize| {
+        let (v, levels) = blend_levels(level, mip.levels.len(), |l| {
             let img = &mip.levels[l];
             let (c, ma, mi) = ellipse_at_level(&e, &tex.image, img, 1.0);
             let (v, n) = ewa_level(img, tex.wrap, c, ma, mi, tex.ewa_alpha);
             total += n;
             v
-        };
-        let v = if f > 0.0 && l0 + 1 < mip.levels.len() {
-            eval(l0) * (1.0 - f) + eval(l0 + 1) * f
-        } else {
-            eval(l0)
-        };
-        stats.record(total, if f > 0.0 { 2 } else { 1 }, e.clamped);
+        });
+        stats.record(total, levels, e.clamped);
         v
     }
 }

@@ -128,6 +128,34 @@ pub fn level_of(len: f32, n_levels: usize) -> f32 {
     len.log2().min((n_levels - 1) as f32)
 }
 
+/// Below this weight a level is left out of a two-level blend: it changes the result by less
+/// than 0.1% of the difference between the levels, yet would cost up to 4× the other level's
+/// reads (the finer one) — without it, footprints whose level is an integer up to rounding
+/// read both.
+pub const LEVEL_EPSILON: f32 = 1.0 / 1024.0;
+
+/// `eval` on the two levels around continuous `level` of an `n`-level pyramid, blended
+/// linearly (EWA's and `area`'s blend). Returns the value and the levels read.
+pub fn blend_levels(
+    level: f32,
+    n: usize,
+    mut eval: impl FnMut(usize) -> glam::Vec4,
+) -> (glam::Vec4, u64) {
+    let mut l0 = level.floor() as usize;
+    let mut f = level - l0 as f32;
+    if f < LEVEL_EPSILON {
+        f = 0.0;
+    } else if f > 1.0 - LEVEL_EPSILON && l0 + 1 < n {
+        l0 += 1;
+        f = 0.0;
+    }
+    if f > 0.0 && l0 + 1 < n {
+        (eval(l0) * (1.0 - f) + eval(l0 + 1) * f, 2)
+    } else {
+        (eval(l0), 1)
+    }
+}
+
 impl MipMap {
     /// Bilinear lookup of level `l` (clamped) at `uv`.
     #[inline]
