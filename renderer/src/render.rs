@@ -72,8 +72,8 @@ impl RenderOutput {
     }
 }
 
-/// Bytes a render of `scene` with `aovs` needs beyond the scene itself: the f64 film with its
-/// weights, the resolved f64 and f32 images, the EXR writer's per-channel copies, and the
+/// Bytes a render of `scene` with `aovs` needs beyond the scene itself (an over-estimate): the
+/// f64 bands being merged, the resolved f64 and f32 images, the EXR writer's per-channel copies, and the
 /// acceleration structure (about 128 bytes per triangle, build scratch included).
 pub fn memory_needed(scene: &Scene, aovs: Aovs) -> u64 {
     let px = u64::from(scene.film.width) * u64::from(scene.film.height);

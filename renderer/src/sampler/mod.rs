@@ -81,12 +81,6 @@ impl SamplerKind {
             SamplerKind::Center => "center",
         }
     }
-
-    /// Whether per-pixel sample variances are unbiased estimates (independent samples only;
-    /// stratified and Sobol samples make the i.i.d. formula an over-estimate).
-    pub fn independent_samples(self) -> bool {
-        self == SamplerKind::Independent
-    }
 }
 
 impl std::str::FromStr for SamplerKind {
@@ -141,11 +135,6 @@ impl PixelSampler {
             PixelSampler::Center(_) => Vec2::splat(0.5),
             s => s.next_2d(),
         }
-    }
-
-    /// Whether this stream's camera samples are all at the pixel centre.
-    pub fn is_center(&self) -> bool {
-        matches!(self, PixelSampler::Center(_))
     }
 }
 
