@@ -6,6 +6,7 @@
 
 pub mod accel;
 pub mod bsdf;
+pub mod btf;
 pub mod camera;
 pub mod chi2;
 pub mod color;

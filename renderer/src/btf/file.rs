@@ -1,0 +1,349 @@
+//! weft's BTF file: one multi-part OpenEXR (`.exr`), so any EXR viewer opens it.
+//!
+//! Version 1, documented in `docs/btf.md`:
+//! - Header attributes (on every part): `weftBtfVersion` (i32, 1), `weftBtfForm` (`factored`
+//!   or `full`), `weftBtfColor` (`linear-rgb`), `weftBtfViewDome` / `weftBtfLightDome` (names),
+//!   `weftBtfViews` / `weftBtfLights` (the domes as text, one `θ φ` in radians per line),
+//!   `weftBtfWidth` / `weftBtfHeight` (i32 texels), and,
+//!   when measured, `weftBtfTexelError` / `weftBtfMeanError` (f64 relative RMSE).
+//! - Factored: part `maps`, W × H with channels `g0000` … (one per term; the tile with y
+//!   growing downwards), and part `factors`, K × pairs with channels R, G, B (pixel (k, pair)
+//!   holds p_k(pair)).
+//! - Full: part `values`, pairs × texels with channels R, G, B (pixel (pair, texel)).
+//!
+//! All samples are f32, ZIP-compressed, so a file round-trips bit for bit.
+
+use super::{Btf, BtfData, Dome, RecordedError};
+use crate::error::{Error, Result};
+use exr::prelude::*;
+use std::path::Path;
+
+/// The format version this build writes and reads.
+pub const VERSION: i32 = 1;
+/// Most terms a factored file may hold (channels of the `maps` part).
+pub const MAX_TERMS: usize = 4096;
+
+fn encoding() -> Encoding {
+    // Increasing line order: files are identical from run to run.
+    Encoding {
+        compression: Compression::ZIP16,
+        blocks: Blocks::ScanLines,
+        line_order: LineOrder::Increasing,
+    }
+}
+
+fn rgb_layer(name: &str, w: usize, h: usize, rgb: &[f32]) -> Layer<AnyChannels<FlatSamples>> {
+    let list: Vec<AnyChannel<FlatSamples>> = ["R", "G", "B"]
+        .iter()
+        .enumerate()
+        .map(|(c, n)| {
+            AnyChannel::new(
+                *n,
+                FlatSamples::F32(rgb.iter().skip(c).step_by(3).copied().collect()),
+            )
+        })
+        .collect();
+    Layer::new(
+        (w, h),
+        LayerAttributes::named(name),
+        encoding(),
+        AnyChannels::sort(list.into()),
+    )
+}
+
+/// Encodes `btf` as the bytes of a weft BTF file.
+pub fn encode(btf: &Btf) -> Result<Vec<u8>> {
+    btf.validate().map_err(Error::Usage)?;
+    let pairs = btf.pairs();
+    let layers = match &btf.data {
+        BtfData::Factored {
+            terms,
+            maps,
+            factors,
+        } => {
+            if *terms > MAX_TERMS {
+                return Err(Error::Usage(format!(
+                    "{terms} terms exceed the file format's {MAX_TERMS}"
+                )));
+            }
+            let list: Vec<AnyChannel<FlatSamples>> = (0..*terms)
+                .map(|k| {
+                    AnyChannel::new(
+                        format!("g{k:04}").as_str(),
+                        FlatSamples::F32(maps.iter().skip(k).step_by(*terms).copied().collect()),
+                    )
+                })
+                .collect();
+            let maps_layer = Layer::new(
+                (btf.width, btf.height),
+                LayerAttributes::named("maps"),
+                encoding(),
+                AnyChannels::sort(list.into()),
+            );
+            // factors are pair-major, (pair · K + k) · 3 + c: exactly row `pair`, column k.
+            vec![maps_layer, rgb_layer("factors", *terms, pairs, factors)]
+        }
+        BtfData::Full(v) => vec![rgb_layer("values", pairs, btf.texels(), v)],
+    };
+    let mut other = std::collections::HashMap::new();
+    let mut text = |k: &str, v: &str| {
+        other.insert(Text::from(k), AttributeValue::Text(Text::from(v)));
+    };
+    text(
+        "weftBtfForm",
+        match btf.data {
+            BtfData::Full(_) => "full",
+            BtfData::Factored { .. } => "factored",
+        },
+    );
+    text("weftBtfColor", "linear-rgb");
+    text("weftBtfViewDome", &btf.views.name);
+    text("weftBtfLightDome", &btf.lights.name);
+    text("weftBtfViews", &btf.views.to_radians_text());
+    text("weftBtfLights", &btf.lights.to_radians_text());
+    other.insert(Text::from("weftBtfVersion"), AttributeValue::I32(VERSION));
+    other.insert(
+        Text::from("weftBtfWidth"),
+        AttributeValue::I32(btf.width as i32),
+    );
+    other.insert(
+        Text::from("weftBtfHeight"),
+        AttributeValue::I32(btf.height as i32),
+    );
+    if let Some(e) = btf.error {
+        other.insert(
+            Text::from("weftBtfTexelError"),
+            AttributeValue::F64(e.texel_rel_rmse),
+        );
+        other.insert(
+            Text::from("weftBtfMeanError"),
+            AttributeValue::F64(e.mean_rel_rmse),
+        );
+    }
+    // On every part, so a reader of any one part sees them.
+    let layers: Vec<_> = layers
+        .into_iter()
+        .map(|mut l| {
+            l.attributes.other.extend(other.clone());
+            l
+        })
+        .collect();
+    let image = Image::from_layers(
+        ImageAttributes::new(IntegerBounds::from_dimensions((1, 1))),
+        layers,
+    );
+    let mut cursor = std::io::Cursor::new(Vec::new());
+    image
+        .write()
+        .non_parallel()
+        .to_buffered(&mut cursor)
+        .map_err(|e| Error::Usage(format!("cannot encode BTF: {e}")))?;
+    Ok(cursor.into_inner())
+}
+
+/// Writes `btf` to `path` atomically.
+pub fn write(btf: &Btf, path: &Path) -> Result<()> {
+    let bytes = encode(btf).map_err(|e| Error::file(path, e.to_string()))?;
+    crate::io::write_bytes(path, &bytes)
+}
+
+/// Reads a weft BTF file.
+pub fn read(path: &Path) -> Result<Btf> {
+    let bytes = crate::io::read_input(path).map_err(|e| Error::file(path, e))?;
+    decode(&bytes).map_err(|e| Error::file(path, e))
+}
+
+/// Decodes the bytes of a weft BTF file; every failure is one line.
+pub fn decode(bytes: &[u8]) -> std::result::Result<Btf, String> {
+    let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
+        .map_err(|e| format!("not a weft BTF (cannot read EXR header: {e})"))?;
+    let header = meta.headers.first().ok_or("EXR has no parts")?;
+    let attrs = &header.own_attributes.other;
+    let text = |k: &str| -> std::result::Result<String, String> {
+        match attrs.get(&Text::from(k)) {
+            Some(AttributeValue::Text(t)) => Ok(t.to_string()),
+            Some(_) => Err(format!("attribute {k} is not text")),
+            None => Err(format!("not a weft BTF (no {k} attribute)")),
+        }
+    };
+    match attrs.get(&Text::from("weftBtfVersion")) {
+        Some(AttributeValue::I32(VERSION)) => {}
+        Some(AttributeValue::I32(v)) => {
+            return Err(format!(
+                "BTF file version {v}; this weft reads version {VERSION}"
+            ))
+        }
+        _ => return Err("not a weft BTF (no weftBtfVersion attribute)".into()),
+    }
+    let form = text("weftBtfForm")?;
+    let color = text("weftBtfColor")?;
+    if color != "linear-rgb" {
+        return Err(format!("colour model `{color}` is not linear-rgb"));
+    }
+    let views = Dome::parse_radians(&text("weftBtfViews")?, &text("weftBtfViewDome")?)
+        .map_err(|e| format!("view dome: {e}"))?;
+    let lights = Dome::parse_radians(&text("weftBtfLights")?, &text("weftBtfLightDome")?)
+        .map_err(|e| format!("light dome: {e}"))?;
+    let f64_attr = |k: &str| match attrs.get(&Text::from(k)) {
+        Some(AttributeValue::F64(v)) => Some(*v),
+        Some(AttributeValue::F32(v)) => Some(*v as f64),
+        _ => None,
+    };
+    let error = match (f64_attr("weftBtfTexelError"), f64_attr("weftBtfMeanError")) {
+        (Some(t), Some(m)) => Some(RecordedError {
+            texel_rel_rmse: t,
+            mean_rel_rmse: m,
+        }),
+        _ => None,
+    };
+    // Sizes from the headers, checked against the memory limit before decoding.
+    let values: u64 = meta
+        .headers
+        .iter()
+        .map(|h| {
+            (h.layer_size.width() as u64 * h.layer_size.height() as u64)
+                .saturating_mul(h.channels.list.len() as u64)
+        })
+        .fold(0u64, u64::saturating_add);
+    weft_synth::memory::check("reading this BTF", values.saturating_mul(12))?;
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .non_parallel()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(|e| format!("cannot read EXR: {e}"))?;
+    let layer = |name: &str| {
+        image
+            .layer_data
+            .iter()
+            .find(|l| {
+                l.attributes
+                    .layer_name
+                    .as_ref()
+                    .map(|n| n.to_string())
+                    .as_deref()
+                    == Some(name)
+            })
+            .ok_or_else(|| format!("no `{name}` part"))
+    };
+    let rgb = |l: &Layer<AnyChannels<FlatSamples>>| -> std::result::Result<Vec<f32>, String> {
+        let n = l.size.width() * l.size.height();
+        let mut out = vec![0.0f32; n * 3];
+        for (c, name) in ["R", "G", "B"].iter().enumerate() {
+            let ch = l
+                .channel_data
+                .list
+                .iter()
+                .find(|ch| ch.name.to_string() == *name)
+                .ok_or_else(|| format!("part has no {name} channel"))?;
+            for i in 0..n {
+                out[i * 3 + c] = ch.sample_data.value_by_flat_index(i).to_f32();
+            }
+        }
+        Ok(out)
+    };
+    let pairs = views.len() * lights.len();
+    let (width, height, data) = match form.as_str() {
+        "factored" => {
+            let maps_l = layer("maps")?;
+            let fac_l = layer("factors")?;
+            let terms = maps_l.channel_data.list.len();
+            let (w, h) = (maps_l.size.width(), maps_l.size.height());
+            if terms == 0 || terms > MAX_TERMS {
+                return Err(format!("maps part has {terms} channels"));
+            }
+            if fac_l.size.width() != terms || fac_l.size.height() != pairs {
+                return Err(format!(
+                    "factors part is {}×{}, expected {terms} terms × {pairs} pairs",
+                    fac_l.size.width(),
+                    fac_l.size.height()
+                ));
+            }
+            let mut maps = vec![0.0f32; w * h * terms];
+            for (k, ch) in maps_l.channel_data.list.iter().enumerate() {
+                if ch.name.to_string() != format!("g{k:04}") {
+                    return Err(format!("maps channel {k} is named `{}`", ch.name));
+                }
+                for i in 0..w * h {
+                    maps[i * terms + k] = ch.sample_data.value_by_flat_index(i).to_f32();
+                }
+            }
+            (
+                w,
+                h,
+                BtfData::Factored {
+                    terms,
+                    maps,
+                    factors: rgb(fac_l)?,
+                },
+            )
+        }
+        "full" => {
+            let l = layer("values")?;
+            if l.size.width() != pairs {
+                return Err(format!(
+                    "values part is {} wide, expected {pairs} pairs",
+                    l.size.width()
+                ));
+            }
+            let dim = |k: &str| match attrs.get(&Text::from(k)) {
+                Some(AttributeValue::I32(v)) if *v > 0 => Ok(*v as usize),
+                _ => Err(format!("no positive {k} attribute")),
+            };
+            let (w, h) = (dim("weftBtfWidth")?, dim("weftBtfHeight")?);
+            if w.saturating_mul(h) != l.size.height() {
+                return Err(format!(
+                    "values part holds {} texels, the header says {w}×{h}",
+                    l.size.height()
+                ));
+            }
+            (w, h, BtfData::Full(rgb(l)?))
+        }
+        other => return Err(format!("unknown form `{other}`")),
+    };
+    let btf = Btf {
+        views,
+        lights,
+        width,
+        height,
+        data,
+        error,
+    };
+    btf.validate()?;
+    Ok(btf)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_btf::analytic;
+    use super::*;
+
+    #[test]
+    fn both_forms_round_trip_bit_for_bit() {
+        let full = analytic(&Dome::coarse(), 4, 4);
+        let back = decode(&encode(&full).unwrap()).unwrap();
+        assert_eq!(back, full);
+        let (fac, _) = full.compress(5, 2);
+        let back = decode(&encode(&fac).unwrap()).unwrap();
+        assert_eq!(back, fac);
+    }
+
+    #[test]
+    fn bad_files_are_one_line_errors() {
+        assert!(decode(b"not an exr")
+            .unwrap_err()
+            .contains("not a weft BTF"));
+        let full = analytic(&Dome::coarse(), 4, 4);
+        let bytes = encode(&full).unwrap();
+        for cut in [10, bytes.len() / 2, bytes.len() - 3] {
+            let e = decode(&bytes[..cut]).unwrap_err();
+            assert!(!e.contains('\n'), "{e}");
+        }
+        // An ordinary EXR is not a BTF.
+        let plain = crate::io::output::encode_rgb_exr(2, 2, vec![0.5; 12]).unwrap();
+        assert!(decode(&plain).unwrap_err().contains("weftBtfVersion"));
+    }
+}
