@@ -21,6 +21,7 @@
 
 pub mod angular;
 pub mod barycentric;
+pub mod dfmf;
 pub mod dome;
 pub mod file;
 pub mod idw;
