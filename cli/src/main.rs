@@ -3,6 +3,8 @@
 //! libraries (which return data and errors and never print). Every bad input ends in one
 //! line on stderr and exit code 2; `weft compare` and `weft regress` exit 1 when a test fails.
 
+mod btf;
+mod btf_capture;
 mod export;
 mod filters;
 mod filters_report;
@@ -62,6 +64,10 @@ pub enum Command {
     /// Measure a synthesized texture against its exemplar: coherence and completeness (mean,
     /// p95, p99), exact copies, histogram and spectrum distances, seam energy.
     SynthEval(synth::EvalArgs),
+    /// Bidirectional texture functions: capture one from a microgeometry tile, compress it,
+    /// inspect and slice it, import Bonn DFMF files.
+    #[command(subcommand)]
+    Btf(btf::BtfCommand),
     /// Make a procedural texture (weft-synth): Perlin noise, fBm, turbulence, marble, wood,
     /// Worley cells or a diamond-square heightmap, seeded, tileable on request.
     Procedural(synth::ProceduralArgs),
@@ -104,6 +110,7 @@ fn main() {
             .map(|()| 0),
         Command::Regress(a) => regress::run(a).map(verdict),
         Command::Export(a) => export::run(a).map(|()| 0),
+        Command::Btf(c) => btf::run(c).map(|()| 0),
     };
     let code = r.unwrap_or_else(|e| {
         eprintln!("error: {}", one_line(&e.to_string()));

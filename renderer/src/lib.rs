@@ -8,6 +8,7 @@ pub mod accel;
 pub mod bsdf;
 pub mod btf;
 pub mod camera;
+pub mod capture;
 pub mod chi2;
 pub mod color;
 pub mod error;

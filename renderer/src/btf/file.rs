@@ -153,6 +153,22 @@ pub fn read(path: &Path) -> Result<Btf> {
     decode(&bytes).map_err(|e| Error::file(path, e))
 }
 
+/// Reads a BTF from either format, told apart by the first bytes: a Bonn DFMF `.btf` (imported
+/// as [`super::dfmf::decode`] describes) or a weft BTF EXR.
+pub fn read_any(path: &Path) -> Result<Btf> {
+    let bytes = crate::io::read_input(path).map_err(|e| Error::file(path, e))?;
+    decode_any(&bytes).map_err(|e| Error::file(path, e))
+}
+
+/// [`read_any`] on bytes.
+pub fn decode_any(bytes: &[u8]) -> std::result::Result<Btf, String> {
+    if bytes.starts_with(b"!DFMF") {
+        super::dfmf::decode(bytes).map(|(b, _)| b)
+    } else {
+        decode(bytes)
+    }
+}
+
 /// Decodes the bytes of a weft BTF file; every failure is one line.
 pub fn decode(bytes: &[u8]) -> std::result::Result<Btf, String> {
     let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)

@@ -134,6 +134,34 @@ impl Btf {
         }
     }
 
+    /// The tile seen from `view` under `light` (unit vectors, tile frame): W × H RGB, row-major,
+    /// interpolated between stored directions by `interp`.
+    pub fn slice(&self, view: Vec3, light: Vec3, interp: &dyn AngularInterpolation) -> Vec<f32> {
+        let w = interp.weights(view, light);
+        let mut out = vec![0.0f32; self.texels() * 3];
+        for (t, px) in out.chunks_exact_mut(3).enumerate() {
+            let v = w.as_slice().iter().fold(Vec3::ZERO, |a, &(v, l, wt)| {
+                a + wt * self.value(t, v as usize, l as usize)
+            });
+            px.copy_from_slice(&v.to_array());
+        }
+        out
+    }
+
+    /// One texel's 4D function packed as an image: row = light, column = view (n_lights ×
+    /// n_views RGB, row-major), as measured BTF tools show it.
+    pub fn paf(&self, texel: usize) -> Vec<f32> {
+        let (nv, nl) = (self.views.len(), self.lights.len());
+        let mut out = vec![0.0f32; nv * nl * 3];
+        for l in 0..nl {
+            for v in 0..nv {
+                let o = (l * nv + v) * 3;
+                out[o..o + 3].copy_from_slice(&self.value(texel, v, l).to_array());
+            }
+        }
+        out
+    }
+
     /// Bytes of the stored values (f32 each).
     pub fn value_bytes(&self) -> usize {
         4 * match &self.data {

@@ -9,6 +9,7 @@ pub mod material;
 pub mod obj;
 mod params;
 pub mod synth_texture;
+pub mod tile;
 pub mod toml;
 mod toml_material;
 mod toml_schema;

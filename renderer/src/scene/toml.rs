@@ -33,6 +33,22 @@ impl Ctx<'_> {
 
 /// Parses the text of a scene file and converts it into a [`Description`].
 pub fn parse(file: &Path, src: &str) -> Result<Description> {
+    let parsed = deserialize(file, src)?;
+    if let Some(b) = &parsed.btf {
+        return Err(Error::at_offset(
+            file,
+            src,
+            b.span().start,
+            "a [btf] table makes this a BTF tile file, which `weft btf capture` reads, not a scene",
+        ));
+    }
+    let dir = file.parent().map(Path::to_owned).unwrap_or_default();
+    let ctx = Ctx { file, src, dir };
+    convert(&ctx, parsed)
+}
+
+/// The file's tables, every key checked against the schema.
+pub(super) fn deserialize(file: &Path, src: &str) -> Result<FileT> {
     let de = toml::Deserializer::parse(src).map_err(|e| toml_error(file, src, e))?;
     let parsed: FileT = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
@@ -49,9 +65,7 @@ pub fn parse(file: &Path, src: &str) -> Result<Description> {
             None => Error::file(file, msg),
         }
     })?;
-    let dir = file.parent().map(Path::to_owned).unwrap_or_default();
-    let ctx = Ctx { file, src, dir };
-    convert(&ctx, parsed)
+    Ok(parsed)
 }
 
 /// Loads and parses a scene file.
@@ -92,7 +106,7 @@ fn table_of(path: &str) -> String {
     format!("[{head}]")
 }
 
-fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
+pub(super) fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
     let mut d = Description::new(ctx.file.to_owned());
     if let Some(film) = &f.film {
         let side = |s: &Option<Spanned<i64>>, key: &str, default: u32| -> Result<u32> {

@@ -19,6 +19,8 @@ pub(super) struct FileT {
     pub(super) shapes: Vec<Spanned<super::params::RawTable>>,
     #[serde(default)]
     pub(super) lights: Vec<Spanned<super::params::RawTable>>,
+    /// Only in BTF tile files (`weft btf capture`); see `tile.rs`.
+    pub(super) btf: Option<Spanned<super::params::RawTable>>,
 }
 
 #[derive(Deserialize)]
