@@ -45,3 +45,30 @@ for i in range(SEG):
     faces.append((a0, b1, a1))
 write("ridge.obj", verts, uvs, normals, faces,
       "BTF tile ridge: half cylinder of radius 0.3 along y at x = 0.5")
+
+# The same surface tiled N × N (x, y in [0, N)): what scenes/btf/ridges_geometry.toml renders
+# as geometry, against the captured BTF on a plane.
+N = 64
+write("tiled_floor.obj",
+      [(0, 0, 0), (N, 0, 0), (N, N, 0), (0, N, 0)],
+      [(0, 0), (N, 0), (N, N), (0, N)],
+      [(0, 0, 1)] * 4,
+      [(1, 2, 3), (1, 3, 4)],
+      f"the BTF tile floor repeated {N} x {N} times")
+verts, uvs, normals, faces = [], [], [], []
+for r in range(N):
+    base = len(verts)
+    for i in range(SEG + 1):
+        a = math.pi * i / SEG
+        nx, nz = math.cos(a), math.sin(a)
+        for y in (0.0, float(N)):
+            verts.append((r + 0.5 + R * nx, y, R * nz))
+            uvs.append((i / SEG, y))
+            normals.append((nx, 0.0, nz))
+    for i in range(SEG):
+        a0, a1 = base + 2 * i + 1, base + 2 * i + 2
+        b0, b1 = base + 2 * i + 3, base + 2 * i + 4
+        faces.append((a0, b0, b1))
+        faces.append((a0, b1, a1))
+write("tiled_ridges.obj", verts, uvs, normals, faces,
+      f"the BTF tile ridge repeated {N} times across x, {N} periods long")

@@ -1,6 +1,7 @@
 //! Scattering at a surface, in the local shading frame (normal = +z, `wi` points away from
 //! the surface towards where the light goes). One file per BSDF behind [`Bsdf`].
 
+pub mod btf;
 pub mod dielectric;
 pub mod diffuse;
 pub mod metal_rough;
@@ -9,6 +10,7 @@ pub mod mirror;
 pub mod rough_conductor;
 pub mod rough_plastic;
 
+pub use btf::BtfBsdf;
 pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
 pub use metal_rough::MetalRough;
@@ -106,6 +108,8 @@ pub enum SurfaceBsdf<'a> {
     RoughPlastic(RoughPlastic<'a>),
     /// glTF's per-texel metal/dielectric mixture.
     MetalRough(MetalRough<'a>),
+    /// A bidirectional texture function.
+    Btf(BtfBsdf<'a>),
 }
 
 impl SurfaceBsdf<'_> {
@@ -117,6 +121,7 @@ impl SurfaceBsdf<'_> {
             SurfaceBsdf::RoughConductor(b) => b,
             SurfaceBsdf::RoughPlastic(b) => b,
             SurfaceBsdf::MetalRough(b) => b,
+            SurfaceBsdf::Btf(b) => b,
         }
     }
 }

@@ -26,10 +26,13 @@ pub mod dome;
 pub mod file;
 pub mod idw;
 pub mod nearest;
+pub mod sampling;
 pub mod svd;
+pub mod texture;
 
 pub use angular::{AngularInterpolation, InterpolationKind, PairWeights};
 pub use dome::{Direction, Dome};
+pub use texture::{BtfSample, BtfTexture, MAX_RENDER_TERMS};
 
 use glam::Vec3;
 

@@ -20,7 +20,7 @@ use crate::accel::Accel;
 use crate::bsdf::{Bsdf, Lobes};
 use crate::btf::{Btf, BtfData, Dome};
 use crate::geometry::offset_origin;
-use crate::integrator::{surface_albedo, surface_bsdf, surface_metal_rough, Counters};
+use crate::integrator::{surface_albedo, surface_bsdf, surface_btf, surface_metal_rough, Counters};
 use crate::progress::Progress;
 use crate::sampler::{PixelSampler, Sampler, SamplerKind};
 use crate::scene::tile::Tile;
@@ -198,7 +198,8 @@ fn trace_path(
         let u = sampler.next_4d();
         let albedo = surface_albedo(scene, &si, &fp, u, &mut counters);
         let mr = surface_metal_rough(scene, &si, &fp, u, &mut counters);
-        let (bsdf, frame) = surface_bsdf(scene, &si, wi, albedo, mr);
+        let btf = surface_btf(scene, &si, wi, &fp, u, &mut counters);
+        let (bsdf, frame) = surface_bsdf(scene, &si, wi, albedo, mr, btf.as_ref());
         let wi_l = frame.to_local(wi);
         if bsdf.lobes().has_smooth() && bsdf.lobes().contains(Lobes::REFLECTION) {
             let wi_side = wi.dot(si.ng);

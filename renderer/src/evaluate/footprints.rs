@@ -38,7 +38,9 @@ fn albedo_texture(m: &Material) -> Option<usize> {
             specular_reflectance,
             ..
         } => *specular_reflectance,
-        Material::Mirror { .. } | Material::Dielectric { .. } => return None,
+        Material::Mirror { .. } | Material::Dielectric { .. } | Material::Btf { .. } => {
+            return None
+        }
     };
     match s {
         Spectrum::Texture(i) => Some(i),

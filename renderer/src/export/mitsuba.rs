@@ -116,6 +116,7 @@ fn textured(m: &Material) -> Option<Spectrum> {
 
 fn bsdf_xml(scene: &Scene, m: &Material) -> String {
     match m {
+        Material::Btf { .. } => unreachable!("export refuses BTF materials before writing"),
         Material::Diffuse { albedo } => format!(
             "<bsdf type=\"twosided\"><bsdf type=\"diffuse\">{}</bsdf></bsdf>",
             reflectance_xml(scene, "reflectance", albedo)
@@ -181,6 +182,15 @@ pub fn export(scene: &Scene, dir: &Path) -> Result<()> {
     {
         return Err(Error::Usage(
             "this scene has a glTF material with per-texel metallic-roughness (a metal/dielectric mixture with textured roughness), which Mitsuba 3's plugins cannot express; it cannot be exported".into(),
+        ));
+    }
+    if scene
+        .materials
+        .iter()
+        .any(|m| matches!(m, Material::Btf { .. }))
+    {
+        return Err(Error::Usage(
+            "this scene has a BTF material, for which Mitsuba 3 has no plugin; export the microgeometry the BTF was captured from instead".into(),
         ));
     }
     std::fs::create_dir_all(dir).map_err(|e| Error::file(dir, format!("cannot create: {e}")))?;

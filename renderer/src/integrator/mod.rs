@@ -35,11 +35,20 @@ pub struct Counters {
     pub rays: u64,
     /// Texture lookup statistics per filter, indexed by `FilterKind as usize`.
     pub filters: [FilterStats; crate::texture::FilterKind::COUNT],
+    /// BTF map lookups (one per hit on a BTF material).
+    pub btf_lookups: u64,
+    /// BTF evaluations (B at a light and view pair) made from those lookups.
+    pub btf_evals: u64,
+    /// Stored (view, light) pairs weighed by those evaluations.
+    pub btf_pairs: u64,
 }
 
 impl std::ops::AddAssign for Counters {
     fn add_assign(&mut self, o: Self) {
         self.rays += o.rays;
+        self.btf_lookups += o.btf_lookups;
+        self.btf_evals += o.btf_evals;
+        self.btf_pairs += o.btf_pairs;
         for (a, b) in self.filters.iter_mut().zip(o.filters.iter()) {
             a.merge(b);
         }
@@ -104,17 +113,88 @@ pub fn eval_spectrum(
     }
 }
 
-/// The BSDF at a hit and its local frame, given the hit's [`surface_albedo`]. Diffuse and
-/// mirror are two-sided (the frame faces `wi`); a dielectric's frame keeps +z outside.
+/// A BTF material's filtered maps at a hit and its tile frame: x along the tangent
+/// normalize(∂p/∂u) projected onto the shading plane, y along ±n × x with the sign that makes
+/// it follow ∂p/∂v (so mirrored uvs mirror the angular frame too), z along the shading normal
+/// turned towards `wi` (two-sided), then x and y turned by the material's `rotation`. `None`
+/// for every other material.
+pub fn surface_btf(
+    scene: &Scene,
+    si: &SurfaceInteraction,
+    wi: Vec3,
+    fp: &UvFootprint,
+    u: Vec4,
+    c: &mut Counters,
+) -> Option<(crate::btf::BtfSample, Frame)> {
+    let Material::Btf {
+        texture,
+        uv_scale,
+        rotation,
+        filter,
+    } = &scene.materials[si.material]
+    else {
+        return None;
+    };
+    let n = if wi.dot(si.ng) < 0.0 { -si.ns } else { si.ns };
+    let tangent = si.dpdu - n * n.dot(si.dpdu);
+    let base = if tangent.length_squared() > 1e-20 {
+        let t = tangent.normalize();
+        let mut b = n.cross(t);
+        if b.dot(si.dpdv) < 0.0 {
+            b = -b;
+        }
+        Frame { s: t, t: b, n }
+    } else {
+        Frame::from_normal(n)
+    };
+    let (sr, cr) = rotation.sin_cos();
+    // Tile coordinates R·(uv ∘ scale); the tile's x axis lies along Rᵀ·e_x in uv, its y along
+    // Rᵀ·e_y.
+    let to_tile = |v: Vec2| {
+        let v = v * *uv_scale;
+        Vec2::new(cr * v.x - sr * v.y, sr * v.x + cr * v.y)
+    };
+    let frame = Frame {
+        s: base.s * cr - base.t * sr,
+        t: base.s * sr + base.t * cr,
+        n,
+    };
+    let kind = scene.filter_override.unwrap_or(*filter);
+    c.btf_lookups += 1;
+    let sample = texture.0.lookup(
+        to_tile(fp.uv),
+        to_tile(fp.duv_dx),
+        to_tile(fp.duv_dy),
+        kind,
+        u,
+        &mut c.filters[kind as usize],
+    );
+    Some((sample, frame))
+}
+
+/// The BSDF at a hit and its local frame, given the hit's [`surface_albedo`] and, for a BTF
+/// material, its [`surface_btf`]. Diffuse and mirror are two-sided (the frame faces `wi`); a
+/// dielectric's frame keeps +z outside.
 pub fn surface_bsdf<'a>(
     scene: &'a Scene,
     si: &SurfaceInteraction,
     wi: Vec3,
     albedo: Vec3,
     metal_rough: Vec2,
+    btf: Option<&'a (crate::btf::BtfSample, Frame)>,
 ) -> (SurfaceBsdf<'a>, Frame) {
     let toward = if wi.dot(si.ng) < 0.0 { -si.ns } else { si.ns };
     match &scene.materials[si.material] {
+        Material::Btf { texture, .. } => {
+            let (sample, frame) = btf.expect("surface_btf is computed for BTF materials");
+            (
+                SurfaceBsdf::Btf(crate::bsdf::BtfBsdf {
+                    texture: &texture.0,
+                    sample,
+                }),
+                *frame,
+            )
+        }
         Material::Diffuse { .. } => (
             SurfaceBsdf::Diffuse(Diffuse { albedo }),
             Frame::from_normal(toward),
@@ -245,6 +325,7 @@ pub fn surface_albedo(
         } => *diffuse_reflectance,
         Material::MetalRough { base, .. } => *base,
         Material::Mirror { reflectance } => return *reflectance,
+        Material::Btf { texture, .. } => return texture.0.mean_albedo,
         Material::Dielectric { .. } => return Vec3::ONE,
         Material::RoughConductor {
             specular_reflectance,

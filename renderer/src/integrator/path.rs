@@ -7,8 +7,8 @@
 
 use super::footprint::{propagate, uv_footprint, PathFootprint};
 use super::{
-    surface_albedo, surface_bsdf, surface_metal_rough, Counters, Integrator, PathSample,
-    RenderContext,
+    surface_albedo, surface_bsdf, surface_btf, surface_metal_rough, Counters, Integrator,
+    PathSample, RenderContext,
 };
 use crate::bsdf::{Bsdf, Lobes};
 use crate::geometry::{offset_origin, Ray, RayDifferential};
@@ -122,7 +122,8 @@ impl Integrator for PathIntegrator {
                 break;
             }
             let mr = surface_metal_rough(scene, &si, &fp, lookup_u, c);
-            let (bsdf, frame) = surface_bsdf(scene, &si, wi, albedo, mr);
+            let btf = surface_btf(scene, &si, wi, &fp, lookup_u, c);
+            let (bsdf, frame) = surface_bsdf(scene, &si, wi, albedo, mr, btf.as_ref());
             let wi_l = frame.to_local(wi);
             // Next-event estimation.
             if bsdf.lobes().has_smooth() && n_lights > 0 {

@@ -91,6 +91,33 @@ pub enum Material {
         /// Coating tables at roughness k / (n − 1), k = 0…n − 1.
         luts: Arc<Vec<CoatingLut>>,
     },
+    /// A bidirectional texture function read from a BTF file, tiled over the surface's uvs.
+    Btf {
+        /// The factored BTF with its filterable maps.
+        texture: BtfRef,
+        /// Tiles per unit of surface uv, per axis.
+        uv_scale: glam::Vec2,
+        /// Rotation of the tile in the surface, radians (counter-clockwise from +u).
+        rotation: f32,
+        /// Texture filter for the geometry maps.
+        filter: crate::texture::FilterKind,
+    },
+}
+
+/// A shared BTF texture, compared by identity (two loads of one file are two materials).
+#[derive(Clone)]
+pub struct BtfRef(pub Arc<crate::btf::BtfTexture>);
+
+impl PartialEq for BtfRef {
+    fn eq(&self, o: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &o.0)
+    }
+}
+
+impl std::fmt::Debug for BtfRef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
 }
 
 impl Default for Material {

@@ -11,6 +11,7 @@ mod params;
 pub mod synth_texture;
 pub mod tile;
 pub mod toml;
+mod toml_btf;
 mod toml_material;
 mod toml_schema;
 mod toml_shape;

@@ -8,6 +8,7 @@
 //! | `mirror` | `reflectance` ([1, 1, 1]) |
 //! | `dielectric` | `ior` (1.5) |
 //! | `roughconductor` | `alpha` (0.1), `eta` ([0, 0, 0]), `k` ([1, 1, 1]), `specular_reflectance` ([1, 1, 1], or a texture) |
+//! | `btf` | `path`, `uv_scale` (1), `rotation` (0°), `interpolation` (barycentric), `filter`, `max_anisotropy`, `lod_bias`, `ewa_alpha` (see `toml_btf.rs`) |
 //! | `roughplastic` | `diffuse_reflectance` (0.5, or a texture), `alpha` (0.1), `int_ior` (1.49), `ext_ior` (1.000277), `specular_reflectance` ([1, 1, 1]), `nonlinear` (false) |
 
 use super::params::{RawTable, Table};
@@ -120,10 +121,11 @@ pub(super) fn materials(
                     lut: CoatingLut::shared(alpha, int_ior / ext_ior),
                 }
             }
+            "btf" => super::toml_btf::btf_material(&mut t)?,
             other => {
                 return Err(t.err_at(
                     "type",
-                    format!("unknown material type `{other}`, expected diffuse, mirror, dielectric, roughconductor or roughplastic"),
+                    format!("unknown material type `{other}`, expected diffuse, mirror, dielectric, roughconductor, roughplastic or btf"),
                 ))
             }
         };

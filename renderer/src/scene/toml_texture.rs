@@ -81,7 +81,7 @@ fn sampling(t: &mut Table) -> Result<Sampling> {
 }
 
 /// `max_anisotropy` (≥ 1), `lod_bias` (|bias| ≤ 16 levels) and `ewa_alpha` (in (0, 64]).
-fn lookup_tuning(t: &mut Table) -> Result<(f32, f32, f32)> {
+pub(super) fn lookup_tuning(t: &mut Table) -> Result<(f32, f32, f32)> {
     let max_anisotropy = t.or("max_anisotropy", MAX_ANISOTROPY)?;
     if !(max_anisotropy >= 1.0 && max_anisotropy.is_finite()) {
         return Err(t.err_at("max_anisotropy", "max_anisotropy must be ≥ 1"));
