@@ -134,7 +134,9 @@ fn compress(a: &CompressArgs) -> Result<()> {
         )));
     }
     let start = std::time::Instant::now();
-    let (c, curve) = b.compress(a.terms as usize, a.seed);
+    let (c, curve) = b
+        .compress(a.terms as usize, a.seed)
+        .map_err(|e| Error::file(&a.input, e))?;
     let seconds = start.elapsed().as_secs_f64();
     btf::file::write(&c, &a.output)?;
     let ratios: Vec<f64> = curve.terms.iter().map(|&k| ratio(&b, k)).collect();

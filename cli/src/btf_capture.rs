@@ -40,6 +40,9 @@ pub struct CaptureArgs {
     /// all lights: the naive method, for benchmarks (same result in expectation, far slower).
     #[arg(long)]
     pub naive: bool,
+    /// Worker threads (default: one per core); the BTF does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
     /// Do not print the progress bar or the summary line.
     #[arg(long, short)]
     pub quiet: bool,
@@ -88,10 +91,20 @@ pub fn run(a: &CaptureArgs) -> Result<()> {
         progress: terminal_progress(!a.quiet),
     };
     let start = std::time::Instant::now();
-    let (mut b, stats) = capture(&tile, &o);
+    let (mut b, stats) = match a.threads {
+        None => capture(&tile, &o),
+        Some(t) => rayon::ThreadPoolBuilder::new()
+            .num_threads(t as usize)
+            .build()
+            .map_err(|e| Error::Usage(format!("cannot start {t} threads: {e}")))?
+            .install(|| capture(&tile, &o)),
+    };
     let traced = start.elapsed().as_secs_f64();
     if let Some(k) = terms {
-        b = b.compress(k, a.seed).0;
+        b = b
+            .compress(k, a.seed)
+            .map_err(|e| Error::file(&a.tile, e))?
+            .0;
     }
     btf::file::write(&b, &a.output)?;
     if !a.quiet {

@@ -182,6 +182,16 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
     }
     if a.stats {
         eprint!("{}", stats_table(&scene, &out.stats.filters));
+        let [lookups, evals, pairs] = out.stats.btf;
+        if lookups > 0 {
+            eprintln!(
+                "btf: {lookups} lookups, {:.2} evaluations per lookup, {:.2} stored pairs (PAF evaluations) per evaluation, {:.2} texels per lookup ({} map lookups)",
+                evals as f64 / lookups as f64,
+                pairs as f64 / evals.max(1) as f64,
+                out.stats.btf_maps.texels as f64 / lookups as f64,
+                out.stats.btf_maps.lookups
+            );
+        }
     }
     Ok(())
 }

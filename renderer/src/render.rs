@@ -41,6 +41,10 @@ pub struct RenderStats {
     pub invalid_samples: u64,
     /// Texture lookup statistics per filter, indexed by `FilterKind as usize`.
     pub filters: [crate::texture::FilterStats; crate::texture::FilterKind::COUNT],
+    /// BTF lookups (hits on BTF materials), evaluations and stored pairs weighed.
+    pub btf: [u64; 3],
+    /// The geometry-map texture lookups behind the BTF lookups.
+    pub btf_maps: crate::texture::FilterStats,
 }
 
 /// A rendered image: `channels` interleaved floats per pixel (RGB, then AOVs in the order
@@ -217,6 +221,8 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
             rays: totals.rays,
             invalid_samples: invalid,
             filters: totals.filters,
+            btf: [totals.btf_lookups, totals.btf_evals, totals.btf_pairs],
+            btf_maps: totals.btf_maps,
         },
     }
 }

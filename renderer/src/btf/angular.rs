@@ -12,6 +12,9 @@ use serde::Deserialize;
 /// Most stored pairs any method weighs (barycentric: 3 views × 3 lights).
 pub const MAX_PAIRS: usize = 9;
 
+/// Smallest stored light cosine divided by (a stored light at the horizon carries B = 0).
+const MIN_STORED_COS: f32 = 1e-2;
+
 /// Weights on stored (view, light) pairs, summing to 1 (or empty below the horizon).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PairWeights {
@@ -26,6 +29,18 @@ impl PairWeights {
     pub fn push(&mut self, view: u32, light: u32, w: f32) {
         self.pairs[self.len] = (view, light, w);
         self.len += 1;
+    }
+
+    /// Scales each weight by cosθ of the query light over cosθ of the stored light, so that
+    /// what is interpolated across light directions is B / cosθi (the BSDF), not B: past the
+    /// dome's last ring a value then falls off with the light's cosine as a surface's does,
+    /// instead of staying at the ring's (which would create energy at grazing light), and
+    /// a Lambertian tile is interpolated exactly. `stored_cos` holds the light dome's cosθ.
+    pub fn per_cosine(mut self, light_cos: f32, stored_cos: &[f32]) -> Self {
+        for p in &mut self.pairs[..self.len] {
+            p.2 *= light_cos / stored_cos[p.1 as usize].max(MIN_STORED_COS);
+        }
+        self
     }
 
     /// The used entries.

@@ -368,7 +368,7 @@ pub fn decode(bytes: &[u8]) -> Result<(Btf, DfmfMeta), String> {
         }
         btf.data = BtfData::Full(full);
         let terms = meta.components.iter().sum::<u32>() as usize;
-        btf = btf.compress(terms, 0x0dfa_f000).0;
+        btf = btf.compress(terms, 0x0dfa_f000)?.0;
     }
     btf.validate()?;
     Ok((btf, meta))
@@ -479,7 +479,7 @@ pub fn encode(btf: &Btf, model: i32, scalar_size: u8, cosine: bool) -> Result<Ve
         push_f32(&mut out, *v);
     }
     for ch in &chans {
-        let f = super::svd::factorize(ch, pairs, texels, rank, 1);
+        let f = super::svd::factorize(ch, pairs, texels, rank, 1)?;
         out.push(scalar_size);
         for v in [f.terms, pairs, texels] {
             push_u32(&mut out, v as u32);

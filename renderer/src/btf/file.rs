@@ -1,11 +1,11 @@
 //! weft's BTF file: one multi-part OpenEXR (`.exr`), so any EXR viewer opens it.
 //!
 //! Version 1, documented in `docs/btf.md`:
-//! - Header attributes (on every part): `weftBtfVersion` (i32, 1), `weftBtfForm` (`factored`
-//!   or `full`), `weftBtfColor` (`linear-rgb`), `weftBtfViewDome` / `weftBtfLightDome` (names),
-//!   `weftBtfViews` / `weftBtfLights` (the domes as text, one `θ φ` in radians per line),
-//!   `weftBtfWidth` / `weftBtfHeight` (i32 texels), and,
-//!   when measured, `weftBtfTexelError` / `weftBtfMeanError` (f64 relative RMSE).
+//! - One header attribute on every part, `weftBtf`: JSON with `version` (1), `form`
+//!   (`factored` or `full`), `color` (`linear-rgb`), `width` and `height` (texels),
+//!   `view_dome` / `light_dome` (names), `views` / `lights` (the domes as text, one `θ φ` in
+//!   radians per line, every bit kept) and, when measured, `texel_error` / `mean_error`
+//!   (relative RMSE of the factorization).
 //! - Factored: part `maps`, W × H with channels `g0000` … (one per term; the tile with y
 //!   growing downwards), and part `factors`, K × pairs with channels R, G, B (pixel (k, pair)
 //!   holds p_k(pair)).
@@ -20,6 +20,26 @@ use std::path::Path;
 
 /// The format version this build writes and reads.
 pub const VERSION: i32 = 1;
+/// The header attribute holding the metadata as JSON.
+pub const ATTRIBUTE: &str = "weftBtf";
+
+/// The metadata of a weft BTF file (the `weftBtf` attribute, JSON).
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Header {
+    version: i32,
+    form: String,
+    color: String,
+    width: usize,
+    height: usize,
+    view_dome: String,
+    light_dome: String,
+    views: String,
+    lights: String,
+    texel_error: Option<f64>,
+    mean_error: Option<f64>,
+}
+
 /// Most terms a factored file may hold (channels of the `maps` part).
 pub const MAX_TERMS: usize = 4096;
 
@@ -85,41 +105,30 @@ pub fn encode(btf: &Btf) -> Result<Vec<u8>> {
         }
         BtfData::Full(v) => vec![rgb_layer("values", pairs, btf.texels(), v)],
     };
-    let mut other = std::collections::HashMap::new();
-    let mut text = |k: &str, v: &str| {
-        other.insert(Text::from(k), AttributeValue::Text(Text::from(v)));
-    };
-    text(
-        "weftBtfForm",
-        match btf.data {
-            BtfData::Full(_) => "full",
-            BtfData::Factored { .. } => "factored",
+    let header = Header {
+        version: VERSION,
+        form: match btf.data {
+            BtfData::Full(_) => "full".into(),
+            BtfData::Factored { .. } => "factored".into(),
         },
-    );
-    text("weftBtfColor", "linear-rgb");
-    text("weftBtfViewDome", &btf.views.name);
-    text("weftBtfLightDome", &btf.lights.name);
-    text("weftBtfViews", &btf.views.to_radians_text());
-    text("weftBtfLights", &btf.lights.to_radians_text());
-    other.insert(Text::from("weftBtfVersion"), AttributeValue::I32(VERSION));
+        color: "linear-rgb".into(),
+        width: btf.width,
+        height: btf.height,
+        view_dome: btf.views.name.clone(),
+        light_dome: btf.lights.name.clone(),
+        views: btf.views.to_radians_text(),
+        lights: btf.lights.to_radians_text(),
+        texel_error: btf.error.map(|e| e.texel_rel_rmse),
+        mean_error: btf.error.map(|e| e.mean_rel_rmse),
+    };
+    let json = serde_json::to_string(&header).map_err(|e| Error::Usage(e.to_string()))?;
+    // One attribute: the exr crate keeps custom attributes in a hash map and writes them in
+    // its iteration order, which would make files differ from run to run.
+    let mut other = std::collections::HashMap::new();
     other.insert(
-        Text::from("weftBtfWidth"),
-        AttributeValue::I32(btf.width as i32),
+        Text::from(ATTRIBUTE),
+        AttributeValue::Text(Text::from(json.as_str())),
     );
-    other.insert(
-        Text::from("weftBtfHeight"),
-        AttributeValue::I32(btf.height as i32),
-    );
-    if let Some(e) = btf.error {
-        other.insert(
-            Text::from("weftBtfTexelError"),
-            AttributeValue::F64(e.texel_rel_rmse),
-        );
-        other.insert(
-            Text::from("weftBtfMeanError"),
-            AttributeValue::F64(e.mean_rel_rmse),
-        );
-    }
     // On every part, so a reader of any one part sees them.
     let layers: Vec<_> = layers
         .into_iter()
@@ -174,38 +183,27 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<Btf, String> {
     let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
         .map_err(|e| format!("not a weft BTF (cannot read EXR header: {e})"))?;
     let header = meta.headers.first().ok_or("EXR has no parts")?;
-    let attrs = &header.own_attributes.other;
-    let text = |k: &str| -> std::result::Result<String, String> {
-        match attrs.get(&Text::from(k)) {
-            Some(AttributeValue::Text(t)) => Ok(t.to_string()),
-            Some(_) => Err(format!("attribute {k} is not text")),
-            None => Err(format!("not a weft BTF (no {k} attribute)")),
-        }
+    let h: Header = match header.own_attributes.other.get(&Text::from(ATTRIBUTE)) {
+        Some(AttributeValue::Text(t)) => serde_json::from_str(&t.to_string())
+            .map_err(|e| format!("{ATTRIBUTE} attribute: {e}"))?,
+        Some(_) => return Err(format!("attribute {ATTRIBUTE} is not text")),
+        None => return Err(format!("not a weft BTF (no {ATTRIBUTE} attribute)")),
     };
-    match attrs.get(&Text::from("weftBtfVersion")) {
-        Some(AttributeValue::I32(VERSION)) => {}
-        Some(AttributeValue::I32(v)) => {
-            return Err(format!(
-                "BTF file version {v}; this weft reads version {VERSION}"
-            ))
-        }
-        _ => return Err("not a weft BTF (no weftBtfVersion attribute)".into()),
+    if h.version != VERSION {
+        return Err(format!(
+            "BTF file version {}; this weft reads version {VERSION}",
+            h.version
+        ));
     }
-    let form = text("weftBtfForm")?;
-    let color = text("weftBtfColor")?;
-    if color != "linear-rgb" {
-        return Err(format!("colour model `{color}` is not linear-rgb"));
+    let form = h.form.clone();
+    if h.color != "linear-rgb" {
+        return Err(format!("colour model `{}` is not linear-rgb", h.color));
     }
-    let views = Dome::parse_radians(&text("weftBtfViews")?, &text("weftBtfViewDome")?)
-        .map_err(|e| format!("view dome: {e}"))?;
-    let lights = Dome::parse_radians(&text("weftBtfLights")?, &text("weftBtfLightDome")?)
-        .map_err(|e| format!("light dome: {e}"))?;
-    let f64_attr = |k: &str| match attrs.get(&Text::from(k)) {
-        Some(AttributeValue::F64(v)) => Some(*v),
-        Some(AttributeValue::F32(v)) => Some(*v as f64),
-        _ => None,
-    };
-    let error = match (f64_attr("weftBtfTexelError"), f64_attr("weftBtfMeanError")) {
+    let views =
+        Dome::parse_radians(&h.views, &h.view_dome).map_err(|e| format!("view dome: {e}"))?;
+    let lights =
+        Dome::parse_radians(&h.lights, &h.light_dome).map_err(|e| format!("light dome: {e}"))?;
+    let error = match (h.texel_error, h.mean_error) {
         (Some(t), Some(m)) => Some(RecordedError {
             texel_rel_rmse: t,
             mean_rel_rmse: m,
@@ -305,11 +303,7 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<Btf, String> {
                     l.size.width()
                 ));
             }
-            let dim = |k: &str| match attrs.get(&Text::from(k)) {
-                Some(AttributeValue::I32(v)) if *v > 0 => Ok(*v as usize),
-                _ => Err(format!("no positive {k} attribute")),
-            };
-            let (w, h) = (dim("weftBtfWidth")?, dim("weftBtfHeight")?);
+            let (w, h) = (h.width, h.height);
             if w.saturating_mul(h) != l.size.height() {
                 return Err(format!(
                     "values part holds {} texels, the header says {w}×{h}",
@@ -342,7 +336,7 @@ mod tests {
         let full = analytic(&Dome::coarse(), 4, 4);
         let back = decode(&encode(&full).unwrap()).unwrap();
         assert_eq!(back, full);
-        let (fac, _) = full.compress(5, 2);
+        let (fac, _) = full.compress(5, 2).unwrap();
         let back = decode(&encode(&fac).unwrap()).unwrap();
         assert_eq!(back, fac);
     }
@@ -360,6 +354,6 @@ mod tests {
         }
         // An ordinary EXR is not a BTF.
         let plain = crate::io::output::encode_rgb_exr(2, 2, vec![0.5; 12]).unwrap();
-        assert!(decode(&plain).unwrap_err().contains("weftBtfVersion"));
+        assert!(decode(&plain).unwrap_err().contains("weftBtf"));
     }
 }

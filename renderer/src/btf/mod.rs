@@ -25,6 +25,7 @@ pub mod dfmf;
 pub mod dome;
 pub mod file;
 pub mod idw;
+pub mod leave_one_out;
 pub mod nearest;
 pub mod sampling;
 pub mod svd;
@@ -140,7 +141,8 @@ impl Btf {
     /// The tile seen from `view` under `light` (unit vectors, tile frame): W × H RGB, row-major,
     /// interpolated between stored directions by `interp`.
     pub fn slice(&self, view: Vec3, light: Vec3, interp: &dyn AngularInterpolation) -> Vec<f32> {
-        let w = interp.weights(view, light);
+        let cos: Vec<f32> = self.lights.vectors().iter().map(|l| l.z).collect();
+        let w = interp.weights(view, light).per_cosine(light.z, &cos);
         let mut out = vec![0.0f32; self.texels() * 3];
         for (t, px) in out.chunks_exact_mut(3).enumerate() {
             let v = w.as_slice().iter().fold(Vec3::ZERO, |a, &(v, l, wt)| {
@@ -179,11 +181,11 @@ impl Btf {
     }
 
     /// The factorization of this BTF's matrix into `terms` terms (see [`svd::factorize`]), with
-    /// its error curve.
-    pub fn compress(&self, terms: usize, seed: u64) -> (Btf, svd::ErrorCurve) {
+    /// its error curve; fails where [`svd::factorize`] does.
+    pub fn compress(&self, terms: usize, seed: u64) -> Result<(Btf, svd::ErrorCurve), String> {
         let a = self.matrix();
         let (rows, cols) = (self.texels(), self.columns());
-        let f = svd::factorize(&a, rows, cols, terms, seed);
+        let f = svd::factorize(&a, rows, cols, terms, seed)?;
         let curve = svd::error_curve(&a, rows, cols, &f);
         let k = f.terms;
         let pairs = self.pairs();
@@ -207,7 +209,7 @@ impl Btf {
             }),
             ..self.clone()
         };
-        (btf, curve)
+        Ok((btf, curve))
     }
 
     /// Checks sizes and values: every array has the length its dimensions say, and every
@@ -315,7 +317,7 @@ pub(crate) mod test_btf {
     fn compression_keeps_values_and_ratio_is_right() {
         let b = analytic(&Dome::coarse(), 8, 8);
         b.validate().unwrap();
-        let (c, curve) = b.compress(64, 1);
+        let (c, curve) = b.compress(64, 1).unwrap();
         c.validate().unwrap();
         assert!(*curve.texel_rel_rmse.last().unwrap() < 1e-5);
         for t in [0, 17, 63] {
@@ -324,7 +326,7 @@ pub(crate) mod test_btf {
                 assert!((x - y).abs().max_element() < 1e-5 + 1e-4 * x.abs().max_element());
             }
         }
-        let (c4, _) = b.compress(4, 1);
+        let (c4, _) = b.compress(4, 1).unwrap();
         let expect = (64.0 * 41.0 * 41.0 * 3.0) / (64.0 * 4.0 + 41.0 * 41.0 * 4.0 * 3.0);
         assert!((c4.compression_ratio() - expect).abs() < 1e-9);
     }

@@ -76,9 +76,19 @@ fn gaussian(rng: &mut crate::sampling::Rng) -> f32 {
 }
 
 /// Factorizes the row-major `rows` × `cols` matrix `a` into `terms` terms (capped at the
-/// smaller dimension), with the sketch drawn from `seed`.
-pub fn factorize(a: &[f32], rows: usize, cols: usize, terms: usize, seed: u64) -> Factorization {
+/// smaller dimension), with the sketch drawn from `seed`. Fails on a non-finite value, or
+/// when values so large that products overflow keep the SVD from converging.
+pub fn factorize(
+    a: &[f32],
+    rows: usize,
+    cols: usize,
+    terms: usize,
+    seed: u64,
+) -> Result<Factorization, String> {
     assert_eq!(a.len(), rows * cols);
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err("the BTF holds a non-finite value".into());
+    }
     faer::set_global_parallelism(Par::Seq);
     let rank = rows.min(cols);
     let terms = terms.clamp(1, rank);
@@ -96,9 +106,16 @@ pub fn factorize(a: &[f32], rows: usize, cols: usize, terms: usize, seed: u64) -
     // Bᵀ = Aᵀ Q (cols × l); its thin SVD U_b S V_bᵀ gives A ≈ (Q V_b S) U_bᵀ.
     let bt = product(at, q.as_ref());
     let bt64 = Mat::<f64>::from_fn(bt.nrows(), bt.ncols(), |i, j| bt[(i, j)] as f64);
+    if bt64
+        .as_ref()
+        .col_iter()
+        .any(|c| c.iter().any(|v| !v.is_finite()))
+    {
+        return Err("the BTF's values are too large to factorize (they overflow)".into());
+    }
     let svd = bt64
         .thin_svd()
-        .expect("the SVD of a finite matrix converges");
+        .map_err(|e| format!("the SVD did not converge ({e:?})"))?;
     let (ub, s, vb) = (svd.U(), svd.S().column_vector(), svd.V());
     let q64 = Mat::<f64>::from_fn(q.nrows(), q.ncols(), |i, j| q[(i, j)] as f64);
     let qv = &q64 * vb;
@@ -114,12 +131,16 @@ pub fn factorize(a: &[f32], rows: usize, cols: usize, terms: usize, seed: u64) -
             factors[k * cols + c] = ub[(c, k)] as f32;
         }
     }
-    Factorization {
+    let f = Factorization {
         terms,
         maps,
         factors,
         singular_values: (0..terms).map(|k| s[k] as f32).collect(),
+    };
+    if f.maps.iter().chain(&f.factors).any(|v| !v.is_finite()) {
+        return Err("the BTF's values are too large to factorize (they overflow)".into());
     }
+    Ok(f)
 }
 
 /// Errors of a factorization truncated to 1, 2, … K terms against the matrix it came from.
@@ -136,7 +157,13 @@ pub struct ErrorCurve {
 /// The exact error curve of `f` against `a` (row-major rows × cols): the residual is updated
 /// one term at a time, so every K costs one rank-1 pass.
 pub fn error_curve(a: &[f32], rows: usize, cols: usize, f: &Factorization) -> ErrorCurve {
-    let norm2: f64 = a.par_iter().map(|&x| (x as f64) * (x as f64)).sum();
+    // Row sums in parallel, added in row order: the same total whatever the thread count.
+    let norm2: f64 = a
+        .par_chunks(cols)
+        .map(|row| row.iter().map(|&x| (x as f64) * (x as f64)).sum::<f64>())
+        .collect::<Vec<f64>>()
+        .iter()
+        .sum();
     let mean: Vec<f64> = (0..cols)
         .map(|c| (0..rows).map(|r| a[r * cols + c] as f64).sum::<f64>() / rows as f64)
         .collect();
@@ -208,7 +235,7 @@ mod tests {
     fn full_rank_reproduces_the_matrix_and_error_falls_with_k() {
         let (rows, cols) = (40, 300);
         let a = test_matrix(rows, cols, 12, 0.01);
-        let f = factorize(&a, rows, cols, rows, 3);
+        let f = factorize(&a, rows, cols, rows, 3).unwrap();
         assert_eq!(f.terms, rows);
         let curve = error_curve(&a, rows, cols, &f);
         assert!(
@@ -220,7 +247,7 @@ mod tests {
             assert!(w[1] <= w[0] + 1e-7, "error rose: {w:?}");
         }
         // Truncation: rank 12 plus noise — 12 terms leave about the noise.
-        let f12 = factorize(&a, rows, cols, 12, 3);
+        let f12 = factorize(&a, rows, cols, 12, 3).unwrap();
         let c12 = error_curve(&a, rows, cols, &f12);
         let e = *c12.texel_rel_rmse.last().unwrap();
         assert!(e < 0.02 && e > 1e-4, "12 terms: {e}");
@@ -236,12 +263,12 @@ mod tests {
             .num_threads(1)
             .build()
             .unwrap()
-            .install(|| factorize(&a, rows, cols, 16, 5));
+            .install(|| factorize(&a, rows, cols, 16, 5).unwrap());
         let two = rayon::ThreadPoolBuilder::new()
             .num_threads(3)
             .build()
             .unwrap()
-            .install(|| factorize(&a, rows, cols, 16, 5));
+            .install(|| factorize(&a, rows, cols, 16, 5).unwrap());
         assert_eq!(one, two);
     }
 }

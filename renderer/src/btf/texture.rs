@@ -18,6 +18,8 @@ pub struct BtfTexture {
     pub factors: Vec<f32>,
     /// Light directions per view (the pair index is view · n_lights + light).
     pub n_lights: usize,
+    /// cosθ of every stored light direction.
+    pub light_cos: Vec<f32>,
     /// The geometry maps, four per texture (the last one padded with zeros).
     pub maps: Vec<ImageTexture>,
     /// Angular interpolation between stored directions.
@@ -141,6 +143,7 @@ impl BtfTexture {
             terms: k,
             factors: factors.clone(),
             n_lights: nl,
+            light_cos: btf.lights.vectors().iter().map(|l| l.z).collect(),
             maps: packs,
             interp,
             interpolation,
@@ -195,7 +198,10 @@ impl BtfTexture {
     /// B(ωi = `light`, ωo = `view`) for filtered maps `s` (tile-frame unit vectors), clamped
     /// at zero (truncated factorizations can dip below it); zero below the horizon.
     pub fn eval(&self, s: &BtfSample, view: Vec3, light: Vec3) -> Vec3 {
-        let w = self.interp.weights(view, light);
+        let w = self
+            .interp
+            .weights(view, light)
+            .per_cosine(light.z, &self.light_cos);
         s.evals.set(s.evals.get() + 1);
         s.pairs.set(s.pairs.get() + w.len as u64);
         let k = self.terms;

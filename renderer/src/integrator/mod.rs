@@ -41,6 +41,18 @@ pub struct Counters {
     pub btf_evals: u64,
     /// Stored (view, light) pairs weighed by those evaluations.
     pub btf_pairs: u64,
+    /// Geometry-map lookups of BTF materials (K/4 texture lookups per BTF lookup).
+    pub btf_maps: FilterStats,
+}
+
+impl Counters {
+    /// Moves the evaluation counts a BTF hit gathered into these counters.
+    pub fn count_btf(&mut self, btf: &Option<(crate::btf::BtfSample, Frame)>) {
+        if let Some((s, _)) = btf {
+            self.btf_evals += s.evals.take();
+            self.btf_pairs += s.pairs.take();
+        }
+    }
 }
 
 impl std::ops::AddAssign for Counters {
@@ -49,6 +61,7 @@ impl std::ops::AddAssign for Counters {
         self.btf_lookups += o.btf_lookups;
         self.btf_evals += o.btf_evals;
         self.btf_pairs += o.btf_pairs;
+        self.btf_maps.merge(&o.btf_maps);
         for (a, b) in self.filters.iter_mut().zip(o.filters.iter()) {
             a.merge(b);
         }
@@ -167,7 +180,7 @@ pub fn surface_btf(
         to_tile(fp.duv_dy),
         kind,
         u,
-        &mut c.filters[kind as usize],
+        &mut c.btf_maps,
     );
     Some((sample, frame))
 }

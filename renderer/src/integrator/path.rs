@@ -165,13 +165,16 @@ impl Integrator for PathIntegrator {
                 rng.next_f32();
                 rng.next_2d();
             }
+            c.count_btf(&btf);
             if !self.hittable_emitters && depth + 2 >= max_depth {
                 break;
             }
             // BSDF sampling.
             let u1 = rng.next_f32();
             let u2 = rng.next_2d();
-            let Some(bs) = bsdf.sample(wi_l, u1, u2) else {
+            let sampled = bsdf.sample(wi_l, u1, u2);
+            c.count_btf(&btf);
+            let Some(bs) = sampled else {
                 break;
             };
             let wo = frame.to_world(bs.wo);
