@@ -269,6 +269,33 @@ fn capture_is_bit_identical_across_thread_counts() {
     assert!(files[0] == files[1] && files[1] == files[2]);
 }
 
+/// The BTF scene renders bit-identically whatever the thread count.
+#[test]
+fn btf_render_is_bit_identical_across_thread_counts() {
+    let d = tempfile::tempdir().unwrap();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/btf.toml");
+    let mut files = Vec::new();
+    for t in ["1", "3"] {
+        let out = d.path().join(format!("t{t}.exr"));
+        let (code, _, err) = run_weft(&[
+            "render",
+            scene,
+            "-o",
+            s(&out),
+            "--spp",
+            "2",
+            "--size",
+            "64x40",
+            "--threads",
+            t,
+            "-q",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        files.push(std::fs::read(&out).unwrap());
+    }
+    assert!(files[0] == files[1]);
+}
+
 /// A DFMF file (written in colour model 11, half floats) imports through the command line,
 /// and `info` and `slice` read the result.
 #[test]

@@ -245,6 +245,10 @@ fn every_toml_scene_has_a_reference() {
             if p.is_dir() {
                 stack.push(p);
             } else if p.extension().is_some_and(|x| x == "toml") {
+                // BTF tile files (a [btf] table) are `weft btf capture` inputs, not scenes.
+                if std::fs::read_to_string(&p).unwrap().contains("\n[btf]") {
+                    continue;
+                }
                 let rel = p
                     .strip_prefix(scenes())
                     .unwrap()

@@ -51,6 +51,10 @@ pub struct CompressArgs {
 pub struct InfoArgs {
     /// BTF file (weft EXR or DFMF .btf).
     pub input: PathBuf,
+    /// Also measure each angular interpolation's leave-one-view-out error: every stored view
+    /// in turn predicted from the others, relative RMSE over texels, lights and colours.
+    #[arg(long)]
+    pub leave_one_out: bool,
 }
 
 /// Arguments of `weft btf slice`.
@@ -308,6 +312,15 @@ fn info(a: &InfoArgs) -> Result<()> {
             e.texel_rel_rmse, e.mean_rel_rmse
         ),
         None => println!("recorded error: none"),
+    }
+    if a.leave_one_out {
+        for k in InterpolationKind::ALL {
+            println!(
+                "leave-one-view-out error, {}: {:.5}",
+                k.name(),
+                btf::leave_one_out::view_error(&b, k)
+            );
+        }
     }
     Ok(())
 }
