@@ -103,6 +103,10 @@ fn captured_btf_on_a_plane_matches_the_microgeometry() {
         let (g, b) = (means[0], means[1]);
         let lum = |m: [f64; 3]| m.iter().sum::<f64>();
         let rel = lum(b) / lum(g) - 1.0;
+        eprintln!(
+            "view {view}°, light {light:?}: BTF/geometry − 1 = {:+.3}%",
+            100.0 * rel
+        );
         assert!(
             rel.abs() < tol,
             "view {view}°, light {light:?}: geometry {g:?}, BTF {b:?}, {:.2}% apart (limit {}%)",
@@ -126,6 +130,7 @@ fn committed_btf_scene_matches_its_geometry() {
         means.push(mean(&out));
     }
     let rel = means[1].iter().sum::<f64>() / means[0].iter().sum::<f64>() - 1.0;
+    eprintln!("ridges_plane / ridges_geometry − 1 = {:+.3}%", 100.0 * rel);
     assert!(rel.abs() < 0.02, "{means:?}: {:.2}%", 100.0 * rel);
 }
 
