@@ -210,25 +210,7 @@ pub fn decode(bytes: &[u8]) -> std::result::Result<Btf, String> {
         }),
         _ => None,
     };
-    // Sizes from the headers, checked against the memory limit before decoding.
-    let values: u64 = meta
-        .headers
-        .iter()
-        .map(|h| {
-            (h.layer_size.width() as u64 * h.layer_size.height() as u64)
-                .saturating_mul(h.channels.list.len() as u64)
-        })
-        .fold(0u64, u64::saturating_add);
-    weft_synth::memory::check("reading this BTF", values.saturating_mul(12))?;
-    let image = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .all_layers()
-        .all_attributes()
-        .non_parallel()
-        .from_buffered(std::io::Cursor::new(bytes))
-        .map_err(|e| format!("cannot read EXR: {e}"))?;
+    let image = crate::io::exr::read_all_layers(bytes, "reading this BTF", 12)?;
     let layer = |name: &str| {
         image
             .layer_data

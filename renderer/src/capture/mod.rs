@@ -85,6 +85,12 @@ pub fn capture(tile: &Tile, o: &CaptureOptions) -> (Btf, CaptureStats) {
     let light_dirs = o.lights.vectors();
     let pairs = nv * nl;
     let tasks = nv * n;
+    // Shared: one set of paths for all lights; naive: one set per light.
+    let light_sets: Vec<std::ops::Range<usize>> = if o.shared_paths {
+        std::iter::once(0..nl).collect()
+    } else {
+        (0..nl).map(|l| l..l + 1).collect()
+    };
     let done = AtomicU64::new(0);
     crate::progress::report(&o.progress, 0, tasks as u64);
     // Task (view, row) → the row's texels × lights × RGB.
@@ -98,13 +104,7 @@ pub fn capture(tile: &Tile, o: &CaptureOptions) -> (Btf, CaptureStats) {
             for col in 0..n {
                 let texel = row * n + col;
                 acc.iter_mut().for_each(|a| *a = Vec3::ZERO);
-                // Shared: one set of paths for all lights; naive: one set per light.
-                let light_sets: Vec<std::ops::Range<usize>> = if o.shared_paths {
-                    std::iter::once(0..nl).collect()
-                } else {
-                    (0..nl).map(|l| l..l + 1).collect()
-                };
-                for lights in light_sets {
+                for lights in light_sets.iter().cloned() {
                     let stream = ((view * nl + lights.start) * n * n + texel) as u64;
                     for s in 0..o.spp {
                         let mut sampler =

@@ -4,6 +4,41 @@
 use crate::error::{Error, Result};
 use std::path::Path;
 
+/// Every part of an EXR held in `bytes`, all channels as flat samples. The headers are read
+/// first and the decoded size (`bytes_per_value` per sample) is checked against weft's memory
+/// limit, so a data window claiming billions of pixels is refused before the exr crate
+/// allocates for it.
+pub fn read_all_layers(
+    bytes: &[u8],
+    what: &str,
+    bytes_per_value: u64,
+) -> std::result::Result<
+    exr::image::Image<exr::image::Layers<exr::image::AnyChannels<exr::image::FlatSamples>>>,
+    String,
+> {
+    use exr::prelude::{read, ReadChannels, ReadLayers};
+    let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
+        .map_err(|e| format!("cannot read EXR: {e}"))?;
+    let values: u64 = meta
+        .headers
+        .iter()
+        .map(|h| {
+            let n = h.layer_size.width() as u64 * h.layer_size.height() as u64;
+            n.saturating_mul(h.channels.list.len() as u64)
+        })
+        .fold(0u64, u64::saturating_add);
+    weft_synth::memory::check(what, values.saturating_mul(bytes_per_value))?;
+    read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .non_parallel()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(|e| format!("cannot read EXR: {e}"))
+}
+
 /// Loads an RGB EXR written by weft (or any RGB EXR) as (width, height, RGB floats).
 pub fn read_rgb_exr(path: &Path) -> Result<(usize, usize, Vec<f32>)> {
     read_exr_channels(path, ["R", "G", "B"])?
@@ -16,31 +51,9 @@ pub fn read_exr_channels(
     path: &Path,
     names: [&str; 3],
 ) -> Result<Option<(usize, usize, Vec<f32>)>> {
-    use exr::prelude::{read, ReadChannels, ReadLayers};
     let bytes = crate::io::read_input(path).map_err(|e| Error::file(path, e))?;
-    // The header first: a data window claiming billions of pixels is refused before the exr
-    // crate allocates for it.
-    let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(&bytes), false)
-        .map_err(|e| Error::file(path, format!("cannot read EXR: {e}")))?;
-    let values: u64 = meta
-        .headers
-        .iter()
-        .map(|h| {
-            let n = h.layer_size.width() as u64 * h.layer_size.height() as u64;
-            n.saturating_mul(h.channels.list.len() as u64)
-        })
-        .fold(0u64, u64::saturating_add);
-    weft_synth::memory::check("reading this EXR", values.saturating_mul(4 + 4 + 12))
+    let img = read_all_layers(&bytes, "reading this EXR", 4 + 4 + 12)
         .map_err(|e| Error::file(path, e))?;
-    let img = read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .all_layers()
-        .all_attributes()
-        .non_parallel()
-        .from_buffered(std::io::Cursor::new(&bytes))
-        .map_err(|e| Error::file(path, format!("cannot read EXR: {e}")))?;
     let Some(layer) = img.layer_data.first() else {
         return Ok(None);
     };
