@@ -3,6 +3,7 @@
 //! libraries (which return data and errors and never print). Every bad input ends in one
 //! line on stderr and exit code 2; `weft compare` and `weft regress` exit 1 when a test fails.
 
+mod atlas;
 mod btf;
 mod btf_capture;
 mod export;
@@ -68,6 +69,9 @@ pub enum Command {
     /// inspect and slice it, import Bonn DFMF files.
     #[command(subcommand)]
     Btf(btf::BtfCommand),
+    /// Give a mesh a texture atlas (OBJ or glTF in, OBJ out): its own uvs when they form one
+    /// (inside [0, 1]², no overlaps), else a generated one (charts by normal, LSCM, shelf packing).
+    Atlas(atlas::AtlasArgs),
     /// Make a procedural texture (weft-synth): Perlin noise, fBm, turbulence, marble, wood,
     /// Worley cells or a diamond-square heightmap, seeded, tileable on request.
     Procedural(synth::ProceduralArgs),
@@ -111,6 +115,7 @@ fn main() {
         Command::Regress(a) => regress::run(a).map(verdict),
         Command::Export(a) => export::run(a).map(|()| 0),
         Command::Btf(c) => btf::run(c).map(|()| 0),
+        Command::Atlas(a) => atlas::run_atlas(a).map(|()| 0),
     };
     let code = r.unwrap_or_else(|e| {
         eprintln!("error: {}", one_line(&e.to_string()));

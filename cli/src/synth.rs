@@ -148,6 +148,10 @@ pub enum Method {
     /// Solid texture synthesis from 2D exemplars (Kopf et al. 2007): 3D texture optimization
     /// in which each voxel's three axis-aligned slices match the exemplar; writes a .wvol volume.
     Solid(crate::solid::SolidArgs),
+    /// Synthesis on a mesh's surface, into its texture atlas (its own uvs when they form one,
+    /// else a generated one): graphcut surface quilting (Zhou et al. 2005) or a baked solid texture;
+    /// gutters are filled from across the seams.
+    Atlas(crate::atlas::SynthAtlasArgs),
     /// Tiling and blending with the histogram-preserving operator (Heitz & Neyret 2018):
     /// random offsets on a triangle lattice, blended in Gaussianized space; for stochastic
     /// textures, O(1) per pixel.
@@ -207,6 +211,10 @@ pub struct EvalArgs {
     /// Block step of a patch-based result, for the seam energy across its block boundaries.
     #[arg(long)]
     pub grid: Option<usize>,
+    /// The mesh whose atlas the result is (an OBJ with its uvs, such as `weft synth atlas
+    /// --uv-out` writes): then the surface metrics — seam visibility across its chart seams.
+    #[arg(long)]
+    pub mesh: Option<PathBuf>,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -303,7 +311,7 @@ impl Method {
     /// The options every method shares.
     fn common(&self) -> Option<&Common> {
         match self {
-            Method::Solid(_) => None,
+            Method::Solid(_) | Method::Atlas(_) => None,
             Method::Quilt { common, .. }
             | Method::Graphcut { common, .. }
             | Method::Transfer { common, .. }
@@ -319,8 +327,11 @@ impl Method {
 /// is built through weft-synth's registry (as scene files build theirs).
 pub fn run_synth(m: &Method, matches: &ArgMatches) -> Result<(), Error> {
     let Some(common) = m.common() else {
-        let Method::Solid(a) = m else { unreachable!() };
-        return crate::solid::run(a);
+        return match m {
+            Method::Solid(a) => crate::solid::run(a),
+            Method::Atlas(a) => crate::atlas::run_synth_atlas(a),
+            _ => unreachable!("methods without common options"),
+        };
     };
     let (name, sub) = matches
         .subcommand()
@@ -432,6 +443,9 @@ pub fn run_eval(a: &EvalArgs) -> Result<(), Error> {
     };
     let ex = Image::load(exemplar).map_err(synth_error)?;
     let res = conform(Image::load(&a.result).map_err(synth_error)?, ex.channels);
+    if let Some(mesh) = &a.mesh {
+        return crate::atlas::eval(&ex, &res, &a.result, mesh, a.json);
+    }
     if ex.channels != res.channels {
         return Err(Error::Usage(format!(
             "{} has {} channels but {} has {}",

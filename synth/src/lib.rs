@@ -26,6 +26,7 @@ pub mod procedural;
 pub mod quilt;
 pub mod registry;
 pub mod solid;
+pub mod surface;
 pub mod tile_blend;
 pub mod transfer;
 pub mod volume;

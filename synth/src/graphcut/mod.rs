@@ -102,7 +102,7 @@ impl Graphcut {
 }
 
 /// Draws one of `cands` (cost, value) with probability ∝ exp(−(cost − min) / temperature).
-fn draw<T: Copy>(cands: &[(f64, T)], temperature: f64, rng: &mut Pcg64Mcg) -> T {
+pub(crate) fn draw<T: Copy>(cands: &[(f64, T)], temperature: f64, rng: &mut Pcg64Mcg) -> T {
     let min = cands.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
     let weights: Vec<f64> = cands
         .iter()

@@ -1,0 +1,400 @@
+//! `weft atlas` (a mesh with a texture atlas: its own uvs when they form one, else a generated one)
+//! and `weft synth atlas` (synthesis on the surface, into that atlas), over weft-synth's
+//! `surface` module; meshes are read with the renderer's OBJ and glTF loaders.
+
+use crate::synth::{output_error, stack_output, synth_error};
+use clap::{Args, ValueEnum};
+use glam::{Vec2, Vec3};
+use std::path::{Path, PathBuf};
+use weft_render::error::Error;
+use weft_synth::surface::atlas::{self, AtlasOptions};
+use weft_synth::surface::field::Field;
+use weft_synth::surface::graphcut::{Indirection, Surface, SurfaceGraphcut};
+use weft_synth::surface::mcgim::Mcgim;
+use weft_synth::surface::mesh::SurfaceMesh;
+use weft_synth::{Image, Options};
+
+/// `weft atlas`'s arguments.
+#[derive(Args, Debug)]
+pub struct AtlasArgs {
+    /// The mesh (OBJ, or glTF 2.0 .gltf/.glb; every mesh in the file, in world space).
+    pub mesh: PathBuf,
+    /// Output OBJ with the atlas as its `vt` coordinates.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Texels along each side of the atlas the charts are packed for.
+    #[arg(long, default_value_t = AtlasOptions::default().resolution)]
+    pub resolution: usize,
+    /// Empty texels between charts.
+    #[arg(long, default_value_t = AtlasOptions::default().padding)]
+    pub padding: usize,
+    /// Generate a new atlas even when the mesh's own uvs form one.
+    #[arg(long)]
+    pub regenerate: bool,
+    /// Do not print the summary.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// Reads every mesh of an OBJ or glTF file as one surface (uvs kept only if all meshes have
+/// them).
+pub fn load_surface(path: &Path) -> Result<SurfaceMesh, Error> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let d = match ext.as_deref() {
+        Some("obj") => weft_render::scene::obj::load_as_scene(path)?,
+        Some("gltf") | Some("glb") => weft_render::scene::gltf::load_as_scene(path)?,
+        _ => {
+            return Err(Error::file(
+                path,
+                "unknown mesh type: expected .obj, .gltf or .glb",
+            ))
+        }
+    };
+    let all_uvs = d.meshes.iter().all(|m| m.uvs.len() == m.positions.len());
+    let mut s = SurfaceMesh::default();
+    for m in &d.meshes {
+        let base = s.positions.len() as u32;
+        s.positions
+            .extend(m.positions.iter().map(|p| Vec3::new(p.x, p.y, p.z)));
+        if all_uvs {
+            s.uvs.extend(m.uvs.iter().map(|t| Vec2::new(t.x, t.y)));
+        }
+        s.faces
+            .extend(m.indices.iter().map(|t| t.map(|i| i + base)));
+    }
+    s.check("the mesh")
+        .map_err(|e| Error::file(path, e.to_string()))?;
+    Ok(s)
+}
+
+/// The mesh with an atlas: its own uvs when they form one at `o.resolution` (and not
+/// `regenerate`), else a generated one. The text says which and why.
+pub fn with_atlas(
+    mesh: SurfaceMesh,
+    o: &AtlasOptions,
+    regenerate: bool,
+    path: &Path,
+) -> Result<(SurfaceMesh, String), Error> {
+    let problem = if regenerate {
+        Some("--regenerate".to_string())
+    } else {
+        atlas::atlas_problem(&mesh, o.resolution)
+    };
+    match problem {
+        None => Ok((mesh, "the mesh's own uvs".into())),
+        Some(why) => {
+            let m = atlas::generate(&mesh, o).map_err(|e| Error::file(path, e.to_string()))?;
+            Ok((m, format!("a generated atlas ({why})")))
+        }
+    }
+}
+
+/// Runs `weft atlas`.
+pub fn run_atlas(a: &AtlasArgs) -> Result<(), Error> {
+    if a.output.extension().and_then(|e| e.to_str()) != Some("obj") {
+        return Err(Error::file(&a.output, "the atlas is written as .obj"));
+    }
+    crate::check_output(&a.output)?;
+    let mesh = load_surface(&a.mesh)?;
+    let o = AtlasOptions {
+        resolution: a.resolution,
+        padding: a.padding,
+    };
+    let (m, how) = with_atlas(mesh, &o, a.regenerate, &a.mesh)?;
+    let g = Mcgim::new(&m, a.resolution, &Field::default());
+    let text = m.to_obj(&format!(
+        "weft atlas of {}: {how}, {} charts at {}²",
+        a.mesh.display(),
+        g.charts,
+        a.resolution
+    ));
+    weft_synth::io::write_bytes_atomic(&a.output, text.as_bytes())
+        .map_err(|e| Error::file(&a.output, e))?;
+    if !a.quiet {
+        let used = g.len() as f64 / (a.resolution * a.resolution) as f64;
+        eprintln!(
+            "{}: {} faces, {how}: {} charts, {:.1}% of {}² texels inside charts",
+            a.output.display(),
+            m.faces.len(),
+            g.charts,
+            100.0 * used,
+            a.resolution
+        );
+    }
+    Ok(())
+}
+
+/// Surface synthesis methods.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SurfaceMethod {
+    /// Zhou et al. 2005: graphcut surface quilting of work patches on the geometry image.
+    Graphcut,
+    /// A solid texture (.wvol from `weft synth solid`) read at every surface point.
+    Solid,
+}
+
+/// `weft synth atlas`'s arguments.
+#[derive(Args, Debug)]
+pub struct SynthAtlasArgs {
+    /// The mesh (OBJ or glTF); its uvs are used when they form an atlas, else one is generated.
+    pub mesh: PathBuf,
+    /// The exemplar (PNG, JPEG or EXR), or comma-separated maps synthesized jointly (written
+    /// as OUT, then OUT's stem + `_1`, `_2`, …); for `--method solid`, a .wvol volume.
+    #[arg(value_delimiter = ',', required = true)]
+    pub exemplar: Vec<PathBuf>,
+    /// Output atlas image: .png or .exr.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Atlas texels per side.
+    #[arg(long, default_value_t = 1024)]
+    pub size: usize,
+    /// The method.
+    #[arg(long, value_enum, default_value_t = SurfaceMethod::Graphcut)]
+    pub method: SurfaceMethod,
+    /// Write the mesh with the atlas used (OBJ), for rendering the result.
+    #[arg(long)]
+    pub uv_out: Option<PathBuf>,
+    /// World units per exemplar texel (default: the mesh's mean atlas texel size).
+    #[arg(long)]
+    pub texel_size: Option<f32>,
+    /// Orientation keys: lines `FACE DX DY DZ`, interpolated over the surface by radial basis
+    /// functions.
+    #[arg(long, conflicts_with = "up")]
+    pub field: Option<PathBuf>,
+    /// The direction the exemplar's up follows, projected on the surface, as X,Y,Z.
+    #[arg(long, value_parser = parse_vec3, default_value = "0,1,0")]
+    pub up: Vec3,
+    /// Write, instead of colours, each texel's source in the exemplar: EXR channels R = x and
+    /// G = y in exemplar pixels (pixel centres at integers), B = rotation in radians.
+    #[arg(long)]
+    pub coords: bool,
+    /// Empty texels between charts when an atlas is generated.
+    #[arg(long, default_value_t = AtlasOptions::default().padding)]
+    pub padding: usize,
+    /// Work patch side in exemplar pixels (graphcut).
+    #[arg(long, default_value_t = SurfaceGraphcut::default().patch)]
+    pub patch: usize,
+    /// Smallest patch side before a piece is kept whatever its seam (graphcut).
+    #[arg(long, default_value_t = SurfaceGraphcut::default().min_patch)]
+    pub min_patch: usize,
+    /// Matching temperature: translations drawn ∝ exp(−C / (k σ²)) (graphcut).
+    #[arg(long, default_value_t = SurfaceGraphcut::default().k)]
+    pub k: f32,
+    /// Mean seam cost per cut pair above which a piece is refused and its patch shrunk by 0.8
+    /// (graphcut).
+    #[arg(long, default_value_t = SurfaceGraphcut::default().max_seam)]
+    pub max_seam: f32,
+    /// Rotated copies of the exemplar matched per patch (graphcut; 1 follows the field only).
+    #[arg(long, default_value_t = SurfaceGraphcut::default().rotations)]
+    pub rotations: usize,
+    /// Seed of every random choice: the same seed gives bit-identical output on any thread count.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Write 16-bit PNG instead of 8-bit.
+    #[arg(long = "16bit")]
+    pub sixteen_bit: bool,
+    /// Worker threads (default: one per core); the output does not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+    /// Do not draw the progress bar or print the summary.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("`{s}` is not X,Y,Z"))?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Vec3::new(x, y, z)),
+        _ => Err(format!("`{s}` is not three finite numbers X,Y,Z")),
+    }
+}
+
+/// Runs `weft synth atlas`.
+pub fn run_synth_atlas(a: &SynthAtlasArgs) -> Result<(), Error> {
+    let ext = a
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if !matches!(ext.as_deref(), Some("png") | Some("exr"))
+        || (a.coords && ext.as_deref() != Some("exr"))
+    {
+        return Err(Error::file(
+            &a.output,
+            "unknown output type: expected .png or .exr (.exr for --coords)",
+        ));
+    }
+    if !(16..=16384).contains(&a.size) {
+        return Err(Error::Usage(format!(
+            "--size {} must be within 16–16384",
+            a.size
+        )));
+    }
+    crate::check_output(&a.output)?;
+    if let Some(u) = &a.uv_out {
+        crate::check_output(u)?;
+    }
+    let mesh = load_surface(&a.mesh)?;
+    let ao = AtlasOptions {
+        resolution: a.size,
+        padding: a.padding,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0) as usize)
+        .build()
+        .map_err(|e| Error::Usage(format!("cannot start threads: {e}")))?;
+    let start = std::time::Instant::now();
+    let (mesh, how) = with_atlas(mesh, &ao, false, &a.mesh)?;
+    let field = match &a.field {
+        Some(f) => {
+            let text = weft_synth::io::read_text(f).map_err(|e| Error::file(f, e))?;
+            Field::parse_keys(&text, &mesh, &f.display().to_string()).map_err(synth_error)?
+        }
+        None => Field::up(a.up).map_err(synth_error)?,
+    };
+    let g = pool.install(|| Mcgim::new(&mesh, a.size, &field));
+    if g.is_empty() {
+        return Err(Error::file(
+            &a.mesh,
+            format!("no atlas texel of {}² lies inside a chart", a.size),
+        ));
+    }
+    let texel_size = a.texel_size.unwrap_or(g.texel_world);
+    if !(texel_size > 0.0 && texel_size.is_finite()) {
+        return Err(Error::Usage(format!(
+            "--texel-size {texel_size} must be > 0"
+        )));
+    }
+    let bar = crate::progress::bar(!a.quiet, 1000);
+    let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
+    let opts = Options {
+        seed: a.seed,
+        tileable: false,
+        progress: Some(&progress),
+    };
+    let (values, channels, widths) = match a.method {
+        SurfaceMethod::Solid => {
+            let [p] = &a.exemplar[..] else {
+                return Err(Error::Usage("--method solid takes one .wvol volume".into()));
+            };
+            let v = weft_synth::volume::Volume::load(p).map_err(synth_error)?;
+            let values = weft_synth::surface::solid::bake(&g, &v, texel_size);
+            (values, v.channels, vec![v.channels])
+        }
+        SurfaceMethod::Graphcut => {
+            let maps: Vec<Image> = a
+                .exemplar
+                .iter()
+                .map(|p| Image::load(p).map_err(synth_error))
+                .collect::<Result<_, _>>()?;
+            let widths: Vec<usize> = maps.iter().map(|m| m.channels).collect();
+            let ex = Image::stack(&maps).map_err(synth_error)?;
+            let gc = SurfaceGraphcut {
+                patch: a.patch,
+                min_patch: a.min_patch,
+                k: a.k,
+                max_seam: a.max_seam,
+                rotations: a.rotations,
+            };
+            let surface = Surface::new(&g, texel_size);
+            let ind = pool
+                .install(|| gc.synthesize(&surface, &ex, &opts))
+                .map_err(|e| output_error(e, &a.output))?;
+            if a.coords {
+                (coords(&ind), 3, vec![3])
+            } else {
+                (ind.values(&ex), ex.channels, widths)
+            }
+        }
+    };
+    bar.finish_and_clear();
+    let img = pool.install(|| weft_synth::surface::gutter::fill(&mesh, &g, &values, channels));
+    let mut from = 0;
+    for (k, &n) in widths.iter().enumerate() {
+        img.channels_range(from, n)
+            .save(&stack_output(&a.output, k), a.sixteen_bit)
+            .map_err(synth_error)?;
+        from += n;
+    }
+    if let Some(u) = &a.uv_out {
+        let text = mesh.to_obj(&format!("weft synth atlas of {}: {how}", a.mesh.display()));
+        weft_synth::io::write_bytes_atomic(u, text.as_bytes()).map_err(|e| Error::file(u, e))?;
+    }
+    if !a.quiet {
+        eprintln!(
+            "{}: {}² atlas ({how}, {} charts, {} samples) by {:?} in {:.2} s",
+            a.output.display(),
+            a.size,
+            g.charts,
+            g.len(),
+            a.method,
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+fn coords(ind: &Indirection) -> Vec<f32> {
+    ind.src
+        .iter()
+        .zip(&ind.angle)
+        .flat_map(|(s, &a)| [s.x, s.y, a])
+        .collect()
+}
+
+/// `weft synth-eval EXEMPLAR ATLAS --mesh MESH`: the seam visibility of an atlas texture.
+pub fn eval(
+    ex: &Image,
+    img: &Image,
+    path: &Path,
+    mesh_path: &Path,
+    json: bool,
+) -> Result<(), Error> {
+    if img.width != img.height {
+        return Err(Error::file(
+            path,
+            format!(
+                "an atlas texture is square; this one is {}x{}",
+                img.width, img.height
+            ),
+        ));
+    }
+    if ex.channels != img.channels {
+        return Err(Error::file(
+            path,
+            format!(
+                "{} channels, but the exemplar has {}",
+                img.channels, ex.channels
+            ),
+        ));
+    }
+    let mesh = load_surface(mesh_path)?;
+    if let Some(why) = atlas::atlas_problem(&mesh, img.width) {
+        return Err(Error::file(
+            mesh_path,
+            format!("its uvs are not an atlas: {why}"),
+        ));
+    }
+    let g = Mcgim::new(&mesh, img.width, &Field::default());
+    let v = weft_synth::surface::seams::visibility(&mesh, &g, img);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        return Ok(());
+    }
+    println!(
+        "seam visibility  across {:.3}  matching {:.3}  (1 = as visible as no seam)",
+        v.across, v.matching
+    );
+    println!(
+        "                 {} seam edges, {} points; interior difference {:.4}; {} charts",
+        v.seam_edges, v.seam_points, v.interior, g.charts
+    );
+    Ok(())
+}
