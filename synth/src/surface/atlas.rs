@@ -48,9 +48,21 @@ pub fn atlas_problem(mesh: &SurfaceMesh, resolution: usize) -> Option<String> {
         return Some(format!("uv {i} ({}, {}) is outside [0, 1]²", t.x, t.y));
     }
     for f in 0..mesh.faces.len() {
+        // Degenerate in uv while not in space: judged by shape (area against the longest
+        // edge squared), so that small but well-shaped faces pass at any scale.
         let [a, b, c] = mesh.uv_triangle(f);
-        let area = 0.5 * (b - a).perp_dot(c - a) * (resolution * resolution) as f32;
-        if area.abs() < 1e-6 && mesh.area(f) > 0.0 {
+        let uv_long = (b - a)
+            .length_squared()
+            .max((c - b).length_squared())
+            .max((a - c).length_squared());
+        let uv_flat = (0.5 * (b - a).perp_dot(c - a)).abs() <= 1e-7 * uv_long;
+        let [p, q, r] = mesh.triangle(f);
+        let long = (q - p)
+            .length_squared()
+            .max((r - q).length_squared())
+            .max((p - r).length_squared());
+        let flat = mesh.area(f) <= 1e-4 * long;
+        if uv_flat && !flat {
             return Some(format!("face {f} has no area in uv"));
         }
     }
@@ -86,12 +98,22 @@ pub fn generate(mesh: &SurfaceMesh, o: &AtlasOptions) -> Result<SurfaceMesh> {
     let density = (0.6 * (o.resolution * o.resolution) as f64 / mesh.total_area()).sqrt() as f32;
     let flat: Vec<Vec<Chart>> = groups
         .par_iter()
-        .map(|faces| flatten_chart(mesh, &weld, faces, axis[faces[0] as usize], density, 0))
+        .map(|faces| {
+            flatten_chart(
+                mesh,
+                &adjacency,
+                &weld,
+                faces,
+                axis[faces[0] as usize],
+                density,
+                0,
+            )
+        })
         .collect();
     let flat: Vec<Chart> = flat.into_iter().flatten().collect();
     let sizes: Vec<Vec2> = flat.iter().map(|c| c.hi - c.lo).collect();
     let (density, places) = pack::pack(&sizes, o.resolution, o.padding);
-    if !(density > 0.0) {
+    if density.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return Err(Error::Param(format!(
             "{} charts do not fit in a {}² atlas with padding {}",
             flat.len(),
@@ -118,6 +140,13 @@ pub fn generate(mesh: &SurfaceMesh, o: &AtlasOptions) -> Result<SurfaceMesh> {
         }
     }
     out.faces = faces;
+    // Faces far smaller than the rest (a texel's millionth) collapse in f32 uvs: say so.
+    if let Some(why) = atlas_problem(&out, o.resolution) {
+        return Err(Error::Param(format!(
+            "no atlas can be built at {}²: {why} (faces too small beside the largest)",
+            o.resolution
+        )));
+    }
     Ok(out)
 }
 
@@ -137,6 +166,7 @@ const MAX_SPLITS: usize = 12;
 
 fn flatten_chart(
     mesh: &SurfaceMesh,
+    adjacency: &super::mesh::Adjacency,
     weld: &[u32],
     faces: &[u32],
     axis: u8,
@@ -177,7 +207,7 @@ fn flatten_chart(
                 0.5 * (b - a).perp_dot(c - a) as f64
             })
             .sum();
-        if !(uv_area > 0.0) {
+        if uv_area.is_nan() || uv_area <= 0.0 {
             return None;
         }
         let scale = if area3 > 0.0 {
@@ -259,16 +289,23 @@ fn flatten_chart(
         }];
     }
     // Halve: the first half of the faces in breadth-first order from the first face.
-    let (first, second) = halves(mesh, faces);
-    let mut out = flatten_chart(mesh, weld, &first, axis, density, depth + 1);
-    out.extend(flatten_chart(mesh, weld, &second, axis, density, depth + 1));
+    let (first, second) = halves(adjacency, faces);
+    let mut out = flatten_chart(mesh, adjacency, weld, &first, axis, density, depth + 1);
+    out.extend(flatten_chart(
+        mesh,
+        adjacency,
+        weld,
+        &second,
+        axis,
+        density,
+        depth + 1,
+    ));
     out
 }
 
 /// The chart's faces split in two connected-ish halves: breadth-first from its first face.
-fn halves(mesh: &SurfaceMesh, faces: &[u32]) -> (Vec<u32>, Vec<u32>) {
+fn halves(adjacency: &super::mesh::Adjacency, faces: &[u32]) -> (Vec<u32>, Vec<u32>) {
     let set: HashMap<u32, ()> = faces.iter().map(|&f| (f, ())).collect();
-    let adjacency = mesh.adjacency();
     let mut seen: HashMap<u32, ()> = HashMap::new();
     let mut order = vec![faces[0]];
     seen.insert(faces[0], ());

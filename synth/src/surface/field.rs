@@ -72,8 +72,8 @@ impl Field {
             let x = lu.solve(&b).ok_or_else(|| {
                 Error::Param("the field's keys coincide (two keys at one face)".into())
             })?;
-            for i in 0..k {
-                weights[i][c] = x[i] as f32;
+            for (w, v) in weights.iter_mut().zip(x.iter()) {
+                w[c] = *v as f32;
             }
         }
         Ok(Field::Keys {

@@ -18,7 +18,7 @@
 //!
 //! Parameters: `patch` (work patch side in exemplar pixels, default 32), `min_patch` (4),
 //! `k` (0.01), `max_seam` (mean seam cost per cut pair above which a piece is refused,
-//! default 0.6), `rotations` (rotated exemplar copies matched, default 1: with an
+//! default 1.0), `rotations` (rotated exemplar copies matched, default 1: with an
 //! orientation field the work image is already aligned with it; more copies let an isotropic
 //! texture turn for a better fit, at one FFT per copy per patch).
 
@@ -60,7 +60,7 @@ impl Default for SurfaceGraphcut {
             patch: 32,
             min_patch: 4,
             k: 0.01,
-            max_seam: 0.6,
+            max_seam: 1.0,
             rotations: 1,
         }
     }
@@ -194,7 +194,7 @@ impl SurfaceGraphcut {
                 self.patch, self.min_patch
             )));
         }
-        if !(self.k > 0.0 && self.k.is_finite()) || !(self.max_seam >= 0.0) {
+        if !(self.k > 0.0 && self.k.is_finite() && self.max_seam >= 0.0) {
             return Err(Error::Param(format!(
                 "k {} must be > 0 and max_seam {} ≥ 0",
                 self.k, self.max_seam

@@ -64,7 +64,7 @@ pub fn flatten(positions: &[Vec3], faces: &[[u32; 3]]) -> Option<Vec<Vec2>> {
         let [a, b, c] = f.map(|i| positions[i as usize]);
         let n = (b - a).cross(c - a);
         let area2 = n.length();
-        if !(area2 > 1e-30) {
+        if area2.is_nan() || area2 <= 1e-30 {
             continue;
         }
         let ex = (b - a).normalize();

@@ -297,13 +297,13 @@ pub fn charts(mesh: &SurfaceMesh, adjacency: &Adjacency) -> (Vec<u32>, usize) {
     let mut id = vec![NONE; nf];
     let mut count = 0u32;
     let mut out = vec![0u32; nf];
-    for f in 0..nf {
+    for (f, o) in out.iter_mut().enumerate() {
         let r = root(&mut parent, f as u32) as usize;
         if id[r] == NONE {
             id[r] = count;
             count += 1;
         }
-        out[f] = id[r];
+        *o = id[r];
     }
     (out, count as usize)
 }
