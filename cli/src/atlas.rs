@@ -149,7 +149,7 @@ pub struct SynthAtlasArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Atlas texels per side.
-    #[arg(long, default_value_t = 1024)]
+    #[arg(long, default_value_t = AtlasOptions::default().resolution)]
     pub size: usize,
     /// The method.
     #[arg(long, value_enum, default_value_t = SurfaceMethod::Graphcut)]
@@ -164,9 +164,10 @@ pub struct SynthAtlasArgs {
     /// functions.
     #[arg(long, conflicts_with = "up")]
     pub field: Option<PathBuf>,
-    /// The direction the exemplar's up follows, projected on the surface, as X,Y,Z.
-    #[arg(long, value_parser = parse_vec3, default_value = "0,1,0")]
-    pub up: Vec3,
+    /// The direction the exemplar's up follows, projected on the surface, as X,Y,Z
+    /// (default: weft-synth's default field, +y).
+    #[arg(long, value_parser = parse_vec3)]
+    pub up: Option<Vec3>,
     /// Write, instead of colours, each texel's source in the exemplar: EXR channels R = x and
     /// G = y in exemplar pixels (pixel centres at integers), B = rotation in radians.
     #[arg(long)]
@@ -257,7 +258,10 @@ pub fn run_synth_atlas(a: &SynthAtlasArgs) -> Result<(), Error> {
             let text = weft_synth::io::read_text(f).map_err(|e| Error::file(f, e))?;
             Field::parse_keys(&text, &mesh, &f.display().to_string()).map_err(synth_error)?
         }
-        None => Field::up(a.up).map_err(synth_error)?,
+        None => match a.up {
+            Some(up) => Field::up(up).map_err(synth_error)?,
+            None => Field::default(),
+        },
     };
     let g = pool.install(|| Mcgim::new(&mesh, a.size, &field));
     if g.is_empty() {

@@ -9,6 +9,7 @@
 
 mod alloc;
 mod mutate;
+mod surface;
 mod targets;
 
 use clap::{Parser, Subcommand};

@@ -101,6 +101,19 @@ impl Graphcut {
     }
 }
 
+/// σ² of the matching temperature: the exemplar's variance, averaged over its channels.
+pub(crate) fn mean_variance(ex: &Image) -> f64 {
+    let n = (ex.width * ex.height) as f64;
+    (0..ex.channels)
+        .map(|c| {
+            let v = ex.plane(c);
+            let mean = v.iter().map(|&x| x as f64).sum::<f64>() / n;
+            v.iter().map(|&x| (x as f64 - mean).powi(2)).sum::<f64>() / n
+        })
+        .sum::<f64>()
+        / ex.channels as f64
+}
+
 /// Draws one of `cands` (cost, value) with probability ∝ exp(−(cost − min) / temperature).
 pub(crate) fn draw<T: Copy>(cands: &[(f64, T)], temperature: f64, rng: &mut Pcg64Mcg) -> T {
     let min = cands.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
@@ -245,15 +258,7 @@ struct Run<'a> {
 impl<'a> Run<'a> {
     fn new(gc: &'a Graphcut, ex: &'a Image, w: usize, h: usize, o: &'a Options<'a>) -> Self {
         let ch = ex.channels;
-        let n = (ex.width * ex.height) as f64;
-        let variance: f64 = (0..ch)
-            .map(|c| {
-                let v = ex.plane(c);
-                let mean = v.iter().map(|&x| x as f64).sum::<f64>() / n;
-                v.iter().map(|&x| (x as f64 - mean).powi(2)).sum::<f64>() / n
-            })
-            .sum::<f64>()
-            / ch as f64;
+        let variance = mean_variance(ex);
         let b = gc.patch_side(ex);
         let (correlator, overlay) = match gc.placement {
             Placement::SubPatch => (

@@ -13,7 +13,8 @@ pub struct SeamCost<'a> {
     eps: f64,
 }
 
-fn dist(a: &[f32], b: &[f32]) -> f64 {
+/// Euclidean distance between two pixels' channel vectors.
+pub fn dist(a: &[f32], b: &[f32]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| ((x - y) as f64).powi(2))
@@ -21,27 +22,41 @@ fn dist(a: &[f32], b: &[f32]) -> f64 {
         .sqrt()
 }
 
+/// ε of the seam cost: the exemplar's mean gradient (mean distance between horizontally and
+/// vertically adjacent pixels), at least 10⁻⁶.
+pub fn mean_gradient(ex: &Image) -> f64 {
+    let (w, h) = (ex.width, ex.height);
+    let mut sum = 0.0;
+    let mut n = 0usize;
+    for y in 0..h {
+        for x in 0..w {
+            if x + 1 < w {
+                sum += dist(ex.pixel(x, y), ex.pixel(x + 1, y));
+                n += 1;
+            }
+            if y + 1 < h {
+                sum += dist(ex.pixel(x, y), ex.pixel(x, y + 1));
+                n += 1;
+            }
+        }
+    }
+    (sum / n.max(1) as f64).max(1e-6)
+}
+
+/// M for the pair (s, t): patch A shows `a_s`, `a_t` there and patch B `b_s`, `b_t`; one
+/// gradient per patch (G(s) = G(t)), hence the factor 2.
+pub fn kwatra(a_s: &[f32], a_t: &[f32], b_s: &[f32], b_t: &[f32], eps: f64) -> f64 {
+    let mismatch = dist(a_s, b_s) + dist(a_t, b_t);
+    let gradient = 2.0 * (dist(a_s, a_t) + dist(b_s, b_t));
+    mismatch / (gradient + eps)
+}
+
 impl<'a> SeamCost<'a> {
     /// Seam costs for patches of `ex`.
     pub fn new(ex: &'a Image) -> Self {
-        let (w, h) = (ex.width, ex.height);
-        let mut sum = 0.0;
-        let mut n = 0usize;
-        for y in 0..h {
-            for x in 0..w {
-                if x + 1 < w {
-                    sum += dist(ex.pixel(x, y), ex.pixel(x + 1, y));
-                    n += 1;
-                }
-                if y + 1 < h {
-                    sum += dist(ex.pixel(x, y), ex.pixel(x, y + 1));
-                    n += 1;
-                }
-            }
-        }
         SeamCost {
             ex,
-            eps: (sum / n.max(1) as f64).max(1e-6),
+            eps: mean_gradient(ex),
         }
     }
 
@@ -59,10 +74,7 @@ impl<'a> SeamCost<'a> {
             return 0.0;
         }
         let (a1, b1) = ([a[0] + d[0], a[1] + d[1]], [b[0] + d[0], b[1] + d[1]]);
-        let (ea, eb, ea1, eb1) = (self.at(a), self.at(b), self.at(a1), self.at(b1));
-        let mismatch = dist(ea, eb) + dist(ea1, eb1);
-        let gradient = 2.0 * (dist(ea, ea1) + dist(eb, eb1));
-        mismatch / (gradient + self.eps)
+        kwatra(self.at(a), self.at(a1), self.at(b), self.at(b1), self.eps)
     }
 }
 

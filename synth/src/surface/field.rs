@@ -26,6 +26,8 @@ pub enum Field {
     },
 }
 
+/// The default field: the exemplar's up along +y everywhere (`weft synth atlas` without
+/// `--up` or `--field`).
 impl Default for Field {
     fn default() -> Self {
         Field::Up(Vec3::Y)

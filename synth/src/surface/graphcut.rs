@@ -23,8 +23,11 @@
 //! texture turn for a better fit, at one FFT per copy per patch).
 
 use super::exemplar::{bilinear, rotate, rotated};
-use super::mcgim::{Mcgim, NONE};
-use crate::graphcut::draw;
+pub use super::graph::Surface;
+pub use super::indirection::Indirection;
+use super::mcgim::NONE;
+use crate::graphcut::seam::{kwatra, mean_gradient};
+use crate::graphcut::{draw, mean_variance};
 use crate::masked_ssd::Correlator;
 use crate::maxflow::{FlowGraph, SINK, SOURCE};
 use crate::{Error, Image, Options, Result};
@@ -66,87 +69,6 @@ impl Default for SurfaceGraphcut {
     }
 }
 
-impl SurfaceGraphcut {
-    /// From parameters `patch`, `min_patch`, `k`, `max_seam`, `rotations` (defaults: [`Default`]).
-    pub fn from_params(p: &mut crate::params::Params) -> Result<Self> {
-        let d = Self::default();
-        Ok(SurfaceGraphcut {
-            patch: p.usize("patch", d.patch)?,
-            min_patch: p.usize("min_patch", d.min_patch)?,
-            k: p.f32("k", d.k)?,
-            max_seam: p.f32("max_seam", d.max_seam)?,
-            rotations: p.usize("rotations", d.rotations)?,
-        })
-    }
-}
-
-/// Where every surface sample takes its value from: a point of the exemplar, the rotation of
-/// the exemplar's axes against the sample's tangent frame, and the patch it came with.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Indirection {
-    /// Exemplar pixel coordinates (pixel (x, y)'s centre at (x, y)).
-    pub src: Vec<Vec2>,
-    /// Rotation in radians: a step δ in the tangent frame moves `rotate((δx, −δy) / texel, angle)`
-    /// in the exemplar.
-    pub angle: Vec<f32>,
-    /// Patch index (samples of one patch are continuous with each other).
-    pub patch: Vec<u32>,
-    /// World units per exemplar pixel.
-    pub texel_size: f32,
-}
-
-impl Indirection {
-    /// The values every sample reads from `ex` (any channel count), sample-major.
-    pub fn values(&self, ex: &Image) -> Vec<f32> {
-        let ch = ex.channels;
-        let mut out = vec![0.0; self.src.len() * ch];
-        for (o, &s) in out.chunks_exact_mut(ch).zip(&self.src) {
-            bilinear(ex, s, o);
-        }
-        out
-    }
-}
-
-/// The samples' graph and the scale between surface and exemplar.
-pub struct Surface<'a> {
-    /// The geometry image.
-    pub mcgim: &'a Mcgim,
-    /// Symmetric neighbour lists (each sample's zipped neighbours and those that name it).
-    pub adjacency: Vec<Vec<u32>>,
-    /// Exemplar pixels per surface unit.
-    pub scale: f32,
-}
-
-impl<'a> Surface<'a> {
-    /// The graph of `mcgim` with `texel_size` world units per exemplar pixel.
-    pub fn new(mcgim: &'a Mcgim, texel_size: f32) -> Self {
-        let mut adjacency: Vec<Vec<u32>> = vec![Vec::with_capacity(4); mcgim.len()];
-        for (p, ns) in mcgim.neighbours.iter().enumerate() {
-            for &q in ns {
-                if q != NONE && q as usize != p {
-                    adjacency[p].push(q);
-                    adjacency[q as usize].push(p as u32);
-                }
-            }
-        }
-        for a in &mut adjacency {
-            a.sort_unstable();
-            a.dedup();
-        }
-        Surface {
-            mcgim,
-            adjacency,
-            scale: 1.0 / texel_size,
-        }
-    }
-
-    /// The step from `p` to `q` in exemplar pixels of `p`'s frame (y down, as images are).
-    pub fn step(&self, p: usize, q: usize) -> Vec2 {
-        let d = self.mcgim.offset(p, q);
-        Vec2::new(d.x, -d.y) * self.scale
-    }
-}
-
 /// One rotated copy of the exemplar for matching.
 struct Copy {
     img: Image,
@@ -176,14 +98,6 @@ struct Run<'a> {
     stamp: Vec<u32>,
     slot: Vec<u32>,
     generation: u32,
-}
-
-fn dist(a: &[f32], b: &[f32]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| ((x - y) as f64).powi(2))
-        .sum::<f64>()
-        .sqrt()
 }
 
 impl SurfaceGraphcut {
@@ -283,28 +197,6 @@ impl<'a> Run<'a> {
             })
             .collect();
         let ch = ex.channels;
-        let px = (ex.width * ex.height) as f64;
-        let variance: f64 = (0..ch)
-            .map(|c| {
-                let v = ex.plane(c);
-                let mean = v.iter().map(|&x| x as f64).sum::<f64>() / px;
-                v.iter().map(|&x| (x as f64 - mean).powi(2)).sum::<f64>() / px
-            })
-            .sum::<f64>()
-            / ch as f64;
-        let (mut grad, mut pairs) = (0.0, 0usize);
-        for y in 0..ex.height {
-            for x in 0..ex.width {
-                if x + 1 < ex.width {
-                    grad += dist(ex.pixel(x, y), ex.pixel(x + 1, y));
-                    pairs += 1;
-                }
-                if y + 1 < ex.height {
-                    grad += dist(ex.pixel(x, y), ex.pixel(x, y + 1));
-                    pairs += 1;
-                }
-            }
-        }
         let mut buckets = vec![BTreeSet::new(); 1];
         buckets[0] = (0..n as u32).collect();
         Run {
@@ -312,8 +204,8 @@ impl<'a> Run<'a> {
             ex,
             copies,
             centre,
-            eps: (grad / pairs.max(1) as f64).max(1e-6),
-            temperature: gc.k as f64 * variance.max(1e-12),
+            eps: mean_gradient(ex),
+            temperature: gc.k as f64 * mean_variance(ex).max(1e-12),
             rng: Pcg64Mcg::seed_from_u64(seed),
             src: vec![Vec2::ZERO; n],
             angle: vec![0.0; n],
@@ -456,9 +348,7 @@ impl<'a> Run<'a> {
     }
 
     fn seam(&self, ap: &[f32], aq: &[f32], bp: &[f32], bq: &[f32]) -> f64 {
-        let mismatch = dist(ap, bp) + dist(aq, bq);
-        let gradient = 2.0 * (dist(ap, aq) + dist(bp, bq));
-        mismatch / (gradient + self.eps)
+        kwatra(ap, aq, bp, bq, self.eps)
     }
 
     fn read(&self, p: Vec2, out: &mut [f32]) {

@@ -47,8 +47,7 @@ pub fn fill(mesh: &SurfaceMesh, mcgim: &Mcgim, values: &[f32], channels: usize) 
             }
         }
     }
-    let adjacency = mesh.adjacency();
-    let walker = Walker::new(mesh, &adjacency);
+    let walker = Walker::new(mesh, &mcgim.adjacency);
     let filled: Vec<(usize, u32)> = (0..n * n)
         .into_par_iter()
         .filter(|&t| mcgim.index[t] == NONE && source[t] != NONE)

@@ -124,6 +124,8 @@ pub struct Mcgim {
     pub charts: usize,
     /// Per face, its chart.
     pub face_chart: Vec<u32>,
+    /// The mesh's face adjacency, for walks over it (gutters, seams).
+    pub adjacency: Adjacency,
 }
 
 impl Mcgim {
@@ -217,6 +219,7 @@ impl Mcgim {
             texel_world,
             charts,
             face_chart,
+            adjacency,
         }
     }
 

@@ -37,6 +37,12 @@ impl SurfaceMesh {
         self.faces[f].map(|i| self.uvs[i as usize])
     }
 
+    /// Whether corner `e` of face `f` and corner `ge` of face `g` are one surface point (so an
+    /// edge shared by the two faces runs the same way in both).
+    pub fn same_corner(&self, f: usize, e: usize, g: usize, ge: usize) -> bool {
+        self.positions[self.faces[f][e] as usize] == self.positions[self.faces[g][ge] as usize]
+    }
+
     /// Area of face `f`.
     pub fn area(&self, f: usize) -> f32 {
         let [a, b, c] = self.triangle(f);

@@ -5,7 +5,7 @@
 //! The flow: a [`mesh::SurfaceMesh`] with an atlas (its own uvs, checked by
 //! [`atlas::atlas_problem`], or one from [`atlas::generate`]) is sampled into a
 //! [`mcgim::Mcgim`], whose charts are zipped along their seams; a method fills every sample
-//! with a source in the exemplar ([`graphcut::Indirection`]), values are read through it, and
+//! with a source in the exemplar ([`indirection::Indirection`]), values are read through it, and
 //! [`gutter`] fills the texels outside charts from across their seams. [`seams`] measures how
 //! visible the seams are.
 
@@ -13,8 +13,10 @@ pub mod atlas;
 pub mod charts;
 pub mod exemplar;
 pub mod field;
+pub mod graph;
 pub mod graphcut;
 pub mod gutter;
+pub mod indirection;
 pub mod lscm;
 pub mod mcgim;
 pub mod mesh;

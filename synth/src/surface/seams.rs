@@ -10,6 +10,7 @@ use super::exemplar::bilinear;
 use super::mcgim::{Mcgim, NONE};
 use super::mesh::SurfaceMesh;
 use super::walk::shares_uv_edge;
+use crate::graphcut::seam::dist;
 use crate::Image;
 use glam::Vec2;
 use serde::Serialize;
@@ -27,14 +28,6 @@ pub struct SeamVisibility {
     pub seam_edges: usize,
     /// Points sampled along them.
     pub seam_points: usize,
-}
-
-fn dist(a: &[f32], b: &[f32]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| ((x - y) as f64).powi(2))
-        .sum::<f64>()
-        .sqrt()
 }
 
 /// The radical inverse of `i` in base `b` (Halton's sequence), in [0, 1).
@@ -86,11 +79,10 @@ pub fn visibility(mesh: &SurfaceMesh, mcgim: &Mcgim, img: &Image) -> SeamVisibil
             inner_n += 1;
         }
     }
-    let adjacency = mesh.adjacency();
     let (mut across, mut matching, mut points, mut edges) = (0.0f64, 0.0f64, 0usize, 0usize);
     for f in 0..mesh.faces.len() {
         for e in 0..3 {
-            let Some((g, ge)) = adjacency.across[f][e] else {
+            let Some((g, ge)) = mcgim.adjacency.across[f][e] else {
                 continue;
             };
             let (g, ge) = (g as usize, ge as usize);
@@ -100,7 +92,7 @@ pub fn visibility(mesh: &SurfaceMesh, mcgim: &Mcgim, img: &Image) -> SeamVisibil
             let uvf = mesh.uv_triangle(f);
             let uvg = mesh.uv_triangle(g);
             let (a0, a1, a2) = (uvf[e], uvf[(e + 1) % 3], uvf[(e + 2) % 3]);
-            let same = mesh.weld_id_pair(f, e, g, ge);
+            let same = mesh.same_corner(f, e, g, ge);
             let (b0, b1) = if same {
                 (uvg[ge], uvg[(ge + 1) % 3])
             } else {

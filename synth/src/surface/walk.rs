@@ -94,7 +94,7 @@ impl<'a> Walker<'a> {
                 // Carry p and t into g's uv by the map fixing the shared edge.
                 let (a0, a1) = edge_uvs(self.mesh, f, e);
                 let (g0, g1) = edge_uvs(self.mesh, g, ge);
-                let id = self.mesh.weld_id_pair(f, e, g, ge);
+                let id = self.mesh.same_corner(f, e, g, ge);
                 let (b0, b1) = if id { (g0, g1) } else { (g1, g0) };
                 let flip = self.orientation[f] != self.orientation[g];
                 let map = |z: Vec2| {
@@ -117,13 +117,5 @@ impl<'a> Walker<'a> {
             entry = Some(ge);
         }
         None
-    }
-}
-
-impl SurfaceMesh {
-    /// Whether corner `e` of face `f` and corner `ge` of face `g` are the same surface point
-    /// (so the shared edge runs the same way in both).
-    pub(crate) fn weld_id_pair(&self, f: usize, e: usize, g: usize, ge: usize) -> bool {
-        self.positions[self.faces[f][e] as usize] == self.positions[self.faces[g][ge] as usize]
     }
 }
