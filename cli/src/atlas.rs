@@ -205,7 +205,7 @@ pub struct SynthAtlasArgs {
     pub quiet: bool,
 }
 
-fn parse_vec3(s: &str) -> Result<Vec3, String> {
+pub(crate) fn parse_vec3(s: &str) -> Result<Vec3, String> {
     let v: Vec<f32> = s
         .split(',')
         .map(|t| t.trim().parse::<f32>())
@@ -345,7 +345,7 @@ pub fn run_synth_atlas(a: &SynthAtlasArgs) -> Result<(), Error> {
     Ok(())
 }
 
-fn coords(ind: &Indirection) -> Vec<f32> {
+pub(crate) fn coords(ind: &Indirection) -> Vec<f32> {
     ind.src
         .iter()
         .zip(&ind.angle)

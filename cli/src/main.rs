@@ -10,6 +10,7 @@ mod export;
 mod filters;
 mod filters_report;
 mod inverse;
+mod paint;
 mod progress;
 mod regress;
 mod render;

@@ -152,6 +152,9 @@ pub enum Method {
     /// else a generated one): graphcut surface quilting (Zhou et al. 2005) or a baked solid texture;
     /// gutters are filled from across the seams.
     Atlas(crate::atlas::SynthAtlasArgs),
+    /// Graphcut texture painting (Zhou et al. 2005): the exemplar's feature (dirt, cracks) painted
+    /// where a target mask says, in the plane or on a mesh's atlas, over a background.
+    Paint(crate::paint::PaintArgs),
     /// Tiling and blending with the histogram-preserving operator (Heitz & Neyret 2018):
     /// random offsets on a triangle lattice, blended in Gaussianized space; for stochastic
     /// textures, O(1) per pixel.
@@ -311,7 +314,7 @@ impl Method {
     /// The options every method shares.
     fn common(&self) -> Option<&Common> {
         match self {
-            Method::Solid(_) | Method::Atlas(_) => None,
+            Method::Solid(_) | Method::Atlas(_) | Method::Paint(_) => None,
             Method::Quilt { common, .. }
             | Method::Graphcut { common, .. }
             | Method::Transfer { common, .. }
@@ -330,6 +333,7 @@ pub fn run_synth(m: &Method, matches: &ArgMatches) -> Result<(), Error> {
         return match m {
             Method::Solid(a) => crate::solid::run(a),
             Method::Atlas(a) => crate::atlas::run_synth_atlas(a),
+            Method::Paint(a) => crate::paint::run(a),
             _ => unreachable!("methods without common options"),
         };
     };

@@ -21,6 +21,8 @@ pub mod lscm;
 pub mod mcgim;
 pub mod mesh;
 pub mod pack;
+pub mod paint;
+pub mod plane;
 pub mod seams;
 pub mod solid;
 pub mod walk;

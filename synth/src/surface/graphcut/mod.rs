@@ -21,6 +21,12 @@
 //! default 1.0), `rotations` (rotated exemplar copies matched, default 1: with an
 //! orientation field the work image is already aligned with it; more copies let an isotropic
 //! texture turn for a better fit, at one FFT per copy per patch).
+//!
+//! Painting ([`super::paint`]) runs the same loop under a [`Constraint`]: each piece's matching
+//! cost and cut add the difference between its feature mask and a target mask, and samples
+//! outside the painted region may keep a fixed background.
+
+mod cut;
 
 use super::exemplar::{bilinear, rotate, rotated};
 pub use super::graph::Surface;
@@ -29,7 +35,6 @@ use super::mcgim::NONE;
 use crate::graphcut::seam::{kwatra, mean_gradient};
 use crate::graphcut::{draw, mean_variance};
 use crate::masked_ssd::Correlator;
-use crate::maxflow::{FlowGraph, SINK, SOURCE};
 use crate::{Error, Image, Options, Result};
 use glam::Vec2;
 use rand::{Rng, SeedableRng};
@@ -38,6 +43,9 @@ use std::collections::BTreeSet;
 
 /// Samples per work pixel (relative to the density) beyond which a work patch is folded.
 const MAX_FOLD: f32 = 1.5;
+
+/// Patch id of a sample that keeps the background of a painting.
+pub(crate) const BACKGROUND: u32 = u32::MAX - 1;
 
 /// Seam costs are quantised to integers for the flow: 1/4096 of a unit cost.
 const SCALE: f64 = 4096.0;
@@ -69,6 +77,24 @@ impl Default for SurfaceGraphcut {
     }
 }
 
+/// What constrains a painting's run: a feature mask over the exemplar, a target per sample,
+/// and optionally a background that samples outside the region keep.
+pub(crate) struct Constraint<'a> {
+    /// The exemplar's feature mask (one channel, the exemplar's size, values in [0, 1]).
+    pub feature: &'a Image,
+    /// Per sample, the target mask value the painted feature should have.
+    pub target: Vec<f32>,
+    /// Cost of one sample's full mask mismatch, in seam-cost units (in matching, × σ²).
+    pub weight: f32,
+    /// Per sample values (sample-major) of the background, or `None` (nothing is there yet).
+    pub background: Option<&'a [f32]>,
+    /// Per sample, whether it is to be synthesized (the others keep the background).
+    pub region: Vec<bool>,
+    /// Whether the cut's target is the new piece's own mask (a verbatim paste: its feature is
+    /// kept whole and only the rest of the piece is cut).
+    pub verbatim: bool,
+}
+
 /// One rotated copy of the exemplar for matching.
 struct Copy {
     img: Image,
@@ -76,21 +102,28 @@ struct Copy {
     own: Vec2,
     angle: f32,
     correlator: Correlator,
+    /// The feature mask rotated alike, when painting.
+    mask: Option<Correlator>,
 }
 
 /// The state of one synthesis.
-struct Run<'a> {
+pub(crate) struct Run<'a> {
     s: &'a Surface<'a>,
     ex: &'a Image,
     copies: Vec<Copy>,
     centre: Vec2,
     eps: f64,
     temperature: f64,
+    /// σ²: the exemplar's variance.
+    variance: f64,
     rng: Pcg64Mcg,
-    src: Vec<Vec2>,
-    angle: Vec<f32>,
-    patch: Vec<u32>,
-    value: Vec<f32>,
+    constraint: Option<Constraint<'a>>,
+    /// Per sample, its source, rotation and patch ([`NONE`] unsynthesized, [`BACKGROUND`]).
+    pub src: Vec<Vec2>,
+    pub angle: Vec<f32>,
+    pub patch: Vec<u32>,
+    /// Per sample, its values (sample-major).
+    pub value: Vec<f32>,
     /// Per sample, its synthesized neighbours, and the unsynthesized by that count.
     count: Vec<u8>,
     buckets: Vec<BTreeSet<u32>>,
@@ -137,14 +170,32 @@ impl SurfaceGraphcut {
 
     /// Quilts the exemplar over every sample of `s`.
     pub fn synthesize(&self, s: &Surface, ex: &Image, o: &Options) -> Result<Indirection> {
+        let run = self.run(s, ex, o, None)?;
+        Ok(Indirection {
+            src: run.src,
+            angle: run.angle,
+            patch: run.patch,
+            texel_size: 1.0 / s.scale,
+        })
+    }
+
+    /// Quilts the exemplar over the samples of `s` that the constraint's region names (all of
+    /// them without one); the run's state is the result.
+    pub(crate) fn run<'a>(
+        &'a self,
+        s: &'a Surface<'a>,
+        ex: &'a Image,
+        o: &Options,
+        constraint: Option<Constraint<'a>>,
+    ) -> Result<Run<'a>> {
         self.check(ex)?;
         if s.mcgim.is_empty() {
             return Err(Error::Param(
                 "the atlas has no texels inside a chart".into(),
             ));
         }
-        let mut run = Run::new(self, s, ex, o.seed);
-        let total = s.mcgim.len();
+        let mut run = Run::new(self, s, ex, o.seed, constraint);
+        let total = run.buckets.iter().map(|b| b.len()).sum::<usize>().max(1);
         let mut filled = 0usize;
         while let Some(seed) = run.most_constrained() {
             let mut side = self.patch.min(run.largest_patch());
@@ -164,41 +215,76 @@ impl SurfaceGraphcut {
             }
             o.report(filled as f32 / total as f32);
         }
-        Ok(Indirection {
-            src: run.src,
-            angle: run.angle,
-            patch: run.patch,
-            texel_size: 1.0 / s.scale,
-        })
+        Ok(run)
     }
 }
 
 impl<'a> Run<'a> {
-    fn new(gc: &'a SurfaceGraphcut, s: &'a Surface<'a>, ex: &'a Image, seed: u64) -> Self {
+    fn new(
+        gc: &'a SurfaceGraphcut,
+        s: &'a Surface<'a>,
+        ex: &'a Image,
+        seed: u64,
+        constraint: Option<Constraint<'a>>,
+    ) -> Self {
         let n = s.mcgim.len();
         let centre = Vec2::new(ex.width as f32 - 1.0, ex.height as f32 - 1.0) * 0.5;
         let copies = (0..gc.rotations)
             .map(|j| {
                 let angle = std::f32::consts::TAU * j as f32 / gc.rotations as f32;
-                let (img, own) = if j == 0 {
-                    (ex.clone(), centre)
+                let turn = |im: &Image| {
+                    if j == 0 {
+                        im.clone()
+                    } else {
+                        rotated(im, angle)
+                    }
+                };
+                let img = turn(ex);
+                let own = if j == 0 {
+                    centre
                 } else {
-                    let r = rotated(ex, angle);
-                    let own = Vec2::splat(r.width as f32 - 1.0) * 0.5;
-                    (r, own)
+                    Vec2::splat(img.width as f32 - 1.0) * 0.5
                 };
                 let correlator = Correlator::new(&img.data, img.width, img.height, img.channels);
+                let mask = constraint.as_ref().map(|c| {
+                    let m = turn(c.feature);
+                    Correlator::new(&m.data, m.width, m.height, 1)
+                });
                 Copy {
                     img,
                     own,
                     angle,
                     correlator,
+                    mask,
                 }
             })
             .collect();
         let ch = ex.channels;
+        let mut patch = vec![NONE; n];
+        let mut value = vec![0.0; n * ch];
+        if let Some(c) = &constraint {
+            if let Some(b) = c.background {
+                for p in (0..n).filter(|&p| !c.region[p]) {
+                    patch[p] = BACKGROUND;
+                    value[p * ch..(p + 1) * ch].copy_from_slice(&b[p * ch..(p + 1) * ch]);
+                }
+            }
+        }
+        // Unsynthesized samples by their number of synthesized neighbours.
+        let mut count = vec![0u8; n];
         let mut buckets = vec![BTreeSet::new(); 1];
-        buckets[0] = (0..n as u32).collect();
+        for p in (0..n).filter(|&p| patch[p] == NONE) {
+            let c = s.adjacency[p]
+                .iter()
+                .filter(|&&q| patch[q as usize] != NONE)
+                .count()
+                .min(u8::MAX as usize);
+            count[p] = c as u8;
+            if buckets.len() <= c {
+                buckets.resize(c + 1, BTreeSet::new());
+            }
+            buckets[c].insert(p as u32);
+        }
         Run {
             s,
             ex,
@@ -206,12 +292,14 @@ impl<'a> Run<'a> {
             centre,
             eps: mean_gradient(ex),
             temperature: gc.k as f64 * mean_variance(ex).max(1e-12),
+            variance: mean_variance(ex).max(1e-12),
             rng: Pcg64Mcg::seed_from_u64(seed),
+            constraint,
             src: vec![Vec2::ZERO; n],
             angle: vec![0.0; n],
-            patch: vec![NONE; n],
-            value: vec![0.0; n * ch],
-            count: vec![0; n],
+            patch,
+            value,
+            count,
             buckets,
             stamp: vec![0; n],
             slot: vec![0; n],
@@ -219,7 +307,17 @@ impl<'a> Run<'a> {
         }
     }
 
-    fn largest_patch(&self) -> usize {
+    /// Lays one piece of side `side` with its centre at the exemplar point `at` over the
+    /// work patch around `seed` (no matching), fitted by the cut; a verbatim paste.
+    pub(crate) fn paste(&mut self, seed: usize, side: usize, at: Vec2) {
+        let (members, w) = self.grow(seed, side);
+        let t = at - Vec2::splat(side as f32 * 0.5);
+        let (takes, _) = self.cut(&members, &w, 0, t, side);
+        self.apply(&members, &w, 0, t, side, &takes);
+    }
+
+    /// The largest work patch side every copy holds.
+    pub(crate) fn largest_patch(&self) -> usize {
         let side = self
             .copies
             .iter()
@@ -298,36 +396,58 @@ impl<'a> Run<'a> {
         let half = side as f32 * 0.5;
         let mut tpl = vec![0.0f32; b * b * ch];
         let mut mask = vec![0.0f32; b * b];
+        // With a constraint, the target under every member against the feature mask.
+        let painting = self.constraint.as_ref().filter(|c| !c.verbatim);
+        let (mut target, mut every) = (vec![0.0f32; b * b], vec![0.0f32; b * b]);
         for (&q, &wq) in members.iter().zip(w) {
             let q = q as usize;
-            if self.patch[q] == NONE {
-                continue;
-            }
             let (x, y) = (
                 (wq.x + half).round() as usize,
                 (wq.y + half).round() as usize,
             );
             let (x, y) = (x.min(side), y.min(side));
+            if let Some(c) = painting {
+                every[y * b + x] = 1.0;
+                target[y * b + x] = c.target[q];
+            }
+            if self.patch[q] == NONE {
+                continue;
+            }
             mask[y * b + x] = 1.0;
             tpl[(y * b + x) * ch..(y * b + x + 1) * ch]
                 .copy_from_slice(&self.value[q * ch..(q + 1) * ch]);
         }
         let n: f32 = mask.iter().sum();
-        if n == 0.0 {
+        let m: f32 = every.iter().sum();
+        if n == 0.0 && painting.is_none() {
             let c = self.rng.gen_range(0..self.copies.len());
             let img = &self.copies[c].img;
             let tx = self.rng.gen_range(0..=img.width - b);
             let ty = self.rng.gen_range(0..=img.height - b);
             return (c, Vec2::new(tx as f32, ty as f32));
         }
-        let norm = 1.0 / (n as f64 * ch as f64);
+        let norm = 1.0 / (n.max(1.0) as f64 * ch as f64);
+        // The constraint in the matching cost's units: weight × σ² per mismatched sample.
+        let mask_norm =
+            painting.map_or(0.0, |c| c.weight as f64 * self.variance / m.max(1.0) as f64);
         let mut cands: Vec<(f64, (usize, usize, usize))> = Vec::new();
         for (c, copy) in self.copies.iter().enumerate() {
-            let ssd = copy.correlator.ssd(&tpl, &mask, b, b);
+            let ssd = if n > 0.0 {
+                copy.correlator.ssd(&tpl, &mask, b, b)
+            } else {
+                Vec::new()
+            };
+            let constraint = match (&copy.mask, painting) {
+                (Some(mc), Some(_)) => mc.ssd(&target, &every, b, b),
+                _ => Vec::new(),
+            };
             let (cw, chh) = (copy.img.width, copy.img.height);
             for y in 0..=chh - b {
                 for x in 0..=cw - b {
-                    cands.push((ssd[y * cw + x] * norm, (c, x, y)));
+                    let i = y * cw + x;
+                    let colour = ssd.get(i).map_or(0.0, |v| v * norm);
+                    let feature = constraint.get(i).map_or(0.0, |v| v.max(0.0) * mask_norm);
+                    cands.push((colour + feature, (c, x, y)));
                 }
             }
         }
@@ -355,122 +475,40 @@ impl<'a> Run<'a> {
         bilinear(self.ex, p, out);
     }
 
-    /// Which members take the new patch by the minimum cut, and the mean seam cost of the
-    /// result along the pairs it leaves between different patches.
-    fn cut(
-        &mut self,
-        members: &[u32],
-        w: &[Vec2],
-        copy: usize,
-        t: Vec2,
-        side: usize,
-    ) -> (Vec<bool>, f64) {
-        let ch = self.ex.channels;
-        let angle_b = self.copies[copy].angle;
-        let src_b: Vec<Vec2> = w
-            .iter()
-            .map(|&wq| self.new_src(copy, t, side, wq))
-            .collect();
-        let mut bval = vec![0.0f32; members.len() * ch];
-        for (v, &s) in bval.chunks_exact_mut(ch).zip(&src_b) {
-            self.read(s, v);
-        }
-        let cap = |c: f64| (c * SCALE).round().min((1u64 << 40) as f64) as i64;
-        let mut g = FlowGraph::new();
-        let node: Vec<usize> = members
-            .iter()
-            .map(|&p| {
-                if self.patch[p as usize] != NONE {
-                    g.add_node()
-                } else {
-                    usize::MAX
-                }
-            })
-            .collect();
-        let (mut e1, mut e2, mut e3, mut e4) =
-            (vec![0.0; ch], vec![0.0; ch], vec![0.0; ch], vec![0.0; ch]);
-        for (i, &p) in members.iter().enumerate() {
-            let p = p as usize;
-            let bp = &bval[i * ch..(i + 1) * ch];
-            for &q in &self.s.adjacency[p] {
-                let q = q as usize;
-                let filled_p = node[i] != usize::MAX;
-                let filled_q = self.patch[q] != NONE;
-                if let Some(j) = self.in_patch(q) {
-                    if j < i {
-                        continue;
-                    }
-                    let bq = &bval[j * ch..(j + 1) * ch];
-                    match (filled_p, filled_q) {
-                        (true, true) => {
-                            let (ap, cq) = (self.val(p), self.val(q));
-                            if self.patch[p] == self.patch[q] {
-                                let c = cap(self.seam(ap, cq, bp, bq));
-                                g.add_edge(node[i], node[j], c, c);
-                            } else {
-                                // An old seam: its node lets the new patch cut through it.
-                                self.read(self.extend(self.src[p], self.angle[p], p, q), &mut e1);
-                                self.read(self.extend(self.src[q], self.angle[q], q, p), &mut e2);
-                                let s = g.add_node();
-                                let c1 = cap(self.seam(ap, &e1, bp, bq));
-                                let c2 = cap(self.seam(&e2, cq, bp, bq));
-                                let c3 = cap(self.seam(ap, &e1, &e2, cq));
-                                g.add_edge(node[i], s, c1, c1);
-                                g.add_edge(s, node[j], c2, c2);
-                                g.add_edge(s, SINK, c3, 0);
-                            }
-                        }
-                        (true, false) => {
-                            self.read(self.extend(self.src[p], self.angle[p], p, q), &mut e1);
-                            let c = cap(self.seam(self.val(p), &e1, bp, bq));
-                            g.add_edge(node[i], SINK, c, 0);
-                        }
-                        (false, true) => {
-                            self.read(self.extend(self.src[q], self.angle[q], q, p), &mut e2);
-                            let c = cap(self.seam(&e2, self.val(q), bp, bq));
-                            g.add_edge(node[j], SINK, c, 0);
-                        }
-                        (false, false) => {}
-                    }
-                } else if filled_p && filled_q {
-                    // Taking the new patch at p opens a seam against q outside the patch.
-                    self.read(self.extend(self.src[q], self.angle[q], q, p), &mut e2);
-                    self.read(self.extend(src_b[i], angle_b, p, q), &mut e3);
-                    let c = cap(self.seam(&e2, self.val(q), bp, &e3));
-                    g.add_edge(SOURCE, node[i], c, 0);
-                }
+    fn is_filled(&self, p: usize) -> bool {
+        self.patch[p] != NONE
+    }
+
+    /// Sample `p`'s content continued to its neighbour `q`: its patch read one step on, or the
+    /// background's own value at `q`.
+    fn continued(&self, p: usize, q: usize, out: &mut [f32]) {
+        match (
+            self.patch[p],
+            self.constraint.as_ref().and_then(|c| c.background),
+        ) {
+            (BACKGROUND, Some(b)) => {
+                let ch = self.ex.channels;
+                out.copy_from_slice(&b[q * ch..(q + 1) * ch]);
             }
+            _ => self.read(self.extend(self.src[p], self.angle[p], p, q), out),
         }
-        g.max_flow();
-        let side_of = g.source_side();
-        let takes: Vec<bool> = node
-            .iter()
-            .map(|&nd| nd == usize::MAX || !side_of[nd])
-            .collect();
-        // The seams the piece leaves: new-patch samples against kept neighbours.
-        let (mut sum, mut pairs) = (0.0f64, 0usize);
-        for (i, &p) in members.iter().enumerate() {
-            if !takes[i] {
-                continue;
-            }
-            let p = p as usize;
-            let bp = &bval[i * ch..(i + 1) * ch];
-            for &q in &self.s.adjacency[p] {
-                let q = q as usize;
-                let kept = match self.in_patch(q) {
-                    Some(j) => !takes[j],
-                    None => true,
-                };
-                if !kept || self.patch[q] == NONE {
-                    continue;
-                }
-                self.read(self.extend(src_b[i], angle_b, p, q), &mut e3);
-                self.read(self.extend(self.src[q], self.angle[q], q, p), &mut e4);
-                sum += self.seam(bp, &e3, &e4, self.val(q));
-                pairs += 1;
-            }
+    }
+
+    /// The feature mask at exemplar point `src` (0 when not painting).
+    pub(crate) fn mask_at(&self, src: Vec2) -> f32 {
+        let mut m = [0.0f32];
+        if let Some(c) = &self.constraint {
+            bilinear(c.feature, src, &mut m);
         }
-        (takes, if pairs == 0 { 0.0 } else { sum / pairs as f64 })
+        m[0]
+    }
+
+    /// The feature mask sample `p` holds now (a background holds none).
+    pub(crate) fn old_mask(&self, p: usize) -> f32 {
+        match self.patch[p] {
+            NONE | BACKGROUND => 0.0,
+            _ => self.mask_at(self.src[p]),
+        }
     }
 
     fn val(&self, p: usize) -> &[f32] {
