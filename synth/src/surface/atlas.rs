@@ -48,21 +48,7 @@ pub fn atlas_problem(mesh: &SurfaceMesh, resolution: usize) -> Option<String> {
         return Some(format!("uv {i} ({}, {}) is outside [0, 1]²", t.x, t.y));
     }
     for f in 0..mesh.faces.len() {
-        // Degenerate in uv while not in space: judged by shape (area against the longest
-        // edge squared), so that small but well-shaped faces pass at any scale.
-        let [a, b, c] = mesh.uv_triangle(f);
-        let uv_long = (b - a)
-            .length_squared()
-            .max((c - b).length_squared())
-            .max((a - c).length_squared());
-        let uv_flat = (0.5 * (b - a).perp_dot(c - a)).abs() <= 1e-7 * uv_long;
-        let [p, q, r] = mesh.triangle(f);
-        let long = (q - p)
-            .length_squared()
-            .max((r - q).length_squared())
-            .max((p - r).length_squared());
-        let flat = mesh.area(f) <= 1e-4 * long;
-        if uv_flat && !flat {
+        if uv_flat(mesh.uv_triangle(f)) && !space_flat(mesh.triangle(f)) {
             return Some(format!("face {f} has no area in uv"));
         }
     }
@@ -70,6 +56,25 @@ pub fn atlas_problem(mesh: &SurfaceMesh, resolution: usize) -> Option<String> {
     raster
         .overlap
         .map(|(x, y, f, g)| format!("faces {f} and {g} overlap in uv at texel ({x}, {y})"))
+}
+
+/// Whether a uv triangle is degenerate, judged by shape (area against the longest edge
+/// squared), so that small but well-shaped faces pass at any scale.
+fn uv_flat([a, b, c]: [Vec2; 3]) -> bool {
+    let long = (b - a)
+        .length_squared()
+        .max((c - b).length_squared())
+        .max((a - c).length_squared());
+    (0.5 * (b - a).perp_dot(c - a)).abs() <= 1e-7 * long
+}
+
+/// Whether a triangle in space is degenerate (a sliver or a point), by the same kind of test.
+fn space_flat([p, q, r]: [Vec3; 3]) -> bool {
+    let long = (q - p)
+        .length_squared()
+        .max((r - q).length_squared())
+        .max((p - r).length_squared());
+    0.5 * (q - p).cross(r - p).length() <= 1e-4 * long
 }
 
 /// The mesh with a new atlas packed for `o.resolution` texels with `o.padding` texels between
@@ -216,11 +221,11 @@ fn flatten_chart(
             1.0
         };
         let uvs: Vec<Vec2> = uvs.iter().map(|&t| t * scale).collect();
-        // Every face keeps its orientation (none folds over)...
+        // Every face keeps its orientation and its area (none folds over or collapses)...
         for t in &local {
             let [a, b, c] = t.map(|i| uvs[i as usize]);
             let [p, q, r] = t.map(|i| positions[i as usize]);
-            if (b - a).perp_dot(c - a) < 0.0 && (q - p).cross(r - p).length() > 0.0 {
+            if !space_flat([p, q, r]) && ((b - a).perp_dot(c - a) < 0.0 || uv_flat([a, b, c])) {
                 return None;
             }
         }
@@ -269,8 +274,20 @@ fn flatten_chart(
     if let Some(c) = try_uvs(projected) {
         return vec![c];
     }
+    if faces.len() == 1
+        && local[0]
+            .iter()
+            .collect::<std::collections::BTreeSet<_>>()
+            .len()
+            == 3
+    {
+        // A single face laid out in its own plane, exactly.
+        if let Some(c) = try_uvs(own_plane(&positions, local[0])) {
+            return vec![c];
+        }
+    }
     if depth >= MAX_SPLITS || faces.len() < 2 {
-        // A single face always flattens; reaching here means degenerate faces: project anyway.
+        // Reaching here means degenerate faces: project anyway.
         let uvs: Vec<Vec2> = positions
             .iter()
             .map(|p| Vec2::new(p.dot(u), p.dot(v)))
@@ -301,6 +318,19 @@ fn flatten_chart(
         depth + 1,
     ));
     out
+}
+
+/// Uvs of one triangle's three vertices in its own plane (a at 0, b along +x), counter-clockwise.
+fn own_plane(positions: &[Vec3], t: [u32; 3]) -> Vec<Vec2> {
+    let [a, b, c] = t.map(|i| positions[i as usize]);
+    let x = (b - a).normalize_or_zero();
+    let n = (b - a).cross(c - a);
+    let y = n.cross(x).normalize_or_zero();
+    let mut uvs = vec![Vec2::ZERO; positions.len()];
+    for (&i, p) in t.iter().zip([a, b, c]) {
+        uvs[i as usize] = Vec2::new((p - a).dot(x), (p - a).dot(y));
+    }
+    uvs
 }
 
 /// The chart's faces split in two connected-ish halves: breadth-first from its first face.
