@@ -4,7 +4,7 @@
 
 use crate::synth::{output_error, stack_output, synth_error};
 use clap::{Args, ValueEnum};
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 use std::path::{Path, PathBuf};
 use weft_render::error::Error;
 use weft_synth::surface::atlas::{self, AtlasOptions};
@@ -53,18 +53,7 @@ pub fn load_surface(path: &Path) -> Result<SurfaceMesh, Error> {
             ))
         }
     };
-    let all_uvs = d.meshes.iter().all(|m| m.uvs.len() == m.positions.len());
-    let mut s = SurfaceMesh::default();
-    for m in &d.meshes {
-        let base = s.positions.len() as u32;
-        s.positions
-            .extend(m.positions.iter().map(|p| Vec3::new(p.x, p.y, p.z)));
-        if all_uvs {
-            s.uvs.extend(m.uvs.iter().map(|t| Vec2::new(t.x, t.y)));
-        }
-        s.faces
-            .extend(m.indices.iter().map(|t| t.map(|i| i + base)));
-    }
+    let s = weft_render::scene::surface_texture::surface_mesh(&d.meshes);
     s.check("the mesh")
         .map_err(|e| Error::file(path, e.to_string()))?;
     Ok(s)

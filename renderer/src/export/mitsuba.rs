@@ -246,9 +246,15 @@ pub fn export(scene: &Scene, dir: &Path) -> Result<()> {
                 rgb(e)
             )
         });
+        // weft shades a mesh without normals flat; Mitsuba would compute smooth ones.
+        let flat = if m.normals.is_empty() {
+            "<boolean name=\"face_normals\" value=\"true\"/>"
+        } else {
+            ""
+        };
         let _ = writeln!(
             x,
-            "  <shape type=\"obj\"><string name=\"filename\" value=\"mesh{i}.obj\"/>{}{emit}</shape>",
+            "  <shape type=\"obj\"><string name=\"filename\" value=\"mesh{i}.obj\"/>{flat}{}{emit}</shape>",
             bsdf_xml(scene, &scene.materials[m.material])
         );
     }

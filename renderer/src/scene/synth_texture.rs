@@ -69,7 +69,7 @@ pub(super) fn to_linear_rgba(data: &[f32], channels: usize, space: ColorSpace) -
 }
 
 /// A weft-synth image (values in the exemplar's encoding) as a linear texture image.
-fn to_texture(img: &weft_synth::Image, space: ColorSpace) -> Image {
+pub(super) fn to_texture(img: &weft_synth::Image, space: ColorSpace) -> Image {
     let c = img.channels;
     let texels = to_linear_rgba(&img.data, c, space);
     Image {

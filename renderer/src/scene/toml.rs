@@ -231,12 +231,47 @@ pub(super) fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
         }
     }
 
-    let texture_index = super::toml_texture::textures(ctx, &f.textures, &mut d)?;
+    let shapes = named_shapes(ctx, &f.shapes)?;
+    let mut atlases = super::toml_surface::Atlases::new();
+    let texture_index =
+        super::toml_texture::textures(ctx, &f.textures, &mut d, &shapes, &mut atlases)?;
 
     let (materials, material_index) =
         super::toml_material::materials(ctx, &f.materials, &texture_index, &d.textures)?;
     d.materials.extend(materials);
-    super::toml_shape::shapes(ctx, &f.shapes, &material_index, &mut d)?;
+    super::toml_shape::shapes(ctx, &f.shapes, &material_index, &mut d, &atlases)?;
     super::toml_shape::lights(ctx, &f.lights, &mut d)?;
     Ok(d)
+}
+
+/// The shapes given a `name`, for surface textures to refer to (names are unique).
+fn named_shapes(
+    ctx: &Ctx,
+    shapes: &[Spanned<super::params::RawTable>],
+) -> Result<super::toml_surface::NamedShapes> {
+    let mut out = super::toml_surface::NamedShapes::new();
+    for raw in shapes {
+        let Some(name) = raw.get_ref().get("name") else {
+            continue;
+        };
+        let Some(n) = name.get_ref().as_str() else {
+            return Err(ctx.at(name, "`name`: a shape's name is a string"));
+        };
+        let kind = raw
+            .get_ref()
+            .get("type")
+            .and_then(|t| t.get_ref().as_str())
+            .unwrap_or("")
+            .to_string();
+        let file = raw
+            .get_ref()
+            .get("path")
+            .and_then(|p| p.get_ref().as_str())
+            .filter(|_| kind == "obj" || kind == "gltf")
+            .map(|p| ctx.resolve(p));
+        if out.insert(n.to_string(), (kind, file)).is_some() {
+            return Err(ctx.at(name, format!("two shapes are named `{n}`")));
+        }
+    }
+    Ok(out)
 }

@@ -47,6 +47,7 @@ pub(super) fn shapes(
     entries: &[Spanned<RawTable>],
     materials: &BTreeMap<String, usize>,
     d: &mut Description,
+    atlases: &super::toml_surface::Atlases,
 ) -> Result<()> {
     // Index of the default material, added on demand for shapes that name none.
     let mut default_material = None;
@@ -58,6 +59,8 @@ pub(super) fn shapes(
             Some(spec) => spec.to_mat4().map_err(|e| t.err_at("transform", e))?,
         };
         let emission = vec3(&mut t, "emission")?;
+        // A name for surface textures to refer to (`named_shapes` checked it).
+        let name: Option<String> = t.get("name")?;
         // The named material, if any; quads and spheres without one share a default grey.
         let named =
             match t.get::<String>("material")? {
@@ -110,6 +113,9 @@ pub(super) fn shapes(
                     super::obj::load_into(&path, d, named)?;
                 } else {
                     super::gltf::load_into(&path, d, named, false)?;
+                }
+                if let Some((_, atlas)) = name.as_ref().and_then(|n| atlases.get(n)) {
+                    super::surface_texture::replace_with_atlas(&mut d.meshes, before, atlas);
                 }
                 for m in &mut d.meshes[before..] {
                     transform_mesh(m, &xf);

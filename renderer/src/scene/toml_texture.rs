@@ -40,7 +40,7 @@ enum WrapT {
 
 /// How an image texture is looked up: `wrap`, `filter`, `max_anisotropy`, `lod_bias`,
 /// `ewa_alpha`.
-struct Sampling {
+pub(super) struct Sampling {
     wrap: Wrap,
     filter: FilterKind,
     max_anisotropy: f32,
@@ -50,7 +50,7 @@ struct Sampling {
 
 impl Sampling {
     /// `image` as a texture looked up this way.
-    fn texture(&self, image: Image) -> ImageTexture {
+    pub(super) fn texture(&self, image: Image) -> ImageTexture {
         let mut tex = ImageTexture::new(image, self.wrap, self.filter, self.max_anisotropy);
         self.tune(&mut tex);
         tex
@@ -64,8 +64,13 @@ impl Sampling {
 
 /// Reads the lookup keys of an image texture.
 fn sampling(t: &mut Table) -> Result<Sampling> {
+    sampling_or(t, Wrap::default())
+}
+
+/// Reads the lookup keys of an image texture whose `wrap` defaults to `default`.
+pub(super) fn sampling_or(t: &mut Table, default: Wrap) -> Result<Sampling> {
     let wrap = match t.get::<WrapT>("wrap")? {
-        None => Wrap::default(),
+        None => default,
         Some(WrapT::Both(m)) => Wrap::both(m),
         Some(WrapT::PerAxis([u, v])) => Wrap { u, v },
     };
@@ -131,6 +136,8 @@ fn solid_scale(t: &mut Table) -> Result<f32> {
     Ok(scale)
 }
 
+pub(super) use super::toml_surface::{Atlases, NamedShapes};
+
 /// What a texture table becomes.
 enum Made {
     Image(ImageTexture),
@@ -142,6 +149,8 @@ pub(super) fn textures(
     ctx: &Ctx,
     tables: &BTreeMap<String, Spanned<RawTable>>,
     d: &mut Description,
+    shapes: &NamedShapes,
+    atlases: &mut Atlases,
 ) -> Result<BTreeMap<String, Spectrum>> {
     let mut index = BTreeMap::new();
     for (name, raw) in tables {
@@ -149,7 +158,7 @@ pub(super) fn textures(
         let kind: String = t.or("type", "image".to_string())?;
         let (made, described) = match kind.as_str() {
             "image" => (image(&mut t)?, kind.clone()),
-            "synth" => synth(&mut t)?,
+            "synth" => synth(&mut t, shapes, atlases)?,
             "procedural" => (procedural(&mut t)?, kind.clone()),
             "volume" => volume(&mut t)?,
             "levels" => (levels(&mut t)?, kind.clone()),
@@ -184,8 +193,13 @@ fn image(t: &mut Table) -> Result<Made> {
     Ok(Made::Image(sampling(t)?.texture(image)))
 }
 
-/// `type = "synth"`: an exemplar-based method from weft-synth's registry, cached.
-fn synth(t: &mut Table) -> Result<(Made, String)> {
+/// `type = "synth"`: an exemplar-based method from weft-synth's registry, cached; with
+/// `surface`, synthesized on a named shape's surface ([`super::toml_surface`]).
+fn synth(t: &mut Table, shapes: &NamedShapes, atlases: &mut Atlases) -> Result<(Made, String)> {
+    if t.has("surface") {
+        let (tex, described) = super::toml_surface::surface_synth(t, shapes, atlases)?;
+        return Ok((Made::Image(tex), described));
+    }
     let method: String = t.or("method", "quilt".to_string())?;
     let exemplar: String = t.require("exemplar")?;
     let resolution = resolution(t)?;

@@ -134,6 +134,19 @@ pub(crate) struct Run<'a> {
 }
 
 impl SurfaceGraphcut {
+    /// Surface graphcut from parameters `patch`, `min_patch`, `k`, `max_seam` and `rotations`
+    /// (defaults: [`Default`]); scene files read it here.
+    pub fn from_params(p: &mut crate::params::Params) -> Result<Self> {
+        let d = Self::default();
+        Ok(SurfaceGraphcut {
+            patch: p.usize("patch", d.patch)?,
+            min_patch: p.usize("min_patch", d.min_patch)?,
+            k: p.f32("k", d.k)?,
+            max_seam: p.f32("max_seam", d.max_seam)?,
+            rotations: p.usize("rotations", d.rotations)?,
+        })
+    }
+
     fn check(&self, ex: &Image) -> Result<()> {
         if self.min_patch < 2 || self.patch < self.min_patch {
             return Err(Error::Param(format!(
