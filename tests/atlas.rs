@@ -12,7 +12,7 @@ const PEBBLES: &str = concat!(
     "/scenes/textures/pebbles_color.png"
 );
 
-fn seams(exemplar: &str, atlas: &Path, mesh: &Path) -> f64 {
+fn eval(exemplar: &str, atlas: &Path, mesh: &Path) -> serde_json::Value {
     let (code, out, err) = run_weft(&[
         "synth-eval",
         exemplar,
@@ -24,7 +24,22 @@ fn seams(exemplar: &str, atlas: &Path, mesh: &Path) -> f64 {
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(v["seam_edges"].as_u64().unwrap() > 100, "{out}");
-    v["across"].as_f64().unwrap()
+    assert!(v["work_images"].as_u64().unwrap() >= 32, "{out}");
+    v
+}
+
+fn seams(exemplar: &str, atlas: &Path, mesh: &Path) -> f64 {
+    eval(exemplar, atlas, mesh)["across"].as_f64().unwrap()
+}
+
+/// The worst mip level's bleed fraction.
+fn worst_bleed(v: &serde_json::Value) -> f64 {
+    v["mip_bleed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l["fraction"].as_f64().unwrap())
+        .fold(0.0, f64::max)
 }
 
 /// The bunny with a generated 512² atlas, written and read back as the mesh's own uvs.
@@ -72,12 +87,44 @@ fn surface_quilting_hides_the_seams_a_flat_quilt_shows() {
         "-q",
     ]);
     assert_eq!(code, 0, "{err}");
-    let (on_surface, mapped) = (seams(PEBBLES, &gc, &uv), seams(PEBBLES, &flat, &uv));
+    let (g, f) = (eval(PEBBLES, &gc, &uv), eval(PEBBLES, &flat, &uv));
+    let (on_surface, mapped) = (g["across"].as_f64().unwrap(), f["across"].as_f64().unwrap());
+    let coherence = |v: &serde_json::Value| v["coherence"]["mean"].as_f64().unwrap();
     eprintln!(
-        "seam visibility: graphcut on the surface {on_surface:.3}, flat quilt mapped {mapped:.3}"
+        "seam visibility: graphcut on the surface {on_surface:.3}, flat quilt mapped {mapped:.3}; \
+         coherence on work images {:.4} vs {:.4}; worst mip bleed {:.4} vs {:.4}",
+        coherence(&g),
+        coherence(&f),
+        worst_bleed(&g),
+        worst_bleed(&f)
     );
     assert!(on_surface <= 1.2, "graphcut seams {on_surface}");
     assert!(mapped >= 2.0, "a flat quilt's seams {mapped}");
+    // The per-texel baseline on the surface hides seams too.
+    let px = dir.path().join("pixel.png");
+    let (code, _, err) = run_weft(&[
+        "synth",
+        "atlas",
+        s(&uv),
+        PEBBLES,
+        "-o",
+        s(&px),
+        "--size",
+        "512",
+        "--method",
+        "pixel",
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let pixel = seams(PEBBLES, &px, &uv);
+    eprintln!("seam visibility of the pixel method on the surface: {pixel:.3}");
+    assert!(pixel <= 1.2, "pixel seams {pixel}");
+    // Measured on the same work images, the surface quilt is as coherent as the flat one.
+    assert!(coherence(&g) <= 1.1 * coherence(&f), "{g}\n{f}");
+    // Gutters filled across the seams: no level bleeds; the flat quilt's unrelated gutter
+    // content does.
+    assert!(worst_bleed(&g) <= 0.01, "{g}");
+    assert!(worst_bleed(&f) > 0.01, "{f}");
 }
 
 #[test]
@@ -119,7 +166,9 @@ fn a_baked_solid_has_no_seams() {
     ]);
     assert_eq!(code, 0, "{err}");
     // Any exemplar with three channels will do for the metric, which reads only the atlas.
-    let ratio = seams(PEBBLES, &out, &uv);
+    let v = eval(PEBBLES, &out, &uv);
+    let ratio = v["across"].as_f64().unwrap();
+    assert!(worst_bleed(&v) <= 0.01, "{v}");
     eprintln!("seam visibility of the baked solid: {ratio:.3}");
     assert!(ratio <= 1.0, "solid seams {ratio}");
 }
@@ -211,4 +260,41 @@ fn bad_meshes_fail_in_one_line() {
         let err = expect_one_line_failure(&args, &out);
         assert!(err.contains(want), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn a_gltf_mesh_gets_an_atlas_and_a_surface_texture() {
+    let dir = tempfile::tempdir().unwrap();
+    let gltf = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/box.gltf");
+    let uv = dir.path().join("box_uv.obj");
+    let (code, _, err) = run_weft(&["atlas", gltf, "-o", s(&uv), "--resolution", "128"]);
+    assert_eq!(code, 0, "{err}");
+    // The cube's own uvs repeat the image on every face, so an atlas is generated: six charts.
+    assert!(
+        err.contains("generated atlas") && err.contains(" 6 charts"),
+        "{err}"
+    );
+    let text = std::fs::read_to_string(&uv).unwrap();
+    assert_eq!(text.lines().filter(|l| l.starts_with("f ")).count(), 12);
+    let out = dir.path().join("box.png");
+    let (code, _, err) = run_weft(&[
+        "synth",
+        "atlas",
+        gltf,
+        PEBBLES,
+        "-o",
+        s(&out),
+        "--size",
+        "128",
+        "--uv-out",
+        s(&uv),
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, json, err) = run_weft(&["synth-eval", PEBBLES, s(&out), "--mesh", s(&uv), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    // The cube's 12 edges between faces are seams; the texture crosses them unbroken.
+    assert!(v["seam_edges"].as_u64().unwrap() >= 12, "{v}");
+    assert!(v["across"].as_f64().unwrap() <= 1.2, "{v}");
 }

@@ -12,6 +12,7 @@ use weft_synth::surface::field::Field;
 use weft_synth::surface::graphcut::{Indirection, Surface, SurfaceGraphcut};
 use weft_synth::surface::mcgim::Mcgim;
 use weft_synth::surface::mesh::SurfaceMesh;
+use weft_synth::surface::pixel::SurfacePixel;
 use weft_synth::{Image, Options};
 
 /// `weft atlas`'s arguments.
@@ -123,6 +124,9 @@ pub enum SurfaceMethod {
     Graphcut,
     /// A solid texture (.wvol from `weft synth solid`) read at every surface point.
     Solid,
+    /// Wei & Levoy 2001: per-texel neighbourhood matching on the surface, coarse to fine (the
+    /// baseline surface quilting is compared with).
+    Pixel,
 }
 
 /// `weft synth atlas`'s arguments.
@@ -180,6 +184,15 @@ pub struct SynthAtlasArgs {
     /// Rotated copies of the exemplar matched per patch (graphcut; 1 follows the field only).
     #[arg(long, default_value_t = SurfaceGraphcut::default().rotations)]
     pub rotations: usize,
+    /// Neighbourhood side in exemplar pixels, odd (pixel).
+    #[arg(long, default_value_t = SurfacePixel::default().window)]
+    pub window: usize,
+    /// Pyramid levels, coarse to fine (pixel).
+    #[arg(long, default_value_t = SurfacePixel::default().levels)]
+    pub levels: usize,
+    /// Passes per level, the first causal (pixel).
+    #[arg(long, default_value_t = SurfacePixel::default().passes)]
+    pub passes: usize,
     /// Seed of every random choice: the same seed gives bit-identical output on any thread count.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -281,7 +294,7 @@ pub fn run_synth_atlas(a: &SynthAtlasArgs) -> Result<(), Error> {
             let values = weft_synth::surface::solid::bake(&g, &v, texel_size);
             (values, v.channels, vec![v.channels])
         }
-        SurfaceMethod::Graphcut => {
+        SurfaceMethod::Graphcut | SurfaceMethod::Pixel => {
             let maps: Vec<Image> = a
                 .exemplar
                 .iter()
@@ -297,8 +310,17 @@ pub fn run_synth_atlas(a: &SynthAtlasArgs) -> Result<(), Error> {
                 rotations: a.rotations,
             };
             let surface = Surface::new(&g, texel_size);
+            let px = SurfacePixel {
+                window: a.window,
+                levels: a.levels,
+                passes: a.passes,
+                random: SurfacePixel::default().random,
+            };
             let ind = pool
-                .install(|| gc.synthesize(&surface, &ex, &opts))
+                .install(|| match a.method {
+                    SurfaceMethod::Pixel => px.synthesize(&mesh, &field, &surface, &ex, &opts),
+                    _ => gc.synthesize(&surface, &ex, &opts),
+                })
                 .map_err(|e| output_error(e, &a.output))?;
             if a.coords {
                 (coords(&ind), 3, vec![3])
@@ -342,7 +364,12 @@ pub(crate) fn coords(ind: &Indirection) -> Vec<f32> {
         .collect()
 }
 
-/// `weft synth-eval EXEMPLAR ATLAS --mesh MESH`: the seam visibility of an atlas texture.
+/// Work images `synth-eval --mesh` measures coherence and completeness on, and their side.
+const WORK_IMAGES: usize = 128;
+const WORK_SIDE: usize = 32;
+
+/// `weft synth-eval EXEMPLAR ATLAS --mesh MESH`: the seam visibility, mip bleed, coherence and
+/// completeness (on work images) of an atlas texture.
 pub fn eval(
     ex: &Image,
     img: &Image,
@@ -377,8 +404,33 @@ pub fn eval(
     }
     let g = Mcgim::new(&mesh, img.width, &Field::default());
     let v = weft_synth::surface::seams::visibility(&mesh, &g, img);
+    let values: Vec<f32> = g
+        .texel
+        .iter()
+        .flat_map(|&t| img.pixel(t as usize % g.n, t as usize / g.n).to_vec())
+        .collect();
+    let surface = Surface::new(&g, g.texel_world);
+    let bleed = weft_synth::surface::bleed::mip_bleed(&surface, img);
+    let sim =
+        weft_synth::surface::similarity::similarity(&surface, &values, ex, WORK_IMAGES, WORK_SIDE);
     if json {
-        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        let mut j = serde_json::to_value(v).unwrap_or_default();
+        if let Some(o) = j.as_object_mut() {
+            o.insert(
+                "mip_bleed".into(),
+                serde_json::to_value(&bleed).unwrap_or_default(),
+            );
+            o.insert(
+                "coherence".into(),
+                serde_json::to_value(sim.coherence).unwrap_or_default(),
+            );
+            o.insert(
+                "completeness".into(),
+                serde_json::to_value(sim.completeness).unwrap_or_default(),
+            );
+            o.insert("work_images".into(), sim.images.into());
+        }
+        println!("{}", serde_json::to_string_pretty(&j).unwrap_or_default());
         return Ok(());
     }
     println!(
@@ -388,6 +440,18 @@ pub fn eval(
     println!(
         "                 {} seam edges, {} points; interior difference {:.4}; {} charts",
         v.seam_edges, v.seam_points, v.interior, g.charts
+    );
+    println!(
+        "on {} work images of {WORK_SIDE}²: coherence mean {:.4} p95 {:.4}  completeness mean {:.4} p95 {:.4}",
+        sim.images, sim.coherence.mean, sim.coherence.p95, sim.completeness.mean, sim.completeness.p95
+    );
+    let levels: Vec<String> = bleed
+        .iter()
+        .map(|b| format!("L{} {:.2}%", b.level, 100.0 * b.fraction))
+        .collect();
+    println!(
+        "mip bleed (border texels leaving the surface's range): {}",
+        levels.join("  ")
     );
     Ok(())
 }

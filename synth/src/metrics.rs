@@ -167,6 +167,18 @@ impl PatchSet {
     }
 }
 
+/// Bidirectional similarity of several images taken together against `exemplar`: coherence
+/// over every 7 × 7 patch of every image (stride 2), completeness of the exemplar's patches
+/// against all of theirs (the surface metrics measure work images this way).
+pub fn similarity(exemplar: &Image, images: &[Image]) -> (Spread, Spread) {
+    let ex = PatchSet::new(patches(exemplar, 1));
+    let out: Vec<Vec<f32>> = images.iter().flat_map(|i| patches(i, 2)).collect();
+    let coh = ex.nearest(&out);
+    let all: Vec<Vec<f32>> = images.iter().flat_map(|i| patches(i, 1)).collect();
+    let comp = PatchSet::new(all).nearest(&patches(exemplar, 2));
+    (Spread::of(coh), Spread::of(comp))
+}
+
 /// Detail bands the sharpness measure reports, finest first.
 pub const SHARPNESS_BANDS: usize = 3;
 

@@ -10,6 +10,7 @@
 //! visible the seams are.
 
 pub mod atlas;
+pub mod bleed;
 pub mod charts;
 pub mod exemplar;
 pub mod field;
@@ -22,7 +23,9 @@ pub mod mcgim;
 pub mod mesh;
 pub mod pack;
 pub mod paint;
+pub mod pixel;
 pub mod plane;
 pub mod seams;
+pub mod similarity;
 pub mod solid;
 pub mod walk;
