@@ -478,3 +478,23 @@ fn class_13_messages_are_one_escaped_line() {
     let e = expect_one_line_failure(&args, &out2);
     assert!(e.contains("out.png: patch 3000"), "{e}");
 }
+
+/// A reader that goes away (`weft … | head -1`) ends weft quietly, not in a panic.
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    let ex = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/textures/pebbles_color.png"
+    );
+    let mut child = std::process::Command::new(weft_bin())
+        .args(["synth-eval", ex, ex, "--json"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.code(), Some(0), "{err}");
+}

@@ -254,3 +254,38 @@ fn bad_masks_are_one_line_errors() {
         assert!(e.contains(want), "{e}");
     }
 }
+
+#[test]
+fn painting_is_deterministic_across_thread_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ex, feature) = stained(dir.path());
+    let mut target = Image::new(96, 80, 1);
+    for y in 20..60 {
+        for x in 30..70 {
+            target.pixel_mut(x, y)[0] = 1.0;
+        }
+    }
+    let t = dir.path().join("target.png");
+    target.save(&t, false).unwrap();
+    let bytes = |threads: &str| {
+        let out = dir.path().join(format!("coords{threads}.exr"));
+        let (code, _, err) = run_weft(&[
+            "synth",
+            "paint",
+            s(&ex),
+            "--feature",
+            s(&feature),
+            "--target",
+            s(&t),
+            "-o",
+            s(&out),
+            "--coords",
+            "--threads",
+            threads,
+            "-q",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        std::fs::read(out).unwrap()
+    };
+    assert_eq!(bytes("1"), bytes("2"));
+}

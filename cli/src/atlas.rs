@@ -430,18 +430,22 @@ pub fn eval(
             );
             o.insert("work_images".into(), sim.images.into());
         }
-        println!("{}", serde_json::to_string_pretty(&j).unwrap_or_default());
+        outln!("{}", serde_json::to_string_pretty(&j).unwrap_or_default());
         return Ok(());
     }
-    println!(
+    outln!(
         "seam visibility  across {:.3}  matching {:.3}  (1 = as visible as no seam)",
-        v.across, v.matching
+        v.across,
+        v.matching
     );
-    println!(
+    outln!(
         "                 {} seam edges, {} points; interior difference {:.4}; {} charts",
-        v.seam_edges, v.seam_points, v.interior, g.charts
+        v.seam_edges,
+        v.seam_points,
+        v.interior,
+        g.charts
     );
-    println!(
+    outln!(
         "on {} work images of {WORK_SIDE}²: coherence mean {:.4} p95 {:.4}  completeness mean {:.4} p95 {:.4}",
         sim.images, sim.coherence.mean, sim.coherence.p95, sim.completeness.mean, sim.completeness.p95
     );
@@ -449,7 +453,7 @@ pub fn eval(
         .iter()
         .map(|b| format!("L{} {:.2}%", b.level, 100.0 * b.fraction))
         .collect();
-    println!(
+    outln!(
         "mip bleed (border texels leaving the surface's range): {}",
         levels.join("  ")
     );

@@ -144,7 +144,7 @@ fn compress(a: &CompressArgs) -> Result<()> {
     let seconds = start.elapsed().as_secs_f64();
     btf::file::write(&c, &a.output)?;
     let ratios: Vec<f64> = curve.terms.iter().map(|&k| ratio(&b, k)).collect();
-    println!(
+    outln!(
         "{}: {} terms, relative RMSE {:.5} per texel, {:.6} of the tile mean, ratio {:.1}:1 ({seconds:.1} s)",
         a.output.display(),
         c.terms().unwrap_or(0),
@@ -280,15 +280,15 @@ fn info(a: &InfoArgs) -> Result<()> {
             None,
         )
     };
-    println!("file: {} ({} bytes)", a.input.display(), bytes.len());
+    outln!("file: {} ({} bytes)", a.input.display(), bytes.len());
     match &dfmf {
-        Some(m) => println!(
+        Some(m) => outln!(
             "format: Bonn DFMF, meta version {}, colour model {}, cosine flag {}, components {:?}, rgb scale {:?} (imported as linear RGB, cosine included)",
             m.version, m.color_model, m.cosine, m.components, m.rgb_scale
         ),
-        None => println!("format: weft BTF EXR v{}, colour model linear-rgb", btf::file::VERSION),
+        None => outln!("format: weft BTF EXR v{}, colour model linear-rgb", btf::file::VERSION),
     }
-    println!(
+    outln!(
         "views: {} ({}), lights: {} ({}), pairs: {}",
         b.views.len(),
         b.views.name,
@@ -296,26 +296,27 @@ fn info(a: &InfoArgs) -> Result<()> {
         b.lights.name,
         b.pairs()
     );
-    println!("texels: {}×{}", b.width, b.height);
+    outln!("texels: {}×{}", b.width, b.height);
     match &b.data {
-        BtfData::Full(_) => println!("form: full (uncompressed)"),
-        BtfData::Factored { terms, .. } => println!("form: factored, {terms} terms"),
+        BtfData::Full(_) => outln!("form: full (uncompressed)"),
+        BtfData::Factored { terms, .. } => outln!("form: factored, {terms} terms"),
     }
-    println!(
+    outln!(
         "values: {} bytes as f32, compression ratio {:.1}:1",
         b.value_bytes(),
         b.compression_ratio()
     );
     match b.error {
-        Some(e) => println!(
+        Some(e) => outln!(
             "recorded error: relative RMSE {:.5} per texel, {:.6} of the tile mean",
-            e.texel_rel_rmse, e.mean_rel_rmse
+            e.texel_rel_rmse,
+            e.mean_rel_rmse
         ),
-        None => println!("recorded error: none"),
+        None => outln!("recorded error: none"),
     }
     if a.leave_one_out {
         for k in InterpolationKind::ALL {
-            println!(
+            outln!(
                 "leave-one-view-out error, {}: {:.5}",
                 k.name(),
                 btf::leave_one_out::view_error(&b, k)
@@ -356,7 +357,7 @@ fn import(a: &ImportArgs) -> Result<()> {
     let bytes = weft_render::io::read_input(&a.input).map_err(|e| Error::file(&a.input, e))?;
     let (b, m) = btf::dfmf::decode(&bytes).map_err(|e| Error::file(&a.input, e))?;
     btf::file::write(&b, &a.output)?;
-    println!(
+    outln!(
         "{}: {}×{} texels, {} views × {} lights, colour model {} → linear RGB, {} terms",
         a.output.display(),
         b.width,

@@ -118,7 +118,7 @@ pub fn run(a: &CaptureArgs) -> Result<()> {
                 )
             })
             .unwrap_or_default();
-        println!(
+        outln!(
             "{}: {texels}² texels × {} views × {} lights at {} spp in {traced:.1} s ({} paths, {:.1} M ray queries){e}",
             a.output.display(),
             o.views.len(),

@@ -149,7 +149,7 @@ pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
     };
     let r = weft_render::evaluate::evaluate(&a.scene, &a.out, &opts)?;
     crate::filters_report::write_html(&r, &a.out)?;
-    println!(
+    outln!(
         "{}: {}x{}, scene sampler {} at {} spp, ground truth at {} spp ({:.1} s){}",
         r.scene,
         r.width,
@@ -164,7 +164,7 @@ pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
             String::new()
         }
     );
-    println!(
+    outln!(
         "{:<11} {:<12} {:>5} {:>9} {:>8} {:>7} {:>9} {:>9} {:>8} {:>13} {:>9}",
         "filter",
         "sampler",
@@ -179,7 +179,7 @@ pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
         "flicker"
     );
     for x in &r.results {
-        println!(
+        outln!(
             "{:<11} {:<12} {:>5} {:>9.5} {:>8.2} {:>7.4} {:>9.4} {:>9.4} {:>8.2} {:>13.2} {:>9}",
             x.filter,
             x.sampler,
@@ -194,7 +194,7 @@ pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
             x.flicker.map_or("-".into(), |f| format!("{f:.5}"))
         );
     }
-    println!("report: {}", a.out.join("report.html").display());
+    outln!("report: {}", a.out.join("report.html").display());
     Ok(())
 }
 

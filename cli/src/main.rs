@@ -3,6 +3,14 @@
 //! libraries (which return data and errors and never print). Every bad input ends in one
 //! line on stderr and exit code 2; `weft compare` and `weft regress` exit 1 when a test fails.
 
+/// `println!` for results on stdout: when the reader has gone (`weft … | head -1`), weft stops
+/// quietly with exit code 0 instead of panicking on the broken pipe.
+macro_rules! outln {
+    ($($t:tt)*) => {
+        $crate::print_line(format_args!($($t)*))
+    };
+}
+
 mod atlas;
 mod btf;
 mod btf_capture;
@@ -170,4 +178,15 @@ fn remove_temporaries_on_signals() {
             std::process::exit(128 + sig);
         }
     });
+}
+
+/// Writes one line to stdout (see `outln!`); a closed pipe ends the process quietly.
+pub(crate) fn print_line(args: std::fmt::Arguments) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = writeln!(out, "{args}").and_then(|()| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+    }
 }

@@ -275,7 +275,7 @@ pub fn run(a: &PaintArgs) -> Result<(), Error> {
             "band_pairs": painted.band_pairs,
             "verbatim": a.verbatim,
         });
-        println!("{}", serde_json::to_string_pretty(&j).unwrap_or_default());
+        outln!("{}", serde_json::to_string_pretty(&j).unwrap_or_default());
     }
     if !a.quiet {
         eprintln!(

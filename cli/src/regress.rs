@@ -93,9 +93,9 @@ pub fn run_compare(a: &CompareArgs) -> Result<bool, Error> {
         j["welch"] = serde_json::to_value(&w).unwrap_or_default();
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&j).unwrap_or_default());
+        outln!("{}", serde_json::to_string_pretty(&j).unwrap_or_default());
     } else {
-        println!(
+        outln!(
             "RMSE {:.6}  PSNR {:.2} dB  SSIM {:.4}  FLIP {:.4} (p95 {:.4})",
             j["rmse"].as_f64().unwrap_or(0.0),
             j["psnr"].as_f64().unwrap_or(0.0),
@@ -104,7 +104,7 @@ pub fn run_compare(a: &CompareArgs) -> Result<bool, Error> {
             fl.p95
         );
         match j.get("welch") {
-            Some(w) => println!(
+            Some(w) => outln!(
                 "Welch t-test: {:.2}% of pixels pass (need 99.75%), mean relative error {:.4}: {}\n\
                  image-mean z {:+.2} (informative here; `weft regress` also fails beyond ±{})",
                 100.0 * w["pass_rate"].as_f64().unwrap_or(0.0),
@@ -113,7 +113,7 @@ pub fn run_compare(a: &CompareArgs) -> Result<bool, Error> {
                 w["mean_z"].as_f64().unwrap_or(0.0),
                 weft_render::metrics::welch::MEAN_Z_LIMIT
             ),
-            None => println!("no variances given: statistical test skipped"),
+            None => outln!("no variances given: statistical test skipped"),
         }
     }
     Ok(passed)

@@ -136,11 +136,11 @@ pub fn eval(exemplars: &[PathBuf], volume: &Path, json: bool) -> Result<(), Erro
             .zip(&m)
             .map(|(n, s)| (n.to_string(), serde_json::to_value(s).unwrap_or_default()))
             .collect();
-        println!("{}", serde_json::to_string_pretty(&obj).unwrap_or_default());
+        outln!("{}", serde_json::to_string_pretty(&obj).unwrap_or_default());
         return Ok(());
     }
     for (axis, s) in ["x", "y", "z"].iter().zip(&m) {
-        println!(
+        outln!(
             "slices ⟂ {axis}   coherence mean {:.4}  p95 {:.4}  p99 {:.4}   histogram W1 {}",
             s.coherence.mean,
             s.coherence.p95,

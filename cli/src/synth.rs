@@ -471,17 +471,17 @@ pub fn run_eval(a: &EvalArgs) -> Result<(), Error> {
     }
     let m = metrics::evaluate(&ex, &res, a.grid);
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&m).unwrap_or_default());
+        outln!("{}", serde_json::to_string_pretty(&m).unwrap_or_default());
         return Ok(());
     }
     let s = |x: &metrics::Spread| format!("mean {:.4}  p95 {:.4}  p99 {:.4}", x.mean, x.p95, x.p99);
-    println!("coherence     {}", s(&m.coherence));
-    println!("completeness  {}", s(&m.completeness));
-    println!(
+    outln!("coherence     {}", s(&m.coherence));
+    outln!("completeness  {}", s(&m.completeness));
+    outln!(
         "exact copies  {:.2}% of output patches",
         100.0 * m.exact_copy_fraction
     );
-    println!(
+    outln!(
         "histogram W1  {}",
         m.histogram_w1
             .iter()
@@ -489,11 +489,11 @@ pub fn run_eval(a: &EvalArgs) -> Result<(), Error> {
             .collect::<Vec<_>>()
             .join(" ")
     );
-    println!(
+    outln!(
         "spectrum      {:.4} (RMS log10 power difference)",
         m.spectrum_distance
     );
-    println!(
+    outln!(
         "sharpness     {} (detail energy per band, finest first, over the exemplar's; 1 = as sharp)",
         m.sharpness
             .iter()
@@ -501,16 +501,17 @@ pub fn run_eval(a: &EvalArgs) -> Result<(), Error> {
             .collect::<Vec<_>>()
             .join(" ")
     );
-    println!(
+    outln!(
         "local sharp.  {:.3} (the least detailed tenth of 16² tiles, finest band, over the exemplar's)",
         m.local_sharpness
     );
     if let Some(e) = m.seam_energy {
-        println!("seam energy   {e:.3} (block boundaries / elsewhere; 1 = invisible)");
+        outln!("seam energy   {e:.3} (block boundaries / elsewhere; 1 = invisible)");
     }
-    println!(
+    outln!(
         "wrap seam     {:.3} gradient, {:.3} coherence (across the wrap / interior; 1 = seamless)",
-        m.wrap_seam_energy, m.wrap_coherence_ratio
+        m.wrap_seam_energy,
+        m.wrap_coherence_ratio
     );
     Ok(())
 }

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Surface synthesis at 1024²: the Stanford bunny subdivided twice (58,784 faces, every face
 # split in four at its edge midpoints), given a generated atlas, then graphcut surface quilting
-# of the pebbles and bricks exemplars into it; wall time and peak memory by /usr/bin/time, and
+# of the pebbles and bricks exemplars into it, and the per-texel pixel method (pebbles); wall time and peak memory by /usr/bin/time, and
 # seam visibility. Same run: a flat graphcut quilt of 1024² (weft synth graphcut), the
 # rectangle a naive pipeline would map through the uvs.
 # Usage: cargo build --release && synth/benches/atlas.sh
@@ -41,6 +41,9 @@ for ex in pebbles_color bricks_color; do
     echo "synth atlas graphcut, $ex: $(tm $weft synth atlas $out/uv.obj $e -o $out/$ex.png --size 1024 -q)"
     echo "  seams: $($weft synth-eval $e $out/$ex.png --mesh $out/uv.obj | head -1)"
 done
+e=scenes/textures/pebbles_color.png
+echo "synth atlas pixel, pebbles_color: $(tm $weft synth atlas $out/uv.obj $e -o $out/pixel.png --size 1024 --method pixel -q)"
+echo "  seams: $($weft synth-eval $e $out/pixel.png --mesh $out/uv.obj | head -1)"
 echo "flat graphcut 1024x1024, pebbles_color: $(tm $weft synth graphcut scenes/textures/pebbles_color.png -o $out/flat.png --size 1024x1024 -q)"
 echo "  seams mapped through the uvs: $($weft synth-eval scenes/textures/pebbles_color.png $out/flat.png --mesh $out/uv.obj | head -1)"
 rm -rf "$out"
