@@ -219,21 +219,26 @@ pub(crate) fn parse_vec3(s: &str) -> Result<Vec3, String> {
     }
 }
 
-/// Runs `weft synth atlas`.
-pub fn run_synth_atlas(a: &SynthAtlasArgs) -> Result<(), Error> {
-    let ext = a
-        .output
+/// Refuses an output that is not .png or .exr (.exr only when writing `coords`).
+pub(crate) fn check_image_output(output: &Path, coords: bool) -> Result<(), Error> {
+    let ext = output
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     if !matches!(ext.as_deref(), Some("png") | Some("exr"))
-        || (a.coords && ext.as_deref() != Some("exr"))
+        || (coords && ext.as_deref() != Some("exr"))
     {
         return Err(Error::file(
-            &a.output,
+            output,
             "unknown output type: expected .png or .exr (.exr for --coords)",
         ));
     }
+    Ok(())
+}
+
+/// Runs `weft synth atlas`.
+pub fn run_synth_atlas(a: &SynthAtlasArgs) -> Result<(), Error> {
+    check_image_output(&a.output, a.coords)?;
     if !(16..=16384).contains(&a.size) {
         return Err(Error::Usage(format!(
             "--size {} must be within 16–16384",

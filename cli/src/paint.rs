@@ -3,7 +3,7 @@
 //! `surface::paint`.
 
 use crate::atlas::{load_surface, parse_vec3};
-use crate::synth::{output_error, stack_output, synth_error};
+use crate::synth::{load_stack, output_error, stack_output, synth_error};
 use clap::Args;
 use glam::Vec3;
 use std::path::{Path, PathBuf};
@@ -112,30 +112,9 @@ fn load_mask(path: &Path) -> Result<Image, Error> {
     })
 }
 
-fn load_stack(paths: &[PathBuf]) -> Result<(Image, Vec<usize>), Error> {
-    let maps: Vec<Image> = paths
-        .iter()
-        .map(|p| Image::load(p).map_err(synth_error))
-        .collect::<Result<_, _>>()?;
-    let widths = maps.iter().map(|m| m.channels).collect();
-    Ok((Image::stack(&maps).map_err(synth_error)?, widths))
-}
-
 /// Runs `weft synth paint`.
 pub fn run(a: &PaintArgs) -> Result<(), Error> {
-    let ext = a
-        .output
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    if !matches!(ext.as_deref(), Some("png") | Some("exr"))
-        || (a.coords && ext.as_deref() != Some("exr"))
-    {
-        return Err(Error::file(
-            &a.output,
-            "unknown output type: expected .png or .exr (.exr for --coords)",
-        ));
-    }
+    crate::atlas::check_image_output(&a.output, a.coords)?;
     crate::check_output(&a.output)?;
     let (ex, widths) = load_stack(&a.exemplar)?;
     let feature = load_mask(&a.feature)?;

@@ -252,7 +252,7 @@ pub(crate) fn output_error(e: weft_synth::Error, output: &std::path::Path) -> Er
     }
 }
 
-fn load_stack(paths: &[PathBuf]) -> Result<(Image, Vec<usize>), Error> {
+pub(crate) fn load_stack(paths: &[PathBuf]) -> Result<(Image, Vec<usize>), Error> {
     let maps: Vec<Image> = paths
         .iter()
         .map(|p| Image::load(p).map_err(synth_error))

@@ -103,15 +103,7 @@ pub fn synthesized(spec: &SurfaceSpec) -> Result<(Image, Option<SurfaceMesh>)> {
     let bytes = weft_synth::io::read_input(&spec.exemplar)
         .map_err(|e| file_err(&spec.exemplar, format!("cannot read exemplar: {e}")))?;
     let mesh_bytes = weft_synth::io::read_input(&spec.mesh_file).unwrap_or_default();
-    let float = spec
-        .exemplar
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("exr") || e.eq_ignore_ascii_case("hdr"));
-    let space = spec.color_space.unwrap_or(if float {
-        ColorSpace::Linear
-    } else {
-        ColorSpace::Srgb
-    });
+    let space = super::synth_texture::exemplar_space(&spec.exemplar, spec.color_space);
     let params = format!(
         "surface graphcut {} {:?} {} {} {:?} {:?} {}",
         spec.params,

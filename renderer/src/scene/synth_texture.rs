@@ -100,6 +100,18 @@ pub struct SynthSpec {
     pub cache: PathBuf,
 }
 
+/// An exemplar's encoding: `given`, else linear for EXR and HDR files and sRGB for the rest.
+pub(super) fn exemplar_space(exemplar: &Path, given: Option<ColorSpace>) -> ColorSpace {
+    let float = exemplar
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("exr") || e.eq_ignore_ascii_case("hdr"));
+    given.unwrap_or(if float {
+        ColorSpace::Linear
+    } else {
+        ColorSpace::Srgb
+    })
+}
+
 /// Synthesizes (or reads from the cache) a `synth` texture.
 pub fn synthesized(spec: &SynthSpec) -> weft_synth::Result<Image> {
     let bytes =
@@ -107,15 +119,7 @@ pub fn synthesized(spec: &SynthSpec) -> weft_synth::Result<Image> {
             file: spec.exemplar.clone(),
             msg: format!("cannot read exemplar: {e}"),
         })?;
-    let float = spec
-        .exemplar
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("exr") || e.eq_ignore_ascii_case("hdr"));
-    let space = spec.color_space.unwrap_or(if float {
-        ColorSpace::Linear
-    } else {
-        ColorSpace::Srgb
-    });
+    let space = exemplar_space(&spec.exemplar, spec.color_space);
     let method = &spec.method;
     let params = format!(
         "{} {} {:?} {} {}",

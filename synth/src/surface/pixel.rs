@@ -238,11 +238,7 @@ impl SurfacePixel {
                             }
                             let a = level.read(src[q as usize]);
                             let b = level.read([cand[0] + d[0], cand[1] + d[1]]);
-                            cost += a
-                                .iter()
-                                .zip(b)
-                                .map(|(x, y)| ((x - y) as f64).powi(2))
-                                .sum::<f64>();
+                            cost += ssd(a, b);
                             count += 1;
                         }
                         if let (Some((c, csrc)), cp) = (&coarse, up[p]) {
@@ -250,20 +246,12 @@ impl SurfacePixel {
                                 let half = [cand[0] / 2, cand[1] / 2];
                                 let a = c.read(csrc[cp as usize]);
                                 let b = c.read(half);
-                                cost += a
-                                    .iter()
-                                    .zip(b)
-                                    .map(|(x, y)| ((x - y) as f64).powi(2))
-                                    .sum::<f64>();
+                                cost += ssd(a, b);
                                 count += 1;
                                 for &(q, d) in &c.nbr[cp as usize] {
                                     let a = c.read(csrc[q as usize]);
                                     let b = c.read([half[0] + d[0], half[1] + d[1]]);
-                                    cost += a
-                                        .iter()
-                                        .zip(b)
-                                        .map(|(x, y)| ((x - y) as f64).powi(2))
-                                        .sum::<f64>();
+                                    cost += ssd(a, b);
                                     count += 1;
                                 }
                             }
@@ -298,6 +286,11 @@ impl SurfacePixel {
             texel_size,
         })
     }
+}
+
+/// Sum of squared differences of two pixels' values.
+fn ssd(a: &[f32], b: &[f32]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| ((x - y) as f64).powi(2)).sum()
 }
 
 /// Patch ids: neighbours whose sources continue each other (the step between the samples,
