@@ -168,19 +168,8 @@ pub struct SynthAtlasArgs {
     /// Empty texels between charts when an atlas is generated.
     #[arg(long, default_value_t = AtlasOptions::default().padding)]
     pub padding: usize,
-    /// Work patch side in exemplar pixels (graphcut).
-    #[arg(long, default_value_t = SurfaceGraphcut::default().patch)]
-    pub patch: usize,
-    /// Smallest patch side before a piece is kept whatever its seam (graphcut).
-    #[arg(long, default_value_t = SurfaceGraphcut::default().min_patch)]
-    pub min_patch: usize,
-    /// Matching temperature: translations drawn ∝ exp(−C / (k σ²)) (graphcut).
-    #[arg(long, default_value_t = SurfaceGraphcut::default().k)]
-    pub k: f32,
-    /// Mean seam cost per cut pair above which a piece is refused and its patch shrunk by 0.8
-    /// (graphcut).
-    #[arg(long, default_value_t = SurfaceGraphcut::default().max_seam)]
-    pub max_seam: f32,
+    #[command(flatten)]
+    pub graphcut: GraphcutArgs,
     /// Rotated copies of the exemplar matched per patch (graphcut; 1 follows the field only).
     #[arg(long, default_value_t = SurfaceGraphcut::default().rotations)]
     pub rotations: usize,
@@ -205,6 +194,37 @@ pub struct SynthAtlasArgs {
     /// Do not draw the progress bar or print the summary.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// Surface graphcut's options, shared by `weft synth atlas` and `weft synth paint`.
+#[derive(Args, Debug)]
+pub struct GraphcutArgs {
+    /// Work patch side in exemplar pixels (graphcut).
+    #[arg(long, default_value_t = SurfaceGraphcut::default().patch)]
+    pub patch: usize,
+    /// Smallest patch side before a piece is kept whatever its seam (graphcut).
+    #[arg(long, default_value_t = SurfaceGraphcut::default().min_patch)]
+    pub min_patch: usize,
+    /// Matching temperature: translations drawn ∝ exp(−C / (k σ²)) (graphcut).
+    #[arg(long, default_value_t = SurfaceGraphcut::default().k)]
+    pub k: f32,
+    /// Mean seam cost per cut pair above which a piece is refused and its patch shrunk by 0.8
+    /// (graphcut).
+    #[arg(long, default_value_t = SurfaceGraphcut::default().max_seam)]
+    pub max_seam: f32,
+}
+
+impl GraphcutArgs {
+    /// These options with `rotations` rotated copies of the exemplar.
+    pub fn options(&self, rotations: usize) -> SurfaceGraphcut {
+        SurfaceGraphcut {
+            patch: self.patch,
+            min_patch: self.min_patch,
+            k: self.k,
+            max_seam: self.max_seam,
+            rotations,
+        }
+    }
 }
 
 pub(crate) fn parse_vec3(s: &str) -> Result<Vec3, String> {
@@ -307,13 +327,7 @@ pub fn run_synth_atlas(a: &SynthAtlasArgs) -> Result<(), Error> {
                 .collect::<Result<_, _>>()?;
             let widths: Vec<usize> = maps.iter().map(|m| m.channels).collect();
             let ex = Image::stack(&maps).map_err(synth_error)?;
-            let gc = SurfaceGraphcut {
-                patch: a.patch,
-                min_patch: a.min_patch,
-                k: a.k,
-                max_seam: a.max_seam,
-                rotations: a.rotations,
-            };
+            let gc = a.graphcut.options(a.rotations);
             let surface = Surface::new(&g, texel_size);
             let px = SurfacePixel {
                 window: a.window,

@@ -2,7 +2,7 @@
 //! feature where a target mask says, on a flat image or on a mesh's atlas, over weft-synth's
 //! `surface::paint`.
 
-use crate::atlas::{load_surface, parse_vec3};
+use crate::atlas::{load_surface, parse_vec3, GraphcutArgs};
 use crate::synth::{load_stack, output_error, stack_output, synth_error};
 use clap::Args;
 use glam::Vec3;
@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use weft_render::error::Error;
 use weft_synth::surface::atlas;
 use weft_synth::surface::field::Field;
-use weft_synth::surface::graphcut::{Surface, SurfaceGraphcut};
+use weft_synth::surface::graphcut::Surface;
 use weft_synth::surface::mcgim::Mcgim;
 use weft_synth::surface::paint::Painting;
 use weft_synth::surface::plane::Plane;
@@ -63,18 +63,8 @@ pub struct PaintArgs {
     /// The direction the exemplar's up follows on the mesh, as X,Y,Z (default: +y).
     #[arg(long, value_parser = parse_vec3, requires = "mesh")]
     pub up: Option<Vec3>,
-    /// Work patch side in exemplar pixels.
-    #[arg(long, default_value_t = SurfaceGraphcut::default().patch)]
-    pub patch: usize,
-    /// Smallest patch side before a piece is kept whatever its seam.
-    #[arg(long, default_value_t = SurfaceGraphcut::default().min_patch)]
-    pub min_patch: usize,
-    /// Matching temperature: translations drawn ∝ exp(−C / (k σ²)).
-    #[arg(long, default_value_t = SurfaceGraphcut::default().k)]
-    pub k: f32,
-    /// Mean seam cost per cut pair above which a piece is refused and its patch shrunk by 0.8.
-    #[arg(long, default_value_t = SurfaceGraphcut::default().max_seam)]
-    pub max_seam: f32,
+    #[command(flatten)]
+    pub graphcut: GraphcutArgs,
     /// Seed of every random choice: the same seed gives bit-identical output on any thread count.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -144,13 +134,7 @@ pub fn run(a: &PaintArgs) -> Result<(), Error> {
         }
         Some(b)
     };
-    let gc = SurfaceGraphcut {
-        patch: a.patch,
-        min_patch: a.min_patch,
-        k: a.k,
-        max_seam: a.max_seam,
-        rotations: 1,
-    };
+    let gc = a.graphcut.options(1);
     let painting = Painting {
         transition: a.transition,
         weight: a.weight,

@@ -8,7 +8,10 @@
 //! status 1 when anything failed. See fuzz/README.md.
 
 mod alloc;
+mod btf;
+mod images;
 mod mutate;
+mod scenes;
 mod surface;
 mod targets;
 

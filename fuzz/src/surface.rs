@@ -5,7 +5,7 @@ use std::path::Path;
 
 /// Seeds: the project's OBJs and a small open piece of the bunny.
 pub fn seeds(root: &Path) -> Vec<Vec<u8>> {
-    let mut s = crate::targets::obj_seeds(root);
+    let mut s = crate::scenes::obj_seeds(root);
     // The bunny's first 300 faces with their vertices: a small open piece of a scanned mesh.
     let bunny = std::fs::read_to_string(root.join("scenes/atlas/bunny.obj")).unwrap_or_default();
     let mut piece: Vec<&str> = bunny.lines().filter(|l| l.starts_with("v ")).collect();

@@ -52,16 +52,16 @@ impl Default for SurfacePixel {
 }
 
 /// One level: its samples, neighbourhoods (sample, offset in exemplar pixels) and exemplar.
-struct Level {
-    mcgim: Mcgim,
+struct Level<'a> {
+    mcgim: &'a Mcgim,
     nbr: Vec<Vec<(u32, [i32; 2])>>,
     order: Vec<u32>,
     ex: Image,
 }
 
-impl Level {
-    fn new(mcgim: Mcgim, texel_size: f32, window: usize, ex: Image) -> Level {
-        let s = Surface::new(&mcgim, texel_size);
+impl<'a> Level<'a> {
+    fn new(mcgim: &'a Mcgim, texel_size: f32, window: usize, ex: Image) -> Level<'a> {
+        let s = Surface::new(mcgim, texel_size);
         let nbr: Vec<Vec<(u32, [i32; 2])>> = (0..mcgim.len())
             .map(|p| {
                 let (members, w) = s.work_patch(p, window - 1);
@@ -174,14 +174,13 @@ impl SurfacePixel {
         let ch = ex.channels;
         let total: usize = (0..self.levels).map(|l| (n >> l).pow(2)).sum::<usize>() * self.passes;
         let mut done = 0usize;
+        // The coarser levels' geometry images; level 0 is the caller's.
+        let coarser: Vec<Mcgim> = (1..self.levels)
+            .map(|l| Mcgim::new(mesh, n >> l, field))
+            .collect();
         let mut coarse: Option<(Level, Vec<[i32; 2]>)> = None;
         for l in (0..self.levels).rev() {
-            let mcgim = if l == 0 {
-                // The caller's geometry image, rebuilt alike (Mcgim is not Clone).
-                Mcgim::new(mesh, n, field)
-            } else {
-                Mcgim::new(mesh, n >> l, field)
-            };
+            let mcgim = if l == 0 { s.mcgim } else { &coarser[l - 1] };
             let level = Level::new(
                 mcgim,
                 texel_size * (1 << l) as f32,

@@ -1,0 +1,132 @@
+//! Fuzz seeds and readers for image files (PNG, JPEG, TGA, HDR, EXR) and weft volumes.
+
+use crate::targets::files_with;
+use std::path::Path;
+
+pub(crate) fn png_seeds(root: &Path) -> Vec<Vec<u8>> {
+    let mut s = files_with(&root.join("scenes"), "png");
+    // Small textures only: mutation time goes where headers and chunk structure are.
+    s.retain(|b| b.len() < 64 << 10);
+    s.push(encode(small_image(root), image::ImageFormat::Png));
+    s
+}
+
+pub(crate) fn small_image(root: &Path) -> image::DynamicImage {
+    image::open(root.join("scenes/textures/brick.png"))
+        .map(|i| i.resize_exact(24, 16, image::imageops::FilterType::Triangle))
+        .unwrap_or_else(|_| image::DynamicImage::new_rgb8(8, 8))
+}
+
+pub(crate) fn encode(img: image::DynamicImage, format: image::ImageFormat) -> Vec<u8> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    let _ = img.write_to(&mut out, format);
+    out.into_inner()
+}
+
+pub(crate) fn jpeg_seeds(root: &Path) -> Vec<Vec<u8>> {
+    let img = small_image(root);
+    vec![
+        encode(img.clone(), image::ImageFormat::Jpeg),
+        encode(img.grayscale(), image::ImageFormat::Jpeg),
+    ]
+}
+
+pub(crate) fn tga_seeds(root: &Path) -> Vec<Vec<u8>> {
+    let img = small_image(root);
+    vec![
+        encode(img.clone(), image::ImageFormat::Tga),
+        encode(
+            image::DynamicImage::ImageRgba8(img.to_rgba8()),
+            image::ImageFormat::Tga,
+        ),
+    ]
+}
+
+pub(crate) fn hdr_seeds(root: &Path) -> Vec<Vec<u8>> {
+    files_with(&root.join("scenes"), "hdr")
+}
+
+pub(crate) fn exr_seeds(root: &Path) -> Vec<Vec<u8>> {
+    let img = small_image(root);
+    vec![
+        encode(
+            image::DynamicImage::ImageRgb32F(img.to_rgb32f()),
+            image::ImageFormat::OpenExr,
+        ),
+        encode(
+            image::DynamicImage::ImageRgba32F(img.to_rgba32f()),
+            image::ImageFormat::OpenExr,
+        ),
+    ]
+}
+
+pub(crate) fn wvol_seeds(_: &Path) -> Vec<Vec<u8>> {
+    let mut out = Vec::new();
+    for (w, h, d, c) in [(4, 3, 2, 3), (2, 2, 2, 1)] {
+        let mut v = weft_synth::volume::Volume::new(w, h, d, c);
+        for (i, x) in v.data.iter_mut().enumerate() {
+            *x = (i % 7) as f32 / 7.0;
+        }
+        let dir = tempfile::tempdir().expect("temporary folder");
+        let p = dir.path().join("seed.wvol");
+        if v.save(&p).is_ok() {
+            out.extend(std::fs::read(&p).ok());
+        }
+    }
+    out
+}
+
+pub(crate) fn run_image(file: &Path) -> Result<(), String> {
+    let a = weft_render::texture::Image::load(file, None).map(drop);
+    let b = weft_synth::Image::load(file).map(drop);
+    a.map_err(|e| e.to_string())?;
+    b.map_err(|e| e.to_string())
+}
+
+pub(crate) fn run_texture(file: &Path) -> Result<(), String> {
+    weft_render::texture::Image::load(file, None)
+        .map(drop)
+        .map_err(|e| e.to_string())
+}
+
+/// Rewrites every PNG chunk's CRC-32 (ISO 3309, the PNG specification's; a few lines, no
+/// crate needed) so that a mutated chunk is decoded rather than rejected by its checksum.
+pub(crate) fn fix_png_crcs(v: &mut [u8]) {
+    let mut table = [0u32; 256];
+    for (n, t) in table.iter_mut().enumerate() {
+        let mut c = n as u32;
+        for _ in 0..8 {
+            c = if c & 1 != 0 {
+                0xedb8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
+        }
+        *t = c;
+    }
+    let mut i = 8; // the signature
+    while i + 12 <= v.len() {
+        let len = u32::from_be_bytes([v[i], v[i + 1], v[i + 2], v[i + 3]]) as usize;
+        let Some(end) = (i + 8).checked_add(len).filter(|&e| e + 4 <= v.len()) else {
+            break;
+        };
+        let crc = !v[i + 4..end].iter().fold(!0u32, |c, &b| {
+            table[((c ^ b as u32) & 0xff) as usize] ^ (c >> 8)
+        });
+        v[end..end + 4].copy_from_slice(&crc.to_be_bytes());
+        i = end + 4;
+    }
+}
+
+pub(crate) fn run_exr(file: &Path) -> Result<(), String> {
+    let a = run_image(file);
+    let b = weft_render::io::read_rgb_exr(file).map(drop);
+    a?;
+    b.map_err(|e| e.to_string())
+}
+
+pub(crate) fn run_wvol(file: &Path) -> Result<(), String> {
+    weft_synth::volume::Volume::load(file)
+        .map(drop)
+        .map_err(|e| e.to_string())
+}
