@@ -92,10 +92,10 @@ fn gltf_metallic_roughness_maps_to_plastic_or_metal() {
         .zip(&metal.pixels)
         .map(|(a, b)| (a - b).abs() as f64)
         .sum::<f64>()
-        / out.pixels.len() as f64;
+        / metal.pixels.iter().map(|&v| v.abs() as f64).sum::<f64>();
     assert!(
-        diff > 1e-2,
-        "per-texel metallic changed the image by only {diff}"
+        diff > 2e-2,
+        "per-texel metallic changed the image by only {diff} of its mean"
     );
     let e = weft_render::export::mitsuba::export(&s, &_d.path().join("x"))
         .err()

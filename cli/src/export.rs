@@ -34,5 +34,13 @@ pub fn run(a: &ExportArgs) -> Result<(), Error> {
             ..Default::default()
         },
     )?;
+    for n in scene
+        .notes
+        .iter()
+        .cloned()
+        .chain(weft_render::export::mitsuba::export_notes(&scene))
+    {
+        eprintln!("note: {n}");
+    }
     weft_render::export::mitsuba::export(&scene, &a.dir)
 }

@@ -2,6 +2,7 @@
 
 use crate::progress::terminal_progress;
 use clap::ValueEnum;
+use glam::Vec3;
 use std::path::PathBuf;
 use weft_render::accel::{Accel, BvhLayout};
 use weft_render::error::Error;
@@ -9,7 +10,7 @@ use weft_render::film::Aovs;
 use weft_render::render::{render, RenderOptions};
 use weft_render::sampler::SamplerKind;
 use weft_render::scene::toml::{MAX_SIDE, MAX_SPP};
-use weft_render::scene::{Overrides, PixelFilter, Scene};
+use weft_render::scene::{CameraOverrides, Overrides, PixelFilter, Scene, Sky};
 use weft_render::texture::FilterKind;
 
 /// The BVH layouts `--bvh` offers.
@@ -71,6 +72,35 @@ pub struct RenderArgs {
     /// trilinear, ripmap, aniso, ewa, stochastic or area.
     #[arg(long, value_parser = |s: &str| s.parse::<FilterKind>())]
     pub filter: Option<FilterKind>,
+    /// Filter for file textures that choose none (OBJ maps; glTF textures whose sampler's
+    /// minFilter is mipmapped or absent), overriding the default trilinear. Names as --filter.
+    #[arg(long, value_parser = |s: &str| s.parse::<FilterKind>())]
+    pub default_filter: Option<FilterKind>,
+    /// Camera position as X,Y,Z, replacing the file's (or the default framing's).
+    #[arg(long, value_parser = crate::atlas::parse_vec3, allow_negative_numbers = true)]
+    pub eye: Option<Vec3>,
+    /// Point the camera looks at, as X,Y,Z.
+    #[arg(long, value_parser = crate::atlas::parse_vec3, allow_negative_numbers = true)]
+    pub target: Option<Vec3>,
+    /// Camera up vector, as X,Y,Z.
+    #[arg(long, value_parser = crate::atlas::parse_vec3, allow_negative_numbers = true)]
+    pub up: Option<Vec3>,
+    /// Horizontal field of view in degrees, within (0, 180); makes the camera perspective.
+    #[arg(long, value_parser = parse_fov)]
+    pub fov: Option<f32>,
+    /// glTF camera to render through, numbered as in the file's `cameras` (default: the
+    /// lowest-numbered one a node places). A TOML scene's camera is number 0.
+    #[arg(long)]
+    pub camera: Option<usize>,
+    /// Constant sky of this radiance (R,G,B or one grey value), replacing the file's
+    /// environment light and the default lighting (a grey sky of 0.3 and a sun, added to
+    /// files without lights).
+    #[arg(long, value_parser = parse_sky, conflicts_with = "envmap")]
+    pub sky: Option<Vec3>,
+    /// Equirectangular environment map (.exr, .hdr, .png) lighting the scene, replacing the
+    /// file's environment light and the default lighting.
+    #[arg(long)]
+    pub envmap: Option<PathBuf>,
     /// Levels added to every texture's mip level choice, overriding each texture's `lod_bias`
     /// (trilinear, ripmap, aniso, ewa, stochastic, area; positive: blurrier, within ±16).
     #[arg(long, allow_negative_numbers = true, value_parser = parse_lod_bias)]
@@ -96,6 +126,27 @@ pub struct RenderArgs {
     /// Do not print the progress bar or the summary line.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// Parses a field of view in degrees, within (0, 180).
+fn parse_fov(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(f) if f > 0.0 && f < 180.0 => Ok(f),
+        _ => Err(format!("fov `{s}` must be a number of degrees in (0, 180)")),
+    }
+}
+
+/// Parses a sky radiance: R,G,B or one grey value, each finite and ≥ 0.
+fn parse_sky(s: &str) -> Result<Vec3, String> {
+    let v = match s.parse::<f32>() {
+        Ok(g) => Vec3::splat(g),
+        Err(_) => crate::atlas::parse_vec3(s)?,
+    };
+    if v.is_finite() && v.min_element() >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("sky `{s}` must be finite and non-negative"))
+    }
 }
 
 /// Parses a level-of-detail bias: a number of levels within ±16.
@@ -144,6 +195,19 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
         pixel_filter: a.pixel_filter,
         sampler: a.sampler,
         lod_bias: a.lod_bias,
+        default_filter: a.default_filter,
+        camera: CameraOverrides {
+            index: a.camera,
+            eye: a.eye,
+            target: a.target,
+            up: a.up,
+            fov: a.fov,
+        },
+        sky: match (&a.sky, &a.envmap) {
+            (Some(c), _) => Some(Sky::Color(*c)),
+            (None, Some(p)) => Some(Sky::EnvMap(p.clone())),
+            (None, None) => None,
+        },
     };
     let scene = Scene::load_with(&a.scene, &overrides)?;
     if !a.quiet {

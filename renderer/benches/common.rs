@@ -52,7 +52,7 @@ pub fn displaced_sphere(n: usize) -> Mesh {
     }
 }
 
-/// A scene holding only `mesh` under the default sky, seen from +z at distance 2.6 with a
+/// A scene holding only `mesh` under a white sky, seen from +z at distance 2.6 with a
 /// 45° field of view, so that the displaced sphere fills the whole image.
 pub fn scene_of(mesh: Mesh, width: u32, height: u32) -> Scene {
     let mut d = Description::new("bench".into());
@@ -62,7 +62,14 @@ pub fn scene_of(mesh: Mesh, width: u32, height: u32) -> Scene {
         up: Vec3::Y,
         fov: 45.0,
         fov_axis: FovAxis::X,
+        ortho: None,
     });
+    // A white sky of radiance 1, as the figures in BENCHMARKS.md were measured under.
+    d.lights.push(weft_render::light::Light::Constant(
+        weft_render::light::ConstantLight {
+            radiance: Vec3::ONE,
+        },
+    ));
     d.film.width = width;
     d.film.height = height;
     d.meshes.push(mesh);

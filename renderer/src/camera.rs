@@ -1,4 +1,5 @@
-//! Perspective pinhole camera with analytic ray differentials, in Mitsuba 3's conventions:
+//! Perspective pinhole (or orthographic) camera with analytic ray differentials, in Mitsuba 3's
+//! conventions:
 //! pixel (i, j) covers [i, i+1) × [j, j+1), row 0 at the top, world +x on the image's right
 //! for a camera looking down −z with up = +y, `fov` measured along `fov_axis`.
 
@@ -15,7 +16,7 @@ pub enum FovAxis {
     Y,
 }
 
-/// A perspective camera for an image of `width` × `height` pixels.
+/// A perspective or orthographic camera for an image of `width` × `height` pixels.
 #[derive(Clone, Debug)]
 pub struct Camera {
     /// Eye position.
@@ -25,6 +26,8 @@ pub struct Camera {
     up: Vec3,
     /// Half-extent of the image plane at distance 1, along x and y.
     tan_half: Vec2,
+    /// Orthographic: half-extent of the view in world units along x and y.
+    ortho: Option<Vec2>,
     size: Vec2,
 }
 
@@ -54,18 +57,49 @@ impl Camera {
             right,
             up,
             tan_half,
+            ortho: None,
             size: Vec2::new(width as f32, height as f32),
         }
     }
 
+    /// Makes this camera orthographic: parallel rays along its view direction through a view
+    /// `half_height` world units tall above and below its centre (width from the aspect).
+    pub fn orthographic(mut self, half_height: f32) -> Self {
+        let aspect = self.size.x / self.size.y;
+        self.ortho = Some(Vec2::new(half_height * aspect, half_height));
+        self
+    }
+
+    /// Film position `p` in [−1, 1]² (y up).
+    fn ndc(&self, p: Vec2) -> Vec2 {
+        Vec2::new(2.0 * p.x / self.size.x - 1.0, 1.0 - 2.0 * p.y / self.size.y)
+    }
+
+    /// Orthographic: the ray origin of film position `p`.
+    fn ortho_origin(&self, p: Vec2, half: Vec2) -> Vec3 {
+        let ndc = self.ndc(p);
+        self.eye + self.right * (ndc.x * half.x) + self.up * (ndc.y * half.y)
+    }
+
     /// Unnormalised direction through continuous film position `p` (pixels).
     fn direction(&self, p: Vec2) -> Vec3 {
-        let ndc = Vec2::new(2.0 * p.x / self.size.x - 1.0, 1.0 - 2.0 * p.y / self.size.y);
+        let ndc = self.ndc(p);
         self.forward + self.right * (ndc.x * self.tan_half.x) + self.up * (ndc.y * self.tan_half.y)
     }
 
     /// The ray through film position `p` and its differentials for one-pixel steps.
     pub fn generate_ray(&self, p: Vec2) -> (Ray, RayDifferential) {
+        if let Some(half) = self.ortho {
+            return (
+                Ray::new(self.ortho_origin(p, half), self.forward),
+                RayDifferential {
+                    rx_o: self.ortho_origin(p + Vec2::X, half),
+                    rx_d: self.forward,
+                    ry_o: self.ortho_origin(p + Vec2::Y, half),
+                    ry_d: self.forward,
+                },
+            );
+        }
         let d = self.direction(p).normalize();
         let dx = self.direction(p + Vec2::X).normalize();
         let dy = self.direction(p + Vec2::Y).normalize();
@@ -81,8 +115,12 @@ impl Camera {
     }
 
     /// The smallest angle (radians) between the rays of neighbouring pixels, over the image's
-    /// centre and corners: the spread a ray cone inherits after a diffuse bounce.
+    /// centre and corners: the spread a ray cone inherits after a diffuse bounce (0 for an
+    /// orthographic camera, whose rays are parallel).
     pub fn pixel_spread(&self) -> f32 {
+        if self.ortho.is_some() {
+            return 0.0;
+        }
         let mut best = f32::INFINITY;
         for p in [
             Vec2::ZERO,
@@ -120,5 +158,20 @@ mod tests {
         // 90° horizontal fov: the right edge is at 45°.
         let (r, _) = c.generate_ray(Vec2::new(200.0, 50.0));
         assert!((r.d.x + r.d.z).abs() < 1e-6);
+    }
+
+    #[test]
+    fn orthographic_rays_are_parallel_and_span_the_view() {
+        let c = Camera::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 45.0, FovAxis::Y, 200, 100)
+            .orthographic(2.0);
+        let (a, da) = c.generate_ray(Vec2::new(0.0, 0.0));
+        let (b, _) = c.generate_ray(Vec2::new(200.0, 100.0));
+        assert_eq!(a.d, -Vec3::Z);
+        assert_eq!(b.d, -Vec3::Z);
+        assert!((a.o - Vec3::new(-4.0, 2.0, 1.0)).length() < 1e-6, "{}", a.o);
+        assert!((b.o - Vec3::new(4.0, -2.0, 1.0)).length() < 1e-6, "{}", b.o);
+        // One pixel is 4 / 100 world units.
+        assert!((da.rx_o.x - a.o.x - 0.04).abs() < 1e-6);
+        assert_eq!(c.pixel_spread(), 0.0);
     }
 }

@@ -47,6 +47,15 @@ pub fn read_text(path: &Path) -> Result<String, String> {
     })
 }
 
+/// [`read_input`] for text in UTF-8 or, failing that, Latin-1 (ISO 8859-1: every byte one
+/// character, as old OBJ and MTL exporters write): the text and whether it was Latin-1.
+pub fn read_text_or_latin1(path: &Path) -> Result<(String, bool), String> {
+    match String::from_utf8(read_input(path)?) {
+        Ok(s) => Ok((s, false)),
+        Err(e) => Ok((e.into_bytes().iter().map(|&b| b as char).collect(), true)),
+    }
+}
+
 /// Checks, before any work, that `path` can be written: it is not a directory, its folder
 /// exists and is a folder, and a file can be created there. Errors are one line without the
 /// path.

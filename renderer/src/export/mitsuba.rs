@@ -164,6 +164,28 @@ fn bsdf_xml(scene: &Scene, m: &Material) -> String {
     }
 }
 
+/// What an export changes: one note per texture filter that Mitsuba 3 does not have (its
+/// `bitmap` reads level 0 only, so every mip or anisotropic filter becomes `bilinear`).
+pub fn export_notes(scene: &Scene) -> Vec<String> {
+    let mut kinds: Vec<FilterKind> = Vec::new();
+    for t in &scene.textures {
+        let k = scene.filter_override.unwrap_or(t.filter);
+        if !matches!(k, FilterKind::Point | FilterKind::Bilinear) && !kinds.contains(&k) {
+            kinds.push(k);
+        }
+    }
+    kinds
+        .into_iter()
+        .map(|k| {
+            format!(
+                "texture filter `{}` exported as Mitsuba's `bilinear` (Mitsuba 3's bitmap reads \
+                 level 0 only; ground truths are made with bilinear)",
+                k.name()
+            )
+        })
+        .collect()
+}
+
 /// Writes `scene` for Mitsuba 3 into `dir`: `scene.xml`, `meshK.obj`, `textureK.exr`, `envmap.exr`.
 pub fn export(scene: &Scene, dir: &Path) -> Result<()> {
     if scene
@@ -220,14 +242,33 @@ pub fn export(scene: &Scene, dir: &Path) -> Result<()> {
         PixelFilter::Box => "box",
         PixelFilter::Gaussian => "gaussian",
     };
+    // Mitsuba's orthographic sensor sees [−1, 1] along x (y from the aspect) before to_world.
+    let (sensor, lens, scale) = match c.ortho {
+        None => (
+            "perspective",
+            format!(
+                "<float name=\"fov\" value=\"{}\"/><string name=\"fov_axis\" value=\"{axis}\"/>",
+                c.fov
+            ),
+            String::new(),
+        ),
+        Some(h) => {
+            let w = h * scene.film.width as f32 / scene.film.height as f32;
+            (
+                "orthographic",
+                String::new(),
+                format!("<scale x=\"{w}\" y=\"{w}\"/>"),
+            )
+        }
+    };
     let _ = writeln!(
         x,
-        "  <sensor type=\"perspective\">\n    <float name=\"fov\" value=\"{}\"/><string name=\"fov_axis\" value=\"{axis}\"/>\n    \
-         <transform name=\"to_world\"><lookat origin=\"{}\" target=\"{}\" up=\"{}\"/></transform>\n    \
+        "  <sensor type=\"{sensor}\">\n    {lens}\n    \
+         <transform name=\"to_world\">{scale}<lookat origin=\"{}\" target=\"{}\" up=\"{}\"/></transform>\n    \
          <sampler type=\"independent\"><integer name=\"sample_count\" value=\"{}\"/><integer name=\"seed\" value=\"{}\"/></sampler>\n    \
          <film type=\"hdrfilm\"><integer name=\"width\" value=\"{}\"/><integer name=\"height\" value=\"{}\"/>\
          <string name=\"pixel_format\" value=\"rgb\"/><string name=\"component_format\" value=\"float32\"/><rfilter type=\"{rfilter}\"/></film>\n  </sensor>",
-        c.fov, rgb(c.eye), rgb(c.target), rgb(c.up), scene.film.spp, scene.film.seed % (1 << 31), scene.film.width, scene.film.height
+        rgb(c.eye), rgb(c.target), rgb(c.up), scene.film.spp, scene.film.seed % (1 << 31), scene.film.width, scene.film.height
     );
     for (i, t) in scene.textures.iter().enumerate() {
         let used = scene

@@ -5,7 +5,7 @@ use super::frame::{frame_bounds, world_bounds};
 use super::{Film, IntegratorSettings, Material, Mesh, Scene, Sphere};
 use crate::camera::{Camera, FovAxis};
 use crate::error::{Error, Result};
-use crate::light::{AreaLight, ConstantLight, Light};
+use crate::light::{AreaLight, ConstantLight, DirectionalLight, Light};
 use crate::texture::ImageTexture;
 use glam::Vec3;
 use std::path::PathBuf;
@@ -23,12 +23,14 @@ pub struct CameraSpec {
     pub fov: f32,
     /// Axis the field of view spans.
     pub fov_axis: FovAxis,
+    /// Orthographic: half the view's height in world units (`fov` is then unused).
+    pub ortho: Option<f32>,
 }
 
 impl CameraSpec {
     /// The camera this describes, for an image of `width` × `height` pixels.
     pub fn camera(&self, width: u32, height: u32) -> Camera {
-        Camera::look_at(
+        let c = Camera::look_at(
             self.eye,
             self.target,
             self.up,
@@ -36,7 +38,11 @@ impl CameraSpec {
             self.fov_axis,
             width,
             height,
-        )
+        );
+        match self.ortho {
+            Some(h) => c.orthographic(h),
+            None => c,
+        }
     }
 }
 
@@ -65,7 +71,26 @@ pub struct Description {
     pub lights: Vec<Light>,
     /// Notes collected while loading.
     pub notes: Vec<String>,
+    /// The filter of file textures that do not choose one (OBJ maps, glTF textures with a
+    /// mipmapped or no `minFilter`).
+    pub default_filter: crate::texture::FilterKind,
+    /// The textures whose filter is [`Self::default_filter`] because their file chose none
+    /// (`weft render --default-filter` changes exactly these).
+    pub defaulted_filters: Vec<usize>,
+    /// Whether emissive surfaces light the scene on their own (TOML and OBJ, whose `Ke` marks
+    /// lamps: no default lighting is added; glTF, whose emission is a label's or a screen's
+    /// glow: a file without lights still gets the default lighting).
+    pub emitters_are_lights: bool,
 }
+
+/// Radiance of the default sky: a neutral grey, so that white surfaces stand out against it.
+pub const DEFAULT_SKY: f32 = 0.3;
+/// Irradiance (W/m²) of the default sun.
+pub const DEFAULT_SUN: f32 = 3.0;
+/// Azimuth (from +z towards +x) and elevation of the default sun, in degrees: high over the
+/// left shoulder of the default three-quarter view ([`super::frame::VIEW_AZIMUTH`]), fixed in
+/// the world so that moving the camera does not move the light.
+pub const DEFAULT_SUN_DIRECTION: [f32; 2] = [-10.0, 45.0];
 
 impl Description {
     /// An empty description for `source` with default settings.
@@ -85,7 +110,40 @@ impl Description {
             spheres: Vec::new(),
             lights: Vec::new(),
             notes: Vec::new(),
+            default_filter: crate::texture::FilterKind::Trilinear,
+            defaulted_filters: Vec::new(),
+            emitters_are_lights: true,
         }
+    }
+
+    /// Replaces the filter of the textures that did not choose one by `filter`.
+    pub fn set_default_filter(&mut self, filter: crate::texture::FilterKind) {
+        self.default_filter = filter;
+        for &i in &self.defaulted_filters {
+            self.textures[i].filter = filter;
+        }
+    }
+
+    /// Lighting for a scene without lights: a grey sky of radiance [`DEFAULT_SKY`] and a sun
+    /// of irradiance [`DEFAULT_SUN`] from [`DEFAULT_SUN_DIRECTION`], so that shapes show
+    /// shading and shadows.
+    fn add_default_lighting(&mut self) {
+        let [az, el] = DEFAULT_SUN_DIRECTION.map(f32::to_radians);
+        let towards_sun = Vec3::new(az.sin() * el.cos(), el.sin(), az.cos() * el.cos());
+        if self.integrator.kind != super::IntegratorKind::Albedo {
+            self.notes.push(format!(
+                "{}: no lights; adding a grey sky of radiance {DEFAULT_SKY} and a sun of \
+                 irradiance {DEFAULT_SUN} W/m² from high over the default view's left shoulder",
+                self.source.display()
+            ));
+        }
+        self.lights.push(Light::Constant(ConstantLight {
+            radiance: Vec3::splat(DEFAULT_SKY),
+        }));
+        self.lights.push(Light::Directional(DirectionalLight {
+            direction: -towards_sun,
+            irradiance: Vec3::splat(DEFAULT_SUN),
+        }));
     }
 
     /// Validates geometry, fills in a camera and a sky when missing, and makes area lights.
@@ -123,19 +181,13 @@ impl Description {
                     "{}: no camera; framing the scene's bounding box",
                     self.source.display()
                 ));
-                frame_bounds(b)
+                frame_bounds(b, self.film.width, self.film.height)
             }
         };
         let emissive = self.meshes.iter().any(|m| m.emission.is_some())
             || self.spheres.iter().any(|s| s.emission.is_some());
-        if self.lights.is_empty() && !emissive {
-            self.notes.push(format!(
-                "{}: no lights; adding a constant white sky of radiance 1",
-                self.source.display()
-            ));
-            self.lights.push(Light::Constant(ConstantLight {
-                radiance: Vec3::ONE,
-            }));
+        if self.lights.is_empty() && !(emissive && self.emitters_are_lights) {
+            self.add_default_lighting();
         }
         let envs: Vec<usize> = self
             .lights

@@ -3,95 +3,107 @@
 //! emissive factors, and KHR_lights_punctual.
 //!
 //! Decisions: glTF's uv origin is the image's top-left, weft's the bottom-left, so v becomes
-//! 1 − v after KHR_texture_transform is applied. The base colour factor is multiplied into a
-//! copy of its texture. Punctual light intensities are read as radiometric (point and spot:
-//! W/sr; directional: W/m²), spot cones are ignored (said in a note), and only the first
-//! camera found in the node tree is used.
+//! 1 − v after KHR_texture_transform is applied. Punctual light intensities are read as
+//! radiometric (point and spot: W/sr; directional: W/m²), spot cones are ignored (said in a
+//! note). Cameras, perspective or orthographic, are numbered as in the file's `cameras`; the
+//! lowest-numbered one a node places is used unless `--camera N` picks another. What weft does
+//! not render (skins, morph targets, animations, unsupported extensions) gets one note each.
 
 use super::description::{CameraSpec, Description};
-use super::{Material, Mesh, Spectrum};
-use crate::bsdf::CoatingLut;
+use super::gltf_material::{gltf_material, GltfMaterial};
+use super::Mesh;
 use crate::camera::FovAxis;
-use crate::color::srgb_to_linear;
 use crate::error::{Error, Result};
 use crate::light::{DirectionalLight, Light, PointLight};
-use crate::texture::{FilterKind, Image, ImageTexture, Wrap, WrapMode};
-use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
-use std::collections::HashMap;
+use glam::{Mat3, Mat4, Vec2, Vec3};
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
-use std::sync::Arc;
 
-fn wrap_mode(w: gltf::texture::WrappingMode) -> WrapMode {
-    match w {
-        gltf::texture::WrappingMode::ClampToEdge => WrapMode::Clamp,
-        gltf::texture::WrappingMode::MirroredRepeat => WrapMode::Mirror,
-        gltf::texture::WrappingMode::Repeat => WrapMode::Repeat,
+/// Which of a glTF file's cameras a load takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cameras {
+    /// None (a file included in a TOML scene, which has its own camera).
+    Ignore,
+    /// The lowest-numbered camera a node places, if any.
+    First,
+    /// Camera `N` of the file's `cameras` (an error if no node places it).
+    Index(usize),
+}
+
+/// The camera `cam` placed by a node with world transform `xf`; may set the film's height
+/// from the camera's aspect ratio.
+fn camera_spec(cam: &gltf::Camera, xf: Mat4, d: &mut Description) -> CameraSpec {
+    let eye = xf.transform_point3(Vec3::ZERO);
+    let fwd = xf.transform_vector3(-Vec3::Z).normalize();
+    let up = xf.transform_vector3(Vec3::Y).normalize();
+    let mut set_aspect = |aspect: f32| {
+        if aspect > 0.0 && aspect.is_finite() {
+            d.film.height = ((d.film.width as f32 / aspect).round() as u32).clamp(1, 16384);
+        }
+    };
+    let (fov, ortho) = match cam.projection() {
+        gltf::camera::Projection::Perspective(p) => {
+            if let Some(a) = p.aspect_ratio() {
+                set_aspect(a);
+            }
+            (p.yfov().to_degrees(), None)
+        }
+        gltf::camera::Projection::Orthographic(o) => {
+            set_aspect(o.xmag() / o.ymag());
+            (45.0, Some(o.ymag().abs()))
+        }
+    };
+    CameraSpec {
+        eye,
+        target: eye + fwd,
+        up,
+        fov,
+        fov_axis: FovAxis::Y,
+        ortho,
     }
 }
 
-fn to_image(data: &gltf::image::Data, factor: Vec4, srgb: bool, path: &Path) -> Result<Image> {
-    use gltf::image::Format::*;
-    let (w, h) = (data.width as usize, data.height as usize);
-    let px = &data.pixels;
-    let ch = match data.format {
-        R8 => 1,
-        R8G8 => 2,
-        R8G8B8 => 3,
-        R8G8B8A8 => 4,
-        other => {
-            return Err(Error::file(
-                path,
-                format!("unsupported glTF image format {other:?}"),
-            ))
+/// One note per glTF feature weft does not render, for the features `doc` uses.
+fn unrendered_features(doc: &gltf::Document, path: &Path, d: &mut Description) {
+    const RENDERED: &[&str] = &[
+        "KHR_texture_transform",
+        "KHR_lights_punctual",
+        "KHR_materials_emissive_strength",
+    ];
+    let mut notes: Vec<String> = Vec::new();
+    for e in doc.extensions_used() {
+        if !RENDERED.contains(&e) {
+            notes.push(format!("extension {e} is not rendered"));
         }
-    };
-    if px.len() != w * h * ch || w == 0 || h == 0 {
-        return Err(Error::file(
-            path,
-            "glTF image has the wrong number of bytes",
-        ));
     }
-    let texels = px
-        .chunks_exact(ch)
-        .map(|c| {
-            let g = |i: usize| {
-                let v = c[i.min(ch - 1)] as f32 / 255.0;
-                if srgb {
-                    srgb_to_linear(v)
-                } else {
-                    v
-                }
-            };
-            let rgb = if ch <= 2 {
-                Vec3::splat(g(0))
-            } else {
-                Vec3::new(g(0), g(1), g(2))
-            };
-            let a = if ch == 4 {
-                c[3] as f32 / 255.0
-            } else if ch == 2 {
-                c[1] as f32 / 255.0
-            } else {
-                1.0
-            };
-            Vec4::new(rgb.x, rgb.y, rgb.z, a) * factor
-        })
-        .collect();
-    Ok(Image {
-        width: w,
-        height: h,
-        channels: ch,
-        texels,
-    })
+    if doc.skins().next().is_some() {
+        notes.push("skins are not applied (meshes are rendered in their bind pose)".into());
+    }
+    if doc
+        .meshes()
+        .flat_map(|m| m.primitives())
+        .any(|p| p.morph_targets().next().is_some())
+    {
+        notes.push("morph targets are not applied (the base shapes are rendered)".into());
+    }
+    if doc.animations().next().is_some() {
+        notes.push("animations are not played (the scene is rendered at rest)".into());
+    }
+    if doc.materials().any(|m| m.occlusion_texture().is_some()) {
+        notes.push("occlusion textures are not used (the path tracer finds occlusion)".into());
+    }
+    for n in notes {
+        d.notes.push(format!("{}: {n}", path.display()));
+    }
 }
 
 /// Loads the default scene of `path` into `d`. `material` overrides every primitive's;
-/// `with_camera` takes the file's first camera (when `d` has none yet).
+/// `cameras` says which of the file's cameras to take (when `d` has none yet).
 pub fn load_into(
     path: &Path,
     d: &mut Description,
     material: Option<usize>,
-    with_camera: bool,
+    cameras: Cameras,
 ) -> Result<()> {
     let (doc, buffers, images) = read(path)?;
     let scene = doc
@@ -102,27 +114,15 @@ pub fn load_into(
     let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
     let mut skipped = 0usize;
     let mut spots = 0usize;
+    // Camera index → the world transform of the first node that places it.
+    let mut placed: BTreeMap<usize, Mat4> = BTreeMap::new();
     while let Some((node, parent)) = stack.pop() {
         let xf = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
         for c in node.children() {
             stack.push((c, xf));
         }
-        if let (Some(cam), true, None) = (node.camera(), with_camera, d.camera) {
-            if let gltf::camera::Projection::Perspective(p) = cam.projection() {
-                if let Some(aspect) = p.aspect_ratio().filter(|a| *a > 0.0 && a.is_finite()) {
-                    d.film.height = ((d.film.width as f32 / aspect).round() as u32).clamp(1, 16384);
-                }
-                let eye = xf.transform_point3(Vec3::ZERO);
-                let fwd = xf.transform_vector3(-Vec3::Z).normalize();
-                let up = xf.transform_vector3(Vec3::Y).normalize();
-                d.camera = Some(CameraSpec {
-                    eye,
-                    target: eye + fwd,
-                    up,
-                    fov: p.yfov().to_degrees(),
-                    fov_axis: FovAxis::Y,
-                });
-            }
+        if let Some(cam) = node.camera() {
+            placed.entry(cam.index()).or_insert(xf);
         }
         if let Some(light) = node.light() {
             let color = Vec3::from(light.color()) * light.intensity();
@@ -217,8 +217,10 @@ pub fn load_into(
                                 Some([ox, oy, r, sx, sy, _]) => {
                                     let (s, c) = r.sin_cos();
                                     let p = Vec2::new(uv.x * sx, uv.y * sy);
-                                    // The spec's GLSL: columns (cos, sin) and (−sin, cos).
-                                    Vec2::new(c * p.x - s * p.y + ox, s * p.x + c * p.y + oy)
+                                    // Rows (cos, sin) and (−sin, cos): the extension's
+                                    // example and Khronos's TextureTransformTest model (its
+                                    // README's GLSL, read as rows, turns the other way).
+                                    Vec2::new(c * p.x + s * p.y + ox, -s * p.x + c * p.y + oy)
                                 }
                                 None => uv,
                             };
@@ -257,6 +259,39 @@ pub fn load_into(
             });
         }
     }
+    if d.camera.is_none() {
+        let cams: Vec<gltf::Camera> = doc.cameras().collect();
+        let chosen = match cameras {
+            Cameras::Ignore => None,
+            Cameras::First => placed.keys().next().copied(),
+            Cameras::Index(i) if placed.contains_key(&i) => Some(i),
+            Cameras::Index(i) => {
+                return Err(Error::file(
+                    path,
+                    format!(
+                        "--camera {i}: the file has {} cameras{}",
+                        cams.len(),
+                        match placed.keys().map(|k| k.to_string()).collect::<Vec<_>>() {
+                            k if k.is_empty() => String::from(", none placed by a node"),
+                            k => format!(" (placed: {})", k.join(", ")),
+                        }
+                    ),
+                ))
+            }
+        };
+        if let Some(i) = chosen {
+            d.camera = Some(camera_spec(&cams[i], placed[&i], d));
+            if cameras == Cameras::First && placed.len() > 1 {
+                d.notes.push(format!(
+                    "{}: {} cameras; using camera {i}{} (pick another with --camera N)",
+                    path.display(),
+                    placed.len(),
+                    cams[i].name().map_or(String::new(), |n| format!(" `{n}`"))
+                ));
+            }
+        }
+    }
+    unrendered_features(&doc, path, d);
     if skipped > 0 {
         d.notes.push(format!(
             "{}: skipped {skipped} non-triangle primitives",
@@ -338,154 +373,15 @@ fn check_external_files(doc: &gltf::Document, path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Adds glTF texture `tex` (its image × `factor`, sRGB-decoded when `srgb`, with its
-/// sampler's wrap modes and magnification filter) to `d`; returns its index.
-fn push_texture(
-    tex: &gltf::Texture,
-    images: &[gltf::image::Data],
-    factor: Vec4,
-    srgb: bool,
-    d: &mut Description,
-    path: &Path,
-) -> Result<usize> {
-    let data = images
-        .get(tex.source().index())
-        .ok_or_else(|| Error::file(path, "glTF texture refers to a missing image"))?;
-    let sampler = tex.sampler();
-    d.textures.push(ImageTexture {
-        image: Arc::new(to_image(data, factor, srgb, path)?),
-        wrap: Wrap {
-            u: wrap_mode(sampler.wrap_s()),
-            v: wrap_mode(sampler.wrap_t()),
-        },
-        filter: match sampler.mag_filter() {
-            Some(gltf::texture::MagFilter::Nearest) => FilterKind::Point,
-            _ => FilterKind::Bilinear,
-        },
-        max_anisotropy: 16.0,
-        lod_bias: 0.0,
-        ewa_alpha: crate::texture::ewa::DEFAULT_ALPHA,
-        mip: None,
-        rip: None,
-    });
-    Ok(d.textures.len() - 1)
-}
-
-/// A converted glTF material: (material index, KHR_texture_transform as
-/// [offset x, offset y, rotation, scale x, scale y, unused], emission).
-type GltfMaterial = (usize, Option<[f32; 6]>, Option<Vec3>);
-
-/// The weft material for a glTF material: (index, KHR_texture_transform, emission).
-fn gltf_material(
-    mat: &gltf::Material,
-    images: &[gltf::image::Data],
-    d: &mut Description,
-    path: &Path,
-) -> Result<GltfMaterial> {
-    let pbr = mat.pbr_metallic_roughness();
-    let factor = Vec4::from(pbr.base_color_factor());
-    let mut uv_xf = None;
-    let albedo = match pbr.base_color_texture() {
-        Some(info) => {
-            let index = push_texture(&info.texture(), images, factor, true, d, path)?;
-            if let Some(t) = info.texture_transform() {
-                let (o, s) = (t.offset(), t.scale());
-                uv_xf = Some([o[0], o[1], t.rotation(), s[0], s[1], 0.0]);
-            }
-            Spectrum::Texture(index)
-        }
-        None => Spectrum::Constant(factor.truncate()),
-    };
-    let emissive = Vec3::from(mat.emissive_factor()) * mat.emissive_strength().unwrap_or(1.0);
-    let material = metallic_roughness(&pbr, albedo, images, d, path)?;
-    d.materials.push(material);
-    Ok((
-        d.materials.len() - 1,
-        uv_xf,
-        (emissive.max_element() > 0.0).then_some(emissive),
-    ))
-}
-
-/// Roughness values at which a per-texel material's coating tables are precomputed.
-const ROUGHNESS_STEPS: usize = 17;
-
-/// The glTF metallic-roughness model as a weft material: α = roughness² (the glTF BRDF's
-/// convention). With constant factors, a dielectric (metallic 0) is a `roughplastic` whose base
-/// is the base colour under a coating of index 1.5 (glTF's F0 = 0.04), a metal (metallic 1) a
-/// `roughconductor` with F = 1 tinted by the base colour (glTF's F0 = base colour). With a
-/// `metallicRoughnessTexture` (metal in blue, roughness in green, linear) or a metallic factor
-/// in between, a `MetalRough` mixture read per texel.
-fn metallic_roughness(
-    pbr: &gltf::material::PbrMetallicRoughness,
-    base: Spectrum,
-    images: &[gltf::image::Data],
-    d: &mut Description,
-    path: &Path,
-) -> Result<Material> {
-    let (metallic, roughness) = (pbr.metallic_factor(), pbr.roughness_factor());
-    // glTF's base colour is a constant or an image, never a solid.
-    let specular_weight =
-        crate::bsdf::rough_plastic::specular_weight(1.0, base.mean(&d.textures).unwrap_or(0.5));
-    let texture = match pbr.metallic_roughness_texture() {
-        Some(info) => Some(push_texture(
-            &info.texture(),
-            images,
-            Vec4::ONE,
-            false,
-            d,
-            path,
-        )?),
-        None => None,
-    };
-    if texture.is_some() || (metallic > 0.0 && metallic < 1.0) {
-        // The same tables for every such material: computed once per process.
-        static LUTS: std::sync::OnceLock<Arc<Vec<CoatingLut>>> = std::sync::OnceLock::new();
-        let luts = LUTS
-            .get_or_init(|| {
-                Arc::new(
-                    (0..ROUGHNESS_STEPS)
-                        .map(|k| {
-                            let r = k as f32 / (ROUGHNESS_STEPS - 1) as f32;
-                            CoatingLut::new((r * r).max(1e-3), 1.5)
-                        })
-                        .collect(),
-                )
-            })
-            .clone();
-        return Ok(Material::MetalRough {
-            base,
-            metallic,
-            roughness,
-            texture,
-            specular_weight,
-            luts,
-        });
-    }
-    let alpha = (roughness * roughness).clamp(1e-3, 1.0);
-    Ok(if metallic >= 1.0 {
-        Material::RoughConductor {
-            alpha,
-            eta: Vec3::ZERO,
-            k: Vec3::ONE,
-            specular_reflectance: base,
-        }
-    } else {
-        Material::RoughPlastic {
-            diffuse_reflectance: base,
-            alpha,
-            int_ior: 1.5,
-            ext_ior: 1.0,
-            specular_reflectance: Vec3::ONE,
-            nonlinear: false,
-            specular_weight,
-            lut: CoatingLut::shared(alpha, 1.5),
-        }
-    })
-}
-
 /// A whole scene from one glTF file: its meshes, camera and lights, with defaults if missing.
 pub fn load_as_scene(path: &Path) -> Result<Description> {
+    load_as_scene_with(path, Cameras::First)
+}
+
+/// A whole scene from one glTF file, with the camera `cameras` picks.
+pub fn load_as_scene_with(path: &Path, cameras: Cameras) -> Result<Description> {
     let mut d = Description::new(path.to_owned());
-    load_into(path, &mut d, None, true)?;
+    d.emitters_are_lights = false;
+    load_into(path, &mut d, None, cameras)?;
     Ok(d)
 }

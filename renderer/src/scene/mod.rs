@@ -5,8 +5,10 @@ pub mod description;
 pub mod frame;
 pub mod gltf;
 mod gltf_check;
+mod gltf_material;
 pub mod material;
 pub mod obj;
+mod overrides;
 mod params;
 pub mod surface_texture;
 pub mod synth_texture;
@@ -29,7 +31,8 @@ use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::light::Light;
 use crate::texture::{FilterKind, ImageTexture};
-use std::path::Path;
+use glam::Vec3;
+use std::path::{Path, PathBuf};
 
 /// Which light transport estimator runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -82,8 +85,33 @@ pub struct IntegratorSettings {
     pub max_depth: i32,
 }
 
-/// Settings given on the command line that take precedence over the file's.
+/// Camera settings given on the command line: each replaces the file's (or the default
+/// framing's) value alone.
 #[derive(Clone, Copy, Debug, Default)]
+pub struct CameraOverrides {
+    /// glTF camera number (as in the file's `cameras`); 0 for a TOML scene's own camera.
+    pub index: Option<usize>,
+    /// Eye position.
+    pub eye: Option<Vec3>,
+    /// Point looked at.
+    pub target: Option<Vec3>,
+    /// Up vector.
+    pub up: Option<Vec3>,
+    /// Horizontal field of view in degrees (makes the camera perspective).
+    pub fov: Option<f32>,
+}
+
+/// Environment lighting given on the command line, replacing the file's (and the default).
+#[derive(Clone, Debug)]
+pub enum Sky {
+    /// A constant sky of this radiance.
+    Color(Vec3),
+    /// An equirectangular environment map (scale 1).
+    EnvMap(PathBuf),
+}
+
+/// Settings given on the command line that take precedence over the file's.
+#[derive(Clone, Debug, Default)]
 pub struct Overrides {
     /// Samples per pixel.
     pub spp: Option<u32>,
@@ -101,6 +129,12 @@ pub struct Overrides {
     pub sampler: Option<crate::sampler::SamplerKind>,
     /// Level-of-detail bias forced on every texture (`weft render --lod-bias`).
     pub lod_bias: Option<f32>,
+    /// Filter of the file textures that choose none (`weft render --default-filter`).
+    pub default_filter: Option<FilterKind>,
+    /// Camera settings.
+    pub camera: CameraOverrides,
+    /// Environment lighting.
+    pub sky: Option<Sky>,
 }
 
 /// Everything a render needs except the acceleration structure.
@@ -153,7 +187,12 @@ impl Scene {
         let desc = match ext.as_deref() {
             Some("toml") => toml::load(path)?,
             Some("obj") => obj::load_as_scene(path)?,
-            Some("gltf") | Some("glb") => gltf::load_as_scene(path)?,
+            Some("gltf") | Some("glb") => gltf::load_as_scene_with(
+                path,
+                o.camera
+                    .index
+                    .map_or(gltf::Cameras::First, gltf::Cameras::Index),
+            )?,
             _ => {
                 return Err(Error::file(
                     path,
@@ -177,6 +216,13 @@ impl Scene {
         }
         if let Some(k) = o.sampler {
             desc.film.sampler = k;
+        }
+        if let Some(f) = o.default_filter {
+            desc.set_default_filter(f);
+        }
+        overrides::apply_camera(&mut desc, &o.camera)?;
+        if let Some(sky) = &o.sky {
+            overrides::apply_sky(&mut desc, sky)?;
         }
         let mut scene = desc.build()?;
         scene.filter_override = o.filter;

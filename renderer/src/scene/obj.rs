@@ -5,7 +5,7 @@
 use super::description::Description;
 use super::{Material, Mesh, Spectrum};
 use crate::error::{Error, Result};
-use crate::texture::{FilterKind, Image, ImageTexture, Wrap};
+use crate::texture::{Image, ImageTexture, Wrap};
 use glam::{Vec2, Vec3};
 use std::path::Path;
 use std::sync::Arc;
@@ -18,15 +18,22 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
         ignore_points: true,
         ignore_lines: true,
     };
-    let text = crate::io::read_text(path).map_err(|e| Error::file(path, e))?;
+    let latin1 = std::cell::RefCell::new(Vec::new());
+    let read = |file: &Path| -> Result<String> {
+        let (text, was_latin1) =
+            weft_synth::io::read_text_or_latin1(file).map_err(|e| Error::file(file, e))?;
+        if was_latin1 {
+            latin1.borrow_mut().push(file.to_owned());
+        }
+        Ok(text)
+    };
+    let text = read(path)?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let mtl_problem: std::cell::RefCell<Option<Error>> = Default::default();
     let (models, mtls) = super::contain::contain(path, "the tobj crate", || {
         tobj::load_obj_buf(&mut text.as_bytes(), &opts, |lib| {
             let file = dir.join(lib);
-            let checked = crate::io::read_text(&file)
-                .map_err(|e| Error::file(&file, e))
-                .and_then(|t| check_mtl(&file, &t).map(|()| t));
+            let checked = read(&file).and_then(|t| check_mtl(&file, &t).map(|()| t));
             match checked {
                 Ok(t) => tobj::load_mtl_buf(&mut t.as_bytes()),
                 Err(e) => {
@@ -39,6 +46,12 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
     })?;
     if let Some(e) = mtl_problem.into_inner() {
         return Err(e);
+    }
+    for f in latin1.into_inner() {
+        d.notes.push(format!(
+            "{}: not UTF-8; read as Latin-1 (ISO 8859-1)",
+            f.display()
+        ));
     }
     // MTL problems are not fatal in OBJ practice, but say so.
     let mtls = mtls.unwrap_or_else(|e| {
@@ -55,10 +68,11 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
             let albedo = match &m.diffuse_texture {
                 Some(tex) => {
                     let image = Image::load(&dir.join(tex.replace('\\', "/")), None)?;
+                    d.defaulted_filters.push(d.textures.len());
                     d.textures.push(ImageTexture {
                         image: Arc::new(image),
                         wrap: Wrap::default(),
-                        filter: FilterKind::default(),
+                        filter: d.default_filter,
                         max_anisotropy: 16.0,
                         lod_bias: 0.0,
                         ewa_alpha: crate::texture::ewa::DEFAULT_ALPHA,

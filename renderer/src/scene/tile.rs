@@ -115,6 +115,7 @@ pub fn load_tile(path: &Path) -> Result<Tile> {
         up: Vec3::Y,
         fov: 30.0,
         fov_axis: FovAxis::X,
+        ortho: None,
     });
     let mut scene = d.build()?;
     scene.notes.clear();

@@ -201,6 +201,7 @@ pub(super) fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
             up,
             fov,
             fov_axis,
+            ortho: None,
         });
     }
     if let Some(i) = &f.integrator {

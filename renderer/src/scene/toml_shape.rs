@@ -112,7 +112,7 @@ pub(super) fn shapes(
                 if kind == "obj" {
                     super::obj::load_into(&path, d, named)?;
                 } else {
-                    super::gltf::load_into(&path, d, named, false)?;
+                    super::gltf::load_into(&path, d, named, super::gltf::Cameras::Ignore)?;
                 }
                 if let Some((_, atlas)) = name.as_ref().and_then(|n| atlases.get(n)) {
                     super::surface_texture::replace_with_atlas(&mut d.meshes, before, atlas);

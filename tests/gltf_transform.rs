@@ -1,0 +1,193 @@
+//! Khronos's TextureTransformTest model (tests/data/gltf-transform): each transformed quad's
+//! arrow must point at its "Correct" marker, not at its "Error" or "Not supported" markers, in
+//! the rendered albedo. And glTF samplers choose the texture filter.
+
+mod common;
+use common::{out_dir, run_weft, s};
+use glam::Vec3;
+use std::path::Path;
+
+const MODEL: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/data/gltf-transform/TextureTransformTest.gltf"
+);
+
+const W: usize = 600;
+const H: usize = 400;
+const EYE: f32 = 4.0;
+const FOV: f32 = 60.0;
+
+/// World centre and side of every marker quad, by node name, from the file's node tree
+/// (translations and uniform scales only).
+fn markers() -> Vec<(String, Vec3, f32)> {
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(MODEL).unwrap()).unwrap();
+    let nodes = json["nodes"].as_array().unwrap();
+    let v3 = |v: &serde_json::Value, d: f32| -> Vec3 {
+        v.as_array().map_or(Vec3::splat(d), |a| {
+            Vec3::new(
+                a[0].as_f64().unwrap() as f32,
+                a[1].as_f64().unwrap() as f32,
+                a[2].as_f64().unwrap() as f32,
+            )
+        })
+    };
+    let mut out = Vec::new();
+    for parent in nodes {
+        let base = v3(&parent["translation"], 0.0);
+        for c in parent["children"].as_array().into_iter().flatten() {
+            let child = &nodes[c.as_u64().unwrap() as usize];
+            out.push((
+                child["name"].as_str().unwrap().to_owned(),
+                base + v3(&child["translation"], 0.0),
+                v3(&child["scale"], 1.0).x,
+            ));
+        }
+    }
+    out
+}
+
+/// The pixel a world point projects to under the test's camera.
+fn project(p: Vec3) -> (f32, f32) {
+    let t = (0.5 * FOV.to_radians()).tan();
+    let depth = EYE - p.z;
+    let x = W as f32 * 0.5 * (1.0 + p.x / depth / t);
+    let y = H as f32 * 0.5 - W as f32 * 0.5 * p.y / depth / t;
+    (x, y)
+}
+
+/// Dark (arrow) albedo pixels on a surface (`normal` non-zero: misses are black too) in the
+/// ring between 0.6 and 2 marker sides around `centre`.
+fn dark_around(albedo: &[f32], normal: &[f32], centre: Vec3, side: f32) -> usize {
+    let (cx, cy) = project(centre);
+    let (ex, _) = project(centre + Vec3::X * side);
+    let px = ex - cx;
+    let mut n = 0;
+    for y in 0..H {
+        for x in 0..W {
+            let r = ((x as f32 + 0.5 - cx).powi(2) + (y as f32 + 0.5 - cy).powi(2)).sqrt();
+            let a = &albedo[3 * (y * W + x)..3 * (y * W + x) + 3];
+            let hit = normal[3 * (y * W + x) + 2].abs() > 0.5;
+            if hit && r > 0.6 * px && r < 2.0 * px && a.iter().all(|&v| v < 0.1) {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+#[test]
+fn every_transformed_arrow_points_at_its_correct_marker() {
+    let (_d, out) = out_dir("exr");
+    let (code, _, err) = run_weft(&[
+        "render",
+        MODEL,
+        "-o",
+        s(&out),
+        "--size",
+        &format!("{W}x{H}"),
+        "--spp",
+        "4",
+        "--eye",
+        &format!("0,0,{EYE}"),
+        "--target",
+        "0,0,0",
+        "--fov",
+        &FOV.to_string(),
+        "--aov",
+        "albedo,normal",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (w, h, albedo) =
+        weft_render::io::read_exr_channels(&out, ["albedo.R", "albedo.G", "albedo.B"])
+            .unwrap()
+            .unwrap();
+    assert_eq!((w, h), (W, H));
+    let (_, _, normal) =
+        weft_render::io::read_exr_channels(&out, ["normal.X", "normal.Y", "normal.Z"])
+            .unwrap()
+            .unwrap();
+    let marks = markers();
+    let mut checked = 0;
+    for quad in ["Rotation", "Scale", "All"] {
+        let correct = marks
+            .iter()
+            .find(|m| m.0 == format!("{quad} - Correct"))
+            .unwrap();
+        let at_correct = dark_around(&albedo, &normal, correct.1, correct.2);
+        assert!(
+            at_correct > 20,
+            "{quad}: only {at_correct} arrow pixels next to the Correct marker"
+        );
+        for wrong in ["Error", "Not Supported"] {
+            if let Some(m) = marks.iter().find(|m| m.0 == format!("{quad} - {wrong}")) {
+                let n = dark_around(&albedo, &normal, m.1, m.2);
+                assert!(
+                    n * 10 < at_correct,
+                    "{quad}: {n} arrow pixels next to the {wrong} marker, {at_correct} next to Correct"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 3, "the model's wrong markers were not all found");
+}
+
+/// box.gltf with its sampler's filters replaced, in a folder of its own (with its image).
+fn box_with_sampler(dir: &Path, min: Option<u32>, mag: Option<u32>) -> std::path::PathBuf {
+    let src = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/box.gltf");
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(src).unwrap()).unwrap();
+    let sampler = &mut json["samplers"][0];
+    let obj = sampler.as_object_mut().unwrap();
+    obj.remove("minFilter");
+    obj.remove("magFilter");
+    if let Some(m) = min {
+        obj.insert("minFilter".into(), m.into());
+    }
+    if let Some(m) = mag {
+        obj.insert("magFilter".into(), m.into());
+    }
+    for img in json["images"].as_array().unwrap() {
+        if let Some(uri) = img["uri"].as_str().filter(|u| !u.starts_with("data:")) {
+            let from = Path::new(src).parent().unwrap().join(uri);
+            std::fs::copy(from, dir.join(uri)).unwrap();
+        }
+    }
+    let p = dir.join(format!("box_{min:?}_{mag:?}.gltf"));
+    std::fs::write(&p, serde_json::to_string(&json).unwrap()).unwrap();
+    p
+}
+
+#[test]
+fn gltf_samplers_choose_the_texture_filter() {
+    use weft_render::scene::{Overrides, Scene};
+    use weft_render::texture::FilterKind;
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (Some(9728), None, FilterKind::Point),
+        (Some(9729), None, FilterKind::Bilinear),
+        (Some(9984), None, FilterKind::Trilinear),
+        (Some(9987), Some(9729), FilterKind::Trilinear),
+        (None, Some(9728), FilterKind::Point),
+        (None, None, FilterKind::Trilinear),
+    ];
+    for (min, mag, want) in cases {
+        let p = box_with_sampler(dir.path(), min, mag);
+        let scene = Scene::load_with(&p, &Overrides::default()).unwrap();
+        assert_eq!(scene.textures[0].filter, want, "min {min:?} mag {mag:?}");
+        // The scene-wide default changes only the textures that chose no filter of their own.
+        let o = Overrides {
+            default_filter: Some(FilterKind::Ewa),
+            ..Default::default()
+        };
+        let scene = Scene::load_with(&p, &o).unwrap();
+        let defaulted = want == FilterKind::Trilinear;
+        assert_eq!(
+            scene.textures[0].filter,
+            if defaulted { FilterKind::Ewa } else { want },
+            "min {min:?} mag {mag:?} with --default-filter ewa"
+        );
+    }
+}
