@@ -47,12 +47,38 @@ pub fn read_text(path: &Path) -> Result<String, String> {
     })
 }
 
-/// [`read_input`] for text in UTF-8 or, failing that, Latin-1 (ISO 8859-1: every byte one
-/// character, as old OBJ and MTL exporters write): the text and whether it was Latin-1.
-pub fn read_text_or_latin1(path: &Path) -> Result<(String, bool), String> {
-    match String::from_utf8(read_input(path)?) {
-        Ok(s) => Ok((s, false)),
-        Err(e) => Ok((e.into_bytes().iter().map(|&b| b as char).collect(), true)),
+/// [`read_input`] for text in UTF-8, or UTF-16 with a byte-order mark, or failing those
+/// Latin-1 (ISO 8859-1: every byte one character, as old OBJ and MTL exporters write): the
+/// text and the encoding's name when it was not UTF-8.
+pub fn read_text_any(path: &Path) -> Result<(String, Option<&'static str>), String> {
+    let bytes = read_input(path)?;
+    let utf16 = |be: bool| -> String {
+        let units: Vec<u16> = bytes[2..]
+            .chunks_exact(2)
+            .map(|c| {
+                if be {
+                    u16::from_be_bytes([c[0], c[1]])
+                } else {
+                    u16::from_le_bytes([c[0], c[1]])
+                }
+            })
+            .collect();
+        String::from_utf16_lossy(&units)
+    };
+    match bytes.get(..2) {
+        Some([0xfe, 0xff]) => return Ok((utf16(true), Some("UTF-16 (big-endian)"))),
+        Some([0xff, 0xfe]) => return Ok((utf16(false), Some("UTF-16 (little-endian)"))),
+        _ => {}
+    }
+    match String::from_utf8(bytes) {
+        Ok(s) => Ok((
+            s.strip_prefix('\u{feff}').map(str::to_owned).unwrap_or(s),
+            None,
+        )),
+        Err(e) => Ok((
+            e.into_bytes().iter().map(|&b| b as char).collect(),
+            Some("Latin-1 (ISO 8859-1)"),
+        )),
     }
 }
 

@@ -19,6 +19,13 @@ use glam::{Mat3, Mat4, Vec2, Vec3};
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
+/// The extensions weft reads that a file may list as required.
+const SUPPORTED_REQUIRED: &[&str] = &[
+    "KHR_texture_transform",
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+];
+
 /// Which of a glTF file's cameras a load takes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Cameras {
@@ -65,14 +72,9 @@ fn camera_spec(cam: &gltf::Camera, xf: Mat4, d: &mut Description) -> CameraSpec 
 
 /// One note per glTF feature weft does not render, for the features `doc` uses.
 fn unrendered_features(doc: &gltf::Document, path: &Path, d: &mut Description) {
-    const RENDERED: &[&str] = &[
-        "KHR_texture_transform",
-        "KHR_lights_punctual",
-        "KHR_materials_emissive_strength",
-    ];
     let mut notes: Vec<String> = Vec::new();
     for e in doc.extensions_used() {
-        if !RENDERED.contains(&e) {
+        if !SUPPORTED_REQUIRED.contains(&e) {
             notes.push(format!("extension {e} is not rendered"));
         }
     }
@@ -305,7 +307,17 @@ pub fn load_into(
         ));
     }
     if d.meshes.is_empty() {
-        return Err(Error::file(path, "glTF scene has no triangle meshes"));
+        return Err(Error::file(
+            path,
+            if skipped > 0 {
+                format!(
+                    "glTF scene has no triangle meshes ({skipped} point or line primitives, \
+                     which weft does not render)"
+                )
+            } else {
+                "glTF scene has no triangle meshes".to_owned()
+            },
+        ));
     }
     Ok(())
 }
@@ -323,7 +335,35 @@ fn read(
     let bytes = crate::io::read_input(path).map_err(|e| Error::file(path, e))?;
     let cannot = |e: gltf::Error| Error::file(path, format!("cannot load glTF: {e}"));
     super::contain::contain(path, "the gltf crate", || {
-        let g = gltf::Gltf::from_slice(&bytes).map_err(cannot)?;
+        let g = gltf::Gltf::from_slice(&bytes).map_err(|e| {
+            // A required extension weft does not read (Draco compression, most often) makes
+            // the crate report dozens of "Missing data" lines: state the cause instead.
+            let required: Vec<String> = gltf::Gltf::from_slice_without_validation(&bytes)
+                .map(|g| {
+                    g.document
+                        .extensions_required()
+                        .filter(|x| !SUPPORTED_REQUIRED.contains(x))
+                        .map(str::to_owned)
+                        .collect()
+                })
+                .unwrap_or_default();
+            match required.first() {
+                Some(x) if x == "KHR_draco_mesh_compression" => Error::file(
+                    path,
+                    "its meshes are Draco-compressed (KHR_draco_mesh_compression), which weft \
+                     does not decode; re-export it uncompressed (e.g. `gltf-transform copy`)",
+                ),
+                Some(_) => Error::file(
+                    path,
+                    format!(
+                        "requires the extension{} {}, which weft does not read",
+                        if required.len() > 1 { "s" } else { "" },
+                        required.join(", ")
+                    ),
+                ),
+                None => cannot(e),
+            }
+        })?;
         super::gltf_check::check(g.document.as_json(), path)?;
         check_external_files(&g.document, path)?;
         let dir = path.parent().unwrap_or(Path::new("."));

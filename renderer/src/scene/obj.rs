@@ -20,20 +20,28 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
     };
     let latin1 = std::cell::RefCell::new(Vec::new());
     let read = |file: &Path| -> Result<String> {
-        let (text, was_latin1) =
-            weft_synth::io::read_text_or_latin1(file).map_err(|e| Error::file(file, e))?;
-        if was_latin1 {
-            latin1.borrow_mut().push(file.to_owned());
+        let (text, encoding) =
+            weft_synth::io::read_text_any(file).map_err(|e| Error::file(file, e))?;
+        if let Some(enc) = encoding {
+            latin1.borrow_mut().push((file.to_owned(), enc));
         }
         Ok(text)
     };
-    let text = read(path)?;
+    let text = name_blanks(read(path)?, "usemtl");
     let dir = path.parent().unwrap_or(Path::new("."));
     let mtl_problem: std::cell::RefCell<Option<Error>> = Default::default();
+    let missing: std::cell::RefCell<Vec<std::path::PathBuf>> = Default::default();
     let (models, mtls) = super::contain::contain(path, "the tobj crate", || {
         tobj::load_obj_buf(&mut text.as_bytes(), &opts, |lib| {
             let file = dir.join(lib);
-            let checked = read(&file).and_then(|t| check_mtl(&file, &t).map(|()| t));
+            if !file.exists() {
+                // A missing library is common in OBJ practice: the default material, noted.
+                missing.borrow_mut().push(file.clone());
+                return Err(tobj::LoadError::OpenFileFailed);
+            }
+            let checked = read(&file)
+                .map(|t| name_blanks(t, "newmtl"))
+                .and_then(|t| fix_mtl(&file, t));
             match checked {
                 Ok(t) => tobj::load_mtl_buf(&mut t.as_bytes()),
                 Err(e) => {
@@ -42,22 +50,30 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
                 }
             }
         })
-        .map_err(|e| Error::file(path, format!("cannot load OBJ: {e}")))
+        .map_err(|e| match first_bad_number(&text) {
+            Some((line, word)) => {
+                Error::file(path, format!("line {line}: `{word}` is not a number ({e})"))
+            }
+            None => Error::file(path, format!("cannot load OBJ: {e}")),
+        })
     })?;
     if let Some(e) = mtl_problem.into_inner() {
         return Err(e);
     }
-    for f in latin1.into_inner() {
-        d.notes.push(format!(
-            "{}: not UTF-8; read as Latin-1 (ISO 8859-1)",
-            f.display()
-        ));
+    for (f, enc) in latin1.into_inner() {
+        d.notes
+            .push(format!("{}: not UTF-8; read as {enc}", f.display()));
     }
     // MTL problems are not fatal in OBJ practice, but say so.
+    let missing = missing.into_inner();
     let mtls = mtls.unwrap_or_else(|e| {
         d.notes.push(format!(
-            "{}: material library not loaded ({e}); using the default material",
-            path.display()
+            "{}: material library not loaded ({}); using the default material",
+            path.display(),
+            match missing.first() {
+                Some(m) => format!("`{}` does not exist", m.display()),
+                None => e.to_string(),
+            }
         ));
         Vec::new()
     });
@@ -166,31 +182,79 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
             world_to_object: glam::Mat4::IDENTITY,
         });
     }
-    if d.meshes.is_empty() {
-        return Err(Error::file(path, "OBJ has no faces"));
+    if d.meshes.iter().all(|m| m.indices.is_empty()) {
+        return Err(Error::file(
+            path,
+            "OBJ has no faces (points and lines are not rendered)",
+        ));
     }
+    d.meshes.retain(|m| !m.indices.is_empty());
     Ok(())
 }
 
-/// Colour statements of an MTL file with fewer than three numbers, which `tobj` cannot read
-/// (it panics on them), refused at their line.
-fn check_mtl(file: &Path, text: &str) -> Result<()> {
+/// `text` with every `key` statement that has no name (`usemtl` alone, `newmtl` alone, as
+/// Blender writes for a nameless material) given the name `(unnamed)`, which `tobj` refuses
+/// otherwise; the two then still match.
+fn name_blanks(text: String, key: &str) -> String {
+    let blank = |l: &str| l.trim() == key;
+    if !text.lines().any(blank) {
+        return text;
+    }
+    text.lines()
+        .map(|l| {
+            if blank(l) {
+                format!("{key} (unnamed)")
+            } else {
+                l.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The first `v`, `vt` or `vn` statement holding a word that is not a number: (line number
+/// from 1, the word), to say where `tobj`'s "parse error" is.
+fn first_bad_number(text: &str) -> Option<(usize, String)> {
+    text.lines().enumerate().find_map(|(i, l)| {
+        let mut w = l.split_whitespace();
+        match w.next() {
+            Some("v") | Some("vt") | Some("vn") => w
+                .find(|t| t.parse::<f32>().is_err())
+                .map(|t| (i + 1, t.to_owned())),
+            _ => None,
+        }
+    })
+}
+
+/// An MTL file's colour statements made readable by `tobj` (which panics on fewer than three
+/// numbers): one number is a grey and is written out three times (`Ks 0`, as Blender writes);
+/// none or two are refused at their line.
+fn fix_mtl(file: &Path, text: String) -> Result<String> {
+    let mut changed = false;
+    let mut out = Vec::new();
     for (k, line) in text.lines().enumerate() {
         let mut tokens = line.split_whitespace();
-        let Some(key) = tokens.next() else { continue };
-        if matches!(key, "Ka" | "Kd" | "Ks" | "Ke" | "Kt" | "Tf") && tokens.count() < 3 {
+        let key = tokens.next().unwrap_or("");
+        let rest: Vec<&str> = tokens.collect();
+        if matches!(key, "Ka" | "Kd" | "Ks" | "Ke" | "Kt" | "Tf") && rest.len() < 3 {
+            if let [g] = rest[..] {
+                out.push(format!("{key} {g} {g} {g}"));
+                changed = true;
+                continue;
+            }
             return Err(Error::At {
                 file: file.to_owned(),
                 line: k + 1,
                 col: 1,
                 msg: format!(
-                    "`{}` needs three numbers (r g b)",
+                    "`{}` needs three numbers (r g b) or one (a grey)",
                     crate::error::escape(key)
                 ),
             });
         }
+        out.push(line.to_owned());
     }
-    Ok(())
+    Ok(if changed { out.join("\n") } else { text })
 }
 
 fn parse_rgb(s: &str) -> Option<Vec3> {
