@@ -24,6 +24,7 @@ mod regress;
 mod render;
 mod solid;
 mod synth;
+mod tonemap;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
@@ -59,6 +60,9 @@ pub enum Command {
     /// Export a scene for another renderer: `weft export mitsuba SCENE DIR` writes
     /// DIR/scene.xml for Mitsuba 3 with its meshes (OBJ) and textures (EXR).
     Export(export::ExportArgs),
+    /// Show an EXR as a PNG: exposure (stops) and a tone-mapping curve (clamp, reinhard,
+    /// aces), of the beauty image or one of its layers (albedo, normal, depth, variance).
+    Tonemap(tonemap::TonemapArgs),
     /// Compare two EXR renders: RMSE, PSNR, SSIM and FLIP always; with variances (from
     /// `--var-a/--var-b` files or `variance.R/G/B` layers) the per-pixel Welch t-test,
     /// Šidák-corrected, passing when ≥ 99.75% of pixels pass. Exits 1 when that test fails.
@@ -123,6 +127,7 @@ fn main() {
             .map(|()| 0),
         Command::Regress(a) => regress::run(a).map(verdict),
         Command::Export(a) => export::run(a).map(|()| 0),
+        Command::Tonemap(a) => tonemap::run(a).map(|()| 0),
         Command::Btf(c) => btf::run(c).map(|()| 0),
         Command::Atlas(a) => atlas::run_atlas(a).map(|()| 0),
     };

@@ -42,12 +42,13 @@ pub struct CompareArgs {
     /// Per-pixel variance of B's mean (EXR, RGB); default: B's variance.R/G/B layer if any.
     #[arg(long)]
     pub var_b: Option<PathBuf>,
-    /// Samples per pixel behind A (sets the Welch degrees of freedom).
-    #[arg(long, default_value_t = 1024)]
-    pub spp_a: u32,
-    /// Samples per pixel behind B.
-    #[arg(long, default_value_t = 1024)]
-    pub spp_b: u32,
+    /// Samples per pixel behind A (sets the Welch degrees of freedom); default: the `spp` in
+    /// A's header, which `weft render` writes.
+    #[arg(long)]
+    pub spp_a: Option<u32>,
+    /// Samples per pixel behind B; default: the `spp` in B's header.
+    #[arg(long)]
+    pub spp_b: Option<u32>,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -59,6 +60,29 @@ fn variance_of(image: &std::path::Path, file: &Option<PathBuf>) -> Result<Option
         Some(f) => Some(read_rgb_exr(f)?.2),
         None => read_exr_channels(image, ["variance.R", "variance.G", "variance.B"])?.map(|x| x.2),
     })
+}
+
+/// Samples per pixel behind `image`: `given`, else the `spp` of its weft header.
+fn spp_of(image: &std::path::Path, given: Option<u32>, flag: &str) -> Result<u32, Error> {
+    if let Some(n) = given {
+        return Ok(n);
+    }
+    let meta = weft_render::io::read_exr_metadata(image)?;
+    match meta
+        .iter()
+        .find(|(k, _)| k == "spp")
+        .map(|(_, v)| v.parse::<u32>())
+    {
+        Some(Ok(n)) if n > 0 => Ok(n),
+        Some(_) => Err(Error::file(
+            image,
+            "the `spp` in its weft header is not a count",
+        )),
+        None => Err(Error::file(
+            image,
+            format!("its header has no weft `spp` (not written by `weft render`); give {flag}"),
+        )),
+    }
 }
 
 /// Runs `weft compare`; returns whether the statistical test (if any) passed.
@@ -87,8 +111,11 @@ pub fn run_compare(a: &CompareArgs) -> Result<bool, Error> {
                 "variance images differ in size from their renders".into(),
             ));
         }
-        let w =
-            weft_render::metrics::welch::welch(&pa, va, a.spp_a as f64, &pb, vb, a.spp_b as f64);
+        let spp_a = spp_of(&a.a, a.spp_a, "--spp-a")?;
+        let spp_b = spp_of(&a.b, a.spp_b, "--spp-b")?;
+        let w = weft_render::metrics::welch::welch(&pa, va, spp_a as f64, &pb, vb, spp_b as f64);
+        j["spp_a"] = spp_a.into();
+        j["spp_b"] = spp_b.into();
         passed = w.passed;
         j["welch"] = serde_json::to_value(&w).unwrap_or_default();
     }

@@ -47,9 +47,11 @@ pub fn parse_pixel_filter(s: &str) -> Result<PixelFilter, String> {
 pub struct RenderArgs {
     /// Scene file: .toml (weft's format, see scenes/README.md), .obj (with its .mtl), .gltf or .glb.
     pub scene: PathBuf,
-    /// Output image; .exr writes 32-bit float RGB (plus AOV layers), .png writes clamped sRGB.
-    #[arg(short, long)]
-    pub output: PathBuf,
+    /// Output image; .exr writes 32-bit float RGB (plus AOV layers, and the render's settings
+    /// in its header), .png writes clamped sRGB. Repeat for several files from one render
+    /// (`-o a.exr -o a.png`).
+    #[arg(short, long, required = true)]
+    pub output: Vec<PathBuf>,
     /// Samples per pixel, overriding [film] spp (1 to 1048576).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SPP as i64))]
     pub spp: Option<u32>,
@@ -178,14 +180,19 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 
 /// Runs `weft render`.
 pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
-    let format = weft_render::io::output::format_of(&a.output)?;
-    crate::check_output(&a.output)?;
-    if a.aov.is_some_and(|x| x != Aovs::default()) && format != weft_render::io::output::Format::Exr
-    {
-        return Err(Error::Usage(format!(
-            "{}: --aov needs an .exr output",
-            a.output.display()
-        )));
+    use weft_render::io::output::{format_of, Format};
+    for (i, o) in a.output.iter().enumerate() {
+        let format = format_of(o)?;
+        crate::check_output(o)?;
+        if a.output[..i].contains(o) {
+            return Err(Error::file(o, "given twice as an output"));
+        }
+        if a.aov.is_some_and(|x| x != Aovs::default()) && format != Format::Exr {
+            return Err(Error::Usage(format!(
+                "{}: --aov needs an .exr output",
+                o.display()
+            )));
+        }
     }
     let overrides = Overrides {
         spp: a.spp,
@@ -224,13 +231,20 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
         progress: terminal_progress(!a.quiet),
     };
     let out = render(&scene, &accel, &opts);
-    weft_render::io::output::write(&out, &a.output)?;
+    let meta = metadata(&scene, &a.scene);
+    for o in &a.output {
+        weft_render::io::output::write_with_metadata(&out, o, &meta)?;
+    }
     if !a.quiet {
         let s = out.stats;
         let secs = s.wall.as_secs_f64().max(1e-9);
         eprintln!(
             "{}: {}x{} at {} spp in {:.2} s, {:.3} M samples/s, {:.3} M rays/s{}",
-            a.output.display(),
+            a.output
+                .iter()
+                .map(|o| o.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
             out.width,
             out.height,
             scene.film.spp,
@@ -258,6 +272,50 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
         }
     }
     Ok(())
+}
+
+/// The settings a render was made with, for its EXR header (read back by `weft compare`).
+pub fn metadata(scene: &Scene, path: &std::path::Path) -> weft_render::io::output::Metadata {
+    let f = &scene.film;
+    let integrator = match scene.integrator.kind {
+        weft_render::scene::IntegratorKind::Albedo => "albedo",
+        weft_render::scene::IntegratorKind::Direct => "direct",
+        weft_render::scene::IntegratorKind::Path => "path",
+    };
+    let filter = match scene.filter_override {
+        Some(k) => k.name().to_owned(),
+        None => {
+            let mut names: Vec<&str> = scene.textures.iter().map(|t| t.filter.name()).collect();
+            names.sort_unstable();
+            names.dedup();
+            if names.is_empty() {
+                "none".to_owned()
+            } else {
+                names.join(",")
+            }
+        }
+    };
+    [
+        ("version", env!("CARGO_PKG_VERSION").to_owned()),
+        ("scene", path.display().to_string()),
+        ("spp", f.spp.to_string()),
+        ("seed", f.seed.to_string()),
+        ("sampler", f.sampler.name().to_owned()),
+        ("integrator", integrator.to_owned()),
+        ("max_depth", scene.integrator.max_depth.to_string()),
+        ("filter", filter),
+        (
+            "pixel_filter",
+            match f.pixel_filter {
+                PixelFilter::Box => "box",
+                PixelFilter::Gaussian => "gaussian",
+            }
+            .to_owned(),
+        ),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_owned(), v))
+    .collect()
 }
 
 /// The `--stats` table: one row per filter that made lookups, plus pyramid memory.

@@ -28,5 +28,6 @@ pub mod sampling;
 pub mod scene;
 pub mod shape;
 pub mod texture;
+pub mod tonemap;
 
 pub use error::{Error, Result};

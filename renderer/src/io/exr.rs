@@ -78,3 +78,25 @@ pub fn read_exr_channels(
     }
     Ok(Some((w, h, px)))
 }
+
+/// The weft metadata of an EXR's header (written by
+/// [`super::output::write_with_metadata`]): (key, value) pairs in order, empty for files
+/// without it. Non-ASCII header text the exr crate cannot read as text is skipped.
+pub fn read_exr_metadata(path: &Path) -> Result<Vec<(String, String)>> {
+    let bytes = crate::io::read_input(path).map_err(|e| Error::file(path, e))?;
+    let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(&bytes[..]), false)
+        .map_err(|e| Error::file(path, format!("cannot read EXR: {e}")))?;
+    let Some(h) = meta.headers.first() else {
+        return Ok(Vec::new());
+    };
+    let name = exr::meta::attribute::Text::from(super::output::METADATA_ATTRIBUTE);
+    let Some(exr::meta::attribute::AttributeValue::Text(t)) = h.own_attributes.other.get(&name)
+    else {
+        return Ok(Vec::new());
+    };
+    Ok(t.to_string()
+        .lines()
+        .filter_map(|l| l.split_once('='))
+        .map(|(k, v)| (k.to_owned(), v.to_owned()))
+        .collect())
+}

@@ -5,7 +5,7 @@
 pub mod exr;
 pub mod output;
 
-pub use exr::{read_exr_channels, read_rgb_exr};
+pub use exr::{read_exr_channels, read_exr_metadata, read_rgb_exr};
 
 use crate::error::{Error, Result};
 use std::path::Path;

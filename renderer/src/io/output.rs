@@ -55,8 +55,22 @@ pub fn channel_names(out: &RenderOutput) -> Vec<&'static str> {
     n
 }
 
+/// Header metadata of an EXR: (key, value) pairs, in order.
+pub type Metadata = Vec<(String, String)>;
+
+/// Name of the one EXR header attribute (a text of `key=value` lines) that holds weft's
+/// metadata: one attribute, because the exr crate writes several custom ones in hash order,
+/// and weft's files must be bit-identical from run to run.
+pub const METADATA_ATTRIBUTE: &str = "weft";
+
 /// Writes `out` to `path` atomically (temporary file + rename).
 pub fn write(out: &RenderOutput, path: &Path) -> Result<()> {
+    write_with_metadata(out, path, &Metadata::new())
+}
+
+/// [`write`] with `meta` in the EXR header (the [`METADATA_ATTRIBUTE`] attribute, and
+/// `software` = weft's version); PNGs carry none.
+pub fn write_with_metadata(out: &RenderOutput, path: &Path, meta: &Metadata) -> Result<()> {
     let format = format_of(path)?;
     if let Some(i) = out.pixels.iter().position(|v| !v.is_finite()) {
         let c = out.channels();
@@ -74,7 +88,7 @@ pub fn write(out: &RenderOutput, path: &Path) -> Result<()> {
         ));
     }
     weft_synth::io::write_atomic(path, |sink| match format {
-        Format::Exr => write_exr(out, sink),
+        Format::Exr => write_exr(out, sink, meta),
         Format::Png => write_png(out, sink),
     })
     .map_err(|msg| Error::file(path, format!("cannot write image: {msg}")))
@@ -105,13 +119,14 @@ pub fn encode_rgb_exr(width: usize, height: usize, rgb: Vec<f32>) -> Result<Vec<
         return Err(Error::Usage("refusing to encode a non-finite image".into()));
     }
     let mut cursor = std::io::Cursor::new(Vec::new());
-    write_exr(&out, &mut cursor).map_err(Error::Usage)?;
+    write_exr(&out, &mut cursor, &Metadata::new()).map_err(Error::Usage)?;
     Ok(cursor.into_inner())
 }
 
 fn write_exr(
     out: &RenderOutput,
     sink: &mut (impl std::io::Write + std::io::Seek),
+    meta: &Metadata,
 ) -> std::result::Result<(), String> {
     use exr::prelude::*;
     let c = out.channels();
@@ -132,12 +147,21 @@ fn write_exr(
         blocks: Blocks::ScanLines,
         line_order: LineOrder::Increasing,
     };
-    let layer = Layer::new(
-        (out.width, out.height),
-        LayerAttributes::default(),
-        encoding,
-        channels,
-    );
+    let mut attributes = LayerAttributes::default();
+    if !meta.is_empty() {
+        attributes.software_name = Some(Text::from(
+            format!("weft {}", env!("CARGO_PKG_VERSION")).as_str(),
+        ));
+        let text: String = meta
+            .iter()
+            .map(|(k, v)| format!("{k}={}\n", v.replace('\n', " ")))
+            .collect();
+        attributes.other.insert(
+            Text::from(METADATA_ATTRIBUTE),
+            AttributeValue::Text(Text::from(text.as_str())),
+        );
+    }
+    let layer = Layer::new((out.width, out.height), attributes, encoding, channels);
     Image::from_layer(layer)
         .write()
         .to_buffered(sink)

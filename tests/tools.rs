@@ -1,0 +1,163 @@
+//! Everyday tools around renders: several outputs from one render, the settings in EXR
+//! headers (read back by `weft compare`), and `weft tonemap`.
+
+mod common;
+use common::{expect_one_line_failure, run_weft, s};
+use std::path::Path;
+
+const BOX: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/box.gltf");
+
+/// Decoded 8-bit RGB of a PNG.
+fn png(p: &Path) -> (u32, u32, Vec<u8>) {
+    let img = image::open(p).unwrap().to_rgb8();
+    (img.width(), img.height(), img.into_raw())
+}
+
+fn render(out: &[&Path], extra: &[&str]) {
+    let mut args = vec!["render", BOX, "--size", "32x24", "--spp", "4", "--quiet"];
+    for o in out {
+        args.extend(["-o", s(o)]);
+    }
+    args.extend(extra);
+    let (code, _, err) = run_weft(&args);
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
+fn one_render_writes_every_output_with_its_settings_in_the_header() {
+    let d = tempfile::tempdir().unwrap();
+    let (exr, png_out) = (d.path().join("a.exr"), d.path().join("a.png"));
+    render(
+        &[&exr, &png_out],
+        &["--seed", "7", "--sampler", "independent"],
+    );
+    // The PNG is the EXR clamped: `weft tonemap` with the clamp curve gives the same bytes.
+    let again = d.path().join("again.png");
+    let (code, _, err) = run_weft(&["tonemap", s(&exr), "-o", s(&again)]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(png(&png_out), png(&again));
+    let meta = weft_render::io::read_exr_metadata(&exr).unwrap();
+    let get = |k: &str| meta.iter().find(|(m, _)| m == k).map(|(_, v)| v.as_str());
+    assert_eq!(get("spp"), Some("4"));
+    assert_eq!(get("seed"), Some("7"));
+    assert_eq!(get("sampler"), Some("independent"));
+    assert_eq!(get("integrator"), Some("path"));
+    assert_eq!(get("filter"), Some("trilinear"));
+    assert_eq!(get("scene"), Some(BOX));
+    assert_eq!(get("version"), Some(env!("CARGO_PKG_VERSION")));
+    // The same output twice is refused before rendering.
+    let (code, _, err) = run_weft(&["render", BOX, "-o", s(&exr), "-o", s(&exr), "--quiet"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("given twice"), "{err}");
+}
+
+#[test]
+fn compare_reads_the_sample_counts_from_the_headers() {
+    let d = tempfile::tempdir().unwrap();
+    let (a, b) = (d.path().join("a.exr"), d.path().join("b.exr"));
+    let var = ["--aov", "variance", "--sampler", "independent"];
+    render(&[&a], &[&["--seed", "1"][..], &var[..]].concat());
+    render(&[&b], &[&["--seed", "2"][..], &var[..]].concat());
+    let (code, out, err) = run_weft(&["compare", s(&a), s(&b), "--json"]);
+    assert!(code == 0 || code == 1, "{err}");
+    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        (j["spp_a"].as_u64(), j["spp_b"].as_u64()),
+        (Some(4), Some(4))
+    );
+    assert!(j["welch"]["pass_rate"].as_f64().unwrap() > 0.9, "{out}");
+    // A file without weft's header needs the count given.
+    let plain = d.path().join("plain.exr");
+    let (w, h, px) = weft_render::io::read_rgb_exr(&a).unwrap();
+    weft_render::io::output::write_rgb(w, h, px, &plain).unwrap();
+    let (code, _, err) = run_weft(&["compare", s(&plain), s(&b), "--var-a", s(&a)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("--spp-a") && err.contains("plain.exr"),
+        "{err}"
+    );
+}
+
+/// The sRGB byte of display-linear `v`.
+fn srgb8(v: f32) -> u8 {
+    (weft_render::color::linear_to_srgb(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8
+}
+
+#[test]
+fn tonemap_applies_exposure_and_each_curve() {
+    let d = tempfile::tempdir().unwrap();
+    let exr = d.path().join("in.exr");
+    // Three greys: 0.18, 1, 4.
+    let px = vec![0.18, 0.18, 0.18, 1.0, 1.0, 1.0, 4.0, 4.0, 4.0];
+    weft_render::io::output::write_rgb(3, 1, px, &exr).unwrap();
+    let out = d.path().join("out.png");
+    let cases: [(&str, &str, [f32; 3]); 4] = [
+        ("clamp", "0", [0.18, 1.0, 1.0]),
+        ("clamp", "-2", [0.045, 0.25, 1.0]),
+        ("reinhard", "0", [0.18 / 1.18, 0.5, 0.8]),
+        ("aces", "0", [0.2669, 0.8038, 0.9734]),
+    ];
+    for (op, ev, want) in cases {
+        let (code, _, err) = run_weft(&[
+            "tonemap",
+            s(&exr),
+            "-o",
+            s(&out),
+            "--operator",
+            op,
+            "--exposure",
+            ev,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let (_, _, got) = png(&out);
+        for (k, w) in want.iter().enumerate() {
+            let g = got[3 * k] as i32;
+            assert!(
+                (g - srgb8(*w) as i32).abs() <= 1,
+                "{op} at {ev} EV, grey {k}: {g} vs {}",
+                srgb8(*w)
+            );
+        }
+    }
+    let e = expect_one_line_failure(
+        &["tonemap", s(&exr), "-o", s(&out), "--layer", "albedo"],
+        &out,
+    );
+    assert!(e.contains("no layer `albedo`"), "{e}");
+}
+
+#[test]
+fn tonemap_shows_layers() {
+    let d = tempfile::tempdir().unwrap();
+    let exr = d.path().join("a.exr");
+    render(&[&exr], &["--aov", "albedo,normal,depth"]);
+    let (_, _, albedo) =
+        weft_render::io::read_exr_channels(&exr, ["albedo.R", "albedo.G", "albedo.B"])
+            .unwrap()
+            .unwrap();
+    let (_, _, normal) =
+        weft_render::io::read_exr_channels(&exr, ["normal.X", "normal.Y", "normal.Z"])
+            .unwrap()
+            .unwrap();
+    for (layer, want) in [
+        ("albedo", albedo.clone()),
+        ("normal", normal.iter().map(|n| 0.5 * (n + 1.0)).collect()),
+    ] {
+        let out = d.path().join(format!("{layer}.png"));
+        let (code, _, err) = run_weft(&["tonemap", s(&exr), "-o", s(&out), "--layer", layer]);
+        assert_eq!(code, 0, "{err}");
+        let (w, h, got) = png(&out);
+        assert_eq!((w, h), (32, 24));
+        for (g, v) in got.iter().zip(&want) {
+            assert!(
+                (*g as i32 - srgb8(*v) as i32).abs() <= 1,
+                "{layer}: {g} vs {v}"
+            );
+        }
+    }
+    // Depth: divided by its largest value, so the farthest hit is white.
+    let out = d.path().join("depth.png");
+    let (code, _, err) = run_weft(&["tonemap", s(&exr), "-o", s(&out), "--layer", "depth"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(png(&out).2.iter().max(), Some(&255));
+}
