@@ -46,9 +46,31 @@ pub(crate) fn hdr_seeds(root: &Path) -> Vec<Vec<u8>> {
     files_with(&root.join("scenes"), "hdr")
 }
 
+/// A 4 × 3 EXR with the one channel `name` (a grey map, as Substance writes).
+fn grey_exr(name: &str) -> Vec<u8> {
+    use exr::prelude::*;
+    let v: Vec<f32> = (0..12).map(|i| i as f32 / 11.0).collect();
+    let layer = Layer::new(
+        (4, 3),
+        LayerAttributes::default(),
+        Encoding::FAST_LOSSLESS,
+        AnyChannels::sort(vec![AnyChannel::new(name, FlatSamples::F32(v))].into()),
+    );
+    let mut out = std::io::Cursor::new(Vec::new());
+    match exr::prelude::Image::from_layer(layer)
+        .write()
+        .to_buffered(&mut out)
+    {
+        Ok(()) => out.into_inner(),
+        Err(_) => Vec::new(),
+    }
+}
+
 pub(crate) fn exr_seeds(root: &Path) -> Vec<Vec<u8>> {
     let img = small_image(root);
     vec![
+        grey_exr("Y"),
+        grey_exr("R"),
         encode(
             image::DynamicImage::ImageRgb32F(img.to_rgb32f()),
             image::ImageFormat::OpenExr,
