@@ -287,7 +287,7 @@ fn regress_passes_on_the_suite_and_writes_its_report() {
     // Each scene says `passed` twice (its verdict and its Welch test's), and none is false.
     assert_eq!(json.matches("\"problem\": null").count(), n, "{json}");
     assert!(!json.contains("\"passed\": false"), "{json}");
-    let html = std::fs::read_to_string(report.join("index.html")).unwrap();
+    let html = std::fs::read_to_string(report.join("report.html")).unwrap();
     assert!(html.contains(&format!("{n} of {n} scenes pass")) && html.contains("class=\"swap\""));
     assert!(
         report.join("cornell.ref.png").exists()

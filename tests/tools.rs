@@ -161,3 +161,70 @@ fn tonemap_shows_layers() {
     assert_eq!(code, 0, "{err}");
     assert_eq!(png(&out).2.iter().max(), Some(&255));
 }
+
+#[test]
+fn lookup_skips_a_header_writes_one_and_seeds_the_stochastic_filter() {
+    let d = tempfile::tempdir().unwrap();
+    let tex = d.path().join("t.exr");
+    let mut img = weft_synth::Image::new(16, 16, 3);
+    for (i, v) in img.data.iter_mut().enumerate() {
+        *v = ((i * 37) % 101) as f32 / 100.0;
+    }
+    img.save(&tex, false).unwrap();
+    let fp = d.path().join("fp.csv");
+    let mut csv = String::from("u,v,dudx,dvdx,dudy,dvdy\n");
+    for k in 0..20 {
+        csv += &format!("{},{},0.2,0.05,-0.03,0.1\n", 0.05 * k as f32, 0.3);
+    }
+    std::fs::write(&fp, csv).unwrap();
+    let run = |filter: &str, seed: &str| -> String {
+        let out = d.path().join(format!("{filter}_{seed}.csv"));
+        let (code, _, err) = run_weft(&[
+            "lookup",
+            s(&tex),
+            "--footprints",
+            s(&fp),
+            "--filter",
+            filter,
+            "--seed",
+            seed,
+            "-o",
+            s(&out),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        std::fs::read_to_string(out).unwrap()
+    };
+    let a = run("stochastic", "1");
+    assert!(a.starts_with("r,g,b,texels\n"), "{a}");
+    assert_eq!(a.lines().count(), 21);
+    assert_eq!(a, run("stochastic", "1"));
+    assert_ne!(a, run("stochastic", "2"));
+    assert_eq!(run("ewa", "1"), run("ewa", "2"));
+}
+
+#[test]
+fn albedo_scenes_get_no_lighting_note() {
+    let (_d, p) = common::scene_file(
+        "a.toml",
+        "[film]\nwidth = 8\nheight = 8\nspp = 1\n[integrator]\ntype = \"albedo\"\n\
+         [[shapes]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\n",
+    );
+    let out = p.with_extension("png");
+    let (code, _, err) = run_weft(&["render", s(&p), "-o", s(&out)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("no camera") && !err.contains("no lights"),
+        "{err}"
+    );
+    let p2 = p.with_file_name("b.toml");
+    std::fs::write(
+        &p2,
+        std::fs::read_to_string(&p)
+            .unwrap()
+            .replace("albedo", "path"),
+    )
+    .unwrap();
+    let (code, _, err) = run_weft(&["render", s(&p2), "-o", s(&out)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("no lights; adding a grey sky"), "{err}");
+}

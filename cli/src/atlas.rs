@@ -2,7 +2,7 @@
 //! and `weft synth atlas` (synthesis on the surface, into that atlas), over weft-synth's
 //! `surface` module; meshes are read with the renderer's OBJ and glTF loaders.
 
-use crate::synth::{output_error, stack_output, synth_error};
+use crate::synth::{output_error, synth_error};
 use clap::{Args, ValueEnum};
 use glam::Vec3;
 use std::path::{Path, PathBuf};
@@ -350,21 +350,14 @@ pub fn run_synth_atlas(a: &SynthAtlasArgs) -> Result<(), Error> {
     };
     bar.finish_and_clear();
     let img = pool.install(|| weft_synth::surface::gutter::fill(&mesh, &g, &values, channels));
-    let mut from = 0;
-    for (k, &n) in widths.iter().enumerate() {
-        img.channels_range(from, n)
-            .save(&stack_output(&a.output, k), a.sixteen_bit)
-            .map_err(synth_error)?;
-        from += n;
-    }
+    let written = crate::synth::save_stack(&img, &widths, &a.output, a.sixteen_bit)?;
     if let Some(u) = &a.uv_out {
         let text = mesh.to_obj(&format!("weft synth atlas of {}: {how}", a.mesh.display()));
         weft_synth::io::write_bytes_atomic(u, text.as_bytes()).map_err(|e| Error::file(u, e))?;
     }
     if !a.quiet {
         eprintln!(
-            "{}: {}² atlas ({how}, {} charts, {} samples) by {:?} in {:.2} s",
-            a.output.display(),
+            "{written}: {}² atlas ({how}, {} charts, {} samples) by {:?} in {:.2} s",
             a.size,
             g.charts,
             g.len(),

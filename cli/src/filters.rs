@@ -13,7 +13,8 @@ use weft_render::texture::FilterKind;
 pub struct LookupArgs {
     /// The texture (PNG, JPEG, TGA, HDR or EXR; 8-bit images are sRGB-decoded).
     pub texture: PathBuf,
-    /// CSV of footprints, one per line: u,v,dudx,dvdx,dudy,dvdy (uv with v = 0 at the bottom).
+    /// CSV of footprints, one per line: u,v,dudx,dvdx,dudy,dvdy (uv with v = 0 at the bottom);
+    /// a first line that is not numbers is read as a header and skipped.
     #[arg(long)]
     pub footprints: PathBuf,
     /// How 8-bit texels are decoded: srgb (the default) or linear, as a scene's `color_space`.
@@ -34,9 +35,13 @@ pub struct LookupArgs {
     /// EWA's Gaussian falloff α (weight exp(−α r²) − exp(−α)), in (0, 64].
     #[arg(long, default_value_t = weft_render::texture::ewa::DEFAULT_ALPHA, value_parser = parse_ewa_alpha)]
     pub ewa_alpha: f32,
-    /// Output CSV (r,g,b,texels per line).
+    /// Output CSV: a header line `r,g,b,texels`, then one line per footprint.
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Seed of the stochastic filter's texel choices (one stream for the whole file); the
+    /// other filters are deterministic.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
 }
 
 fn parse_ewa_alpha(s: &str) -> Result<f32, String> {
@@ -68,13 +73,18 @@ pub fn run_lookup(a: &LookupArgs) -> Result<(), Error> {
     tex.prepare(a.filter);
     let text = weft_render::io::read_text(&a.footprints)
         .map_err(|e| Error::file(&a.footprints, format!("cannot read: {e}")))?;
-    let mut out = String::new();
-    let mut rng = weft_render::sampling::Rng::new(0, 0);
-    for (i, line) in text
+    let mut out = String::from("r,g,b,texels\n");
+    let mut rng = weft_render::sampling::Rng::for_sample(a.seed, 0, 0);
+    let is_header = |l: &str| l.split(',').any(|x| x.trim().parse::<f32>().is_err());
+    for (k, (i, line)) in text
         .lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
+        .enumerate()
     {
+        if k == 0 && is_header(line) && line.chars().any(|c| c.is_ascii_alphabetic()) {
+            continue;
+        }
         let v: Vec<f32> = line
             .split(',')
             .map(|x| x.trim().parse::<f32>())

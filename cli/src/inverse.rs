@@ -1,6 +1,6 @@
 //! `weft synth inverse --report DIR`: the energy-versus-size curve of inverse texture synthesis
 //! (Wei et al. 2008) — compactions of several sizes, each with its forward (coherence) and
-//! inverse (completeness) energy — as report.json, energy.svg and an index.html showing the
+//! inverse (completeness) energy — as report.json, energy.svg and an report.html showing the
 //! plot and the compactions.
 
 use plotters::prelude::*;
@@ -141,6 +141,6 @@ pub fn report(
         );
     }
     h += "</div><p>Data: <a href=\"report.json\">report.json</a>.</p></body></html>\n";
-    write("index.html", h.as_bytes())?;
+    write("report.html", h.as_bytes())?;
     Ok(())
 }

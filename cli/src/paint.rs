@@ -3,7 +3,7 @@
 //! `surface::paint`.
 
 use crate::atlas::{load_surface, parse_vec3, GraphcutArgs};
-use crate::synth::{load_stack, output_error, stack_output, synth_error};
+use crate::synth::{load_stack, output_error, synth_error};
 use clap::Args;
 use glam::Vec3;
 use std::path::{Path, PathBuf};
@@ -221,13 +221,7 @@ pub fn run(a: &PaintArgs) -> Result<(), Error> {
     };
     bar.finish_and_clear();
     let widths = if a.coords { vec![3] } else { widths };
-    let mut from = 0;
-    for (k, &n) in widths.iter().enumerate() {
-        img.channels_range(from, n)
-            .save(&stack_output(&a.output, k), a.sixteen_bit)
-            .map_err(synth_error)?;
-        from += n;
-    }
+    let written = crate::synth::save_stack(&img, &widths, &a.output, a.sixteen_bit)?;
     if a.json {
         let j = serde_json::json!({
             "coverage": painted.coverage,
@@ -244,7 +238,7 @@ pub fn run(a: &PaintArgs) -> Result<(), Error> {
         eprintln!(
             "{}: {} {}: target covered {:.1}%, spill {:.1}%, seam energy {:.3} over {} pairs \
              near the target's edge, in {:.2} s",
-            a.output.display(),
+            written,
             if a.verbatim {
                 "verbatim paste"
             } else {

@@ -15,7 +15,7 @@ pub struct RegressArgs {
     /// Folder with references.toml and the references (NAME.exr, NAME.var.exr, NAME.json).
     #[arg(long, default_value = "reference")]
     pub reference: PathBuf,
-    /// Folder for the report (index.html, report.json, images); created if missing.
+    /// Folder for the report (report.html, report.json, images); created if missing.
     #[arg(long, default_value = "regress-report")]
     pub report: PathBuf,
     /// Only these references, comma-separated names (e.g. cornell,filters/grazing).
@@ -208,7 +208,7 @@ pub fn run(o: &RegressArgs) -> Result<bool, Error> {
     eprintln!(
         "{passed} of {} scenes pass; report: {}",
         outcomes.len(),
-        o.report.join("index.html").display()
+        o.report.join("report.html").display()
     );
     Ok(passed == outcomes.len())
 }

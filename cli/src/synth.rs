@@ -120,7 +120,7 @@ pub enum Method {
         #[arg(long, default_value_t = weft_synth::inverse::Inverse::default().alpha)]
         alpha: f32,
         /// Also compact at a quarter, half and three quarters of --size, and write the energy
-        /// against size (report.json, energy.svg, index.html) into this folder.
+        /// against size (report.json, energy.svg, report.html) into this folder.
         #[arg(long)]
         report: Option<PathBuf>,
     },
@@ -262,6 +262,27 @@ pub(crate) fn load_stack(paths: &[PathBuf]) -> Result<(Image, Vec<usize>), Error
 }
 
 /// Output path of map `k` of a stack: OUT itself, then OUT's stem + `_k`.
+/// Saves the maps of a stack `img` (channel counts `widths`) as `out`, `out`'s stem + `_1`, …;
+/// returns their names joined for a summary line.
+pub(crate) fn save_stack(
+    img: &Image,
+    widths: &[usize],
+    out: &Path,
+    sixteen_bit: bool,
+) -> Result<String, Error> {
+    let mut from = 0;
+    let mut names = Vec::new();
+    for (k, &n) in widths.iter().enumerate() {
+        let p = stack_output(out, k);
+        img.channels_range(from, n)
+            .save(&p, sixteen_bit)
+            .map_err(synth_error)?;
+        names.push(p.display().to_string());
+        from += n;
+    }
+    Ok(names.join(", "))
+}
+
 pub fn stack_output(out: &Path, k: usize) -> PathBuf {
     if k == 0 {
         return out.to_owned();
@@ -381,13 +402,7 @@ pub fn run_synth(m: &Method, matches: &ArgMatches) -> Result<(), Error> {
         .and_then(|()| pool.install(|| method.synthesize(&ex, common.size.0, common.size.1, &opts)))
         .map_err(|e| output_error(e, &common.output))?;
     bar.finish_and_clear();
-    let mut from = 0;
-    for (k, &n) in widths.iter().enumerate() {
-        out.channels_range(from, n)
-            .save(&stack_output(&common.output, k), common.sixteen_bit)
-            .map_err(synth_error)?;
-        from += n;
-    }
+    let written = save_stack(&out, &widths, &common.output, common.sixteen_bit)?;
     if let Method::Inverse {
         iterations,
         levels,
@@ -405,8 +420,7 @@ pub fn run_synth(m: &Method, matches: &ArgMatches) -> Result<(), Error> {
     }
     if !common.quiet {
         eprintln!(
-            "{}: {}x{} by {} in {:.3} s",
-            common.output.display(),
+            "{written}: {}x{} by {} in {:.3} s",
             out.width,
             out.height,
             method.name(),
@@ -524,7 +538,8 @@ pub struct ProceduralArgs {
     /// perlin, fbm, turbulence, marble, wood, worley or diamond-square.
     #[arg(value_parser = weft_synth::procedural::Kind::NAMES)]
     pub kind: String,
-    /// Output image: .png (8-bit, or 16-bit with --16bit) or .exr; one channel, values in 0–1.
+    /// Output image: .png (one grey channel, 8-bit, or 16-bit with --16bit) or .exr (the grey
+    /// in R, G and B); values in 0–1.
     #[arg(short, long)]
     pub output: PathBuf,
     /// Output size as WIDTHxHEIGHT.

@@ -168,7 +168,7 @@ def main():
             r = subprocess.run([WEFT, "lookup", flat, "--footprints", csv, "--filter", filt, "-o", out], capture_output=True, text=True)
             if r.returncode != 0:
                 sys.exit(r.stderr)
-            res = np.loadtxt(out, delimiter=",", ndmin=2)
+            res = np.loadtxt(out, delimiter=",", ndmin=2, skiprows=1)
             err = np.abs(res[:, :3] - ref).mean()
             rows.append({"set": ecc, "renderer": "weft", "filter": filt, "mean_abs_error": float(err), "texels_per_lookup": float(res[:, 3].mean())})
             print(f"{ecc:>8} {'weft ' + filt:<14} {err:>11.5f} {res[:, 3].mean():>14.2f}")
@@ -220,7 +220,7 @@ def level_comparison():
                                 "--color-space", space, "--wrap", wrap, "-o", out], capture_output=True, text=True)
             if r.returncode != 0:
                 sys.exit(r.stderr)
-            got = np.loadtxt(out, delimiter=",", ndmin=2)[:, :3].reshape(h, w, 3)
+            got = np.loadtxt(out, delimiter=",", ndmin=2, skiprows=1)[:, :3].reshape(h, w, 3)
             d = float(np.abs(got - ref).max())
             rows.append({"texture": name, "level": k, "width": w, "height": h,
                          "weft_min": float(got.min()), "weft_max": float(got.max()),
@@ -306,7 +306,7 @@ def scene_comparison():
                                capture_output=True, text=True)
             if r.returncode != 0:
                 sys.exit(r.stderr)
-            res = np.loadtxt(out, delimiter=",", ndmin=2)
+            res = np.loadtxt(out, delimiter=",", ndmin=2, skiprows=1)
             label = filt + ("" if not extra else " (pbrt-v4: aniso 8)")
             img = image_of(res)
             p, pc, t = psnr(img, ref), psnr(img, ref, covered), float(res[:, 3].mean())

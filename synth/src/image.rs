@@ -481,7 +481,11 @@ mod tests {
         for name in ["Y", "R", "height"] {
             let img = decode_within_limit(&exr_with(&[name], &[[0.25, 2.0]]), None).unwrap();
             let px = img.to_rgba32f().into_raw();
-            assert_eq!(px, vec![0.25, 0.25, 0.25, 1.0, 2.0, 2.0, 2.0, 1.0], "{name}");
+            assert_eq!(
+                px,
+                vec![0.25, 0.25, 0.25, 1.0, 2.0, 2.0, 2.0, 1.0],
+                "{name}"
+            );
         }
         let img =
             decode_within_limit(&exr_with(&["A", "Y"], &[[0.5, 1.0], [0.1, 0.2]]), None).unwrap();

@@ -69,13 +69,15 @@ pub struct Metrics {
     pub spectrum_distance: f64,
     /// Mean |gradient| across the block grid over the mean elsewhere (`None` without a grid).
     pub seam_energy: Option<f64>,
-    /// Mean |gradient| across the wrap (right edge to left, bottom to top) over the interior's.
+    /// Mean |gradient| across the wrap (right edge to left, bottom to top) over the interior's
+    /// (both plus 0.1% of the exemplar's standard deviation, so a flat interior stays finite).
     /// On regular textures a single line of pixel pairs depends on where the structure falls
     /// (a mortar edge is a legitimate gradient); `wrap_coherence_ratio` does not.
     pub wrap_seam_energy: f64,
     /// Mean coherence of the patches that straddle the wrap over that of the patches that
     /// straddle the middle row and column: a seam makes patches the exemplar does not have
-    /// (1 means the wrap is as good as any interior line).
+    /// (1 means the wrap is as good as any interior line; both plus 0.1% of the exemplar's
+    /// standard deviation, so an interior of exact copies gives a large finite ratio).
     pub wrap_coherence_ratio: f64,
     /// Detail energy of the finest [`SHARPNESS_BANDS`] bands over the exemplar's, finest first.
     pub sharpness: [f64; SHARPNESS_BANDS],
@@ -326,6 +328,20 @@ fn radial_log_spectrum(plane: &[f32], w: usize, h: usize) -> Vec<f64> {
 
 /// Mean |difference| between horizontally and vertically adjacent pixels, split by whether
 /// the pair straddles a seam: (across seams, elsewhere).
+/// Root mean square, over channels, of the exemplar's per-channel standard deviation.
+fn exemplar_sigma(ex: &Image) -> f64 {
+    let var = (0..ex.channels)
+        .map(|c| {
+            let p = ex.plane(c);
+            let n = p.len().max(1) as f64;
+            let m = p.iter().map(|&v| v as f64).sum::<f64>() / n;
+            p.iter().map(|&v| (v as f64 - m).powi(2)).sum::<f64>() / n
+        })
+        .sum::<f64>()
+        / ex.channels.max(1) as f64;
+    var.sqrt()
+}
+
 fn gradient_split(
     img: &Image,
     is_seam_x: impl Fn(usize, usize) -> bool,
@@ -453,7 +469,12 @@ pub fn evaluate(exemplar: &Image, result: &Image, grid: Option<usize>) -> Metric
     let across = ex.nearest(&straddling(&r, w - w / 2, h - h / 2));
     let middle = ex.nearest(&straddling(result, w / 2, h / 2));
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-    let wrap_coherence_ratio = mean(&across) / mean(&middle).max(1e-12);
+    // Ratios of distances and gradients get a floor of 0.1% of the exemplar's standard
+    // deviation on both sides: an interior of exact copies (distance 0) would otherwise make
+    // the ratio explode (≈ 1e10) instead of saying how much worse the wrap is.
+    let floor = 1e-3 * exemplar_sigma(exemplar).max(1e-6);
+    let ratio = |a: f64, b: f64| (a + floor) / (b + floor);
+    let wrap_coherence_ratio = ratio(mean(&across), mean(&middle));
     Metrics {
         coherence: Spread::of(coh),
         completeness: Spread::of(comp),
@@ -463,7 +484,7 @@ pub fn evaluate(exemplar: &Image, result: &Image, grid: Option<usize>) -> Metric
         seam_energy,
         sharpness: sharpness(exemplar, result),
         local_sharpness: local_sharpness(exemplar, result),
-        wrap_seam_energy: a / b.max(1e-12),
+        wrap_seam_energy: ratio(a, b),
         wrap_coherence_ratio,
     }
 }
@@ -545,6 +566,13 @@ mod tests {
         assert!(m.coherence.p99 < 1e-6 && m.completeness.p99 < 1e-6, "{m:?}");
         assert!((m.exact_copy_fraction - 1.0).abs() < 1e-9);
         assert!(m.histogram_w1.iter().all(|&d| d < 1e-9) && m.spectrum_distance < 1e-9);
+        // Its interior is exact copies and its wrap is not: a large, finite ratio (the noise's
+        // σ ≈ 0.29, so the floor is ≈ 3e-4 against wrap distances ≈ 0.3).
+        assert!(
+            m.wrap_coherence_ratio > 50.0 && m.wrap_coherence_ratio < 1e4,
+            "{}",
+            m.wrap_coherence_ratio
+        );
     }
 
     #[test]

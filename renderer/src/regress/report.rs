@@ -1,4 +1,4 @@
-//! `weft regress`'s report: `index.html` (per scene the new render, which swaps to the
+//! `weft regress`'s report: `report.html` (per scene the new render, which swaps to the
 //! reference under the mouse as in Blender's render-test report, the reference, and a
 //! difference map with the pixels that failed the Welch test in red) and `report.json`.
 
@@ -83,7 +83,7 @@ img { width: 384px; image-rendering: pixelated; display: block; border: 1px soli
 .problem { color: #b3141b; }
 "#;
 
-/// Writes `index.html` and `report.json` for `outcomes` into `dir`.
+/// Writes `report.html` and `report.json` for `outcomes` into `dir`.
 pub fn write(dir: &Path, outcomes: &[Outcome]) -> Result<()> {
     let json = serde_json::json!({ "weft": env!("CARGO_PKG_VERSION"), "scenes": outcomes });
     write_atomic(
@@ -163,5 +163,5 @@ pub fn write(dir: &Path, outcomes: &[Outcome]) -> Result<()> {
         );
     }
     h += "</body></html>\n";
-    write_atomic(&dir.join("index.html"), h.as_bytes())
+    write_atomic(&dir.join("report.html"), h.as_bytes())
 }
