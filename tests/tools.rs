@@ -228,3 +228,54 @@ fn albedo_scenes_get_no_lighting_note() {
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("no lights; adding a grey sky"), "{err}");
 }
+
+#[test]
+fn maketx_levels_read_back_from_scenes_and_lookups() {
+    let d = tempfile::tempdir().unwrap();
+    let checker = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/checker.png");
+    let (mip, rip) = (d.path().join("mip.exr"), d.path().join("rip.exr"));
+    for (out, extra) in [(&mip, None), (&rip, Some("--ripmap"))] {
+        let mut args = vec!["maketx", checker, "-o", s(out)];
+        args.extend(extra);
+        let (code, _, err) = run_weft(&args);
+        assert_eq!(code, 0, "{err}");
+    }
+    let scene = |tex: &Path, levels: &str, filter: &str| {
+        format!(
+            "[film]\nwidth = 48\nheight = 32\nspp = 2\n[camera]\neye = [0, 0.3, 0]\ntarget = [0, 0, -6]\n\
+             [integrator]\ntype = \"albedo\"\n[textures.t]\npath = \"{}\"\nlevels = \"{levels}\"\nfilter = \"{filter}\"\n\
+             [materials.m]\ntype = \"diffuse\"\nalbedo = \"t\"\n\
+             [[shapes]]\ntype = \"obj\"\npath = \"{}\"\nmaterial = \"m\"\n",
+            tex.display(),
+            concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/filters/floor.obj")
+        )
+    };
+    // Pixels only: the headers name the scene files, which differ.
+    let render_scene = |text: String, name: &str| -> Vec<f32> {
+        let p = d.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        common::render_bytes(&p, &p.with_extension("exr"));
+        weft_render::io::read_rgb_exr(&p.with_extension("exr"))
+            .unwrap()
+            .2
+    };
+    // weft's own levels from a file render exactly as the levels weft builds.
+    for (file, filter) in [(&mip, "trilinear"), (&rip, "ripmap"), (&rip, "ewa")] {
+        let a = render_scene(scene(file, "file", filter), "a.toml");
+        let b = render_scene(scene(file, "build", filter), "b.toml");
+        assert!(
+            a == b,
+            "{filter} on {}: the file's levels render differently",
+            file.display()
+        );
+    }
+    // Wrong files are refused at the key.
+    let p = d.path().join("bad.toml");
+    std::fs::write(&p, scene(Path::new(checker), "file", "trilinear")).unwrap();
+    let out = d.path().join("bad.exr");
+    let e = expect_one_line_failure(&["render", s(&p), "-o", s(&out)], &out);
+    assert!(e.contains("levels") && e.contains("has no levels"), "{e}");
+    std::fs::write(&p, scene(&mip, "file", "ripmap")).unwrap();
+    let e = expect_one_line_failure(&["render", s(&p), "-o", s(&out)], &out);
+    assert!(e.contains("needs a ripmap file"), "{e}");
+}

@@ -38,6 +38,10 @@ pub struct LookupArgs {
     /// Output CSV: a header line `r,g,b,texels`, then one line per footprint.
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Pyramid levels: build (weft's own, Lanczos-3 from level 0) or file (a tiled mipmap or
+    /// ripmap EXR's own levels, e.g. from OpenImageIO's maketx or `weft maketx`).
+    #[arg(long, default_value = "build", value_parser = ["build", "file"])]
+    pub levels: String,
     /// Seed of the stochastic filter's texel choices (one stream for the whole file); the
     /// other filters are deterministic.
     #[arg(long, default_value_t = 0)]
@@ -70,6 +74,14 @@ pub fn run_lookup(a: &LookupArgs) -> Result<(), Error> {
     let mut tex = ImageTexture::new(img, Wrap::both(mode), a.filter, a.max_anisotropy.max(1.0));
     tex.lod_bias = a.lod_bias;
     tex.ewa_alpha = a.ewa_alpha;
+    if a.levels == "file" {
+        let bytes =
+            weft_render::io::read_input(&a.texture).map_err(|e| Error::file(&a.texture, e))?;
+        let found = weft_render::texture::pyramid_file::read_levels(&bytes)
+            .map_err(|e| Error::file(&a.texture, e))?;
+        tex.use_file_levels(found, a.filter)
+            .map_err(|e| Error::file(&a.texture, e))?;
+    }
     tex.prepare(a.filter);
     let text = weft_render::io::read_text(&a.footprints)
         .map_err(|e| Error::file(&a.footprints, format!("cannot read: {e}")))?;

@@ -18,6 +18,7 @@ mod export;
 mod filters;
 mod filters_report;
 mod inverse;
+mod maketx;
 mod paint;
 mod progress;
 mod regress;
@@ -63,6 +64,9 @@ pub enum Command {
     /// Show an EXR as a PNG: exposure (stops) and a tone-mapping curve (clamp, reinhard,
     /// aces), of the beauty image or one of its layers (albedo, normal, depth, variance).
     Tonemap(tonemap::TonemapArgs),
+    /// Write an image's mipmap or ripmap (weft's Lanczos-3 levels, or a box cascade) as a
+    /// tiled EXR that OpenImageIO and other texture systems read.
+    Maketx(maketx::MaketxArgs),
     /// Compare two EXR renders: RMSE, PSNR, SSIM and FLIP always; with variances (from
     /// `--var-a/--var-b` files or `variance.R/G/B` layers) the per-pixel Welch t-test,
     /// Šidák-corrected, passing when ≥ 99.75% of pixels pass. Exits 1 when that test fails.
@@ -128,6 +132,7 @@ fn main() {
         Command::Regress(a) => regress::run(a).map(verdict),
         Command::Export(a) => export::run(a).map(|()| 0),
         Command::Tonemap(a) => tonemap::run(a).map(|()| 0),
+        Command::Maketx(a) => maketx::run(a).map(|()| 0),
         Command::Btf(c) => btf::run(c).map(|()| 0),
         Command::Atlas(a) => atlas::run_atlas(a).map(|()| 0),
     };

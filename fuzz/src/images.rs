@@ -152,3 +152,44 @@ pub(crate) fn run_wvol(file: &Path) -> Result<(), String> {
         .map(drop)
         .map_err(|e| e.to_string())
 }
+
+/// Tiled pyramids of a small image: a mipmap and a ripmap, as `weft maketx` writes them.
+pub(crate) fn levels_seeds(root: &Path) -> Vec<Vec<u8>> {
+    use weft_render::texture::pyramid_file::{encode_levels, FileLevels};
+    use weft_render::texture::{Image, MipMap, RipMap, Wrap};
+    let img = small_image(root).to_rgb32f();
+    let base = Image {
+        width: img.width() as usize,
+        height: img.height() as usize,
+        channels: 3,
+        texels: img
+            .pixels()
+            .map(|p| glam::Vec4::new(p[0], p[1], p[2], 1.0))
+            .collect(),
+    };
+    [
+        FileLevels::Mip(MipMap::build(&base, Wrap::default())),
+        FileLevels::Rip(RipMap::build_box(&base)),
+    ]
+    .iter()
+    .filter_map(|l| encode_levels(l).ok())
+    .collect()
+}
+
+pub(crate) fn run_levels(file: &Path) -> Result<(), String> {
+    let bytes = weft_render::io::read_input(file)?;
+    let levels = weft_render::texture::pyramid_file::read_levels(&bytes)?;
+    let img = weft_render::texture::Image {
+        width: 1,
+        height: 1,
+        channels: 3,
+        texels: vec![glam::Vec4::ONE],
+    };
+    let mut tex = weft_render::texture::ImageTexture::new(
+        img,
+        Default::default(),
+        weft_render::texture::FilterKind::Ewa,
+        16.0,
+    );
+    tex.use_file_levels(levels, weft_render::texture::FilterKind::Ewa)
+}

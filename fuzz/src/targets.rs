@@ -150,6 +150,16 @@ pub const TARGETS: &[Target] = &[
         fixup: None,
     },
     Target {
+        name: "exr-levels",
+        ext: "exr",
+        text: false,
+        slow: false,
+        about: "tiled mipmap and ripmap EXRs, read with their own levels (levels = \"file\")",
+        seeds: crate::images::levels_seeds,
+        run: crate::images::run_levels,
+        fixup: None,
+    },
+    Target {
         name: "wvol",
         ext: "wvol",
         text: false,

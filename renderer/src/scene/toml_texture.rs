@@ -185,12 +185,33 @@ pub(super) fn textures(
     Ok(index)
 }
 
-/// `type = "image"`: a file.
+/// `type = "image"`: a file; `levels = "file"` uses a tiled EXR's own mip or rip levels,
+/// `"build"` (the default) builds weft's.
 fn image(t: &mut Table) -> Result<Made> {
     let path: String = t.require("path")?;
     let space: Option<ColorSpace> = t.get("color_space")?;
-    let image = Image::load(&t.resolve(&path), space)?;
-    Ok(Made::Image(sampling(t)?.texture(image)))
+    let file = t.resolve(&path);
+    let image = Image::load(&file, space)?;
+    let levels: String = t.or("levels", "build".to_string())?;
+    let mut tex = sampling(t)?.texture(image);
+    match levels.as_str() {
+        "build" => {}
+        "file" => {
+            let bytes =
+                crate::io::read_input(&file).map_err(|e| crate::error::Error::file(&file, e))?;
+            let found = crate::texture::pyramid_file::read_levels(&bytes)
+                .map_err(|e| t.err_at("levels", format!("{}: {e}", file.display())))?;
+            tex.use_file_levels(found, tex.filter)
+                .map_err(|e| t.err_at("levels", format!("{}: {e}", file.display())))?;
+        }
+        other => {
+            return Err(t.err_at(
+                "levels",
+                format!("unknown levels `{other}`, expected file or build"),
+            ))
+        }
+    }
+    Ok(Made::Image(tex))
 }
 
 /// `type = "synth"`: an exemplar-based method from weft-synth's registry, cached; with

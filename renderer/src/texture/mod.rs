@@ -14,6 +14,7 @@ pub mod footprint;
 pub mod image;
 pub mod point;
 pub mod pyramid;
+pub mod pyramid_file;
 pub mod resample;
 pub mod ripmap;
 pub mod stats;
@@ -79,6 +80,41 @@ impl ImageTexture {
         if filter == FilterKind::Ripmap && self.rip.is_none() {
             self.rip = Some(Arc::new(RipMap::build(&self.image, self.wrap)));
         }
+    }
+
+    /// Uses a file's own levels instead of building them (`levels = "file"`): a mipmap file
+    /// gives the mipmap, a ripmap file the ripmap and its diagonal as the mipmap; level 0
+    /// becomes the texture's image. Fails for a file without levels, or a mipmap file when
+    /// `filter` reads a ripmap.
+    pub fn use_file_levels(
+        &mut self,
+        levels: pyramid_file::FileLevels,
+        filter: FilterKind,
+    ) -> Result<(), String> {
+        use pyramid_file::FileLevels;
+        let mip = pyramid_file::mip_of(&levels);
+        match levels {
+            FileLevels::Single(_) => {
+                return Err(
+                    "has no levels: not a tiled mipmap or ripmap EXR (write one with `weft \
+                     maketx`)"
+                        .into(),
+                )
+            }
+            FileLevels::Mip(_) if filter == FilterKind::Ripmap => {
+                return Err(
+                    "holds a mipmap; the ripmap filter needs a ripmap file (`weft maketx \
+                     --ripmap`)"
+                        .into(),
+                )
+            }
+            FileLevels::Mip(_) => {}
+            FileLevels::Rip(r) => self.rip = Some(Arc::new(r)),
+        }
+        let mip = mip.ok_or("has no levels")?;
+        self.image = Arc::new(mip.levels[0].clone());
+        self.mip = Some(Arc::new(mip));
+        Ok(())
     }
 
     /// The mean linear RGB over level 0's texels (how much a texture reflects on average).

@@ -59,6 +59,75 @@ impl MipMap {
     }
 }
 
+/// `img` halved in x (`x`) or y by a two-texel box: texel k is the mean of texels 2k and
+/// 2k + 1, the last one repeated at an odd edge.
+pub fn box_half(img: &Image, x: bool) -> Image {
+    let (w, h) = if x {
+        (next_side(img.width), img.height)
+    } else {
+        (img.width, next_side(img.height))
+    };
+    let at =
+        |i: usize, j: usize| img.texels[j.min(img.height - 1) * img.width + i.min(img.width - 1)];
+    let texels = (0..w * h)
+        .map(|k| {
+            let (i, j) = (k % w, k / w);
+            if x {
+                0.5 * (at(2 * i, j) + at(2 * i + 1, j))
+            } else {
+                0.5 * (at(i, 2 * j) + at(i, 2 * j + 1))
+            }
+        })
+        .collect();
+    Image {
+        width: w,
+        height: h,
+        channels: img.channels,
+        texels,
+    }
+}
+
+impl MipMap {
+    /// Every level of `base` by a 2 × 2 box cascade (each level from the one above, as
+    /// OpenImageIO's `maketx --filter box` does): blurrier than [`MipMap::build`] and aliasing
+    /// more, for comparing texture systems on the levels others make.
+    pub fn build_box(base: &Image) -> Self {
+        let mut levels = vec![base.clone()];
+        while levels.last().is_some_and(|l| l.width > 1 || l.height > 1) {
+            let l = levels.last().unwrap_or(base);
+            let next = box_half(&box_half(l, true), false);
+            levels.push(next);
+        }
+        MipMap { levels }
+    }
+}
+
+impl RipMap {
+    /// Every (u, v) level of `base` by box cascades in x, then in y.
+    pub fn build_box(base: &Image) -> Self {
+        let mut columns = vec![base.clone()];
+        while columns.last().is_some_and(|l| l.width > 1) {
+            let next = box_half(columns.last().unwrap_or(base), true);
+            columns.push(next);
+        }
+        let nu = columns.len();
+        let mut rows: Vec<Vec<Image>> = vec![columns];
+        while rows.last().is_some_and(|r| r[0].height > 1) {
+            let next = rows
+                .last()
+                .map(|r| r.iter().map(|l| box_half(l, false)).collect())
+                .unwrap_or_default();
+            rows.push(next);
+        }
+        let nv = rows.len();
+        RipMap {
+            nu,
+            nv,
+            levels: rows.into_iter().flatten().collect(),
+        }
+    }
+}
+
 /// A ripmap: level (i, j) has the width reduced i times and the height j times.
 #[derive(Debug)]
 pub struct RipMap {
