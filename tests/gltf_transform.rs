@@ -191,3 +191,66 @@ fn gltf_samplers_choose_the_texture_filter() {
         );
     }
 }
+
+#[test]
+fn an_emissive_texture_glows_in_its_pattern_and_keeps_the_default_lighting() {
+    let dir = tempfile::tempdir().unwrap();
+    let plain = box_with_sampler(dir.path(), Some(9729), None);
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&plain).unwrap()).unwrap();
+    let mat = &mut json["materials"][0];
+    mat["emissiveFactor"] = serde_json::json!([2.0, 2.0, 2.0]);
+    mat["emissiveTexture"] = serde_json::json!({"index": 0});
+    let glowing = dir.path().join("glowing.gltf");
+    std::fs::write(&glowing, serde_json::to_string(&json).unwrap()).unwrap();
+    let render = |p: &Path, out: &str| -> (Vec<f32>, Vec<f32>, String) {
+        let out = dir.path().join(out);
+        let (code, _, err) = run_weft(&[
+            "render",
+            s(p),
+            "-o",
+            s(&out),
+            "--size",
+            "64x64",
+            "--spp",
+            "16",
+            "--aov",
+            "albedo",
+            "--seed",
+            "3",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let rgb = weft_render::io::read_rgb_exr(&out).unwrap().2;
+        let alb = weft_render::io::read_exr_channels(&out, ["albedo.R", "albedo.G", "albedo.B"])
+            .unwrap()
+            .unwrap()
+            .2;
+        (rgb, alb, err)
+    };
+    let (a, albedo, _) = render(&plain, "plain.exr");
+    let (b, _, err) = render(&glowing, "glow.exr");
+    assert!(err.contains("no lights; adding a grey sky"), "{err}");
+    // Where the box is, the added radiance follows the texture: it correlates with the
+    // albedo (the same checker times the base colour).
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    for k in 0..albedo.len() / 3 {
+        let al: f32 = albedo[3 * k..3 * k + 3].iter().sum();
+        if al > 0.0 {
+            xs.push(al as f64);
+            ys.push(
+                (0..3)
+                    .map(|c| (b[3 * k + c] - a[3 * k + c]) as f64)
+                    .sum::<f64>(),
+            );
+        }
+    }
+    assert!(xs.len() > 500, "the box covers {} pixels", xs.len());
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (mx, my) = (mean(&xs), mean(&ys));
+    let cov: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let vx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
+    let vy: f64 = ys.iter().map(|y| (y - my).powi(2)).sum();
+    let r = cov / (vx * vy).sqrt();
+    assert!(r > 0.9, "emission follows the texture with correlation {r}");
+    assert!(my > 0.5, "the emission adds only {my}");
+}

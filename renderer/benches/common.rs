@@ -48,6 +48,7 @@ pub fn displaced_sphere(n: usize) -> Mesh {
         indices,
         material: 0,
         emission: None,
+        emission_texture: None,
         world_to_object: glam::Mat4::IDENTITY,
     }
 }

@@ -20,6 +20,8 @@ pub struct Mesh {
     pub material: usize,
     /// Radiance emitted from the front side (counter-clockwise normal), if an area light.
     pub emission: Option<Vec3>,
+    /// A texture (index into the scene's) the emission is multiplied by at each uv.
+    pub emission_texture: Option<usize>,
     /// From world space back to the mesh's own (its file's, or the unit quad's) coordinates,
     /// undoing the scene's transform: solid textures are evaluated there, so they move with
     /// the object.
@@ -91,6 +93,7 @@ pub fn unit_quad(material: usize, emission: Option<Vec3>, name: String) -> Mesh 
         indices: vec![[0, 1, 2], [0, 2, 3]],
         material,
         emission,
+        emission_texture: None,
         world_to_object: Mat4::IDENTITY,
     }
 }

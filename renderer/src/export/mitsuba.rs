@@ -281,12 +281,36 @@ pub fn export(scene: &Scene, dir: &Path) -> Result<()> {
     }
     for (i, m) in scene.meshes.iter().enumerate() {
         write_obj(m, &dir.join(format!("mesh{i}.obj")))?;
-        let emit = m.emission.map_or(String::new(), |e| {
-            format!(
+        let emit = match (
+            m.emission,
+            m.emission_texture.and_then(|t| scene.textures.get(t)),
+        ) {
+            (None, _) => String::new(),
+            (Some(e), None) => format!(
                 "<emitter type=\"area\"><rgb name=\"radiance\" value=\"{}\"/></emitter>",
                 rgb(e)
-            )
-        });
+            ),
+            (Some(e), Some(t)) => {
+                // Mitsuba multiplies no factor into a bitmap: bake it (weft reads level 0
+                // bilinearly for emission, as Mitsuba's bitmap does).
+                let mut img = (*t.image).clone();
+                for x in &mut img.texels {
+                    *x = (x.truncate() * e).extend(x.w);
+                }
+                write_exr(&img, &dir.join(format!("emission{i}.exr")))?;
+                let wrap = match t.wrap.u {
+                    crate::texture::WrapMode::Repeat => "repeat",
+                    crate::texture::WrapMode::Clamp => "clamp",
+                    crate::texture::WrapMode::Mirror => "mirror",
+                };
+                format!(
+                    "<emitter type=\"area\"><texture type=\"bitmap\" name=\"radiance\">\
+                     <string name=\"filename\" value=\"emission{i}.exr\"/>\
+                     <string name=\"filter_type\" value=\"bilinear\"/>\
+                     <string name=\"wrap_mode\" value=\"{wrap}\"/></texture></emitter>"
+                )
+            }
+        };
         // weft shades a mesh without normals flat; Mitsuba would compute smooth ones.
         let flat = if m.normals.is_empty() {
             "<boolean name=\"face_normals\" value=\"true\"/>"

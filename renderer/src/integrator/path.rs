@@ -81,6 +81,7 @@ impl Integrator for PathIntegrator {
                         d: ray.d,
                         dist: f32::INFINITY,
                         n: Vec3::ZERO,
+                        uv: glam::Vec2::ZERO,
                     };
                     let (le, w) = found(
                         scene.lights[ei].emitter(),
@@ -108,6 +109,7 @@ impl Integrator for PathIntegrator {
                     d: ray.d,
                     dist: si.t,
                     n: si.ng,
+                    uv: si.uv,
                 };
                 let (le, w) = found(
                     scene.lights[li].emitter(),

@@ -4,7 +4,30 @@
 use super::{Emitter, EmitterHit, EmitterSample};
 use crate::sampling::{square_to_triangle, square_to_uniform_sphere, Distribution1D};
 use crate::shape::{Mesh, Sphere};
+use crate::texture::{Image, Wrap};
 use glam::{Vec2, Vec3};
+use std::sync::Arc;
+
+/// An emission texture: radiance is the light's times the image's RGB at the surface's uv,
+/// read bilinearly on level 0 alike by light sampling and by rays that hit the light (so both
+/// estimate the same emitted radiance and combine by MIS).
+#[derive(Clone, Debug)]
+pub struct EmissionTexture {
+    /// Linear texels.
+    pub image: Arc<Image>,
+    /// Wrap mode per axis.
+    pub wrap: Wrap,
+    /// The uvs of each triangle's corners (zero for a mesh without uvs).
+    pub uvs: Vec<[Vec2; 3]>,
+}
+
+impl EmissionTexture {
+    /// The image's RGB at `uv`.
+    fn at(&self, uv: Vec2) -> Vec3 {
+        let (x, y) = self.image.uv_to_texel(uv);
+        crate::texture::bilinear::bilinear_at(&self.image, self.wrap, x, y).truncate()
+    }
+}
 
 /// The geometry an area light samples.
 #[derive(Clone, Debug)]
@@ -25,11 +48,14 @@ pub enum AreaGeometry {
     },
 }
 
-/// An emissive shape with constant radiance on its front side.
+/// An emissive shape emitting from its front side: constant radiance, or radiance times an
+/// emission texture.
 #[derive(Clone, Debug)]
 pub struct AreaLight {
-    /// Emitted radiance.
+    /// Emitted radiance (times the texture's RGB, if any).
     pub radiance: Vec3,
+    /// The emission texture, if any (meshes only).
+    pub texture: Option<EmissionTexture>,
     /// Total surface area.
     pub area: f32,
     /// What is sampled.
@@ -44,6 +70,7 @@ impl AreaLight {
         let area = areas.iter().map(|&a| a as f64).sum::<f64>() as f32;
         AreaLight {
             radiance,
+            texture: None,
             area,
             geometry: AreaGeometry::Triangles {
                 tris,
@@ -56,11 +83,32 @@ impl AreaLight {
     pub fn from_sphere(s: &Sphere, radiance: Vec3) -> Self {
         AreaLight {
             radiance,
+            texture: None,
             area: 4.0 * std::f32::consts::PI * s.radius * s.radius,
             geometry: AreaGeometry::Sphere {
                 center: s.center,
                 radius: s.radius,
             },
+        }
+    }
+
+    /// This light with its radiance multiplied by `image` (wrapped by `wrap`) at the uvs of
+    /// `mesh`, the mesh it was made from.
+    pub fn with_texture(mut self, image: Arc<Image>, wrap: Wrap, mesh: &Mesh) -> Self {
+        let uvs = mesh
+            .indices
+            .iter()
+            .map(|t| t.map(|i| mesh.uvs.get(i as usize).copied().unwrap_or(Vec2::ZERO)))
+            .collect();
+        self.texture = Some(EmissionTexture { image, wrap, uvs });
+        self
+    }
+
+    /// The radiance at surface uv `uv`.
+    fn radiance_at(&self, uv: Vec2) -> Vec3 {
+        match &self.texture {
+            Some(t) => self.radiance * t.at(uv),
+            None => self.radiance,
         }
     }
 
@@ -76,7 +124,7 @@ impl AreaLight {
 
 impl Emitter for AreaLight {
     fn sample(&self, p: Vec3, u: Vec2) -> Option<EmitterSample> {
-        let (q, n) = match &self.geometry {
+        let (q, n, uv) = match &self.geometry {
             AreaGeometry::Triangles { tris, dist } => {
                 let (i, pos, _) = dist.sample(u.x);
                 // Reuse the remainder of u.x within the chosen bin as a fresh uniform.
@@ -85,11 +133,15 @@ impl Emitter for AreaLight {
                 let [a, b, c] = tris[i];
                 let bary = square_to_triangle(Vec2::new(ux, u.y));
                 let q = a * (1.0 - bary.x - bary.y) + b * bary.x + c * bary.y;
-                (q, (b - a).cross(c - a).normalize_or_zero())
+                let uv = self.texture.as_ref().map_or(Vec2::ZERO, |t| {
+                    let [ua, ub, uc] = t.uvs[i];
+                    ua * (1.0 - bary.x - bary.y) + ub * bary.x + uc * bary.y
+                });
+                (q, (b - a).cross(c - a).normalize_or_zero(), uv)
             }
             AreaGeometry::Sphere { center, radius } => {
                 let n = square_to_uniform_sphere(u);
-                (*center + n * *radius, n)
+                (*center + n * *radius, n, Vec2::ZERO)
             }
         };
         let to = q - p;
@@ -107,14 +159,14 @@ impl Emitter for AreaLight {
         Some(EmitterSample {
             wi,
             dist,
-            weight: self.radiance / pdf,
+            weight: self.radiance_at(uv) / pdf,
             pdf,
             delta: false,
         })
     }
     fn eval(&self, hit: &EmitterHit) -> Vec3 {
         if hit.n.dot(hit.d) < 0.0 {
-            self.radiance
+            self.radiance_at(hit.uv)
         } else {
             Vec3::ZERO
         }
@@ -164,7 +216,15 @@ mod tests {
             }
         };
         hit.map_or(0.0, |(dist, n)| {
-            Emitter::pdf(light, &EmitterHit { d, dist, n }) as f64
+            Emitter::pdf(
+                light,
+                &EmitterHit {
+                    d,
+                    dist,
+                    n,
+                    uv: Vec2::ZERO,
+                },
+            ) as f64
         })
     }
 
@@ -224,6 +284,66 @@ mod tests {
     }
 
     #[test]
+    fn a_textured_light_samples_and_evaluates_the_same_radiance() {
+        // The unit quad at z = 2 facing the origin (−z), a 2 × 2 texture of four colours.
+        let mut quad = crate::shape::unit_quad(0, Some(Vec3::splat(3.0)), "q".into());
+        for p in &mut quad.positions {
+            *p = Vec3::new(p.x, -p.y, 2.0); // flipped in y: the front faces −z
+        }
+        let texels = [
+            (1.0, 0.0, 0.0),
+            (0.0, 1.0, 0.0),
+            (0.0, 0.0, 1.0),
+            (1.0, 1.0, 1.0),
+        ]
+        .map(|(r, g, b)| glam::Vec4::new(r, g, b, 1.0))
+        .to_vec();
+        let image = Arc::new(Image {
+            width: 2,
+            height: 2,
+            channels: 3,
+            texels,
+        });
+        let light = AreaLight::from_mesh(&quad, Vec3::splat(3.0)).with_texture(
+            image.clone(),
+            Wrap::default(),
+            &quad,
+        );
+        let mut seen = [false; 4];
+        for k in 0..200 {
+            let u = Vec2::new(
+                (k as f32 * 0.618_034) % 1.0,
+                (k as f32 * 0.414_214 + 0.1) % 1.0,
+            );
+            let Some(s) = light.sample(Vec3::ZERO, u) else {
+                continue;
+            };
+            // Where the sample lies, found independently: the ray meets z = 2 at q; the quad
+            // maps x to u = (x + 1)/2 and (flipped) y to v = (1 − y)/2.
+            let q = s.wi * (2.0 / s.wi.z);
+            let uv = Vec2::new(0.5 * (q.x + 1.0), 0.5 * (1.0 - q.y));
+            let hit = EmitterHit {
+                d: s.wi,
+                dist: s.dist,
+                n: -Vec3::Z,
+                uv,
+            };
+            let le = Emitter::eval(&light, &hit);
+            let sampled = s.weight * s.pdf;
+            assert!(
+                (le - sampled).abs().max_element() < 1e-3,
+                "{le} vs {sampled} at {uv}"
+            );
+            // The texel the point is nearest (bilinear blends towards its neighbours).
+            let (x, y) = image.uv_to_texel(uv);
+            let t = (y.clamp(0.0, 1.0).round() as usize) * 2 + x.clamp(0.0, 1.0).round() as usize;
+            seen[t] = true;
+            assert!(le.max_element() <= 3.0 + 1e-4 && le.min_element() >= 0.0);
+        }
+        assert!(seen.iter().all(|&s| s), "samples missed a texel: {seen:?}");
+    }
+
+    #[test]
     fn emission_is_one_sided() {
         let l = AreaLight::from_sphere(
             &Sphere {
@@ -239,6 +359,7 @@ mod tests {
             d: -Vec3::Z,
             dist: 1.0,
             n: Vec3::Z,
+            uv: Vec2::ZERO,
         };
         assert_eq!(Emitter::eval(&l, &front), Vec3::splat(2.0));
         let back = EmitterHit {

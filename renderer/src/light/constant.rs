@@ -43,6 +43,7 @@ mod tests {
             d,
             dist: f32::INFINITY,
             n: Vec3::ZERO,
+            uv: glam::Vec2::ZERO,
         };
         let o = test_sphere(
             SphereGrid::default(),

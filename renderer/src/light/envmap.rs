@@ -206,6 +206,7 @@ mod tests {
                         d,
                         dist: f32::INFINITY,
                         n: Vec3::ZERO,
+                        uv: glam::Vec2::ZERO,
                     },
                 ) as f64
             },

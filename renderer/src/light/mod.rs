@@ -40,6 +40,8 @@ pub struct EmitterHit {
     pub dist: f32,
     /// Geometric normal of the emitter's surface there (zero at infinity).
     pub n: Vec3,
+    /// Surface uv there, for emission textures (zero at infinity).
+    pub uv: glam::Vec2,
 }
 
 /// An emitter: sampled by next-event estimation, evaluated and weighed (its density) when a

@@ -207,7 +207,11 @@ impl Description {
         for (i, m) in self.meshes.iter().enumerate() {
             if let Some(e) = m.emission {
                 mesh_lights[i] = Some(lights.len());
-                lights.push(Light::Area(AreaLight::from_mesh(m, e)));
+                let mut light = AreaLight::from_mesh(m, e);
+                if let Some(t) = m.emission_texture.and_then(|t| self.textures.get(t)) {
+                    light = light.with_texture(t.image.clone(), t.wrap, m);
+                }
+                lights.push(Light::Area(light));
             }
         }
         let mut sphere_lights = vec![None; self.spheres.len()];

@@ -137,8 +137,8 @@ fn push_texture(
 }
 
 /// A converted glTF material: (material index, KHR_texture_transform as
-/// [offset x, offset y, rotation, scale x, scale y, unused], emission).
-pub(super) type GltfMaterial = (usize, Option<[f32; 6]>, Option<Vec3>);
+/// [offset x, offset y, rotation, scale x, scale y, unused], emission, emission texture).
+pub(super) type GltfMaterial = (usize, Option<[f32; 6]>, Option<Vec3>, Option<usize>);
 
 /// The weft material for a glTF material: (index, KHR_texture_transform, emission).
 pub(super) fn gltf_material(
@@ -162,12 +162,26 @@ pub(super) fn gltf_material(
         None => Spectrum::Constant(factor.truncate()),
     };
     let emissive = Vec3::from(mat.emissive_factor()) * mat.emissive_strength().unwrap_or(1.0);
+    // glTF's emission is factor × texture (sRGB): the texture is read through the base
+    // colour's uvs (the texture-coordinate set and transform of `baseColorTexture`).
+    let emissive_texture = match mat.emissive_texture() {
+        Some(info) if emissive.max_element() > 0.0 => Some(push_texture(
+            &info.texture(),
+            images,
+            Vec4::ONE,
+            true,
+            d,
+            path,
+        )?),
+        _ => None,
+    };
     let material = metallic_roughness(&pbr, albedo, images, d, path)?;
     d.materials.push(material);
     Ok((
         d.materials.len() - 1,
         uv_xf,
         (emissive.max_element() > 0.0).then_some(emissive),
+        emissive_texture,
     ))
 }
 

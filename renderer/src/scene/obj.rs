@@ -179,6 +179,7 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
             indices,
             material: mat,
             emission,
+            emission_texture: None,
             world_to_object: glam::Mat4::IDENTITY,
         });
     }

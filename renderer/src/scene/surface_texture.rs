@@ -61,6 +61,7 @@ pub fn replace_with_atlas(meshes: &mut Vec<Mesh>, from: usize, atlas: &SurfaceMe
         indices: atlas.faces.clone(),
         material: first.material,
         emission: first.emission,
+        emission_texture: first.emission_texture,
         world_to_object: first.world_to_object,
     });
 }
