@@ -254,3 +254,86 @@ fn an_emissive_texture_glows_in_its_pattern_and_keeps_the_default_lighting() {
     assert!(r > 0.9, "emission follows the texture with correlation {r}");
     assert!(my > 0.5, "the emission adds only {my}");
 }
+
+#[test]
+fn a_normal_map_bends_the_shading_normals_by_its_angle_and_scale() {
+    let dir = tempfile::tempdir().unwrap();
+    let plain = box_with_sampler(dir.path(), Some(9729), None);
+    // A constant map: 30° towards +u, encoded (n + 1)/2.
+    let theta = 30f32.to_radians();
+    let mut map = weft_synth::Image::new(4, 4, 3);
+    for px in map.data.chunks_exact_mut(3) {
+        px.copy_from_slice(&[0.5 * (theta.sin() + 1.0), 0.5, 0.5 * (theta.cos() + 1.0)]);
+    }
+    map.save(&dir.path().join("normal.png"), false).unwrap();
+    let with_map = |scale: f32, name: &str| {
+        let mut json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&plain).unwrap()).unwrap();
+        json["images"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!({"uri": "normal.png"}));
+        let img = json["images"].as_array().unwrap().len() - 1;
+        json["textures"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!({"source": img, "sampler": 0}));
+        let tex = json["textures"].as_array().unwrap().len() - 1;
+        json["materials"][0]["normalTexture"] = serde_json::json!({"index": tex, "scale": scale});
+        let p = dir.path().join(name);
+        std::fs::write(&p, serde_json::to_string(&json).unwrap()).unwrap();
+        p
+    };
+    let normals = |p: &Path| -> Vec<Vec3> {
+        let out = p.with_extension("exr");
+        let (code, _, err) = run_weft(&[
+            "render",
+            s(p),
+            "-o",
+            s(&out),
+            "--size",
+            "48x48",
+            "--spp",
+            "1",
+            "--sampler",
+            "center",
+            "--aov",
+            "normal",
+            "--quiet",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        weft_render::io::read_exr_channels(&out, ["normal.X", "normal.Y", "normal.Z"])
+            .unwrap()
+            .unwrap()
+            .2
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect()
+    };
+    let base = normals(&plain);
+    for (scale, want) in [(1.0f32, 30.0f32), (0.0, 0.0)] {
+        let bent = normals(&with_map(scale, &format!("map{scale}.gltf")));
+        let angles: Vec<f32> = base
+            .iter()
+            .zip(&bent)
+            .filter(|(a, _)| a.length() > 0.5)
+            .map(|(a, b)| a.dot(*b).clamp(-1.0, 1.0).acos().to_degrees())
+            .collect();
+        assert!(angles.len() > 300, "{} box pixels", angles.len());
+        // Each pixel is bent by the map's angle, or not at all where the bent normal would
+        // face away from the viewer (the top face, seen at a grazing angle).
+        let bent = angles.iter().filter(|a| (**a - want).abs() < 1.0).count();
+        let kept = angles.iter().filter(|a| **a < 1.0).count();
+        let expected = if want > 0.0 { bent + kept } else { bent };
+        assert_eq!(
+            expected,
+            angles.len(),
+            "scale {scale}: angles other than {want}° and 0°"
+        );
+        assert!(
+            bent as f64 > 0.6 * angles.len() as f64,
+            "scale {scale}: only {bent} of {} pixels bent by {want}°",
+            angles.len()
+        );
+    }
+}

@@ -49,6 +49,7 @@ pub fn displaced_sphere(n: usize) -> Mesh {
         material: 0,
         emission: None,
         emission_texture: None,
+        normal_map: None,
         world_to_object: glam::Mat4::IDENTITY,
     }
 }

@@ -22,6 +22,9 @@ pub struct Mesh {
     pub emission: Option<Vec3>,
     /// A texture (index into the scene's) the emission is multiplied by at each uv.
     pub emission_texture: Option<usize>,
+    /// A tangent-space normal map (index into the scene's textures, linear, +x along ∂p/∂u,
+    /// +y along ∂p/∂v, encoded as (n + 1)/2) and its scale on x and y (glTF's `scale`).
+    pub normal_map: Option<(usize, f32)>,
     /// From world space back to the mesh's own (its file's, or the unit quad's) coordinates,
     /// undoing the scene's transform: solid textures are evaluated there, so they move with
     /// the object.
@@ -94,6 +97,7 @@ pub fn unit_quad(material: usize, emission: Option<Vec3>, name: String) -> Mesh 
         material,
         emission,
         emission_texture: None,
+        normal_map: None,
         world_to_object: Mat4::IDENTITY,
     }
 }

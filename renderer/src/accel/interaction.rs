@@ -35,6 +35,46 @@ pub struct SurfaceInteraction {
     pub shape: ShapeRef,
 }
 
+/// The shading normal `ns` bent by normal map `t` (scene texture, scaled by `scale` in x and
+/// y) at `uv`: the map's (2c − 1) in the frame of ∂p/∂u (x), ∂p/∂v (y) and `ns` (z), read
+/// bilinearly on level 0. `[ns, ng, wo]`: the shading and geometric normals and the
+/// direction back to the viewer. A bent normal that faces away from `ng` or from the viewer
+/// is not used (the viewer would be below the surface it shades, which then renders black).
+fn normal_mapped(
+    scene: &Scene,
+    t: usize,
+    scale: f32,
+    uv: Vec2,
+    [ns, ng, wo]: [Vec3; 3],
+    dpdu: Vec3,
+    dpdv: Vec3,
+) -> Vec3 {
+    let Some(tex) = scene.textures.get(t) else {
+        return ns;
+    };
+    let (x, y) = tex.image.uv_to_texel(uv);
+    let c = crate::texture::bilinear::bilinear_at(&tex.image, tex.wrap, x, y);
+    let m = Vec3::new(
+        (2.0 * c.x - 1.0) * scale,
+        (2.0 * c.y - 1.0) * scale,
+        2.0 * c.z - 1.0,
+    );
+    let tangent = (dpdu - ns * ns.dot(dpdu)).normalize_or_zero();
+    if tangent == Vec3::ZERO {
+        return ns;
+    }
+    let mut bitangent = ns.cross(tangent);
+    if bitangent.dot(dpdv) < 0.0 {
+        bitangent = -bitangent;
+    }
+    let n = (tangent * m.x + bitangent * m.y + ns * m.z).normalize_or_zero();
+    if n.dot(ng) > 0.0 && n.dot(wo) > 0.0 {
+        n
+    } else {
+        ns
+    }
+}
+
 impl SurfaceInteraction {
     /// Builds the interaction for `hit` of `ray`.
     pub fn new(scene: &Scene, accel: &Accel, ray: &Ray, hit: Hit) -> Self {
@@ -85,6 +125,12 @@ impl SurfaceInteraction {
                             (e2 * d1.x - e1 * d2.x) * r,
                         )
                     }
+                };
+                let ns = match m.normal_map {
+                    Some((t, scale)) => {
+                        normal_mapped(scene, t, scale, uv, [ns, ng, -ray.d], dpdu, dpdv)
+                    }
+                    None => ns,
                 };
                 SurfaceInteraction {
                     p,

@@ -317,10 +317,33 @@ pub fn export(scene: &Scene, dir: &Path) -> Result<()> {
         } else {
             ""
         };
+        let mut bsdf = bsdf_xml(scene, &scene.materials[m.material]);
+        if let Some(t) = m
+            .normal_map
+            .and_then(|(t, scale)| scene.textures.get(t).map(|x| (x, scale)))
+        {
+            // Mitsuba's `normalmap` has no scale: bake it into the map, re-encoded.
+            let (tex, scale) = t;
+            let mut img = (*tex.image).clone();
+            for v in &mut img.texels {
+                let n = glam::Vec3::new(
+                    (2.0 * v.x - 1.0) * scale,
+                    (2.0 * v.y - 1.0) * scale,
+                    2.0 * v.z - 1.0,
+                )
+                .normalize_or_zero();
+                *v = (0.5 * (n + glam::Vec3::ONE)).extend(1.0);
+            }
+            write_exr(&img, &dir.join(format!("normal{i}.exr")))?;
+            bsdf = format!(
+                "<bsdf type=\"normalmap\"><texture type=\"bitmap\" name=\"normalmap\">\
+                 <string name=\"filename\" value=\"normal{i}.exr\"/><boolean name=\"raw\" value=\"true\"/>\
+                 <string name=\"filter_type\" value=\"bilinear\"/></texture>{bsdf}</bsdf>"
+            );
+        }
         let _ = writeln!(
             x,
-            "  <shape type=\"obj\"><string name=\"filename\" value=\"mesh{i}.obj\"/>{flat}{}{emit}</shape>",
-            bsdf_xml(scene, &scene.materials[m.material])
+            "  <shape type=\"obj\"><string name=\"filename\" value=\"mesh{i}.obj\"/>{flat}{bsdf}{emit}</shape>"
         );
     }
     for s in &scene.spheres {

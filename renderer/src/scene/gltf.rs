@@ -91,9 +91,6 @@ fn unrendered_features(doc: &gltf::Document, path: &Path, d: &mut Description) {
     if doc.animations().next().is_some() {
         notes.push("animations are not played (the scene is rendered at rest)".into());
     }
-    if doc.materials().any(|m| m.normal_texture().is_some()) {
-        notes.push("normal textures are not applied (shading uses the mesh's normals)".into());
-    }
     if doc.materials().any(|m| m.occlusion_texture().is_some()) {
         notes.push("occlusion textures are not used (the path tracer finds occlusion)".into());
     }
@@ -203,7 +200,7 @@ pub fn load_into(
                     e
                 }
             };
-            let (mat_index, uv_xf, emission, emission_texture) = entry;
+            let (mat_index, uv_xf, emission, emission_texture, normal_map) = entry;
             let tex_coord_set = mat
                 .pbr_metallic_roughness()
                 .base_color_texture()
@@ -265,6 +262,7 @@ pub fn load_into(
                 } else {
                     emission_texture
                 },
+                normal_map: if material.is_some() { None } else { normal_map },
                 world_to_object: glam::Mat4::IDENTITY,
             });
         }

@@ -137,8 +137,15 @@ fn push_texture(
 }
 
 /// A converted glTF material: (material index, KHR_texture_transform as
-/// [offset x, offset y, rotation, scale x, scale y, unused], emission, emission texture).
-pub(super) type GltfMaterial = (usize, Option<[f32; 6]>, Option<Vec3>, Option<usize>);
+/// [offset x, offset y, rotation, scale x, scale y, unused], emission, emission texture,
+/// normal map and its scale).
+pub(super) type GltfMaterial = (
+    usize,
+    Option<[f32; 6]>,
+    Option<Vec3>,
+    Option<usize>,
+    Option<(usize, f32)>,
+);
 
 /// The weft material for a glTF material: (index, KHR_texture_transform, emission).
 pub(super) fn gltf_material(
@@ -175,6 +182,17 @@ pub(super) fn gltf_material(
         )?),
         _ => None,
     };
+    // The normal map: linear, through the base colour's uvs like the emission.
+    let normal_map = match mat.normal_texture() {
+        Some(n) => {
+            let tex = n.texture();
+            Some((
+                push_texture(&tex, images, Vec4::ONE, false, d, path)?,
+                n.scale(),
+            ))
+        }
+        None => None,
+    };
     let material = metallic_roughness(&pbr, albedo, images, d, path)?;
     d.materials.push(material);
     Ok((
@@ -182,6 +200,7 @@ pub(super) fn gltf_material(
         uv_xf,
         (emissive.max_element() > 0.0).then_some(emissive),
         emissive_texture,
+        normal_map,
     ))
 }
 

@@ -180,6 +180,7 @@ pub fn load_into(path: &Path, d: &mut Description, material: Option<usize>) -> R
             material: mat,
             emission,
             emission_texture: None,
+            normal_map: None,
             world_to_object: glam::Mat4::IDENTITY,
         });
     }

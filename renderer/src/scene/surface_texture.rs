@@ -62,6 +62,7 @@ pub fn replace_with_atlas(meshes: &mut Vec<Mesh>, from: usize, atlas: &SurfaceMe
         material: first.material,
         emission: first.emission,
         emission_texture: first.emission_texture,
+        normal_map: first.normal_map,
         world_to_object: first.world_to_object,
     });
 }
