@@ -96,7 +96,7 @@ fn a_compaction_is_more_complete_than_a_crop() {
     assert_eq!(pts.len(), 4);
     let inv: Vec<f64> = pts.iter().map(|p| p["inverse"].as_f64().unwrap()).collect();
     assert!(inv[3] < inv[0], "inverse energy against size {inv:?}");
-    for f in ["energy.svg", "index.html", "compaction_24x24.png"] {
+    for f in ["energy.svg", "report.html", "compaction_24x24.png"] {
         assert!(report.join(f).exists(), "{f}");
     }
 }
@@ -200,4 +200,63 @@ fn inverse_is_byte_identical_across_threads_and_refuses_bad_sizes() {
         assert_eq!(code, 2, "{size}: {err}");
         assert!(err.contains(what) && !o.exists(), "{size}: {err}");
     }
+}
+
+#[test]
+fn a_stationary_compaction_is_never_worse_than_the_best_crop() {
+    // fBm noise: stationary, no structure to gather; a random start used to average it flat.
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("noise.png");
+    let (code, _, err) = run_weft(&[
+        "procedural",
+        "fbm",
+        "-o",
+        input.to_str().unwrap(),
+        "--size",
+        "160x160",
+        "--seed",
+        "4",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let out = dir.path().join("z.png");
+    let (code, _, err) = run_weft(&[
+        "synth",
+        "inverse",
+        input.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "48x48",
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let x = Image::load(&input).unwrap();
+    let z = Image::load(&out).unwrap();
+    let phi = |img: &Image| {
+        let (f, i) = weft_synth::inverse::energies(&x, img, false);
+        i + f
+    };
+    // Every crop of the grid the compaction starts from (and a few more) scores no better
+    // (8-bit rounding of the saved file allowed for).
+    let pz = phi(&z);
+    for (x0, y0) in [(0, 0), (112, 0), (0, 112), (112, 112), (37, 37), (56, 80)] {
+        let c = x.crop(x0, y0, 48, 48);
+        let pc = phi(&c);
+        assert!(
+            pz <= pc * 1.02 + 1e-6,
+            "compaction Φ {pz} vs crop at ({x0}, {y0}) {pc}"
+        );
+    }
+    // Not a flat blob: it keeps the input's contrast.
+    let sd = |img: &Image| {
+        let p = img.plane(0);
+        let m = p.iter().sum::<f32>() / p.len() as f32;
+        (p.iter().map(|v| (v - m).powi(2)).sum::<f32>() / p.len() as f32).sqrt()
+    };
+    assert!(
+        sd(&z) > 0.7 * sd(&x),
+        "contrast {} vs the input's {}",
+        sd(&z),
+        sd(&x)
+    );
 }

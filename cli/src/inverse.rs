@@ -73,13 +73,15 @@ fn plot(points: &[Point]) -> String {
 }
 
 /// Compacts `input` at four sizes up to `size` (a quarter, half, three quarters and all of it)
-/// and writes the report into `dir`.
+/// and writes the report into `dir`; `full` is the compaction at `size` already made, with its
+/// seconds, which is not computed again.
 pub fn report(
     inv: &Inverse,
     input: &Image,
     size: (usize, usize),
     o: &Options,
     dir: &Path,
+    full: (&Image, f64),
 ) -> Result<(), Error> {
     std::fs::create_dir_all(dir).map_err(|e| Error::file(dir, format!("cannot create: {e}")))?;
     let mut points = Vec::new();
@@ -89,10 +91,14 @@ pub fn report(
             continue;
         }
         let start = std::time::Instant::now();
-        let z = inv
-            .synthesize(input, w, h, o)
-            .map_err(|e| Error::Usage(e.to_string()))?;
-        let seconds = start.elapsed().as_secs_f64();
+        let (z, seconds) = if q == 4 {
+            (full.0.clone(), full.1)
+        } else {
+            let z = inv
+                .synthesize(input, w, h, o)
+                .map_err(|e| Error::Usage(e.to_string()))?;
+            (z, start.elapsed().as_secs_f64())
+        };
         let (forward, inverse) = energies(input, &z, o.tileable);
         let image = format!("compaction_{w}x{h}.png");
         let shown = if z.channels > 4 {

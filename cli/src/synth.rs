@@ -416,7 +416,8 @@ pub fn run_synth(m: &Method, matches: &ArgMatches) -> Result<(), Error> {
             levels: *levels,
             alpha: *alpha,
         };
-        pool.install(|| crate::inverse::report(&inv, &ex, common.size, &opts, dir))?;
+        let full = (&out, start.elapsed().as_secs_f64());
+        pool.install(|| crate::inverse::report(&inv, &ex, common.size, &opts, dir, full))?;
     }
     if !common.quiet {
         eprintln!(

@@ -50,6 +50,20 @@ impl Image {
         &mut self.data[i..i + c]
     }
 
+    /// The `w` × `h` window of this image whose top-left pixel is (`x0`, `y0`) (clamped to
+    /// the image).
+    pub fn crop(&self, x0: usize, y0: usize, w: usize, h: usize) -> Image {
+        let mut out = Image::new(w, h, self.channels);
+        for y in 0..h {
+            for x in 0..w {
+                let (sx, sy) = ((x0 + x).min(self.width - 1), (y0 + y).min(self.height - 1));
+                let k = (y * w + x) * self.channels;
+                out.data[k..k + self.channels].copy_from_slice(self.pixel(sx, sy));
+            }
+        }
+        out
+    }
+
     /// Channel `c` as its own single-channel plane.
     pub fn plane(&self, c: usize) -> Vec<f32> {
         self.data

@@ -11,11 +11,15 @@
 //! they are compacted jointly, and [`crate::optimize::Optimize::control`] then re-synthesizes
 //! from the compaction under a new control map. Parameters: `iterations` (4), `levels` (3),
 //! `alpha` — the forward term's weight (1). The output size is the compaction's.
+//!
+//! Decision: Z starts from the best crop of its size (of a 4 × 4 grid of positions, by Φ), not
+//! from random input pixels, and the result is that crop whenever the optimisation ends above
+//! its Φ: a random start of a stationary texture converges to a flat average, worse than any
+//! crop. The seed therefore does not change the result.
 
 use crate::em::{neighbourhood, origins, Level, ROBUST, SAMPLES};
 use crate::nearest::{distance2, Index};
 use crate::{Error, Image, Options, Result, Synthesizer};
-use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 
 /// Inverse synthesis parameters.
@@ -55,9 +59,13 @@ impl Inverse {
 /// The two terms of Φ at the finest scale (8-pixel neighbourhoods), each a mean squared
 /// difference per value: (forward, inverse).
 pub fn energies(input: &Image, z: &Image, torus: bool) -> (f64, f64) {
+    energies_with(&Level::new(input, SAMPLES), input, z, torus)
+}
+
+/// [`energies`] with the input's neighbourhood index `level` (8-pixel) built once.
+fn energies_with(level: &Level, input: &Image, z: &Image, torus: bool) -> (f64, f64) {
     let n = SAMPLES;
     let dims = (SAMPLES * SAMPLES * input.channels) as f64;
-    let level = Level::new(input, n);
     let zs = sites(z, n, torus);
     let forward: f64 = zs
         .par_iter()
@@ -72,6 +80,36 @@ pub fn energies(input: &Image, z: &Image, torus: bool) -> (f64, f64) {
         .sum::<f64>()
         / xs.len().max(1) as f64;
     (forward / dims, inverse / dims)
+}
+
+/// Crop positions tried per axis by [`best_crop`].
+const CROP_STEPS: usize = 4;
+
+/// The `w` × `h` crop of `input` with the lowest Φ among a grid of [`CROP_STEPS`]² positions
+/// (its forward term is 0 unless it must tile: every neighbourhood of a crop is in the input),
+/// with that Φ. A compaction starts from it and is never worse than it.
+pub(crate) fn best_crop(
+    input: &Image,
+    w: usize,
+    h: usize,
+    alpha: f32,
+    level: &Level,
+    torus: bool,
+) -> (Image, f64) {
+    let at = |k: usize, room: usize| room * k / (CROP_STEPS - 1).max(1);
+    let mut best: Option<(Image, f64)> = None;
+    for j in 0..CROP_STEPS {
+        for i in 0..CROP_STEPS {
+            let (x0, y0) = (at(i, input.width - w), at(j, input.height - h));
+            let crop = input.crop(x0, y0, w, h);
+            let (f, inv) = energies_with(level, input, &crop, torus);
+            let phi = inv + alpha as f64 * f;
+            if best.as_ref().is_none_or(|b| phi < b.1) {
+                best = Some((crop, phi));
+            }
+        }
+    }
+    best.unwrap_or_else(|| (input.crop(0, 0, w, h), f64::INFINITY))
 }
 
 /// Neighbourhood origins a quarter neighbourhood apart.
@@ -215,16 +253,17 @@ impl Synthesizer for Inverse {
             xs.push(x.gaussian_half());
             sizes.push((zw / 2, zh / 2));
         }
-        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(o.seed);
-        let coarsest = xs.last().unwrap();
+        // Start from the best crop, reduced as the input is: a random start of a stationary
+        // texture converges to a flat average, and the crop is the compaction to beat.
+        let fine = Level::new(input, SAMPLES);
+        let (crop, crop_phi) = best_crop(input, w, h, self.alpha, &fine, o.tileable);
         let (cw, chh) = *sizes.last().unwrap();
-        let mut z = Image::new(cw, chh, input.channels);
-        for p in z.data.chunks_exact_mut(input.channels) {
-            let (x, y) = (
-                rng.gen_range(0..coarsest.width),
-                rng.gen_range(0..coarsest.height),
-            );
-            p.copy_from_slice(coarsest.pixel(x, y));
+        let mut z = crop.clone();
+        for _ in 1..xs.len() {
+            z = z.gaussian_half();
+        }
+        if (z.width, z.height) != (cw, chh) {
+            z = z.resized(cw, chh);
         }
         let plan: Vec<(usize, usize)> = (0..xs.len())
             .rev()
@@ -250,7 +289,12 @@ impl Synthesizer for Inverse {
                 o.report(done as f32 / total);
             }
         }
-        Ok(z)
+        let (f, inv) = energies_with(&fine, input, &z, o.tileable);
+        Ok(if inv + self.alpha as f64 * f <= crop_phi {
+            z
+        } else {
+            crop
+        })
     }
 }
 
