@@ -77,8 +77,10 @@ pub fn run_lookup(a: &LookupArgs) -> Result<(), Error> {
     if a.levels == "file" {
         let bytes =
             weft_render::io::read_input(&a.texture).map_err(|e| Error::file(&a.texture, e))?;
-        let found = weft_render::texture::pyramid_file::read_levels(&bytes)
-            .map_err(|e| Error::file(&a.texture, e))?;
+        let found = weft_render::scene::contain::contain(&a.texture, "the exr crate", || {
+            weft_render::texture::pyramid_file::read_levels(&bytes)
+                .map_err(|e| Error::file(&a.texture, e))
+        })?;
         tex.use_file_levels(found, a.filter)
             .map_err(|e| Error::file(&a.texture, e))?;
     }

@@ -1,6 +1,6 @@
 //! Scenes: what is rendered, loaded from weft's TOML, from OBJ or from glTF 2.0.
 
-mod contain;
+pub mod contain;
 pub mod description;
 pub mod frame;
 pub mod gltf;

@@ -199,8 +199,12 @@ fn image(t: &mut Table) -> Result<Made> {
         "file" => {
             let bytes =
                 crate::io::read_input(&file).map_err(|e| crate::error::Error::file(&file, e))?;
-            let found = crate::texture::pyramid_file::read_levels(&bytes)
-                .map_err(|e| t.err_at("levels", format!("{}: {e}", file.display())))?;
+            // Both failures name the file first: the reader's message, or a contained panic.
+            let found = super::contain::contain(&file, "the exr crate", || {
+                crate::texture::pyramid_file::read_levels(&bytes)
+                    .map_err(|m| crate::error::Error::Usage(format!("{}: {m}", file.display())))
+            })
+            .map_err(|e| t.err_at("levels", e.to_string()))?;
             tex.use_file_levels(found, tex.filter)
                 .map_err(|e| t.err_at("levels", format!("{}: {e}", file.display())))?;
         }

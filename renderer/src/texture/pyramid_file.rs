@@ -64,7 +64,8 @@ fn to_image(w: usize, h: usize, rgba: [Option<&Samples>; 4]) -> Result<Image, St
 }
 
 /// Reads every level of an EXR held in `bytes` (its decoded size checked against weft's
-/// memory limit first).
+/// memory limit first). The exr crate can panic on malformed tiled files: callers that read
+/// outside data run this inside [`crate::scene::contain::contain`].
 pub fn read_levels(bytes: &[u8]) -> Result<FileLevels, String> {
     use exr::prelude::{read, ReadChannels, ReadLayers};
     if !bytes.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
@@ -74,10 +75,16 @@ pub fn read_levels(bytes: &[u8]) -> Result<FileLevels, String> {
         .map_err(|e| format!("cannot read EXR: {e}"))?;
     let h = meta.headers.first().ok_or("the EXR has no parts")?;
     let texels = h.layer_size.width() as u64 * h.layer_size.height() as u64;
-    // A ripmap holds up to four times level 0; each texel becomes 16 bytes, plus the samples.
+    // A ripmap holds up to four times level 0; each texel becomes 16 bytes, plus the samples
+    // (the header's own count of every level's bytes, up to twice that decoded, and the
+    // offset tables).
+    let channels = h.channels.list.len().max(1) as u64;
     weft_synth::memory::check(
         "reading this EXR's levels",
-        texels.saturating_mul(4 * (16 + 4 * h.channels.list.len() as u64)),
+        texels
+            .saturating_mul(4 * (16 + 4 * channels))
+            .saturating_add((h.total_pixel_bytes() as u64).saturating_mul(2 + 16 / channels))
+            .saturating_add((h.chunk_count as u64).saturating_mul(64)),
     )?;
     let img = read()
         .no_deep_data()
