@@ -55,32 +55,35 @@ fn parse_ewa_alpha(s: &str) -> Result<f32, String> {
     }
 }
 
-/// Runs `weft lookup`.
-pub fn run_lookup(a: &LookupArgs) -> Result<(), Error> {
-    use weft_render::texture::{
-        ColorSpace, FilterStats, Image, ImageTexture, UvFootprint, Wrap, WrapMode,
-    };
-    crate::check_output(&a.output)?;
-    let space = a.color_space.as_deref().map(|c| match c {
+/// The `--color-space` flag of the texture commands: `None` keeps the format's default.
+pub(crate) fn color_space_flag(flag: Option<&str>) -> Option<weft_render::texture::ColorSpace> {
+    use weft_render::texture::ColorSpace;
+    flag.map(|c| match c {
         "linear" => ColorSpace::Linear,
         _ => ColorSpace::Srgb,
-    });
-    let mode = match a.wrap.as_str() {
+    })
+}
+
+/// The `--wrap` flag of the texture commands (repeat, clamp or mirror) for both axes.
+pub(crate) fn wrap_flag(flag: &str) -> weft_render::texture::Wrap {
+    use weft_render::texture::{Wrap, WrapMode};
+    Wrap::both(match flag {
         "clamp" => WrapMode::Clamp,
         "mirror" => WrapMode::Mirror,
         _ => WrapMode::Repeat,
-    };
-    let img = Image::load(&a.texture, space)?;
-    let mut tex = ImageTexture::new(img, Wrap::both(mode), a.filter, a.max_anisotropy.max(1.0));
+    })
+}
+
+/// Runs `weft lookup`.
+pub fn run_lookup(a: &LookupArgs) -> Result<(), Error> {
+    use weft_render::texture::{FilterStats, Image, ImageTexture, UvFootprint};
+    crate::check_output(&a.output)?;
+    let img = Image::load(&a.texture, color_space_flag(a.color_space.as_deref()))?;
+    let mut tex = ImageTexture::new(img, wrap_flag(&a.wrap), a.filter, a.max_anisotropy.max(1.0));
     tex.lod_bias = a.lod_bias;
     tex.ewa_alpha = a.ewa_alpha;
     if a.levels == "file" {
-        let bytes =
-            weft_render::io::read_input(&a.texture).map_err(|e| Error::file(&a.texture, e))?;
-        let found = weft_render::scene::contain::contain(&a.texture, "the exr crate", || {
-            weft_render::texture::pyramid_file::read_levels(&bytes)
-                .map_err(|e| Error::file(&a.texture, e))
-        })?;
+        let found = weft_render::scene::contain::read_file_levels(&a.texture)?;
         tex.use_file_levels(found, a.filter)
             .map_err(|e| Error::file(&a.texture, e))?;
     }

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use weft_render::error::Error;
 use weft_render::texture::pyramid_file::{encode_levels, FileLevels};
-use weft_render::texture::{ColorSpace, Image, MipMap, RipMap, Wrap, WrapMode};
+use weft_render::texture::{Image, MipMap, RipMap};
 
 /// Arguments of `weft maketx`.
 #[derive(clap::Args, Debug)]
@@ -42,16 +42,11 @@ pub fn run(a: &MaketxArgs) -> Result<(), Error> {
         return Err(Error::file(&a.output, "unknown output type: expected .exr"));
     }
     crate::check_output(&a.output)?;
-    let space = a.color_space.as_deref().map(|c| match c {
-        "linear" => ColorSpace::Linear,
-        _ => ColorSpace::Srgb,
-    });
-    let img = Image::load(&a.input, space)?;
-    let wrap = Wrap::both(match a.wrap.as_str() {
-        "clamp" => WrapMode::Clamp,
-        "mirror" => WrapMode::Mirror,
-        _ => WrapMode::Repeat,
-    });
+    let img = Image::load(
+        &a.input,
+        crate::filters::color_space_flag(a.color_space.as_deref()),
+    )?;
+    let wrap = crate::filters::wrap_flag(&a.wrap);
     let boxed = a.filter == "box";
     let levels = match (a.ripmap, boxed) {
         (false, false) => FileLevels::Mip(MipMap::build(&img, wrap)),

@@ -177,12 +177,7 @@ pub(crate) fn levels_seeds(root: &Path) -> Vec<Vec<u8>> {
 }
 
 pub(crate) fn run_levels(file: &Path) -> Result<(), String> {
-    let bytes = weft_render::io::read_input(file)?;
-    let levels = weft_render::scene::contain::contain(file, "the exr crate", || {
-        weft_render::texture::pyramid_file::read_levels(&bytes)
-            .map_err(|e| weft_render::error::Error::file(file, e))
-    })
-    .map_err(|e| e.to_string())?;
+    let levels = weft_render::scene::contain::read_file_levels(file).map_err(|e| e.to_string())?;
     let img = weft_render::texture::Image {
         width: 1,
         height: 1,

@@ -48,6 +48,16 @@ pub fn contain<T>(path: &Path, what: &str, read: impl FnOnce() -> Result<T>) -> 
     }
 }
 
+/// The levels of the tiled EXR at `path` ([`crate::texture::pyramid_file::read_levels`]),
+/// read inside [`contain`] (the exr crate panics on some malformed tiled files); errors name
+/// the file.
+pub fn read_file_levels(path: &Path) -> Result<crate::texture::pyramid_file::FileLevels> {
+    let bytes = crate::io::read_input(path).map_err(|e| Error::file(path, e))?;
+    contain(path, "the exr crate", || {
+        crate::texture::pyramid_file::read_levels(&bytes).map_err(|e| Error::file(path, e))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -197,14 +197,8 @@ fn image(t: &mut Table) -> Result<Made> {
     match levels.as_str() {
         "build" => {}
         "file" => {
-            let bytes =
-                crate::io::read_input(&file).map_err(|e| crate::error::Error::file(&file, e))?;
-            // Both failures name the file first: the reader's message, or a contained panic.
-            let found = super::contain::contain(&file, "the exr crate", || {
-                crate::texture::pyramid_file::read_levels(&bytes)
-                    .map_err(|m| crate::error::Error::Usage(format!("{}: {m}", file.display())))
-            })
-            .map_err(|e| t.err_at("levels", e.to_string()))?;
+            let found = super::contain::read_file_levels(&file)
+                .map_err(|e| t.err_at("levels", e.to_string()))?;
             tex.use_file_levels(found, tex.filter)
                 .map_err(|e| t.err_at("levels", format!("{}: {e}", file.display())))?;
         }
