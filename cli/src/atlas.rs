@@ -350,7 +350,7 @@ pub fn run_synth_atlas(a: &SynthAtlasArgs) -> Result<(), Error> {
     };
     bar.finish_and_clear();
     let img = pool.install(|| weft_synth::surface::gutter::fill(&mesh, &g, &values, channels));
-    let written = crate::synth::save_stack(&img, &widths, &a.output, a.sixteen_bit)?;
+    let written = crate::stack::save_stack(&img, &widths, &a.output, a.sixteen_bit)?;
     if let Some(u) = &a.uv_out {
         let text = mesh.to_obj(&format!("weft synth atlas of {}: {how}", a.mesh.display()));
         weft_synth::io::write_bytes_atomic(u, text.as_bytes()).map_err(|e| Error::file(u, e))?;

@@ -24,6 +24,7 @@ mod progress;
 mod regress;
 mod render;
 mod solid;
+mod stack;
 mod synth;
 mod tonemap;
 

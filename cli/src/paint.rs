@@ -3,7 +3,8 @@
 //! `surface::paint`.
 
 use crate::atlas::{load_surface, parse_vec3, GraphcutArgs};
-use crate::synth::{load_stack, output_error, synth_error};
+use crate::stack::load_stack;
+use crate::synth::{output_error, synth_error};
 use clap::Args;
 use glam::Vec3;
 use std::path::{Path, PathBuf};
@@ -221,7 +222,7 @@ pub fn run(a: &PaintArgs) -> Result<(), Error> {
     };
     bar.finish_and_clear();
     let widths = if a.coords { vec![3] } else { widths };
-    let written = crate::synth::save_stack(&img, &widths, &a.output, a.sixteen_bit)?;
+    let written = crate::stack::save_stack(&img, &widths, &a.output, a.sixteen_bit)?;
     if a.json {
         let j = serde_json::json!({
             "coverage": painted.coverage,

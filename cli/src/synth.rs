@@ -1,8 +1,9 @@
 //! `weft synth` and `weft synth-eval`: the command line of the weft-synth crate.
 
+use crate::stack::{load_stack, save_stack, stack_output};
 use clap::parser::ValueSource;
 use clap::{ArgMatches, Args, Subcommand};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use weft_render::error::Error;
 use weft_synth::params::{Params, TextSource};
 use weft_synth::{metrics, Image, Options};
@@ -250,46 +251,6 @@ pub(crate) fn output_error(e: weft_synth::Error, output: &std::path::Path) -> Er
         weft_synth::Error::File { file, msg } => Error::File { file, msg },
         weft_synth::Error::Param(m) => Error::file(output, m),
     }
-}
-
-pub(crate) fn load_stack(paths: &[PathBuf]) -> Result<(Image, Vec<usize>), Error> {
-    let maps: Vec<Image> = paths
-        .iter()
-        .map(|p| Image::load(p).map_err(synth_error))
-        .collect::<Result<_, _>>()?;
-    let widths = maps.iter().map(|m| m.channels).collect();
-    Ok((Image::stack(&maps).map_err(synth_error)?, widths))
-}
-
-/// Output path of map `k` of a stack: OUT itself, then OUT's stem + `_k`.
-/// Saves the maps of a stack `img` (channel counts `widths`) as `out`, `out`'s stem + `_1`, …;
-/// returns their names joined for a summary line.
-pub(crate) fn save_stack(
-    img: &Image,
-    widths: &[usize],
-    out: &Path,
-    sixteen_bit: bool,
-) -> Result<String, Error> {
-    let mut from = 0;
-    let mut names = Vec::new();
-    for (k, &n) in widths.iter().enumerate() {
-        let p = stack_output(out, k);
-        img.channels_range(from, n)
-            .save(&p, sixteen_bit)
-            .map_err(synth_error)?;
-        names.push(p.display().to_string());
-        from += n;
-    }
-    Ok(names.join(", "))
-}
-
-pub fn stack_output(out: &Path, k: usize) -> PathBuf {
-    if k == 0 {
-        return out.to_owned();
-    }
-    let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("out");
-    let ext = out.extension().and_then(|s| s.to_str()).unwrap_or("png");
-    out.with_file_name(format!("{stem}_{k}.{ext}"))
 }
 
 /// Argument ids of a method subcommand that are not the method's parameters.
