@@ -11,7 +11,7 @@
 //! Cost is texels read per lookup: deterministic, unlike wall time.
 
 use std::path::{Path, PathBuf};
-use weft_render::evaluate::{load_for_evaluation, render_frame, rgb, Sampling};
+use weft_render::evaluate::{load_for_evaluation, render_frame, rgb, Motion, Sampling};
 use weft_render::io::read_rgb_exr;
 use weft_render::metrics;
 use weft_render::sampler::SamplerKind;
@@ -62,7 +62,7 @@ fn measure(scene: &str, sampler: SamplerKind, spp: Option<u32>, frames: u32) -> 
     let path = PathBuf::from(format!("{ROOT}/scenes/filters/{scene}.toml"));
     let filters = FilterKind::ALL.to_vec();
     let (mut s, accel) = load_for_evaluation(&path, &filters).unwrap();
-    let base = s.camera_spec;
+    let cameras = Motion::Dolly.cameras(&s, frames).unwrap();
     let sampling = Sampling::new(sampler, spp.unwrap_or(s.film.spp));
     let gt: Vec<Vec<f32>> = (0..frames)
         .map(|k| {
@@ -86,7 +86,7 @@ fn measure(scene: &str, sampler: SamplerKind, spp: Option<u32>, frames: u32) -> 
         let mut errs = vec![];
         let mut imgs = vec![];
         for k in 0..frames {
-            let out = render_frame(&mut s, &accel, &base, k, f, sampling, None);
+            let out = render_frame(&mut s, &accel, &cameras[k as usize], f, sampling, None);
             if k == 0 {
                 m.texels
                     .push(out.stats.filters[f as usize].texels_per_lookup());

@@ -151,10 +151,17 @@ pub struct FiltersArgs {
     /// Samples per pixel of the ground truth (box pixel filter, bilinear level-0 lookups).
     #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u32).range(1..=MAX_SPP as i64))]
     pub gt_spp: u32,
-    /// Frames of a camera dolly along the view direction (1% of the eye-target distance per
-    /// frame); above 1 adds a temporal flicker figure per filter.
+    /// Frames of the camera move (--motion); above 1 adds a temporal flicker figure per filter
+    /// (the mean |Δt(filter) − Δt(ground truth)| over pixels, channels and frame pairs, Δt the
+    /// change between consecutive frames), one per frame pair, and animated GIFs of the frames.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub frames: u32,
+    /// The camera move of --frames: dolly (along the view, 1% of the eye-target distance per
+    /// frame), pan (the view turns 0.25° per frame about the up vector), orbit (the eye
+    /// circles the target 0.5° per frame) or path (the scene's [[camera.keys]], its first
+    /// --frames frames). Default: path when the scene has one, else dolly.
+    #[arg(long, value_parser = |s: &str| s.parse::<weft_render::evaluate::Motion>())]
+    pub motion: Option<weft_render::evaluate::Motion>,
     /// Worker threads (default: one per core).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
@@ -171,6 +178,7 @@ pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
         samplers: a.sampler.clone(),
         gt_spp: a.gt_spp,
         frames: a.frames,
+        motion: a.motion,
         threads: a.threads.map(|t| t as usize),
         progress: terminal_progress(true),
     };
@@ -186,7 +194,7 @@ pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
         r.gt_spp,
         r.gt_render_s,
         if r.frames > 1 {
-            format!(", {} frames", r.frames)
+            format!(", {} frames of {}", r.frames, r.motion)
         } else {
             String::new()
         }

@@ -62,6 +62,78 @@ fn plot(
     svg
 }
 
+/// An SVG line plot of each result's flicker per frame pair (pair k − 1 → k at x = k).
+fn flicker_plot(r: &Report) -> String {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (640, 360)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let top = r
+            .results
+            .iter()
+            .flat_map(|x| x.flicker_per_frame.iter().copied())
+            .fold(0.0, f64::max)
+            .max(1e-9)
+            * 1.1;
+        let last = r.frames.max(2) as f64 - 1.0;
+        if let Ok(mut chart) = ChartBuilder::on(&root)
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(64)
+            .build_cartesian_2d(1.0..last, 0.0..top)
+        {
+            let _ = chart
+                .configure_mesh()
+                .x_desc("frame (pair with the frame before)")
+                .y_desc("flicker")
+                .draw();
+            for (i, x) in r.results.iter().enumerate() {
+                let c = Palette99::pick(i).to_rgba();
+                let pts = x
+                    .flicker_per_frame
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &v)| ((k + 1) as f64, v));
+                if let Ok(series) = chart.draw_series(LineSeries::new(pts, c.stroke_width(2))) {
+                    let label = format!("{} ({})", x.filter, x.sampler);
+                    series.label(label).legend(move |(a, b)| {
+                        PathElement::new(vec![(a, b), (a + 16, b)], c.stroke_width(2))
+                    });
+                }
+            }
+            let _ = chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw();
+        }
+        let _ = root.present();
+    }
+    svg
+}
+
+/// The flicker section: its definition, the per-frame plot and the animated frames.
+fn flicker_section(r: &Report) -> String {
+    let mut h = format!(
+        "<h2>Flicker along the camera move</h2><p>{} frames of {}. <b>Flicker</b> is the mean, over pixels, channels and consecutive frame pairs, of |Δt(filter) − Δt(ground truth)|, where Δt is a pixel's change from one frame to the next (linear values): the ground truth changes only because the texture moves under the pixels, so whatever a filter changes beyond that is temporal aliasing and popping. 0 is no flicker beyond the motion itself.</p>",
+        r.frames,
+        esc(&r.motion_description)
+    );
+    h += &flicker_plot(r);
+    h += "<p>Every frame, looping at 10 frames per second (GIF: 256 colours per frame, for viewing; the EXRs of the ground truth's frames are beside the report).</p><div class=\"grid\">";
+    h += "<figure><img src=\"ground_truth_frames.gif\" alt=\"ground truth frames\"><figcaption>ground truth</figcaption></figure>";
+    for x in &r.results {
+        let stem = format!("{}_{}", x.filter, x.sampler);
+        h += &format!(
+            "<figure><img src=\"{stem}_frames.gif\" alt=\"{stem} frames\"><figcaption><b>{}</b> under {}: flicker {:.5}</figcaption></figure>",
+            x.filter,
+            x.sampler,
+            x.flicker.unwrap_or(0.0)
+        );
+    }
+    h + "</div>"
+}
+
 /// The samplers in the report, in order of first appearance.
 fn samplers_of(r: &Report) -> Vec<String> {
     let mut v: Vec<String> = Vec::new();
@@ -97,7 +169,7 @@ pub fn write_html(r: &Report, dir: &Path) -> Result<()> {
         esc(&r.scene_sampler),
         r.spp,
         r.gt_spp,
-        if r.frames > 1 { format!("; {} frames of a dolly for the flicker figure", r.frames) } else { String::new() },
+        if r.frames > 1 { format!("; {} frames of {} for the flicker figure (below)", r.frames, esc(&r.motion_description)) } else { String::new() },
         esc(&r.tonemap)
     );
     // Filtering against sampling error: PSNR per filter under each sampler.
@@ -152,7 +224,11 @@ pub fn write_html(r: &Report, dir: &Path) -> Result<()> {
         |x| x.texels_per_lookup,
         |x| x.flip_mean,
     );
-    h += "</div><h2>Images</h2><p>Each row: the ground truth, the filter's render, and its FLIP error map. Click an image to open it at full size.</p><table class=\"imgs\">";
+    h += "</div>";
+    if r.frames > 1 {
+        h += &flicker_section(r);
+    }
+    h += "<h2>Images</h2><p>Each row: the ground truth, the filter's render, and its FLIP error map. Click an image to open it at full size.</p><table class=\"imgs\">";
     for x in &r.results {
         h += &format!(
             "<tr><td><a href=\"ground_truth.png\"><img src=\"ground_truth.png\" alt=\"ground truth\"></a><div>ground truth</div></td><td><a href=\"{0}.png\"><img src=\"{0}.png\" alt=\"{0}\"></a><div><b>{4}</b> under {5}: RMSE {2:.5}, {3:.1} texels/lookup</div></td><td><a href=\"{0}_flip.png\"><img src=\"{0}_flip.png\" alt=\"{0} FLIP error\"></a><div>FLIP (magma: black 0, yellow 1), mean {1:.4}</div></td></tr>",

@@ -125,9 +125,67 @@ pub struct RenderArgs {
     /// (mean and max), probes per lookup, how often anisotropy was clamped, pyramid memory.
     #[arg(long)]
     pub stats: bool,
+    /// Render frame N of the scene's camera path ([[camera.keys]]; frame N is the camera at
+    /// time N / fps). Output names get the frame number: a run of `#` in the name is replaced
+    /// by the zero-padded number (`shot_###.exr` → `shot_024.exr`), otherwise `_NNNN` goes
+    /// before the extension (`out.exr` → `out_0024.exr`).
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "frames")]
+    pub frame: Option<i64>,
+    /// Render frames A to B of the camera path, both included (`--frames 0..47`), or `all` of
+    /// its frames, each to its own numbered files (named as with --frame).
+    #[arg(long, value_parser = parse_frames, allow_hyphen_values = true)]
+    pub frames: Option<Frames>,
     /// Do not print the progress bar or the summary line.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// The frames `--frames` asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Frames {
+    /// Every frame of the path.
+    All,
+    /// Frames A to B, both included.
+    Range(i64, i64),
+}
+
+/// Parses `A..B` (both included, A ≤ B) or `all`.
+pub fn parse_frames(s: &str) -> Result<Frames, String> {
+    if s == "all" {
+        return Ok(Frames::All);
+    }
+    let bad = || format!("frames `{s}` is not A..B (both included) or all");
+    let (a, b) = s.split_once("..").ok_or_else(bad)?;
+    let b = b.strip_prefix('=').unwrap_or(b);
+    let (a, b): (i64, i64) = (
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    );
+    if a > b {
+        return Err(format!("frames `{s}`: the first frame is after the last"));
+    }
+    Ok(Frames::Range(a, b))
+}
+
+/// The name of frame `n`'s file for output `path`: its last run of `#` replaced by `n`
+/// zero-padded to the run's length, or `_NNNN` inserted before the extension.
+pub fn numbered(path: &std::path::Path, n: i64) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let new = match name.rfind('#') {
+        Some(end) => {
+            let start = name[..end].trim_end_matches('#').len();
+            let width = end + 1 - start;
+            format!("{}{n:0width$}{}", &name[..start], &name[end + 1..])
+        }
+        None => match name.rfind('.') {
+            Some(dot) if dot > 0 => format!("{}_{n:04}{}", &name[..dot], &name[dot..]),
+            _ => format!("{name}_{n:04}"),
+        },
+    };
+    path.with_file_name(new)
 }
 
 /// Parses a field of view in degrees, within (0, 180).
@@ -216,10 +274,41 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
             (None, None) => None,
         },
     };
-    let scene = Scene::load_with(&a.scene, &overrides)?;
+    let mut scene = Scene::load_with(&a.scene, &overrides)?;
     if !a.quiet {
         for n in &scene.notes {
             eprintln!("note: {n}");
+        }
+    }
+    let frames: Option<Vec<i64>> = match (a.frame, a.frames, &scene.camera_path) {
+        (None, None, _) => None,
+        (_, _, None) => {
+            return Err(Error::file(
+                &a.scene,
+                "--frame/--frames: the scene has no camera path ([[camera.keys]], see scenes/README.md)",
+            ))
+        }
+        (Some(n), _, Some(_)) => Some(vec![n]),
+        (None, Some(Frames::All), Some(p)) => Some(p.frames().collect()),
+        (None, Some(Frames::Range(x, y)), Some(_)) => Some((x..=y).collect()),
+    };
+    if let (None, Some(p)) = (&frames, &scene.camera_path) {
+        if !a.quiet {
+            eprintln!(
+                "note: {}: rendering the camera path's first frame ({}); --frames renders the path",
+                a.scene.display(),
+                p.frames().start()
+            );
+        }
+    }
+    if let Some(fr) = &frames {
+        for &n in fr {
+            scene
+                .set_frame(n)
+                .map_err(|e| Error::file(&a.scene, e.to_string()))?;
+            for o in &a.output {
+                crate::check_output(&numbered(o, n))?;
+            }
         }
     }
     weft_render::render::check_memory(&scene, a.aov.unwrap_or_default())
@@ -230,9 +319,39 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
         aovs: a.aov.unwrap_or_default(),
         progress: terminal_progress(!a.quiet),
     };
-    let out = render(&scene, &accel, &opts);
-    let meta = metadata(&scene, &a.scene);
-    for o in &a.output {
+    let Some(frames) = frames else {
+        return render_one(a, &scene, &accel, &opts, None);
+    };
+    for n in frames {
+        scene
+            .set_frame(n)
+            .map_err(|e| Error::file(&a.scene, e.to_string()))?;
+        render_one(a, &scene, &accel, &opts, Some(n))?;
+    }
+    Ok(())
+}
+
+/// Renders `scene` once to every output (numbered for `frame`), with the summary and stats.
+fn render_one(
+    a: &RenderArgs,
+    scene: &Scene,
+    accel: &Accel,
+    opts: &RenderOptions,
+    frame: Option<i64>,
+) -> Result<(), Error> {
+    let out = render(scene, accel, opts);
+    let mut meta = metadata(scene, &a.scene);
+    let outputs: Vec<PathBuf> = match frame {
+        Some(n) => {
+            meta.push(("frame".into(), n.to_string()));
+            if let Some(p) = &scene.camera_path {
+                meta.push(("time".into(), format!("{}", n as f64 / p.fps())));
+            }
+            a.output.iter().map(|o| numbered(o, n)).collect()
+        }
+        None => a.output.clone(),
+    };
+    for o in &outputs {
         weft_render::io::output::write_with_metadata(&out, o, &meta)?;
     }
     if !a.quiet {
@@ -240,7 +359,7 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
         let secs = s.wall.as_secs_f64().max(1e-9);
         eprintln!(
             "{}: {}x{} at {} spp in {:.2} s, {:.3} M samples/s, {:.3} M rays/s{}",
-            a.output
+            outputs
                 .iter()
                 .map(|o| o.display().to_string())
                 .collect::<Vec<_>>()
@@ -259,7 +378,7 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
         );
     }
     if a.stats {
-        eprint!("{}", stats_table(&scene, &out.stats.filters));
+        eprint!("{}", stats_table(scene, &out.stats.filters));
         let [lookups, evals, pairs] = out.stats.btf;
         if lookups > 0 {
             eprintln!(
@@ -348,4 +467,29 @@ pub fn stats_table(
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    #[test]
+    fn frame_numbers_go_into_hashes_or_before_the_extension() {
+        let n = |p: &str, k: i64| numbered(Path::new(p), k).display().to_string();
+        assert_eq!(n("out/shot_###.exr", 24), "out/shot_024.exr");
+        assert_eq!(n("shot_#.png", 124), "shot_124.png");
+        assert_eq!(n("a#b_##.exr", 7), "a#b_07.exr");
+        assert_eq!(n("out.exr", 24), "out_0024.exr");
+        assert_eq!(n("dir.v2/out", 3), "dir.v2/out_0003");
+    }
+
+    #[test]
+    fn frame_ranges_include_both_ends() {
+        assert_eq!(parse_frames("0..47"), Ok(Frames::Range(0, 47)));
+        assert_eq!(parse_frames("-2..=2"), Ok(Frames::Range(-2, 2)));
+        assert_eq!(parse_frames("all"), Ok(Frames::All));
+        assert!(parse_frames("5..2").is_err());
+        assert!(parse_frames("5").is_err());
+    }
 }

@@ -8,13 +8,17 @@
 //! measure texture filtering and not the pixel filter: under `center` (one lookup per pixel at
 //! its centre, footprint one pixel) the error is the filter's alone — how well one lookup
 //! stands for the pixel's integral; under a jittered sampler at the scene's spp it adds the
-//! sampling error of placing lookups at random points of the pixel. With `frames` > 1 the camera dollies along its view
-//! direction by [`DOLLY_STEP`] of the eye–target distance per frame, and each filter gets a
-//! temporal flicker figure: the mean over pixels, channels and frame pairs of
-//! |Δt(filter) − Δt(ground truth)|, Δt being the change between consecutive frames.
+//! sampling error of placing lookups at random points of the pixel. With `frames` > 1 the camera
+//! moves (a [`Motion`]: dolly, pan, orbit or the scene's path) and each filter gets a temporal
+//! flicker figure: the mean over pixels, channels and frame pairs of
+//! |Δt(filter) − Δt(ground truth)|, Δt being the change between consecutive frames, with one
+//! such figure per frame pair beside it and every frame kept as an animated GIF.
 
 pub mod footprints;
+pub mod motion;
 pub mod report;
+
+pub use motion::{Motion, DOLLY_STEP};
 
 use crate::accel::Accel;
 use crate::error::{Error, Result};
@@ -26,9 +30,6 @@ use crate::texture::FilterKind;
 use serde::Serialize;
 use std::path::Path;
 
-/// Fraction of the eye–target distance the camera moves per frame with `--frames`.
-pub const DOLLY_STEP: f32 = 0.01;
-
 /// What to evaluate.
 #[derive(Clone, Debug)]
 pub struct EvalOptions {
@@ -38,8 +39,10 @@ pub struct EvalOptions {
     pub samplers: Option<Vec<SamplerKind>>,
     /// Samples per pixel of the ground truth.
     pub gt_spp: u32,
-    /// Frames of the dolly (1: a single still).
+    /// Frames of the camera move (1: a single still).
     pub frames: u32,
+    /// The camera move (`None`: [`Motion::default_for`] the scene).
+    pub motion: Option<Motion>,
     /// Worker threads (`None`: all cores).
     pub threads: Option<usize>,
     /// Told each render's progress (bands done of the render's bands), one render after another.
@@ -75,6 +78,8 @@ pub struct FilterResult {
     pub lookups: u64,
     /// Temporal flicker against the ground truth, when more than one frame was rendered.
     pub flicker: Option<f64>,
+    /// The flicker of each consecutive frame pair (empty for a still); `flicker` is their mean.
+    pub flicker_per_frame: Vec<f64>,
 }
 
 /// The whole evaluation, as written to `report.json`.
@@ -94,6 +99,10 @@ pub struct Report {
     pub gt_spp: u32,
     /// Frames rendered.
     pub frames: u32,
+    /// The camera move the frames follow (`dolly`, `pan`, `orbit`, `path`).
+    pub motion: String,
+    /// What the move does per frame, in words.
+    pub motion_description: String,
     /// Ground truth render time (frame 0), seconds.
     pub gt_render_s: f64,
     /// How SSIM and FLIP saw the images.
@@ -169,25 +178,18 @@ pub fn load_for_evaluation(scene_path: &Path, filters: &[FilterKind]) -> Result<
     Ok((scene, accel))
 }
 
-/// Moves the camera of `scene` to dolly frame `k` from `base` (frame 0 is `base` itself).
-pub fn set_frame(scene: &mut Scene, base: &crate::scene::description::CameraSpec, k: u32) {
-    let step = (base.target - base.eye) * (DOLLY_STEP * k as f32);
-    scene.camera_spec.eye = base.eye + step;
-    scene.camera_spec.target = base.target + step;
-    scene.rebuild_camera();
-}
-
-/// Renders frame `k` of `scene` with `filter` under `sampling`, as the evaluator does.
+/// Renders `scene` through `camera` (one frame of a [`Motion`]) with `filter` under
+/// `sampling`, as the evaluator does.
 pub fn render_frame(
     scene: &mut Scene,
     accel: &Accel,
-    base: &crate::scene::description::CameraSpec,
-    k: u32,
+    camera: &crate::scene::description::CameraSpec,
     filter: FilterKind,
     sampling: Sampling,
     threads: Option<usize>,
 ) -> RenderOutput {
-    set_frame(scene, base, k);
+    scene.camera_spec = *camera;
+    scene.rebuild_camera();
     render_with(scene, accel, filter, sampling, threads, None)
 }
 
@@ -214,17 +216,21 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
         .iter()
         .flat_map(|&f| samplers.iter().map(move |&k| (f, Sampling::new(k, spp))))
         .collect();
-    let base = scene.camera_spec;
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     let frames = opts.frames.max(1);
+    let motion = opts.motion.unwrap_or_else(|| Motion::default_for(&scene));
+    let cameras = motion
+        .cameras(&scene, frames)
+        .map_err(|e| Error::file(scene_path, e.to_string()))?;
     let mut gt_frames: Vec<Vec<f32>> = Vec::new();
     let mut run_frames: Vec<Vec<Vec<f32>>> = vec![Vec::new(); runs.len()];
     let mut first: Vec<(RenderOutput, f64)> = Vec::new();
     let mut gt_first: Option<(RenderOutput, f64)> = None;
     // The ground truth converges fastest with the stratified Sobol points.
     let gt_sampling = Sampling::new(SamplerKind::Sobol, opts.gt_spp);
-    for k in 0..frames {
-        set_frame(&mut scene, &base, k);
+    for (k, camera) in cameras.iter().enumerate() {
+        scene.camera_spec = *camera;
+        scene.rebuild_camera();
         let gt = render_with(
             &mut scene,
             &accel,
@@ -259,6 +265,14 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
     }
     let (gt_out, gt_time) = gt_first.expect("frame 0 rendered");
     let gt = &gt_frames[0];
+    if frames > 1 {
+        crate::io::animation::write_gif(
+            &gt_frames,
+            w,
+            h,
+            &out_dir.join("ground_truth_frames.gif"),
+        )?;
+    }
     crate::io::output::write(&gt_out, &out_dir.join("ground_truth.exr"))?;
     crate::io::output::write(&gt_out, &out_dir.join("ground_truth.png"))?;
     let mut results = Vec::new();
@@ -267,8 +281,17 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
         let img = &run_frames[i][0];
         let fl = metrics::flip(gt, img, w, h);
         let st = out.stats.filters[f as usize];
+        let per_frame = flicker_per_frame(&gt_frames, &run_frames[i]);
         let flicker = (frames > 1).then(|| flicker(&gt_frames, &run_frames[i]));
         let stem = image_stem(f, sampling.sampler);
+        if frames > 1 {
+            crate::io::animation::write_gif(
+                &run_frames[i],
+                w,
+                h,
+                &out_dir.join(format!("{stem}_frames.gif")),
+            )?;
+        }
         crate::io::output::write(out, &out_dir.join(format!("{stem}.exr")))?;
         crate::io::output::write(out, &out_dir.join(format!("{stem}.png")))?;
         report::write_error_map(&fl.map, w, h, &out_dir.join(format!("{stem}_flip.png")))?;
@@ -286,6 +309,7 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
             max_texels: st.max_texels,
             lookups: st.lookups,
             flicker,
+            flicker_per_frame: per_frame,
         });
     }
     let rep = Report {
@@ -296,6 +320,8 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
         scene_sampler: scene_sampler.name().into(),
         gt_spp: opts.gt_spp,
         frames,
+        motion: motion.name().into(),
+        motion_description: motion.describe(),
         gt_render_s: gt_time,
         tonemap: "clamp to [0, 1], then sRGB encoding (8-bit for FLIP)".into(),
         results,
@@ -322,4 +348,11 @@ pub fn flicker(gt: &[Vec<f32>], test: &[Vec<f32>]) -> f64 {
         }
     }
     acc / n.max(1) as f64
+}
+
+/// [`flicker`] of each consecutive pair of frames alone: entry k − 1 is pair (k − 1, k).
+pub fn flicker_per_frame(gt: &[Vec<f32>], test: &[Vec<f32>]) -> Vec<f64> {
+    (1..gt.len().min(test.len()))
+        .map(|k| flicker(&gt[k - 1..=k], &test[k - 1..=k]))
+        .collect()
 }

@@ -2,6 +2,7 @@
 //! layers, PNG), and EXR reading for comparisons. Texture images are read by
 //! [`crate::texture::image`]; scenes by [`crate::scene`].
 
+pub mod animation;
 pub mod exr;
 pub mod output;
 

@@ -55,6 +55,8 @@ pub struct Description {
     pub film: Film,
     /// The camera, if the file has one.
     pub camera: Option<CameraSpec>,
+    /// The camera's keyframed path, if the file has one (`camera` is then its first frame).
+    pub camera_path: Option<super::camera_path::CameraPath>,
     /// Integrator settings.
     pub integrator: IntegratorSettings,
     /// Image textures.
@@ -99,6 +101,7 @@ impl Description {
             source,
             film: Film::default(),
             camera: None,
+            camera_path: None,
             integrator: IntegratorSettings {
                 kind: Default::default(),
                 max_depth: -1,
@@ -238,6 +241,7 @@ impl Description {
             film: self.film,
             camera,
             camera_spec: c,
+            camera_path: self.camera_path,
             integrator: self.integrator,
             textures: self.textures,
             solids: self.solids,

@@ -1,5 +1,6 @@
 //! Scenes: what is rendered, loaded from weft's TOML, from OBJ or from glTF 2.0.
 
+pub mod camera_path;
 pub mod contain;
 pub mod description;
 pub mod frame;
@@ -15,6 +16,7 @@ pub mod synth_texture;
 pub mod tile;
 pub mod toml;
 mod toml_btf;
+mod toml_camera;
 mod toml_material;
 mod toml_schema;
 mod toml_shape;
@@ -146,6 +148,8 @@ pub struct Scene {
     pub camera: Camera,
     /// The camera as described, for rebuilding it (other sizes, dolly moves).
     pub camera_spec: description::CameraSpec,
+    /// The camera's keyframed path, if the scene has one (`weft render --frame`).
+    pub camera_path: Option<camera_path::CameraPath>,
     /// Integrator settings.
     pub integrator: IntegratorSettings,
     /// Image textures, by index.
@@ -265,6 +269,27 @@ impl Scene {
     /// Rebuilds the camera from `camera_spec` (after changing it or the film size).
     pub fn rebuild_camera(&mut self) {
         self.camera = self.camera_spec.camera(self.film.width, self.film.height);
+    }
+
+    /// Moves the camera to frame `n` of the scene's camera path; the error says why not (no
+    /// path, a frame outside it, or a degenerate camera there).
+    pub fn set_frame(&mut self, n: i64) -> Result<()> {
+        let Some(path) = &self.camera_path else {
+            return Err(Error::Usage(
+                "the scene has no camera path ([[camera.keys]] in a TOML scene)".into(),
+            ));
+        };
+        let c = path.frame(n).map_err(Error::Usage)?;
+        if (c.target - c.eye).length_squared() == 0.0
+            || (c.target - c.eye).cross(c.up).length_squared() == 0.0
+        {
+            return Err(Error::Usage(format!(
+                "camera path at frame {n}: eye equals target, or up is parallel to the view direction"
+            )));
+        }
+        self.camera_spec = c;
+        self.rebuild_camera();
+        Ok(())
     }
 
     /// Total triangle count.

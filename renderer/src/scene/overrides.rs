@@ -33,6 +33,9 @@ pub(super) fn apply_camera(d: &mut Description, o: &CameraOverrides) -> Result<(
     if o.eye.is_none() && o.target.is_none() && o.up.is_none() && o.fov.is_none() {
         return Ok(());
     }
+    if let Some(p) = &mut d.camera_path {
+        p.override_all(o.eye, o.target, o.up, o.fov);
+    }
     let base: CameraSpec = match d.camera {
         Some(c) => c,
         None => match world_bounds(&d.meshes, &d.spheres) {

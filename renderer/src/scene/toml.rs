@@ -1,12 +1,10 @@
 //! weft's TOML scene format (documented in `scenes/README.md`). Unknown keys are errors that
 //! name the key, its table, and the line and column.
 
-use super::description::{CameraSpec, Description};
+use super::description::Description;
 use super::toml_schema::*;
 use super::{IntegratorKind, PixelFilter};
-use crate::camera::FovAxis;
 use crate::error::{Error, Result};
-use glam::Vec3;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 
@@ -150,59 +148,7 @@ pub(super) fn convert(ctx: &Ctx, f: FileT) -> Result<Description> {
         }
     }
     if let Some(c) = &f.camera {
-        if let Some(k) = &c.kind {
-            if k.get_ref() != "perspective" {
-                return Err(ctx.at(
-                    k,
-                    format!(
-                        "unknown camera type `{}`, expected perspective",
-                        k.get_ref()
-                    ),
-                ));
-            }
-        }
-        let fov = match &c.fov {
-            None => 60.0,
-            Some(v) if *v.get_ref() > 0.0 && *v.get_ref() < 180.0 => *v.get_ref(),
-            Some(v) => {
-                return Err(ctx.at(
-                    v,
-                    format!(
-                        "camera fov must be in (0, 180) degrees, got {}",
-                        v.get_ref()
-                    ),
-                ))
-            }
-        };
-        let fov_axis = match &c.fov_axis {
-            None => FovAxis::X,
-            Some(a) => match a.get_ref().as_str() {
-                "x" => FovAxis::X,
-                "y" => FovAxis::Y,
-                other => {
-                    return Err(ctx.at(a, format!("unknown fov_axis `{other}`, expected x or y")))
-                }
-            },
-        };
-        let (eye, target, up) = (
-            Vec3::from(c.eye),
-            Vec3::from(c.target),
-            Vec3::from(c.up.unwrap_or([0.0, 1.0, 0.0])),
-        );
-        if !(eye.is_finite() && target.is_finite() && up.is_finite()) {
-            return Err(Error::file(
-                ctx.file,
-                "[camera] eye, target and up must be finite",
-            ));
-        }
-        d.camera = Some(CameraSpec {
-            eye,
-            target,
-            up,
-            fov,
-            fov_axis,
-            ortho: None,
-        });
+        super::toml_camera::camera(ctx, c, &mut d)?;
     }
     if let Some(i) = &f.integrator {
         if let Some(k) = &i.kind {

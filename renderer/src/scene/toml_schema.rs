@@ -39,11 +39,26 @@ pub(super) struct FilmT {
 pub(super) struct CameraT {
     #[serde(rename = "type")]
     pub(super) kind: Option<Spanned<String>>,
-    pub(super) eye: [f32; 3],
-    pub(super) target: [f32; 3],
+    pub(super) eye: Option<[f32; 3]>,
+    pub(super) target: Option<[f32; 3]>,
     pub(super) up: Option<[f32; 3]>,
     pub(super) fov: Option<Spanned<f32>>,
     pub(super) fov_axis: Option<Spanned<String>>,
+    pub(super) interpolation: Option<Spanned<String>>,
+    pub(super) fps: Option<Spanned<f64>>,
+    #[serde(default)]
+    pub(super) keys: Vec<Spanned<CameraKeyT>>,
+}
+
+/// One `[[camera.keys]]` entry; missing values come from `[camera]`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct CameraKeyT {
+    pub(super) time: f64,
+    pub(super) eye: Option<[f32; 3]>,
+    pub(super) target: Option<[f32; 3]>,
+    pub(super) up: Option<[f32; 3]>,
+    pub(super) fov: Option<Spanned<f32>>,
 }
 
 #[derive(Deserialize)]
