@@ -327,6 +327,13 @@ pub fn decode_within_limit(
     bytes: &[u8],
     hint: Option<image::ImageFormat>,
 ) -> std::result::Result<image::DynamicImage, String> {
+    if bytes.starts_with(&EXR_MAGIC) {
+        if let Ok(meta) =
+            exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
+        {
+            crate::memory::check("decoding this EXR's blocks", exr_block_bytes(&meta))?;
+        }
+    }
     if let Some(img) = decode_grey_exr(bytes)? {
         return Ok(img);
     }
@@ -354,13 +361,28 @@ pub fn decode_within_limit(
     r.decode().map_err(|e| format!("cannot decode image: {e}"))
 }
 
+/// The first bytes of every OpenEXR file.
+pub const EXR_MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
+
+/// Bytes the exr crate allocates per block it reads, over and above the image: a compressed
+/// buffer of up to a block's size (allocated before reading, from the size the file claims)
+/// and the decompressed block, for each part's largest block. A malformed header with huge
+/// tiles makes this gigabytes while the image itself is small, so every EXR reader of weft
+/// adds it to its memory estimate.
+pub fn exr_block_bytes(meta: &exr::meta::MetaData) -> u64 {
+    meta.headers
+        .iter()
+        .map(|h| (h.max_block_byte_size() as u64).saturating_mul(2))
+        .fold(0, u64::saturating_add)
+}
+
 /// An EXR without R, G and B channels (a roughness, height or mask map: `Y` or `R` only, as
 /// Substance and OpenImageIO write them), which the image crate refuses, decoded as grey: its
 /// `Y`, else `R`, else first channel, in all three colours, with its `A` if any. `None` for
 /// other files (the image crate reads them).
 fn decode_grey_exr(bytes: &[u8]) -> std::result::Result<Option<image::DynamicImage>, String> {
     use exr::prelude::{read, ReadChannels, ReadLayers};
-    if !bytes.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
+    if !bytes.starts_with(&EXR_MAGIC) {
         return Ok(None);
     }
     let Ok(meta) = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)

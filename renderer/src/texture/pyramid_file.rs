@@ -68,7 +68,7 @@ fn to_image(w: usize, h: usize, rgba: [Option<&Samples>; 4]) -> Result<Image, St
 /// outside data run this inside [`crate::scene::contain::contain`].
 pub fn read_levels(bytes: &[u8]) -> Result<FileLevels, String> {
     use exr::prelude::{read, ReadChannels, ReadLayers};
-    if !bytes.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
+    if !bytes.starts_with(&weft_synth::image::EXR_MAGIC) {
         return Err("has no levels: not an EXR (write a tiled mipmap with `weft maketx`)".into());
     }
     let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
@@ -77,14 +77,15 @@ pub fn read_levels(bytes: &[u8]) -> Result<FileLevels, String> {
     let texels = h.layer_size.width() as u64 * h.layer_size.height() as u64;
     // A ripmap holds up to four times level 0; each texel becomes 16 bytes, plus the samples
     // (the header's own count of every level's bytes, up to twice that decoded, and the
-    // offset tables).
+    // offset tables, and the exr crate's per-block buffers).
     let channels = h.channels.list.len().max(1) as u64;
     weft_synth::memory::check(
         "reading this EXR's levels",
         texels
             .saturating_mul(4 * (16 + 4 * channels))
             .saturating_add((h.total_pixel_bytes() as u64).saturating_mul(2 + 16 / channels))
-            .saturating_add((h.chunk_count as u64).saturating_mul(64)),
+            .saturating_add((h.chunk_count as u64).saturating_mul(64))
+            .saturating_add(weft_synth::image::exr_block_bytes(&meta)),
     )?;
     let img = read()
         .no_deep_data()
