@@ -58,11 +58,16 @@ fn byte_identical_across_thread_counts() {
 }
 
 /// Recorded: a solid's per-axis slice p99 coherences lie within this ratio of each other
-/// (measured 0.0570–0.0584 on the pebbles at 64³, seed 2: 1.02), and below random 32-pixel
+/// (measured 0.0740–0.0801 on the pebbles at 64³, seed 2: 1.08), and below random 32-pixel
 /// tiling's by this factor (random tiling of the pebbles scores 0.113 at 192² in
 /// tests/synth_margins.rs).
 const AXIS_SPREAD: f64 = 1.15;
-const SOLID_VS_RANDOM: f64 = 0.75;
+const SOLID_VS_RANDOM: f64 = 0.85;
+/// The house sharpness floors (tests/synth_margins.rs), on every axis's slices: the finest
+/// band's detail energy and its least detailed tenth, over the exemplar's. Measured on the
+/// pebbles at 64³, seed 2: 0.90–0.97 and 0.98–1.05; plain EM gave 0.29–0.31 and 0.29–0.32.
+const SHARPNESS_MIN: f64 = 0.65;
+const LOCAL_SHARPNESS_MIN: f64 = 0.5;
 
 #[test]
 fn a_solid_is_alike_along_its_three_axes() {
@@ -99,6 +104,14 @@ fn a_solid_is_alike_along_its_three_axes() {
         p99.iter().cloned().fold(0.0, f64::max),
     );
     assert!(hi / lo <= AXIS_SPREAD, "per-axis p99 {p99:?}");
+    for a in ["x", "y", "z"] {
+        let sharp = v[a]["sharpness"][0].as_f64().unwrap();
+        let local = v[a]["local_sharpness"].as_f64().unwrap();
+        assert!(
+            sharp >= SHARPNESS_MIN && local >= LOCAL_SHARPNESS_MIN,
+            "slices ⟂ {a}: sharpness {sharp}, local {local}"
+        );
+    }
     // Against random non-overlapping 32-pixel tiling of the exemplar, at a slice's size.
     let e = Image::load(&ex).unwrap();
     let (random, _) = random_tiling(&e, 64, 64, 32, 17);

@@ -32,6 +32,11 @@ pub struct SolidArgs {
     /// Pyramid levels, coarse to fine.
     #[arg(long, default_value_t = Solid::default().levels)]
     pub levels: usize,
+    /// Final passes at the finest level in which each voxel nearly copies the exemplar value of
+    /// its best-matching slice neighbourhood instead of averaging all of them (keeps the
+    /// exemplar's sharpness; 0: the EM result alone).
+    #[arg(long, default_value_t = Solid::default().sharpen_passes)]
+    pub sharpen_passes: usize,
     /// Worker threads (default: one per core); the output does not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
@@ -89,6 +94,7 @@ pub fn run(a: &SolidArgs) -> Result<(), Error> {
     let solid = Solid {
         iterations: a.iterations,
         levels: a.levels,
+        sharpen_passes: a.sharpen_passes,
     };
     let start = std::time::Instant::now();
     let vol = pool
@@ -141,7 +147,7 @@ pub fn eval(exemplars: &[PathBuf], volume: &Path, json: bool) -> Result<(), Erro
     }
     for (axis, s) in ["x", "y", "z"].iter().zip(&m) {
         outln!(
-            "slices ⟂ {axis}   coherence mean {:.4}  p95 {:.4}  p99 {:.4}   histogram W1 {}",
+            "slices ⟂ {axis}   coherence mean {:.4}  p95 {:.4}  p99 {:.4}   histogram W1 {}   sharpness {} (finest first; 1 = as sharp as the exemplar)  local {:.3}",
             s.coherence.mean,
             s.coherence.p95,
             s.coherence.p99,
@@ -149,7 +155,13 @@ pub fn eval(exemplars: &[PathBuf], volume: &Path, json: bool) -> Result<(), Erro
                 .iter()
                 .map(|v| format!("{v:.4}"))
                 .collect::<Vec<_>>()
-                .join(" ")
+                .join(" "),
+            s.sharpness
+                .iter()
+                .map(|v| format!("{v:.3}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+            s.local_sharpness
         );
     }
     Ok(())

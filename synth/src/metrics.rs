@@ -496,6 +496,10 @@ pub struct SliceMetrics {
     pub coherence: Spread,
     /// Per-channel histogram Wasserstein-1 distance of the slices, pooled.
     pub histogram_w1: Vec<f64>,
+    /// [`sharpness`] of the slices, per band (finest first), averaged over them.
+    pub sharpness: [f64; SHARPNESS_BANDS],
+    /// [`local_sharpness`] of the slices, averaged over them.
+    pub local_sharpness: f64,
 }
 
 /// Per-axis metrics of a solid texture (slices orthogonal to x, y and z, each against its
@@ -518,9 +522,13 @@ pub fn evaluate_volume(exemplars: &[Image], v: &crate::volume::Volume) -> [Slice
                 wasserstein1(ex.plane(c), pooled)
             })
             .collect();
+        let k = slices.len() as f64;
+        let per: Vec<_> = slices.iter().map(|s| sharpness(ex, s)).collect();
         SliceMetrics {
             coherence: Spread::of(set.nearest(&queries)),
             histogram_w1,
+            sharpness: std::array::from_fn(|b| per.iter().map(|p| p[b]).sum::<f64>() / k),
+            local_sharpness: slices.iter().map(|s| local_sharpness(ex, s)).sum::<f64>() / k,
         }
     })
 }

@@ -6,10 +6,14 @@
 //! (IRLS) weighted mean of all the values those matches propose for it, then the volume's
 //! per-channel histograms are matched to the exemplars'. Coarse to fine over `levels`, each
 //! level starting from the coarser one upsampled; the volume is periodic in all three axes.
+//! Each site's weight is divided by how over-used its exemplar neighbourhood is (Kopf et al.'s
+//! index histogram, [`usage_factors`]), and `sharpen_passes` final passes at the finest level
+//! nearly copy each voxel's best-matching proposal ([`sharpen_pass`]): together they keep the
+//! exemplar's detail, which plain EM averages away.
 //!
 //! Exemplars: one for all three axes, or one per axis — slices orthogonal to x have
 //! (u, v) = (y, z), to y (x, z), to z (x, y) ([`Volume::slice`]). Parameters: `iterations`
-//! per level (default 3), `levels` (default 3).
+//! per level (default 3), `levels` (default 3), `sharpen_passes` (default 1).
 
 use crate::em::{match_histograms, Level, ROBUST};
 use crate::volume::Volume;
@@ -24,6 +28,8 @@ pub struct Solid {
     pub iterations: usize,
     /// Pyramid levels, coarse to fine.
     pub levels: usize,
+    /// Sharpening passes at the finest level (see [`sharpen_pass`]).
+    pub sharpen_passes: usize,
 }
 
 impl Default for Solid {
@@ -31,17 +37,20 @@ impl Default for Solid {
         Solid {
             iterations: 3,
             levels: 3,
+            sharpen_passes: 1,
         }
     }
 }
 
 impl Solid {
-    /// Solid synthesis from parameters `iterations` and `levels` (defaults: [`Default`]).
+    /// Solid synthesis from parameters `iterations`, `levels` and `sharpen_passes` (defaults:
+    /// [`Default`]).
     pub fn from_params(p: &mut crate::params::Params) -> Result<Self> {
         let d = Self::default();
         Ok(Solid {
             iterations: p.usize("iterations", d.iterations)?,
             levels: p.usize("levels", d.levels)?,
+            sharpen_passes: p.usize("sharpen_passes", d.sharpen_passes)?,
         })
     }
 }
@@ -72,6 +81,124 @@ fn slice_neighbourhood(v: &Volume, axis: usize, at: [usize; 3]) -> Vec<f32> {
         }
     }
     out
+}
+
+/// Every slice-neighbourhood site of one E-step (each axis, every second voxel) and its
+/// nearest exemplar neighbourhood with the distance, in a fixed order.
+type Matches = (Vec<(usize, [usize; 3])>, Vec<((usize, usize), f64)>);
+
+fn e_step<'a>(vol: &Volume, for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync)) -> Matches {
+    let size = [vol.width, vol.height, vol.depth];
+    let sites: Vec<(usize, [usize; 3])> = (0..3)
+        .flat_map(|axis| {
+            (0..size[2]).step_by(2).flat_map(move |z| {
+                (0..size[1])
+                    .step_by(2)
+                    .flat_map(move |y| (0..size[0]).step_by(2).map(move |x| (axis, [x, y, z])))
+            })
+        })
+        .collect();
+    let matches = sites
+        .par_iter()
+        .map(|&(axis, at)| for_axis(axis).nearest(&slice_neighbourhood(vol, axis, at)))
+        .collect();
+    (sites, matches)
+}
+
+/// Exponent of the sharpening passes' weights (see [`sharpen_pass`]).
+pub const SHARPEN_EXPONENT: f64 = 32.0;
+
+/// A final pass at the finest level: one more E-step, then each voxel becomes the mean of the
+/// exemplar values its covering slice neighbourhoods (of all three axes) propose, weighted by
+/// ((d_min + ε) / (d + ε))^[`SHARPEN_EXPONENT`], d a proposal's neighbourhood distance and
+/// d_min the voxel's best — nearly a copy of the best-matching proposal. The EM mean of some
+/// 48 proposals that never agree exactly is what washes a solid out (finest-band sharpness
+/// 0.30 of the exemplar's on the pebbles at 64³); a hard copy of the best proposal scatters
+/// voxels from neighbourhoods of different axes (sharpness 1.1–1.3 with 2 passes: noise);
+/// measured on the pebbles without [`usage_factors`], exponents 2, 8, 16 and 32 give 0.23,
+/// 0.37, 0.56 and 0.78, and the proposal nearest the mean 0.25; with them, 32 gives 0.90–0.97.
+/// Deterministic: sums in site order.
+fn sharpen_pass<'a>(vol: &Volume, for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync)) -> Volume {
+    let size = [vol.width, vol.height, vol.depth];
+    let ch = vol.channels;
+    let n = vol.width * vol.height * vol.depth;
+    let (sites, matches) = e_step(vol, for_axis);
+    let each = |f: &mut dyn FnMut(usize, &[f32], f64)| {
+        for (&(axis, at), &((zx, zy), d)) in sites.iter().zip(&matches) {
+            let ex = for_axis(axis).ex;
+            for j in 0..N {
+                for i in 0..N {
+                    let [x, y, z] = in_slice(axis, at, i, j, size);
+                    f(
+                        (z * vol.height + y) * vol.width + x,
+                        ex.pixel(zx + i, zy + j),
+                        d,
+                    );
+                }
+            }
+        }
+    };
+    let mut dmin = vec![f64::INFINITY; n];
+    each(&mut |p, _, d| dmin[p] = dmin[p].min(d));
+    let mut sum = vec![0.0f64; n * ch];
+    let mut weight = vec![0.0f64; n];
+    each(&mut |p, v, d| {
+        let w = ((dmin[p] + 1e-3) / (d + 1e-3)).powf(SHARPEN_EXPONENT);
+        weight[p] += w;
+        for (c, &e) in v.iter().enumerate() {
+            sum[p * ch + c] += w * e as f64;
+        }
+    });
+    let mut next = vol.clone();
+    for p in 0..n {
+        if weight[p] > 0.0 {
+            for c in 0..ch {
+                next.data[p * ch + c] = (sum[p * ch + c] / weight[p]) as f32;
+            }
+        }
+    }
+    next
+}
+
+/// Kopf et al.'s index-histogram weighting: a site whose match is an exemplar neighbourhood
+/// used more often than a uniform use of the exemplar would give (`count` against `expected`)
+/// has its weight divided by 1 + (count / expected − 1). Without it the optimisation settles
+/// on the few smooth neighbourhoods that match an average best, and the solid washes out.
+fn usage_factors<'a>(
+    sites: &[(usize, [usize; 3])],
+    matches: &[((usize, usize), f64)],
+    for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync),
+) -> Vec<f64> {
+    // Counts per exemplar (keyed by its address: one exemplar may serve all three axes).
+    let mut counts: Vec<(*const Image, usize, Vec<u32>)> = Vec::new();
+    let slot = |counts: &mut Vec<(*const Image, usize, Vec<u32>)>, axis: usize| -> usize {
+        let ex = for_axis(axis).ex as *const Image;
+        if let Some(i) = counts.iter().position(|c| c.0 == ex) {
+            return i;
+        }
+        let e = for_axis(axis).ex;
+        let nx = e.width - N + 1;
+        counts.push((ex, nx, vec![0; nx * (e.height - N + 1)]));
+        counts.len() - 1
+    };
+    let mut which = Vec::with_capacity(sites.len());
+    for (&(axis, _), &((zx, zy), _)) in sites.iter().zip(matches) {
+        let s = slot(&mut counts, axis);
+        let i = zy * counts[s].1 + zx;
+        counts[s].2[i] += 1;
+        which.push((s, i));
+    }
+    let uses: Vec<f64> = counts
+        .iter()
+        .map(|c| c.2.iter().map(|&n| n as f64).sum::<f64>() / c.2.len() as f64)
+        .collect();
+    which
+        .iter()
+        .map(|&(s, i)| {
+            let over = counts[s].2[i] as f64 / uses[s] - 1.0;
+            1.0 / (1.0 + over.max(0.0))
+        })
+        .collect()
 }
 
 /// `v` upsampled to `size` by nearest voxel.
@@ -164,7 +291,7 @@ impl Solid {
             );
             p.copy_from_slice(first.pixel(x, y));
         }
-        let total = (exs.len() * self.iterations) as f32;
+        let total = (exs.len() * self.iterations + self.sharpen_passes) as f32;
         let mut done = 0;
         for l in (0..exs.len()).rev() {
             if [vol.width, vol.height, vol.depth] != sizes[l] {
@@ -184,6 +311,13 @@ impl Solid {
                 done += 1;
                 o.report(done as f32 / total);
             }
+            if l == 0 {
+                for _ in 0..self.sharpen_passes {
+                    vol = sharpen_pass(&vol, &for_axis);
+                    done += 1;
+                    o.report(done as f32 / total);
+                }
+            }
         }
         Ok(vol)
     }
@@ -197,24 +331,13 @@ impl Solid {
     ) -> Volume {
         let size = [vol.width, vol.height, vol.depth];
         let ch = vol.channels;
-        let sites: Vec<(usize, [usize; 3])> = (0..3)
-            .flat_map(|axis| {
-                (0..size[2]).step_by(2).flat_map(move |z| {
-                    (0..size[1])
-                        .step_by(2)
-                        .flat_map(move |y| (0..size[0]).step_by(2).map(move |x| (axis, [x, y, z])))
-                })
-            })
-            .collect();
-        let matches: Vec<((usize, usize), f64)> = sites
-            .par_iter()
-            .map(|&(axis, at)| for_axis(axis).nearest(&slice_neighbourhood(vol, axis, at)))
-            .collect();
+        let (sites, matches) = e_step(vol, for_axis);
+        let usage = usage_factors(&sites, &matches, for_axis);
         let n = vol.width * vol.height * vol.depth;
         let mut sum = vec![0.0f64; n * ch];
         let mut weight = vec![0.0f64; n];
-        for (&(axis, at), &((zx, zy), d)) in sites.iter().zip(&matches) {
-            let w = (d + 1e-3).powf(ROBUST - 2.0);
+        for (k, (&(axis, at), &((zx, zy), d))) in sites.iter().zip(&matches).enumerate() {
+            let w = (d + 1e-3).powf(ROBUST - 2.0) * usage[k];
             let ex = for_axis(axis).ex;
             for j in 0..N {
                 for i in 0..N {
@@ -268,6 +391,7 @@ mod tests {
         let s = Solid {
             iterations: 1,
             levels: 1,
+            sharpen_passes: 0,
         };
         let o = Options {
             seed: 4,
