@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Solid texture synthesis (`weft synth solid`, Kopf et al. 2007) against volume size: wall time
 of 64³ and 128³ solids from scenes/textures/pebbles_color.png and bricks_color.png, and the
-per-axis slice metrics of `weft synth-eval` (p99 coherence and histogram W1 of slices
-orthogonal to x, y and z; alike on all three axes means the solid is consistent).
+per-axis slice metrics of `weft synth-eval` (p99 coherence, histogram W1 and finest-band
+sharpness of slices orthogonal to x, y and z; alike on all three axes means the solid is
+consistent, sharpness near 1 that it keeps the exemplar's detail).
 
 Usage: python3 synth/benches/solid_times.py [--json OUT]   (after cargo build --release)
 """
@@ -19,7 +20,8 @@ def main():
     args = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="weft-solid-")
     rows = []
-    print(f"{'exemplar':<14} {'size':>5} {'seconds':>8} | p99 ⟂x   ⟂y     ⟂z     | W1 (mean of channels) ⟂x ⟂y ⟂z")
+    print(f"{'exemplar':<14} {'size':>5} {'seconds':>8} | p99 ⟂x   ⟂y     ⟂z     | W1 (mean of channels) ⟂x ⟂y ⟂z"
+          " | sharpness ⟂x ⟂y ⟂z")
     for name in ["pebbles_color", "bricks_color"]:
         ex = os.path.join(TEX, name + ".png")
         for n in [64, 128]:
@@ -32,9 +34,12 @@ def main():
                                           capture_output=True, text=True).stdout)
             p99 = [m[a]["coherence"]["p99"] for a in "xyz"]
             w1 = [sum(m[a]["histogram_w1"]) / len(m[a]["histogram_w1"]) for a in "xyz"]
-            rows.append({"exemplar": name, "size": n, "seconds": secs, "p99": p99, "w1": w1})
+            sharp = [m[a]["sharpness"][0] for a in "xyz"]
+            rows.append({"exemplar": name, "size": n, "seconds": secs, "p99": p99, "w1": w1,
+                         "sharpness": sharp})
             print(f"{name:<14} {n:>4}³ {secs:>8.2f} | " + " ".join(f"{v:.4f}" for v in p99) + " | "
-                  + " ".join(f"{v:.4f}" for v in w1), flush=True)
+                  + " ".join(f"{v:.4f}" for v in w1) + " | " + " ".join(f"{v:.3f}" for v in sharp),
+                  flush=True)
     if args.json:
         json.dump(rows, open(args.json, "w"), indent=1)
 
