@@ -58,14 +58,15 @@ fn byte_identical_across_thread_counts() {
 }
 
 /// Recorded: a solid's per-axis slice p99 coherences lie within this ratio of each other
-/// (measured 0.0740–0.0801 on the pebbles at 64³, seed 2: 1.08), and below random 32-pixel
-/// tiling's by this factor (random tiling of the pebbles scores 0.113 at 192² in
-/// tests/synth_margins.rs).
+/// (measured 0.0791–0.0808 on the pebbles at 64³, seed 2: 1.02), and below random 32-pixel
+/// tiling's at a slice's size (0.0946) by this factor (measured 0.855). p99 coherence rewards
+/// blur — plain EM's washed-out solid scored 0.62 of random — so the sharpness floors below
+/// hold the other side of the trade.
 const AXIS_SPREAD: f64 = 1.15;
-const SOLID_VS_RANDOM: f64 = 0.85;
+const SOLID_VS_RANDOM: f64 = 0.9;
 /// The house sharpness floors (tests/synth_margins.rs), on every axis's slices: the finest
 /// band's detail energy and its least detailed tenth, over the exemplar's. Measured on the
-/// pebbles at 64³, seed 2: 0.90–0.97 and 0.98–1.05; plain EM gave 0.29–0.31 and 0.29–0.32.
+/// pebbles at 64³, seed 2: 1.02–1.04 and 1.04–1.16; plain EM gave 0.29–0.31 and 0.29–0.32.
 const SHARPNESS_MIN: f64 = 0.65;
 const LOCAL_SHARPNESS_MIN: f64 = 0.5;
 

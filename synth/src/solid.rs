@@ -9,7 +9,9 @@
 //! Each site's weight is divided by how over-used its exemplar neighbourhood is (Kopf et al.'s
 //! index histogram, [`usage_factors`]), and `sharpen_passes` final passes at the finest level
 //! nearly copy each voxel's best-matching proposal ([`sharpen_pass`]): together they keep the
-//! exemplar's detail, which plain EM averages away.
+//! exemplar's detail, which plain EM averages away. The E-step searches with each query's
+//! detail boosted by an unsharp mask ([`unsharp`]), so a blurred solid does not keep matching
+//! the exemplar's smoothest neighbourhoods.
 //!
 //! Exemplars: one for all three axes, or one per axis — slices orthogonal to x have
 //! (u, v) = (y, z), to y (x, z), to z (x, y) ([`Volume::slice`]). Parameters: `iterations`
@@ -83,6 +85,40 @@ fn slice_neighbourhood(v: &Volume, axis: usize, at: [usize; 3]) -> Vec<f32> {
     out
 }
 
+/// Strength of the unsharp mask on E-step queries (see [`unsharp`]).
+pub const QUERY_UNSHARP: f32 = 1.0;
+
+/// A slice neighbourhood (N × N, `ch` channels) with its detail boosted for the search:
+/// q + [`QUERY_UNSHARP`] · (q − its 3 × 3 box mean, clipped at the border). A solid blurred by
+/// the M-step's averaging finds its nearest exemplar neighbourhoods among the exemplar's
+/// smoothest, copies their smoothness and stays blurred; searching with the detail restored
+/// finds the neighbourhoods the blur came from. Measured (64³, seed 2, finest-band sharpness):
+/// the gravel resized to 160² 0.59–0.63 → 0.74–0.80 (strength 3: 0.86–0.93, with p99
+/// coherence 0.12 against 0.11); the pebbles stay at 1.02–1.04.
+fn unsharp(q: &[f32], ch: usize) -> Vec<f32> {
+    let n = N as i32;
+    let mut out = q.to_vec();
+    for j in 0..n {
+        for i in 0..n {
+            for c in 0..ch {
+                let (mut acc, mut k) = (0.0f32, 0.0f32);
+                for dj in -1..=1 {
+                    for di in -1..=1 {
+                        let (x, y) = (i + di, j + dj);
+                        if x >= 0 && y >= 0 && x < n && y < n {
+                            acc += q[((y * n + x) as usize) * ch + c];
+                            k += 1.0;
+                        }
+                    }
+                }
+                let p = ((j * n + i) as usize) * ch + c;
+                out[p] = q[p] + QUERY_UNSHARP * (q[p] - acc / k);
+            }
+        }
+    }
+    out
+}
+
 /// Every slice-neighbourhood site of one E-step (each axis, every second voxel) and its
 /// nearest exemplar neighbourhood with the distance, in a fixed order.
 type Matches = (Vec<(usize, [usize; 3])>, Vec<((usize, usize), f64)>);
@@ -100,7 +136,9 @@ fn e_step<'a>(vol: &Volume, for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync)) 
         .collect();
     let matches = sites
         .par_iter()
-        .map(|&(axis, at)| for_axis(axis).nearest(&slice_neighbourhood(vol, axis, at)))
+        .map(|&(axis, at)| {
+            for_axis(axis).nearest(&unsharp(&slice_neighbourhood(vol, axis, at), vol.channels))
+        })
         .collect();
     (sites, matches)
 }
