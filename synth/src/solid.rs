@@ -157,31 +157,52 @@ pub const SHARPEN_EXPONENT: f64 = 32.0;
 /// 0.37, 0.56 and 0.78, and the proposal nearest the mean 0.25; with them, 32 gives 0.90–0.97.
 /// Deterministic: sums in site order.
 fn sharpen_pass<'a>(vol: &Volume, for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync)) -> Volume {
-    let size = [vol.width, vol.height, vol.depth];
-    let ch = vol.channels;
-    let n = vol.width * vol.height * vol.depth;
     let (sites, matches) = e_step(vol, for_axis);
-    let each = |f: &mut dyn FnMut(usize, &[f32], f64)| {
-        for (&(axis, at), &((zx, zy), d)) in sites.iter().zip(&matches) {
-            let ex = for_axis(axis).ex;
-            for j in 0..N {
-                for i in 0..N {
-                    let [x, y, z] = in_slice(axis, at, i, j, size);
-                    f(
-                        (z * vol.height + y) * vol.width + x,
-                        ex.pixel(zx + i, zy + j),
-                        d,
-                    );
-                }
+    let mut dmin = vec![f64::INFINITY; vol.width * vol.height * vol.depth];
+    for_each_proposal(vol, &sites, &matches, for_axis, &mut |_, p, _, d| {
+        dmin[p] = dmin[p].min(d)
+    });
+    weighted_mean(vol, &sites, &matches, for_axis, &|_, p, d| {
+        ((dmin[p] + 1e-3) / (d + 1e-3)).powf(SHARPEN_EXPONENT)
+    })
+}
+
+/// Calls `f(site, voxel, proposed value, distance)` for every voxel of every matched site's
+/// slice neighbourhood, in site order (so sums over it are deterministic).
+fn for_each_proposal<'a>(
+    vol: &Volume,
+    sites: &[(usize, [usize; 3])],
+    matches: &[((usize, usize), f64)],
+    for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync),
+    f: &mut dyn FnMut(usize, usize, &[f32], f64),
+) {
+    let size = [vol.width, vol.height, vol.depth];
+    for (k, (&(axis, at), &((zx, zy), d))) in sites.iter().zip(matches).enumerate() {
+        let ex = for_axis(axis).ex;
+        for j in 0..N {
+            for i in 0..N {
+                let [x, y, z] = in_slice(axis, at, i, j, size);
+                let p = (z * vol.height + y) * vol.width + x;
+                f(k, p, ex.pixel(zx + i, zy + j), d);
             }
         }
-    };
-    let mut dmin = vec![f64::INFINITY; n];
-    each(&mut |p, _, d| dmin[p] = dmin[p].min(d));
+    }
+}
+
+/// The M-step: each voxel the mean of its proposals weighted by `weight(site, voxel,
+/// distance)`; a voxel no proposal weighs keeps its value.
+fn weighted_mean<'a>(
+    vol: &Volume,
+    sites: &[(usize, [usize; 3])],
+    matches: &[((usize, usize), f64)],
+    for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync),
+    weight_of: &dyn Fn(usize, usize, f64) -> f64,
+) -> Volume {
+    let (ch, n) = (vol.channels, vol.width * vol.height * vol.depth);
     let mut sum = vec![0.0f64; n * ch];
     let mut weight = vec![0.0f64; n];
-    each(&mut |p, v, d| {
-        let w = ((dmin[p] + 1e-3) / (d + 1e-3)).powf(SHARPEN_EXPONENT);
+    for_each_proposal(vol, sites, matches, for_axis, &mut |k, p, v, d| {
+        let w = weight_of(k, p, d);
         weight[p] += w;
         for (c, &e) in v.iter().enumerate() {
             sum[p * ch + c] += w * e as f64;
@@ -367,35 +388,13 @@ impl Solid {
         for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync),
         histogram: &Image,
     ) -> Volume {
-        let size = [vol.width, vol.height, vol.depth];
         let ch = vol.channels;
         let (sites, matches) = e_step(vol, for_axis);
         let usage = usage_factors(&sites, &matches, for_axis);
-        let n = vol.width * vol.height * vol.depth;
-        let mut sum = vec![0.0f64; n * ch];
-        let mut weight = vec![0.0f64; n];
-        for (k, (&(axis, at), &((zx, zy), d))) in sites.iter().zip(&matches).enumerate() {
-            let w = (d + 1e-3).powf(ROBUST - 2.0) * usage[k];
-            let ex = for_axis(axis).ex;
-            for j in 0..N {
-                for i in 0..N {
-                    let [x, y, z] = in_slice(axis, at, i, j, size);
-                    let p = (z * vol.height + y) * vol.width + x;
-                    weight[p] += w;
-                    for (c, &e) in ex.pixel(zx + i, zy + j).iter().enumerate() {
-                        sum[p * ch + c] += w * e as f64;
-                    }
-                }
-            }
-        }
-        let mut next = vol.clone();
-        for p in 0..n {
-            if weight[p] > 0.0 {
-                for c in 0..ch {
-                    next.data[p * ch + c] = (sum[p * ch + c] / weight[p]) as f32;
-                }
-            }
-        }
+        let mut next = weighted_mean(vol, &sites, &matches, for_axis, &|k, _, d| {
+            (d + 1e-3).powf(ROBUST - 2.0) * usage[k]
+        });
+        let n = next.width * next.height * next.depth;
         let mut flat = Image {
             width: n,
             height: 1,
