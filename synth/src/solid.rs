@@ -167,6 +167,9 @@ fn sharpen_pass<'a>(vol: &Volume, for_axis: &(dyn Fn(usize) -> &'a Level<'a> + S
     })
 }
 
+/// A visitor of proposals: (site, voxel, proposed value, distance).
+type Visit<'v> = dyn FnMut(usize, usize, &[f32], f64) + 'v;
+
 /// Calls `f(site, voxel, proposed value, distance)` for every voxel of every matched site's
 /// slice neighbourhood, in site order (so sums over it are deterministic).
 fn for_each_proposal<'a>(
@@ -174,7 +177,7 @@ fn for_each_proposal<'a>(
     sites: &[(usize, [usize; 3])],
     matches: &[((usize, usize), f64)],
     for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync),
-    f: &mut dyn FnMut(usize, usize, &[f32], f64),
+    f: &mut Visit,
 ) {
     let size = [vol.width, vol.height, vol.depth];
     for (k, (&(axis, at), &((zx, zy), d))) in sites.iter().zip(matches).enumerate() {
