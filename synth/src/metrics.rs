@@ -20,6 +20,7 @@
 
 use crate::masked_ssd::Correlator;
 use crate::nearest::Index;
+pub use crate::sharpness::{local_sharpness, sharpness, SHARPNESS_BANDS, SHARPNESS_TILE};
 use crate::Image;
 use rayon::prelude::*;
 use rustfft::num_complex::Complex;
@@ -179,92 +180,6 @@ pub fn similarity(exemplar: &Image, images: &[Image]) -> (Spread, Spread) {
     let all: Vec<Vec<f32>> = images.iter().flat_map(|i| patches(i, 1)).collect();
     let comp = PatchSet::new(all).nearest(&patches(exemplar, 2));
     (Spread::of(coh), Spread::of(comp))
-}
-
-/// Detail bands the sharpness measure reports, finest first.
-pub const SHARPNESS_BANDS: usize = 3;
-
-/// Mean square of each of the finest detail bands of `img`'s channel-mean plane: band k is
-/// G_k − G_{k+1} with G_0 the plane and G_{k+1} = G_k blurred by the binomial [1 4 6 4 1] / 16
-/// with taps 2^k apart along each axis (an undecimated Laplacian pyramid, edges clamped).
-fn band_energies(img: &Image) -> [f64; SHARPNESS_BANDS] {
-    band_maps(img).map(|b| b.iter().map(|v| v * v).sum::<f64>() / b.len().max(1) as f64)
-}
-
-/// The finest detail bands themselves (see [`band_energies`]), each a `w × h` plane.
-fn band_maps(img: &Image) -> [Vec<f64>; SHARPNESS_BANDS] {
-    let (w, h, ch) = (img.width, img.height, img.channels);
-    let mut g: Vec<f64> = img
-        .data
-        .chunks_exact(ch)
-        .map(|p| p.iter().map(|&v| v as f64).sum::<f64>() / ch as f64)
-        .collect();
-    let taps = [1.0, 4.0, 6.0, 4.0, 1.0].map(|t| t / 16.0);
-    let mut out: [Vec<f64>; SHARPNESS_BANDS] = std::array::from_fn(|_| Vec::new());
-    for (k, e) in out.iter_mut().enumerate() {
-        let step = 1i64 << k;
-        let blur = |src: &[f64], horizontal: bool| -> Vec<f64> {
-            let mut dst = vec![0.0; w * h];
-            for y in 0..h {
-                for x in 0..w {
-                    let mut acc = 0.0;
-                    for (t, &wt) in taps.iter().enumerate() {
-                        let o = (t as i64 - 2) * step;
-                        let (sx, sy) = if horizontal {
-                            ((x as i64 + o).clamp(0, w as i64 - 1) as usize, y)
-                        } else {
-                            (x, (y as i64 + o).clamp(0, h as i64 - 1) as usize)
-                        };
-                        acc += wt * src[sy * w + sx];
-                    }
-                    dst[y * w + x] = acc;
-                }
-            }
-            dst
-        };
-        let next = blur(&blur(&g, true), false);
-        *e = g.iter().zip(&next).map(|(a, b)| a - b).collect();
-        g = next;
-    }
-    out
-}
-
-/// Side of the tiles over which [`local_sharpness`] measures detail.
-pub const SHARPNESS_TILE: usize = 16;
-
-/// The low tail of local detail: the 10th percentile over `SHARPNESS_TILE`² tiles of the
-/// finest band's energy, the result's over the exemplar's. Blotches — regions where
-/// overlapping neighbourhoods were averaged instead of matched — pull it down while the image
-/// as a whole can stay as sharp as the exemplar.
-pub fn local_sharpness(exemplar: &Image, result: &Image) -> f64 {
-    let p10 = |img: &Image| {
-        let band = &band_maps(img)[0];
-        let (w, h, t) = (img.width, img.height, SHARPNESS_TILE);
-        let mut e: Vec<f64> = Vec::new();
-        for ty in 0..h / t {
-            for tx in 0..w / t {
-                let mut acc = 0.0;
-                for y in ty * t..(ty + 1) * t {
-                    for x in tx * t..(tx + 1) * t {
-                        acc += band[y * w + x] * band[y * w + x];
-                    }
-                }
-                e.push(acc / (t * t) as f64);
-            }
-        }
-        if e.is_empty() {
-            return 0.0;
-        }
-        e.sort_by(f64::total_cmp);
-        e[e.len() / 10]
-    };
-    p10(result) / p10(exemplar).max(1e-12)
-}
-
-/// The result's detail energy per band over the exemplar's, finest first (1 = as sharp).
-pub fn sharpness(exemplar: &Image, result: &Image) -> [f64; SHARPNESS_BANDS] {
-    let (a, b) = (band_energies(exemplar), band_energies(result));
-    std::array::from_fn(|k| b[k] / a[k].max(1e-12))
 }
 
 /// Wasserstein-1 distance between two samples of values, from 1024 quantiles.
@@ -496,16 +411,18 @@ pub struct SliceMetrics {
     pub coherence: Spread,
     /// Per-channel histogram Wasserstein-1 distance of the slices, pooled.
     pub histogram_w1: Vec<f64>,
-    /// [`sharpness`] of the slices, per band (finest first), averaged over them.
+    /// [`sharpness`] of every slice, per band (finest first), averaged over them.
     pub sharpness: [f64; SHARPNESS_BANDS],
-    /// [`local_sharpness`] of the slices, averaged over them.
+    /// [`local_sharpness`] of every slice, averaged over them.
     pub local_sharpness: f64,
 }
 
 /// Per-axis metrics of a solid texture (slices orthogonal to x, y and z, each against its
-/// exemplar: `exemplars` holds one for all axes or three): three slices per axis, at a quarter,
-/// half and three quarters of the way along it. A solid that is isotropic in its exemplar's
-/// sense scores alike on all three.
+/// exemplar: `exemplars` holds one for all axes or three). Coherence and histograms come from
+/// three slices per axis, near a quarter, half and three quarters of the way along it but
+/// offset by 0, 1 and 2 voxels, so that they fall at different phases of any layering with a
+/// period of a few voxels; sharpness, being cheap, is averaged over every slice. A solid that
+/// is isotropic in its exemplar's sense scores alike on all three axes.
 pub fn evaluate_volume(exemplars: &[Image], v: &crate::volume::Volume) -> [SliceMetrics; 3] {
     let len = [v.width, v.height, v.depth];
     std::array::from_fn(|axis| {
@@ -513,7 +430,7 @@ pub fn evaluate_volume(exemplars: &[Image], v: &crate::volume::Volume) -> [Slice
         let set = PatchSet::new(patches(ex, 1));
         let slices: Vec<Image> = [1, 2, 3]
             .iter()
-            .map(|&q| v.slice(axis, len[axis] * q / 4))
+            .map(|&q| v.slice(axis, (len[axis] * q / 4 + q - 1) % len[axis]))
             .collect();
         let queries: Vec<Vec<f32>> = slices.iter().flat_map(|s| patches(s, 2)).collect();
         let histogram_w1 = (0..ex.channels)
@@ -522,13 +439,20 @@ pub fn evaluate_volume(exemplars: &[Image], v: &crate::volume::Volume) -> [Slice
                 wasserstein1(ex.plane(c), pooled)
             })
             .collect();
-        let k = slices.len() as f64;
-        let per: Vec<_> = slices.iter().map(|s| sharpness(ex, s)).collect();
+        let detail = crate::sharpness::Detail::of(ex);
+        let (sharp, local): (Vec<_>, Vec<_>) = (0..len[axis])
+            .into_par_iter()
+            .map(|k| {
+                let s = v.slice(axis, k);
+                (detail.sharpness(&s), detail.local_sharpness(&s))
+            })
+            .unzip();
+        let k = len[axis] as f64;
         SliceMetrics {
             coherence: Spread::of(set.nearest(&queries)),
             histogram_w1,
-            sharpness: std::array::from_fn(|b| per.iter().map(|p| p[b]).sum::<f64>() / k),
-            local_sharpness: slices.iter().map(|s| local_sharpness(ex, s)).sum::<f64>() / k,
+            sharpness: std::array::from_fn(|b| sharp.iter().map(|p| p[b]).sum::<f64>() / k),
+            local_sharpness: local.iter().sum::<f64>() / k,
         }
     })
 }

@@ -28,6 +28,14 @@ pub struct CameraSpec {
 }
 
 impl CameraSpec {
+    /// Why this camera cannot form a view (eye equal to target, or up along the view
+    /// direction), or `None` when it can. The one check every camera passes, still or on a path.
+    pub fn degenerate(&self) -> Option<&'static str> {
+        let view = self.target - self.eye;
+        (view.length_squared() == 0.0 || view.cross(self.up).length_squared() == 0.0)
+            .then_some("eye equals target, or up is parallel to the view direction")
+    }
+
     /// The camera this describes, for an image of `width` × `height` pixels.
     pub fn camera(&self, width: u32, height: u32) -> Camera {
         let c = Camera::look_at(
@@ -225,13 +233,8 @@ impl Description {
             }
         }
         let c = camera_spec;
-        if (c.target - c.eye).length_squared() == 0.0
-            || (c.target - c.eye).cross(c.up).length_squared() == 0.0
-        {
-            return Err(Error::file(
-                &self.source,
-                "camera: eye equals target, or up is parallel to the view direction",
-            ));
+        if let Some(why) = c.degenerate() {
+            return Err(Error::file(&self.source, format!("camera: {why}")));
         }
         let camera = c.camera(self.film.width, self.film.height);
         if self.materials.is_empty() {

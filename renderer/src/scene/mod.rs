@@ -280,12 +280,8 @@ impl Scene {
             ));
         };
         let c = path.frame(n).map_err(Error::Usage)?;
-        if (c.target - c.eye).length_squared() == 0.0
-            || (c.target - c.eye).cross(c.up).length_squared() == 0.0
-        {
-            return Err(Error::Usage(format!(
-                "camera path at frame {n}: eye equals target, or up is parallel to the view direction"
-            )));
+        if let Some(why) = c.degenerate() {
+            return Err(Error::Usage(format!("camera path at frame {n}: {why}")));
         }
         self.camera_spec = c;
         self.rebuild_camera();

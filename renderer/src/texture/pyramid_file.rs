@@ -68,7 +68,7 @@ fn to_image(w: usize, h: usize, rgba: [Option<&Samples>; 4]) -> Result<Image, St
 /// outside data run this inside [`crate::scene::contain::contain`].
 pub fn read_levels(bytes: &[u8]) -> Result<FileLevels, String> {
     use exr::prelude::{read, ReadChannels, ReadLayers};
-    if !bytes.starts_with(&weft_synth::image::EXR_MAGIC) {
+    if !bytes.starts_with(&weft_synth::openexr::EXR_MAGIC) {
         return Err("has no levels: not an EXR (write a tiled mipmap with `weft maketx`)".into());
     }
     let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
@@ -85,7 +85,7 @@ pub fn read_levels(bytes: &[u8]) -> Result<FileLevels, String> {
             .saturating_mul(4 * (16 + 4 * channels))
             .saturating_add((h.total_pixel_bytes() as u64).saturating_mul(2 + 16 / channels))
             .saturating_add((h.chunk_count as u64).saturating_mul(64))
-            .saturating_add(weft_synth::image::exr_block_bytes(&meta)),
+            .saturating_add(weft_synth::openexr::exr_block_bytes(&meta)),
     )?;
     let img = read()
         .no_deep_data()
