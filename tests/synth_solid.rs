@@ -58,17 +58,21 @@ fn byte_identical_across_thread_counts() {
 }
 
 /// Recorded: a solid's per-axis slice p99 coherences lie within this ratio of each other
-/// (measured 0.0791–0.0808 on the pebbles at 64³, seed 2: 1.02), and below random 32-pixel
-/// tiling's at a slice's size (0.0946) by this factor (measured 0.855). p99 coherence rewards
+/// (measured 0.0801–0.0847 on the pebbles at 64³, seed 2: 1.06), and below random 32-pixel
+/// tiling's at a slice's size (0.0946) by this factor (measured 0.895). p99 coherence rewards
 /// blur — plain EM's washed-out solid scored 0.62 of random — so the sharpness floors below
 /// hold the other side of the trade.
 const AXIS_SPREAD: f64 = 1.15;
-const SOLID_VS_RANDOM: f64 = 0.9;
+const SOLID_VS_RANDOM: f64 = 0.95;
 /// The house sharpness floors (tests/synth_margins.rs), on every axis's slices: the finest
 /// band's detail energy and its least detailed tenth, over the exemplar's. Measured on the
-/// pebbles at 64³, seed 2: 1.02–1.04 and 1.04–1.16; plain EM gave 0.29–0.31 and 0.29–0.32.
+/// pebbles at 64³, seed 2: 0.98–1.01 and 1.06–1.12; plain EM gave 0.29–0.31 and 0.29–0.32.
 const SHARPNESS_MIN: f64 = 0.65;
 const LOCAL_SHARPNESS_MIN: f64 = 0.5;
+/// Recorded: the finest-band sharpness of the slices along an axis, averaged over those at
+/// each position modulo 4, varies within this ratio — the solid is not layered. Measured 1.08–1.10
+/// on the pebbles; a fixed sparse site grid gave 0.78, 1.00, 0.85, 1.4 on the gravel (1.8).
+const LAYER_SPREAD: f64 = 1.15;
 
 #[test]
 fn a_solid_is_alike_along_its_three_axes() {
@@ -113,13 +117,25 @@ fn a_solid_is_alike_along_its_three_axes() {
             "slices ⟂ {a}: sharpness {sharp}, local {local}"
         );
     }
-    // Against random non-overlapping 32-pixel tiling of the exemplar, at a slice's size.
     let e = Image::load(&ex).unwrap();
+    let vol = Volume::load(&out).unwrap();
+    for axis in 0..3 {
+        let mut phase = [0.0f64; 4];
+        for k in 0..64 {
+            phase[k % 4] += metrics::sharpness(&e, &vol.slice(axis, k))[0] / 16.0;
+        }
+        let (lo, hi) = (
+            phase.iter().cloned().fold(f64::INFINITY, f64::min),
+            phase.iter().cloned().fold(0.0, f64::max),
+        );
+        eprintln!("axis {axis}: sharpness by slice position mod 4 {phase:.3?}");
+        assert!(hi / lo <= LAYER_SPREAD, "axis {axis} layered: {phase:?}");
+    }
+    // Against random non-overlapping 32-pixel tiling of the exemplar, at a slice's size.
     let (random, _) = random_tiling(&e, 64, 64, 32, 17);
     let r = metrics::evaluate(&e, &random, None).coherence.p99;
     assert!(hi <= SOLID_VS_RANDOM * r, "solid p99 {hi} vs random {r}");
     // The volume file is what the format says.
-    let vol = Volume::load(&out).unwrap();
     assert_eq!(
         (vol.width, vol.height, vol.depth, vol.channels),
         (64, 64, 64, 3)

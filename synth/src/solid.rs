@@ -6,12 +6,15 @@
 //! (IRLS) weighted mean of all the values those matches propose for it, then the volume's
 //! per-channel histograms are matched to the exemplars'. Coarse to fine over `levels`, each
 //! level starting from the coarser one upsampled; the volume is periodic in all three axes.
-//! Each site's weight is divided by how over-used its exemplar neighbourhood is (Kopf et al.'s
-//! index histogram, [`usage_factors`]), and `sharpen_passes` final passes at the finest level
-//! nearly copy each voxel's best-matching proposal ([`sharpen_pass`]): together they keep the
-//! exemplar's detail, which plain EM averages away. The E-step searches with each query's
-//! detail boosted by an unsharp mask ([`unsharp`]), so a blurred solid does not keep matching
-//! the exemplar's smoothest neighbourhoods.
+//! Plain EM averages the exemplar's detail away (the mean of some 48 proposals that never
+//! agree exactly), and a blurred solid then matches the exemplar's smoothest neighbourhoods
+//! and stays blurred. Four things keep the detail: each site's weight is divided by how
+//! over-used its exemplar neighbourhood is (Kopf et al.'s index histogram, [`usage_factors`]);
+//! the E-step searches with each query's detail boosted by an unsharp mask ([`unsharp`]); each
+//! M-step's mean is moved towards the voxels' best proposals until the slices have the
+//! exemplar's finest-band detail energy ([`restore_detail`]); and `sharpen_passes` final
+//! passes nearly copy each voxel's best-matching proposal ([`sharpen_pass`]). Sites lie on a
+//! grid whose phase alternates between iterations ([`Grid`]), so the solid is not layered.
 //!
 //! Exemplars: one for all three axes, or one per axis — slices orthogonal to x have
 //! (u, v) = (y, z), to y (x, z), to z (x, y) ([`Volume::slice`]). Parameters: `iterations`
@@ -119,18 +122,42 @@ fn unsharp(q: &[f32], ch: usize) -> Vec<f32> {
     out
 }
 
-/// Every slice-neighbourhood site of one E-step (each axis, every second voxel) and its
-/// nearest exemplar neighbourhood with the distance, in a fixed order.
+/// Where an E-step places its slice neighbourhoods. In-plane they are every second voxel (each
+/// voxel is covered by 16 of each plane through it); along the slice's normal either every
+/// second voxel too, from `phase` (0 or 1, alternated between iterations so no set of planes
+/// is favoured), or every voxel (`Dense`, twice the searches). A fixed sparse grid layers the
+/// solid: planes holding sites of their own axis get 16 more in-plane proposals than the
+/// planes between, and nearest upsampling carries that to period 4 — measured on the gravel
+/// at 160², 64³, finest-band sharpness cycling 0.78, 1.00, 0.85, 1.4 along every axis.
+#[derive(Clone, Copy, Debug)]
+enum Grid {
+    Sparse { phase: usize },
+    Dense,
+}
+
+/// Every slice-neighbourhood site of one E-step (each axis, on `grid`) and its nearest
+/// exemplar neighbourhood with the distance, in a fixed order.
 type Matches = (Vec<(usize, [usize; 3])>, Vec<((usize, usize), f64)>);
 
-fn e_step<'a>(vol: &Volume, for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync)) -> Matches {
+fn e_step<'a>(
+    vol: &Volume,
+    for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync),
+    grid: Grid,
+) -> Matches {
     let size = [vol.width, vol.height, vol.depth];
+    let (normal_step, phase) = match grid {
+        Grid::Sparse { phase } => (2, phase),
+        Grid::Dense => (1, 0),
+    };
     let sites: Vec<(usize, [usize; 3])> = (0..3)
         .flat_map(|axis| {
-            (0..size[2]).step_by(2).flat_map(move |z| {
-                (0..size[1])
-                    .step_by(2)
-                    .flat_map(move |y| (0..size[0]).step_by(2).map(move |x| (axis, [x, y, z])))
+            let step = move |a: usize| if a == axis { normal_step } else { 2 };
+            (phase..size[2]).step_by(step(2)).flat_map(move |z| {
+                (phase..size[1]).step_by(step(1)).flat_map(move |y| {
+                    (phase..size[0])
+                        .step_by(step(0))
+                        .map(move |x| (axis, [x, y, z]))
+                })
             })
         })
         .collect();
@@ -146,25 +173,96 @@ fn e_step<'a>(vol: &Volume, for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync)) 
 /// Exponent of the sharpening passes' weights (see [`sharpen_pass`]).
 pub const SHARPEN_EXPONENT: f64 = 32.0;
 
-/// A final pass at the finest level: one more E-step, then each voxel becomes the mean of the
-/// exemplar values its covering slice neighbourhoods (of all three axes) propose, weighted by
-/// ((d_min + ε) / (d + ε))^[`SHARPEN_EXPONENT`], d a proposal's neighbourhood distance and
-/// d_min the voxel's best — nearly a copy of the best-matching proposal. The EM mean of some
-/// 48 proposals that never agree exactly is what washes a solid out (finest-band sharpness
-/// 0.30 of the exemplar's on the pebbles at 64³); a hard copy of the best proposal scatters
-/// voxels from neighbourhoods of different axes (sharpness 1.1–1.3 with 2 passes: noise);
-/// measured on the pebbles without [`usage_factors`], exponents 2, 8, 16 and 32 give 0.23,
-/// 0.37, 0.56 and 0.78, and the proposal nearest the mean 0.25; with them, 32 gives 0.90–0.97.
-/// Deterministic: sums in site order.
+/// A final pass at the finest level: one more E-step, on the dense grid (every plane along
+/// each slice's normal), then each voxel becomes the mean of the exemplar values its covering
+/// slice neighbourhoods (of all three axes) propose, weighted by ((d_min + ε) / (d + ε))^
+/// [`SHARPEN_EXPONENT`], d a proposal's neighbourhood distance and d_min the voxel's best —
+/// nearly a copy of the best-matching proposal — and [`restore_detail`] as in the EM
+/// iterations. A hard copy of the best proposal scatters voxels from neighbourhoods of
+/// different axes (sharpness 1.1–1.3 with 2 passes: noise); measured on the pebbles without
+/// [`usage_factors`], exponents 2, 8, 16 and 32 gave 0.23, 0.37, 0.56 and 0.78, and the
+/// proposal nearest the mean 0.25. Deterministic: sums in site order.
 fn sharpen_pass<'a>(vol: &Volume, for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync)) -> Volume {
-    let (sites, matches) = e_step(vol, for_axis);
-    let mut dmin = vec![f64::INFINITY; vol.width * vol.height * vol.depth];
-    for_each_proposal(vol, &sites, &matches, for_axis, &mut |_, p, _, d| {
-        dmin[p] = dmin[p].min(d)
-    });
-    weighted_mean(vol, &sites, &matches, for_axis, &|_, p, d| {
+    let (sites, matches) = e_step(vol, for_axis, Grid::Dense);
+    let (dmin, best) = best_proposals(vol, &sites, &matches, for_axis);
+    let soft = weighted_mean(vol, &sites, &matches, for_axis, &|_, p, d| {
         ((dmin[p] + 1e-3) / (d + 1e-3)).powf(SHARPEN_EXPONENT)
-    })
+    });
+    restore_detail(soft, &best, detail_target(for_axis))
+}
+
+/// Each voxel's best proposal (the value its nearest-matching covering neighbourhood
+/// proposes, the first in site order on a tie) and that neighbourhood's distance.
+fn best_proposals<'a>(
+    vol: &Volume,
+    sites: &[(usize, [usize; 3])],
+    matches: &[((usize, usize), f64)],
+    for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync),
+) -> (Vec<f64>, Volume) {
+    let ch = vol.channels;
+    let mut dmin = vec![f64::INFINITY; vol.width * vol.height * vol.depth];
+    let mut best = vol.clone();
+    for_each_proposal(vol, sites, matches, for_axis, &mut |_, p, v, d| {
+        if d < dmin[p] {
+            dmin[p] = d;
+            best.data[p * ch..(p + 1) * ch].copy_from_slice(v);
+        }
+    });
+    (dmin, best)
+}
+
+/// The finest-band detail energy a level's slices should have: the mean of its exemplars'.
+fn detail_target<'a>(for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync)) -> f64 {
+    (0..3)
+        .map(|a| crate::sharpness::band_energies(for_axis(a).ex)[0])
+        .sum::<f64>()
+        / 3.0
+}
+
+/// `soft` moved towards `best` (soft + α (best − soft), α ∈ [0, 1] the least that reaches it)
+/// until its slices' finest-band detail energy (along all three axes) is `target`, the
+/// exemplars'. Heeger and Bergen (1995) match each pyramid band's histogram; this matches the
+/// finest band's energy, with the detail taken from the best-matching proposals — genuine
+/// exemplar detail — rather than by amplifying what the averaging left. A solid already as
+/// detailed as its exemplar is left as it is.
+fn restore_detail(mut soft: Volume, best: &Volume, target: f64) -> Volume {
+    // The band is linear in the volume: band(soft + α d) = a + α b, so the energy is the
+    // quadratic A + 2αB + α²C, summed over every slice of every axis.
+    let mut diff = best.clone();
+    for (d, s) in diff.data.iter_mut().zip(&soft.data) {
+        *d -= s;
+    }
+    let lens = [soft.width, soft.height, soft.depth];
+    let terms: Vec<[f64; 4]> = (0..3)
+        .into_par_iter()
+        .flat_map_iter(|axis| (0..lens[axis]).map(move |k| (axis, k)))
+        .map(|(axis, k)| {
+            let a = &crate::sharpness::band_maps(&soft.slice(axis, k))[0];
+            let b = &crate::sharpness::band_maps(&diff.slice(axis, k))[0];
+            let mut t = [0.0, 0.0, 0.0, a.len() as f64];
+            for (x, y) in a.iter().zip(b) {
+                t[0] += x * x;
+                t[1] += x * y;
+                t[2] += y * y;
+            }
+            t
+        })
+        .collect();
+    let sum = |i: usize| terms.iter().map(|t| t[i]).sum::<f64>();
+    let (a, b, c, count) = (sum(0), sum(1), sum(2), sum(3));
+    let goal = target * count;
+    let alpha = if a >= goal || c <= 0.0 {
+        0.0
+    } else {
+        // The root of C α² + 2B α + (A − goal) = 0 above zero (A < goal, C > 0: one root).
+        ((-b + (b * b - c * (a - goal)).sqrt()) / c).min(1.0)
+    };
+    if alpha > 0.0 {
+        for (s, d) in soft.data.iter_mut().zip(&diff.data) {
+            *s += alpha as f32 * d;
+        }
+    }
+    soft
 }
 
 /// A visitor of proposals: (site, voxel, proposed value, distance).
@@ -369,7 +467,7 @@ impl Solid {
                 data: exs[l].iter().flat_map(|e| e.data.iter().copied()).collect(),
             };
             for _ in 0..self.iterations {
-                vol = self.iterate(&vol, &for_axis, &all);
+                vol = self.iterate(&vol, &for_axis, &all, done % 2);
                 done += 1;
                 o.report(done as f32 / total);
             }
@@ -390,13 +488,16 @@ impl Solid {
         vol: &Volume,
         for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync),
         histogram: &Image,
+        phase: usize,
     ) -> Volume {
         let ch = vol.channels;
-        let (sites, matches) = e_step(vol, for_axis);
+        let (sites, matches) = e_step(vol, for_axis, Grid::Sparse { phase });
         let usage = usage_factors(&sites, &matches, for_axis);
-        let mut next = weighted_mean(vol, &sites, &matches, for_axis, &|k, _, d| {
+        let next = weighted_mean(vol, &sites, &matches, for_axis, &|k, _, d| {
             (d + 1e-3).powf(ROBUST - 2.0) * usage[k]
         });
+        let (_, best) = best_proposals(vol, &sites, &matches, for_axis);
+        let mut next = restore_detail(next, &best, detail_target(for_axis));
         let n = next.width * next.height * next.depth;
         let mut flat = Image {
             width: n,
@@ -420,6 +521,48 @@ mod tests {
         assert_eq!(in_slice(0, [1, 4, 5], 1, 1, size), [1, 0, 0]);
         assert_eq!(in_slice(1, [3, 2, 0], 2, 3, size), [1, 2, 3]);
         assert_eq!(in_slice(2, [0, 0, 5], 1, 2, size), [1, 2, 5]);
+    }
+
+    /// Mean finest-band energy of every slice of `v` along all three axes.
+    fn slice_energy(v: &Volume) -> f64 {
+        let lens = [v.width, v.height, v.depth];
+        let e: Vec<f64> = (0..3)
+            .flat_map(|a| (0..lens[a]).map(move |k| (a, k)))
+            .map(|(a, k)| crate::sharpness::band_energies(&v.slice(a, k))[0])
+            .collect();
+        e.iter().sum::<f64>() / e.len() as f64
+    }
+
+    #[test]
+    fn restoring_detail_reaches_the_target_and_no_further() {
+        // `soft` flat, `best` it plus a voxel checker: the blend is linear in α, so its band
+        // energy is quadratic and the target is met exactly.
+        let mut soft = Volume::new(16, 16, 16, 1);
+        let mut best = soft.clone();
+        for z in 0..16 {
+            for y in 0..16 {
+                for x in 0..16 {
+                    let i = soft.index(x, y, z);
+                    soft.data[i] = 0.5;
+                    best.data[i] = soft.data[i] + if (x + y + z) % 2 == 0 { 0.1 } else { -0.1 };
+                }
+            }
+        }
+        let full = slice_energy(&best);
+        assert_eq!(slice_energy(&soft), 0.0);
+        let out = restore_detail(soft.clone(), &best, full / 4.0);
+        let e = slice_energy(&out);
+        assert!(
+            (e / (full / 4.0) - 1.0).abs() < 1e-3,
+            "{e} vs {}",
+            full / 4.0
+        );
+        // Detail energy scales as α²: a quarter of the energy is half-way to `best`.
+        let d = out.data[out.index(3, 5, 7)] - soft.data[soft.index(3, 5, 7)];
+        assert!((d.abs() - 0.05).abs() < 1e-3, "{d}");
+        // Already detailed enough: unchanged. Asking for more than `best` has: `best`.
+        assert_eq!(restore_detail(best.clone(), &soft, full / 2.0), best);
+        assert_eq!(restore_detail(soft, &best, 4.0 * full), best);
     }
 
     #[test]
