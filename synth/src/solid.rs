@@ -95,9 +95,10 @@ pub const QUERY_UNSHARP: f32 = 1.0;
 /// q + [`QUERY_UNSHARP`] · (q − its 3 × 3 box mean, clipped at the border). A solid blurred by
 /// the M-step's averaging finds its nearest exemplar neighbourhoods among the exemplar's
 /// smoothest, copies their smoothness and stays blurred; searching with the detail restored
-/// finds the neighbourhoods the blur came from. Measured (64³, seed 2, finest-band sharpness):
-/// the gravel resized to 160² 0.59–0.63 → 0.74–0.80 (strength 3: 0.86–0.93, with p99
-/// coherence 0.12 against 0.11); the pebbles stay at 1.02–1.04.
+/// finds the neighbourhoods the blur came from. Measured before [`restore_detail`] (64³,
+/// seed 2, finest-band sharpness): the gravel resized to 160² 0.59–0.63 → 0.74–0.80 (strength
+/// 3: 0.86–0.93, with p99 coherence 0.12 against 0.11); with it, a 256² crop of the gravel
+/// 0.80–0.82 → 1.07–1.09.
 fn unsharp(q: &[f32], ch: usize) -> Vec<f32> {
     let n = N as i32;
     let mut out = q.to_vec();
@@ -224,7 +225,12 @@ fn detail_target<'a>(for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync)) -> f64 
 /// exemplars'. Heeger and Bergen (1995) match each pyramid band's histogram; this matches the
 /// finest band's energy, with the detail taken from the best-matching proposals — genuine
 /// exemplar detail — rather than by amplifying what the averaging left. A solid already as
-/// detailed as its exemplar is left as it is.
+/// detailed as its exemplar is left as it is. Applied in every EM iteration, it keeps the
+/// queries detailed, so they keep finding detailed matches: at 64³, seed 2, the 512² gravel's
+/// finest-band sharpness goes from 0.43–0.47 (final pass only; 0.09–0.10 plain EM) to
+/// 1.07–1.09 at p99 coherence 0.093, a 256² crop of it from 0.58–0.60 to 1.07–1.09 at p99
+/// 0.10 (2D `optimize` at 64² on the crop: 0.099, sharpness 1.05), the pebbles 0.98–1.01.
+/// Without the unsharp queries the crop reaches only 0.80–0.82.
 fn restore_detail(mut soft: Volume, best: &Volume, target: f64) -> Volume {
     // The band is linear in the volume: band(soft + α d) = a + α b, so the energy is the
     // quadratic A + 2αB + α²C, summed over every slice of every axis.
