@@ -19,6 +19,7 @@ mod filters;
 mod filters_report;
 mod inverse;
 mod maketx;
+mod merge;
 mod paint;
 mod progress;
 mod regress;
@@ -65,6 +66,10 @@ pub enum Command {
     /// Show an EXR as a PNG: exposure (stops) and a tone-mapping curve (clamp, reinhard,
     /// aces), of the beauty image or one of its layers (albedo, normal, depth, variance).
     Tonemap(tonemap::TonemapArgs),
+    /// Put a render back together from the parts `weft render --tile I/N` (or `--crop`)
+    /// wrote: checks they come from one render and cover every pixel once, and writes the
+    /// EXR the whole render would have written, byte for byte.
+    Merge(merge::MergeArgs),
     /// Write an image's mipmap or ripmap (weft's Lanczos-3 levels, or a box cascade) as a
     /// tiled EXR that OpenImageIO and other texture systems read.
     Maketx(maketx::MaketxArgs),
@@ -133,6 +138,7 @@ fn main() {
         Command::Regress(a) => regress::run(a).map(verdict),
         Command::Export(a) => export::run(a).map(|()| 0),
         Command::Tonemap(a) => tonemap::run(a).map(|()| 0),
+        Command::Merge(a) => merge::run(a).map(|()| 0),
         Command::Maketx(a) => maketx::run(a).map(|()| 0),
         Command::Btf(c) => btf::run(c).map(|()| 0),
         Command::Atlas(a) => atlas::run_atlas(a).map(|()| 0),

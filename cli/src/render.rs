@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use weft_render::accel::{Accel, BvhLayout};
 use weft_render::error::Error;
 use weft_render::film::Aovs;
-use weft_render::render::{render, RenderOptions};
+use weft_render::render::{render, Crop, RenderOptions};
 use weft_render::sampler::SamplerKind;
 use weft_render::scene::toml::{MAX_SIDE, MAX_SPP};
 use weft_render::scene::{CameraOverrides, Overrides, PixelFilter, Scene, Sky};
@@ -135,9 +135,46 @@ pub struct RenderArgs {
     /// its frames, each to its own numbered files (named as with --frame).
     #[arg(long, value_parser = parse_frames, allow_hyphen_values = true)]
     pub frames: Option<Frames>,
+    /// Render only part I of N of the image (0 ≤ I < N): bands of whole rows, the first
+    /// height mod N one row taller. Its pixels are bit-identical to those of the whole render;
+    /// the output must be .exr, holding the part in place (OpenEXR data window in the
+    /// display window); `weft merge` puts the parts together. For farms: docs/scale-out.md.
+    #[arg(long, value_parser = parse_tile, conflicts_with = "crop")]
+    pub tile: Option<(usize, usize)>,
+    /// Render only the pixels X0..X1 × Y0..Y1 (columns X0 to X1 − 1, rows Y0 to Y1 − 1, given
+    /// as X0,Y0,X1,Y1), written like a --tile part.
+    #[arg(long, value_parser = parse_crop)]
+    pub crop: Option<Crop>,
     /// Do not print the progress bar or the summary line.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// Parses `I/N` with 0 ≤ I < N.
+fn parse_tile(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("`{s}`: expected I/N, the part I (from 0) of N, e.g. 3/8");
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if n == 0 || i >= n {
+        return Err(format!("`{s}`: part {i} of {n} does not exist (0 ≤ I < N)"));
+    }
+    Ok((i, n))
+}
+
+/// Parses `X0,Y0,X1,Y1` (checked against the image once the scene is loaded).
+fn parse_crop(s: &str) -> Result<Crop, String> {
+    let v: Vec<usize> = s
+        .split(',')
+        .map(|t| t.trim().parse())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("`{s}`: expected X0,Y0,X1,Y1 (pixels, X1 and Y1 excluded)"))?;
+    match v[..] {
+        [x0, y0, x1, y1] => Ok(Crop { x0, y0, x1, y1 }),
+        _ => Err(format!("`{s}`: expected four numbers X0,Y0,X1,Y1")),
+    }
 }
 
 /// The frames `--frames` asks for.
@@ -245,6 +282,12 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
         if a.output[..i].contains(o) {
             return Err(Error::file(o, "given twice as an output"));
         }
+        if (a.tile.is_some() || a.crop.is_some()) && format != Format::Exr {
+            return Err(Error::Usage(format!(
+                "{}: a part (--tile, --crop) is written as .exr, for `weft merge`",
+                o.display()
+            )));
+        }
         if a.aov.is_some_and(|x| x != Aovs::default()) && format != Format::Exr {
             return Err(Error::Usage(format!(
                 "{}: --aov needs an .exr output",
@@ -314,7 +357,24 @@ pub fn run_render(a: &RenderArgs) -> Result<(), Error> {
     weft_render::render::check_memory(&scene, a.aov.unwrap_or_default())
         .map_err(|e| Error::file(&a.scene, e.to_string()))?;
     let accel = Accel::build_with(&scene, a.bvh.into());
+    let (w, h) = (scene.film.width as usize, scene.film.height as usize);
+    let crop = match (a.tile, a.crop) {
+        (Some((i, n)), _) if n > h => {
+            return Err(Error::Usage(format!(
+                "--tile {i}/{n}: the image has only {h} rows"
+            )))
+        }
+        (Some((i, n)), _) => Some(Crop::tile(i, n, w, h)),
+        (None, Some(c)) => {
+            if let Some(why) = c.check(w, h) {
+                return Err(Error::Usage(format!("--crop: {why}")));
+            }
+            Some(c)
+        }
+        (None, None) => None,
+    };
     let opts = RenderOptions {
+        crop,
         threads: a.threads.map(|t| t as usize),
         aovs: a.aov.unwrap_or_default(),
         progress: terminal_progress(!a.quiet),

@@ -147,6 +147,51 @@ pub(crate) fn run_exr(file: &Path) -> Result<(), String> {
     b.map_err(|e| e.to_string())
 }
 
+/// Parts of a 5 × 4 render as `weft render --tile` writes them — rows 0–1 and 2–3 (each
+/// refused alone: it leaves pixels uncovered) — and a whole 5 × 2 render (merged), with an
+/// albedo and a variance layer and weft's metadata.
+pub(crate) fn part_seeds(_root: &Path) -> Vec<Vec<u8>> {
+    use weft_render::film::Aovs;
+    use weft_render::render::RenderOutput;
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let meta = vec![
+        ("spp".to_owned(), "4".to_owned()),
+        ("seed".into(), "1".into()),
+    ];
+    (0..3)
+        .filter_map(|i| {
+            let aovs = Aovs {
+                albedo: true,
+                variance: true,
+                ..Default::default()
+            };
+            let out = RenderOutput {
+                width: 5,
+                height: 2,
+                window: if i < 2 {
+                    ((0, 2 * i), (5, 4))
+                } else {
+                    ((0, 0), (5, 2))
+                },
+                aovs,
+                pixels: (0..5 * 2 * aovs.channels())
+                    .map(|k| k as f32 / 7.0)
+                    .collect(),
+                stats: Default::default(),
+            };
+            let path = dir.path().join(format!("part{i}.exr"));
+            weft_render::io::output::write_with_metadata(&out, &path, &meta).ok()?;
+            std::fs::read(&path).ok()
+        })
+        .collect()
+}
+
+pub(crate) fn run_part(file: &Path) -> Result<(), String> {
+    weft_render::io::merge::merge(&[file.to_owned()])
+        .map(drop)
+        .map_err(|e| e.to_string())
+}
+
 pub(crate) fn run_wvol(file: &Path) -> Result<(), String> {
     weft_synth::volume::Volume::load(file)
         .map(drop)

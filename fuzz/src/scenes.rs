@@ -92,6 +92,7 @@ pub(crate) fn run_scene(file: &Path) -> Result<(), String> {
     let scene = Scene::load_with(file, &o).map_err(|e| e.to_string())?;
     let accel = weft_render::accel::Accel::build(&scene);
     let opts = weft_render::render::RenderOptions {
+        crop: None,
         threads: Some(1),
         aovs: weft_render::film::Aovs {
             albedo: true,

@@ -160,6 +160,16 @@ pub const TARGETS: &[Target] = &[
         fixup: None,
     },
     Target {
+        name: "exr-part",
+        ext: "exr",
+        text: false,
+        slow: false,
+        about: "render parts (weft render --tile/--crop EXRs), as weft merge reads them",
+        seeds: crate::images::part_seeds,
+        run: crate::images::run_part,
+        fixup: None,
+    },
+    Target {
         name: "wvol",
         ext: "wvol",
         text: false,

@@ -17,11 +17,55 @@ const BAND_ROWS: usize = 4;
 /// Bands rendered before their blocks are merged (bounds memory on huge images).
 const BANDS_PER_CHUNK: usize = 64;
 
+/// A rectangle of an image's pixels, half-open: columns `x0..x1`, rows `y0..y1`. A render of
+/// it gives exactly those pixels of the whole image's render (each pixel's samples are seeded
+/// by its position in the whole image), which is what lets a render be split over machines.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Crop {
+    /// First column.
+    pub x0: usize,
+    /// First row.
+    pub y0: usize,
+    /// One past the last column.
+    pub x1: usize,
+    /// One past the last row.
+    pub y1: usize,
+}
+
+impl Crop {
+    /// Part `i` of `n` of a `width` × `height` image: bands of whole rows, the first
+    /// `height mod n` one row taller. Rows keep parts' memory and work alike for any `n`.
+    pub fn tile(i: usize, n: usize, width: usize, height: usize) -> Crop {
+        let (base, extra) = (height / n, height % n);
+        let y0 = i * base + i.min(extra);
+        Crop {
+            x0: 0,
+            y0,
+            x1: width,
+            y1: y0 + base + usize::from(i < extra),
+        }
+    }
+
+    /// Why this rectangle is not a non-empty part of a `width` × `height` image, if it is not.
+    pub fn check(&self, width: usize, height: usize) -> Option<String> {
+        (self.x0 >= self.x1 || self.y0 >= self.y1 || self.x1 > width || self.y1 > height).then(
+            || {
+                format!(
+                    "crop {},{},{},{} is not a non-empty rectangle of the {width}x{height} image",
+                    self.x0, self.y0, self.x1, self.y1
+                )
+            },
+        )
+    }
+}
+
 /// How to render.
 #[derive(Clone, Debug, Default)]
 pub struct RenderOptions {
     /// Worker threads (`None`: one per core).
     pub threads: Option<usize>,
+    /// Render only these pixels (`None`: the whole image); must pass [`Crop::check`].
+    pub crop: Option<Crop>,
     /// Extra layers to record.
     pub aovs: Aovs,
     /// Told the bands of rows finished, out of all bands, as the render proceeds.
@@ -55,6 +99,9 @@ pub struct RenderOutput {
     pub width: usize,
     /// Height in pixels.
     pub height: usize,
+    /// Where these pixels sit in the whole image: (column, row) of the first, and the whole
+    /// image's width and height — `(0, 0)` and (`width`, `height`) unless cropped.
+    pub window: ((usize, usize), (usize, usize)),
     /// The AOVs present after RGB.
     pub aovs: Aovs,
     /// Pixel data.
@@ -125,7 +172,14 @@ pub fn render(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderOutpu
 
 fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderOutput {
     let start = Instant::now();
-    let (w, h) = (scene.film.width as usize, scene.film.height as usize);
+    let (full_w, full_h) = (scene.film.width as usize, scene.film.height as usize);
+    let crop = opts.crop.unwrap_or(Crop {
+        x0: 0,
+        y0: 0,
+        x1: full_w,
+        y1: full_h,
+    });
+    let (w, h) = (crop.x1 - crop.x0, crop.y1 - crop.y0);
     let spp = scene.film.spp;
     let filter = scene.film.pixel_filter;
     let sampler = scene.film.sampler;
@@ -158,12 +212,13 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                 let k_mean = aovs.mean_channels();
                 for y in y_start..y_end {
                     for x in 0..w {
-                        let pixel = (y * w + x) as u64;
+                        let (fx, fy) = (x + crop.x0, y + crop.y0);
+                        let pixel = (fy * full_w + fx) as u64;
                         let mut stats = PixelStats::default();
                         for s in 0..spp {
                             let mut smp =
                                 PixelSampler::new(sampler, scene.film.seed, pixel, s, spp);
-                            let centre = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+                            let centre = Vec2::new(fx as f32 + 0.5, fy as f32 + 0.5);
                             let p = centre + filter.sample(smp.pixel_2d());
                             let (ray, diff) = scene.camera.generate_ray(p);
                             let diff = diff.scaled(&ray, diff_scale);
@@ -213,6 +268,7 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
     RenderOutput {
         width: w,
         height: h,
+        window: ((crop.x0, crop.y0), (full_w, full_h)),
         aovs: opts.aovs,
         pixels,
         stats: RenderStats {
@@ -224,5 +280,53 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
             btf: [totals.btf_lookups, totals.btf_evals, totals.btf_pairs],
             btf_maps: totals.btf_maps,
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tiles_are_bands_of_rows_that_cover_the_image_once() {
+        for (h, n) in [(37, 5), (10, 10), (1080, 7), (5, 1)] {
+            let tiles: Vec<Crop> = (0..n).map(|i| Crop::tile(i, n, 64, h)).collect();
+            assert_eq!(tiles[0].y0, 0);
+            assert_eq!(tiles[n - 1].y1, h);
+            for t in tiles.windows(2) {
+                assert_eq!(t[0].y1, t[1].y0);
+            }
+            let rows: Vec<usize> = tiles.iter().map(|t| t.y1 - t.y0).collect();
+            let (lo, hi) = (*rows.iter().min().unwrap(), *rows.iter().max().unwrap());
+            assert!(hi - lo <= 1 && lo >= 1, "{h} rows in {n}: {rows:?}");
+            assert!(tiles
+                .iter()
+                .all(|t| t.x0 == 0 && t.x1 == 64 && t.check(64, h).is_none()));
+        }
+        assert_eq!(
+            Crop::tile(1, 5, 8, 37),
+            Crop {
+                x0: 0,
+                y0: 8,
+                x1: 8,
+                y1: 16
+            }
+        );
+        assert!(Crop {
+            x0: 2,
+            y0: 0,
+            x1: 2,
+            y1: 4
+        }
+        .check(8, 8)
+        .is_some());
+        assert!(Crop {
+            x0: 0,
+            y0: 0,
+            x1: 9,
+            y1: 4
+        }
+        .check(8, 8)
+        .is_some());
     }
 }

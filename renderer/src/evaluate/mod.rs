@@ -158,6 +158,7 @@ fn render_with(
         scene,
         accel,
         &RenderOptions {
+            crop: None,
             threads,
             aovs,
             progress,

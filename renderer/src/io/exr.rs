@@ -5,9 +5,9 @@ use crate::error::{Error, Result};
 use std::path::Path;
 
 /// Every part of an EXR held in `bytes`, all channels as flat samples. The headers are read
-/// first and the decoded size (`bytes_per_value` per sample) is checked against weft's memory
-/// limit, so a data window claiming billions of pixels is refused before the exr crate
-/// allocates for it.
+/// first and the decoded size (`bytes_per_value` per sample, plus the exr crate's per-block
+/// buffers) is checked against weft's memory limit, so a data window claiming billions of
+/// pixels, or blocks claiming gigabytes, is refused before the exr crate allocates for them.
 pub fn read_all_layers(
     bytes: &[u8],
     what: &str,
@@ -27,7 +27,12 @@ pub fn read_all_layers(
             n.saturating_mul(h.channels.list.len() as u64)
         })
         .fold(0u64, u64::saturating_add);
-    weft_synth::memory::check(what, values.saturating_mul(bytes_per_value))?;
+    weft_synth::memory::check(
+        what,
+        values
+            .saturating_mul(bytes_per_value)
+            .saturating_add(weft_synth::openexr::exr_block_bytes(&meta)),
+    )?;
     read()
         .no_deep_data()
         .largest_resolution_level()

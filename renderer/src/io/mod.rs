@@ -4,6 +4,7 @@
 
 pub mod animation;
 pub mod exr;
+pub mod merge;
 pub mod output;
 
 pub use exr::{read_exr_channels, read_exr_metadata, read_rgb_exr};

@@ -105,6 +105,7 @@ fn rgb_output(width: usize, height: usize, pixels: Vec<f32>) -> RenderOutput {
     RenderOutput {
         width,
         height,
+        window: ((0, 0), (width, height)),
         aovs: Default::default(),
         pixels,
         stats: Default::default(),
@@ -161,11 +162,19 @@ fn write_exr(
             AttributeValue::Text(Text::from(text.as_str())),
         );
     }
+    // A part of an image (a crop) is written as OpenEXR means it: its data window placed in
+    // the whole image's display window, so viewers show it in place and `weft merge` can
+    // check that parts fit together.
+    let ((x0, y0), full) = out.window;
+    attributes.layer_position = Vec2(x0 as i32, y0 as i32);
     let layer = Layer::new((out.width, out.height), attributes, encoding, channels);
-    Image::from_layer(layer)
-        .write()
-        .to_buffered(sink)
-        .map_err(|e| e.to_string())
+    Image::new(
+        ImageAttributes::new(IntegerBounds::new((0, 0), full)),
+        layer,
+    )
+    .write()
+    .to_buffered(sink)
+    .map_err(|e| e.to_string())
 }
 
 fn write_png(out: &RenderOutput, sink: &mut Sink) -> std::result::Result<(), String> {

@@ -119,6 +119,7 @@ pub fn render_entry(
         &scene,
         &accel,
         &RenderOptions {
+            crop: None,
             threads,
             aovs,
             progress,
