@@ -428,3 +428,89 @@ fn a_reference_mixed_from_two_updates_is_refused() {
     let (code, _, err) = run(&[]);
     assert_eq!(code, 0, "{err}");
 }
+
+#[test]
+fn shards_split_a_suite_and_their_reports_merge() {
+    let dir = tempfile::tempdir().unwrap();
+    let (scn, refd) = (dir.path().join("scenes"), dir.path().join("reference"));
+    std::fs::create_dir_all(&scn).unwrap();
+    std::fs::create_dir_all(&refd).unwrap();
+    for f in ["quad_direct.toml", "uvgrid.png", "point_plane.toml"] {
+        std::fs::copy(scenes().join(f), scn.join(f)).unwrap();
+    }
+    std::fs::write(
+        refd.join("references.toml"),
+        "[defaults]\nspp = 64\n[[scene]]\npath = \"quad_direct.toml\"\n[[scene]]\npath = \"point_plane.toml\"\n",
+    )
+    .unwrap();
+    let run = |report: &str, extra: &[&str]| {
+        let report = dir.path().join(report);
+        let mut a = vec![
+            "regress",
+            "--scenes",
+            scn.to_str().unwrap(),
+            "--reference",
+            refd.to_str().unwrap(),
+            "--report",
+            report.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        run_weft(&a)
+    };
+    assert_eq!(run("r", &["--update"]).0, 0);
+    // Break the second scene, so the merged report has a pass and a failure.
+    let s = std::fs::read_to_string(scn.join("point_plane.toml")).unwrap();
+    std::fs::write(
+        scn.join("point_plane.toml"),
+        s.replace(
+            "intensity = [4.0, 3.6, 3.0]",
+            "intensity = [5.0, 4.5, 3.75]",
+        ),
+    )
+    .unwrap();
+    let (code, _, err) = run("s0", &["--shard", "0/2"]);
+    assert_eq!(code, 0, "shard 0 holds quad_direct only: {err}");
+    assert!(err.contains("1 of 1 scenes pass"), "{err}");
+    let (code, _, err) = run("s1", &["--shard", "1/2"]);
+    assert_eq!(code, 1, "shard 1 holds the broken point_plane: {err}");
+    let (s0, s1) = (dir.path().join("s0"), dir.path().join("s1"));
+    // Merged in the other order, the report still follows the manifest.
+    let (code, _, err) = run(
+        "m",
+        &["--merge", s1.to_str().unwrap(), s0.to_str().unwrap()],
+    );
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("1 of 2 scenes pass"), "{err}");
+    let m = dir.path().join("m");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(m.join("report.json")).unwrap()).unwrap();
+    let names: Vec<&str> = json["scenes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["quad_direct", "point_plane"]);
+    assert!(json["scenes"][0]["passed"].as_bool().unwrap());
+    assert!(!json["scenes"][1]["passed"].as_bool().unwrap());
+    for f in [
+        "quad_direct.new.png",
+        "quad_direct.diff.png",
+        "point_plane.ref.png",
+    ] {
+        assert!(m.join(f).exists(), "{f} not copied");
+    }
+    // A scene in two shards' reports, and a folder without a report, are refused.
+    let (code, _, err) = run(
+        "m2",
+        &["--merge", s0.to_str().unwrap(), s0.to_str().unwrap()],
+    );
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("is also in") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+    let (code, _, err) = run("m3", &["--merge", refd.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("report.json"), "{err}");
+}

@@ -27,6 +27,16 @@ pub struct RegressArgs {
     /// Worker threads (default: one per core); images do not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
+    /// Check only shard I of N (0 ≤ I < N): every Nth of the chosen references, starting with
+    /// the Ith, in manifest order, so N machines run a suite between them. Merge their report
+    /// folders with --merge.
+    #[arg(long, value_parser = crate::render::parse_tile, conflicts_with = "update")]
+    pub shard: Option<(usize, usize)>,
+    /// Render nothing: merge the reports in these folders (shards' --report folders, each
+    /// with its report.json and images) into one report in --report, in manifest order;
+    /// exits 1 when any scene failed. A scene in two folders is refused.
+    #[arg(long, num_args = 1.., conflicts_with_all = ["update", "shard", "only"])]
+    pub merge: Vec<PathBuf>,
 }
 
 /// Arguments of `weft compare`.
@@ -158,9 +168,15 @@ pub fn run(o: &RegressArgs) -> Result<bool, Error> {
             )));
         }
     }
+    if !o.merge.is_empty() {
+        return merge_reports(o, &entries);
+    }
     let chosen: Vec<&Entry> = entries
         .iter()
         .filter(|e| o.only.is_empty() || o.only.contains(&e.name))
+        .enumerate()
+        .filter(|(k, _)| o.shard.is_none_or(|(i, n)| k % n == i))
+        .map(|(_, e)| e)
         .collect();
     if o.update {
         for e in chosen {
@@ -208,6 +224,55 @@ pub fn run(o: &RegressArgs) -> Result<bool, Error> {
     eprintln!(
         "{passed} of {} scenes pass; report: {}",
         outcomes.len(),
+        o.report.join("report.html").display()
+    );
+    Ok(passed == outcomes.len())
+}
+
+/// `weft regress --merge DIR…`: the shards' reports as one, images copied beside it.
+fn merge_reports(o: &RegressArgs, entries: &[Entry]) -> Result<bool, Error> {
+    std::fs::create_dir_all(&o.report)
+        .map_err(|err| Error::file(&o.report, format!("cannot create folder: {err}")))?;
+    let mut outcomes: Vec<(std::path::PathBuf, weft_render::regress::Outcome)> = Vec::new();
+    for dir in &o.merge {
+        if dir == &o.report {
+            return Err(Error::file(dir, "is also the --report folder"));
+        }
+        for r in report::read(dir)? {
+            if let Some((other, _)) = outcomes.iter().find(|(_, x)| x.name == r.name) {
+                return Err(Error::file(
+                    dir,
+                    format!("`{}` is also in {}", r.name, other.display()),
+                ));
+            }
+            outcomes.push((dir.clone(), r));
+        }
+    }
+    let rank = |name: &str| {
+        entries
+            .iter()
+            .position(|e| e.name == name)
+            .unwrap_or(usize::MAX)
+    };
+    outcomes.sort_by_key(|(_, r)| rank(&r.name));
+    for (dir, r) in &outcomes {
+        for suffix in report::IMAGE_SUFFIXES {
+            let file = format!("{}.{suffix}.png", report::stem(&r.name));
+            let from = dir.join(&file);
+            if from.exists() {
+                let bytes =
+                    weft_render::io::read_input(&from).map_err(|e| Error::file(&from, e))?;
+                weft_render::io::write_bytes(&o.report.join(&file), &bytes)?;
+            }
+        }
+    }
+    let outcomes: Vec<_> = outcomes.into_iter().map(|(_, r)| r).collect();
+    report::write(&o.report, &outcomes)?;
+    let passed = outcomes.iter().filter(|x| x.passed).count();
+    eprintln!(
+        "{passed} of {} scenes pass (merged from {} reports); report: {}",
+        outcomes.len(),
+        o.merge.len(),
         o.report.join("report.html").display()
     );
     Ok(passed == outcomes.len())

@@ -150,8 +150,8 @@ pub struct RenderArgs {
     pub quiet: bool,
 }
 
-/// Parses `I/N` with 0 ≤ I < N.
-fn parse_tile(s: &str) -> Result<(usize, usize), String> {
+/// Parses `I/N` with 0 ≤ I < N (`--tile`, `regress --shard`).
+pub fn parse_tile(s: &str) -> Result<(usize, usize), String> {
     let bad = || format!("`{s}`: expected I/N, the part I (from 0) of N, e.g. 3/8");
     let (i, n) = s.split_once('/').ok_or_else(bad)?;
     let (i, n): (usize, usize) = (

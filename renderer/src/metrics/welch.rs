@@ -15,7 +15,7 @@ pub const PASS_FRACTION: f64 = 0.9975;
 pub const NUMERIC_REL: f64 = 1e-4;
 
 /// The outcome of a Welch comparison.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct WelchResult {
     /// Fraction of pixels whose every channel passed.
     pub pass_rate: f64,

@@ -223,7 +223,7 @@ pub fn read_info(path: &Path) -> Result<RefInfo> {
 }
 
 /// The outcome of one scene's regression.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Outcome {
     /// Reference name.
     pub name: String,
@@ -240,7 +240,8 @@ pub struct Outcome {
     pub mean_z: f64,
     /// RMSE against the reference.
     pub rmse: f64,
-    /// PSNR, dB.
+    /// PSNR, dB (infinite for identical images: JSON's null, read back as such).
+    #[serde(deserialize_with = "null_is_infinite")]
     pub psnr: f64,
     /// SSIM.
     pub ssim: f64,
@@ -252,6 +253,12 @@ pub struct Outcome {
     pub seconds: (f64, f64),
     /// Image size.
     pub size: (usize, usize),
+}
+
+/// A number JSON wrote as null (serde_json writes infinities so) read back as +∞.
+fn null_is_infinite<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    use serde::Deserialize;
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
 }
 
 /// Renders `e` at its test spp and compares it with its reference; writes the report images

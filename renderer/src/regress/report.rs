@@ -4,7 +4,7 @@
 
 use super::{Outcome, Rendered};
 use crate::color::linear_to_srgb;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::metrics::welch::MEAN_Z_LIMIT;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -82,6 +82,23 @@ img { width: 384px; image-rendering: pixelated; display: block; border: 1px soli
 .swap:hover .which::after { content: "reference (move away: new render)"; }
 .problem { color: #b3141b; }
 "#;
+
+/// The images [`write_images`] leaves for one scene, by suffix.
+pub const IMAGE_SUFFIXES: [&str; 3] = ["new", "ref", "diff"];
+
+/// The outcomes in `dir`'s `report.json` (a report [`write`] wrote, e.g. one shard's), for
+/// merging shards' reports; the error names the file.
+pub fn read(dir: &Path) -> Result<Vec<Outcome>> {
+    let path = dir.join("report.json");
+    let text = crate::io::read_text(&path).map_err(|e| Error::file(&path, e))?;
+    let bad = |e: String| Error::file(&path, format!("not a weft regress report: {e}"));
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    let scenes = v
+        .get("scenes")
+        .cloned()
+        .ok_or_else(|| bad("no `scenes`".into()))?;
+    serde_json::from_value(scenes).map_err(|e| bad(e.to_string()))
+}
 
 /// Writes `report.html` and `report.json` for `outcomes` into `dir`.
 pub fn write(dir: &Path, outcomes: &[Outcome]) -> Result<()> {
