@@ -183,13 +183,17 @@ pub const SHARPEN_EXPONENT: f64 = 32.0;
 /// different axes (sharpness 1.1–1.3 with 2 passes: noise); measured on the pebbles without
 /// [`usage_factors`], exponents 2, 8, 16 and 32 gave 0.23, 0.37, 0.56 and 0.78, and the
 /// proposal nearest the mean 0.25. Deterministic: sums in site order.
-fn sharpen_pass<'a>(vol: &Volume, for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync)) -> Volume {
+fn sharpen_pass<'a>(
+    vol: &Volume,
+    for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync),
+    detail: f64,
+) -> Volume {
     let (sites, matches) = e_step(vol, for_axis, Grid::Dense);
     let (dmin, best) = best_proposals(vol, &sites, &matches, for_axis);
     let soft = weighted_mean(vol, &sites, &matches, for_axis, &|_, p, d| {
         ((dmin[p] + 1e-3) / (d + 1e-3)).powf(SHARPEN_EXPONENT)
     });
-    restore_detail(soft, &best, detail_target(for_axis))
+    restore_detail(soft, &best, detail)
 }
 
 /// Each voxel's best proposal (the value its nearest-matching covering neighbourhood
@@ -212,10 +216,15 @@ fn best_proposals<'a>(
     (dmin, best)
 }
 
-/// The finest-band detail energy a level's slices should have: the mean of its exemplars'.
-fn detail_target<'a>(for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync)) -> f64 {
+/// The finest-band detail energy a level's slices should have: the mean over the three axes
+/// of their exemplars' (`exemplars` holds one for all axes or three).
+fn detail_target(exemplars: &[Image]) -> f64 {
+    let per: Vec<f64> = exemplars
+        .iter()
+        .map(|e| crate::sharpness::band_energies(e)[0])
+        .collect();
     (0..3)
-        .map(|a| crate::sharpness::band_energies(for_axis(a).ex)[0])
+        .map(|a| per[if per.len() == 3 { a } else { 0 }])
         .sum::<f64>()
         / 3.0
 }
@@ -465,6 +474,7 @@ impl Solid {
             }
             let levels: Vec<Level> = exs[l].iter().map(|e| Level::new(e, N)).collect();
             let for_axis = |a: usize| &levels[if levels.len() == 3 { a } else { 0 }];
+            let detail = detail_target(&exs[l]);
             // The histogram target: every exemplar's values together.
             let all = Image {
                 width: exs[l].iter().map(|e| e.width * e.height).sum(),
@@ -473,13 +483,13 @@ impl Solid {
                 data: exs[l].iter().flat_map(|e| e.data.iter().copied()).collect(),
             };
             for _ in 0..self.iterations {
-                vol = self.iterate(&vol, &for_axis, &all, done % 2);
+                vol = self.iterate(&vol, &for_axis, &all, detail, done % 2);
                 done += 1;
                 o.report(done as f32 / total);
             }
             if l == 0 {
                 for _ in 0..self.sharpen_passes {
-                    vol = sharpen_pass(&vol, &for_axis);
+                    vol = sharpen_pass(&vol, &for_axis, detail);
                     done += 1;
                     o.report(done as f32 / total);
                 }
@@ -494,6 +504,7 @@ impl Solid {
         vol: &Volume,
         for_axis: &(dyn Fn(usize) -> &'a Level<'a> + Sync),
         histogram: &Image,
+        detail: f64,
         phase: usize,
     ) -> Volume {
         let ch = vol.channels;
@@ -503,7 +514,7 @@ impl Solid {
             (d + 1e-3).powf(ROBUST - 2.0) * usage[k]
         });
         let (_, best) = best_proposals(vol, &sites, &matches, for_axis);
-        let mut next = restore_detail(next, &best, detail_target(for_axis));
+        let mut next = restore_detail(next, &best, detail);
         let n = next.width * next.height * next.depth;
         let mut flat = Image {
             width: n,

@@ -99,9 +99,13 @@ pub fn read_exr_metadata(path: &Path) -> Result<Vec<(String, String)>> {
     else {
         return Ok(Vec::new());
     };
-    Ok(t.to_string()
-        .lines()
+    Ok(parse_metadata(&t.to_string()))
+}
+
+/// The (key, value) pairs of a weft metadata text (`key=value` lines), in order.
+pub fn parse_metadata(text: &str) -> Vec<(String, String)> {
+    text.lines()
         .filter_map(|l| l.split_once('='))
         .map(|(k, v)| (k.to_owned(), v.to_owned()))
-        .collect())
+        .collect()
 }

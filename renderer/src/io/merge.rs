@@ -79,15 +79,7 @@ fn aovs_of(names: &[&str]) -> Option<Aovs> {
         variance: has("variance.R"),
         variance_xyz: has("variance_xyz.X"),
     };
-    let probe = RenderOutput {
-        width: 0,
-        height: 0,
-        window: ((0, 0), (0, 0)),
-        aovs,
-        pixels: Vec::new(),
-        stats: Default::default(),
-    };
-    let mut expected = super::output::channel_names(&probe);
+    let mut expected = super::output::layer_channel_names(aovs);
     expected.sort_unstable();
     let mut given = names.to_vec();
     given.sort_unstable();
@@ -188,7 +180,7 @@ pub fn merge(paths: &[PathBuf]) -> Result<(RenderOutput, super::output::Metadata
         pixels: Vec::new(),
         stats: Default::default(),
     };
-    let order = super::output::channel_names(&out);
+    let order = super::output::layer_channel_names(aovs);
     let c = order.len();
     let mut pixels = vec![0.0f32; w * h * c];
     for p in &parts {
@@ -202,11 +194,5 @@ pub fn merge(paths: &[PathBuf]) -> Result<(RenderOutput, super::output::Metadata
         }
     }
     out.pixels = pixels;
-    let metadata = head
-        .metadata
-        .lines()
-        .filter_map(|l| l.split_once('='))
-        .map(|(k, v)| (k.to_owned(), v.to_owned()))
-        .collect();
-    Ok((out, metadata))
+    Ok((out, super::exr::parse_metadata(&head.metadata)))
 }

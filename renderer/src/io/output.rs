@@ -4,6 +4,7 @@
 
 use crate::color::linear_to_srgb;
 use crate::error::{Error, Result};
+use crate::film::Aovs;
 use crate::render::RenderOutput;
 use std::path::Path;
 use weft_synth::io::Sink;
@@ -36,20 +37,25 @@ pub fn format_of(path: &Path) -> Result<Format> {
 
 /// Channel names in the order [`RenderOutput`] stores them (OpenEXR layer.channel style).
 pub fn channel_names(out: &RenderOutput) -> Vec<&'static str> {
+    layer_channel_names(out.aovs)
+}
+
+/// The channel names a render with `aovs` stores, in its order.
+pub fn layer_channel_names(aovs: Aovs) -> Vec<&'static str> {
     let mut n = vec!["R", "G", "B"];
-    if out.aovs.albedo {
+    if aovs.albedo {
         n.extend(["albedo.R", "albedo.G", "albedo.B"]);
     }
-    if out.aovs.normal {
+    if aovs.normal {
         n.extend(["normal.X", "normal.Y", "normal.Z"]);
     }
-    if out.aovs.depth {
+    if aovs.depth {
         n.push("depth.Z");
     }
-    if out.aovs.variance {
+    if aovs.variance {
         n.extend(["variance.R", "variance.G", "variance.B"]);
     }
-    if out.aovs.variance_xyz {
+    if aovs.variance_xyz {
         n.extend(["variance_xyz.X", "variance_xyz.Y", "variance_xyz.Z"]);
     }
     n
