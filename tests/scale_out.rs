@@ -147,3 +147,100 @@ fn parts_that_do_not_fit_are_refused() {
     assert_eq!(code, 2);
     assert!(err.contains("written as .exr"), "{err}");
 }
+
+/// `weft filters --shard I/N` renders bands of every image; `--merge` scores them into the
+/// report an unsplit evaluation writes: the same images byte for byte, the same metrics and
+/// texel counts, whatever order the shards come in. A missing or repeated shard is refused.
+#[test]
+fn filter_evaluation_shards_merge_into_the_unsplit_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Path::new(ROOT).join("scenes/filters/grazing.toml");
+    let scene = scene.to_str().unwrap();
+    // The ground truth at the scene's own 16 spp makes bilinear under sobol identical to it
+    // (infinite PSNR), which the report's plots must survive.
+    let common = [
+        "--filters",
+        "bilinear,ewa",
+        "--gt-spp",
+        "16",
+        "--frames",
+        "2",
+    ];
+    let evaluate = |out: &Path, extra: &[&str]| {
+        let mut args = vec!["filters", scene, "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let (code, _, err) = run_weft(&args);
+        (code, err)
+    };
+    let whole = dir.path().join("whole");
+    let mut extra = common.to_vec();
+    extra.extend(["--threads", "2"]);
+    let (code, err) = evaluate(&whole, &extra);
+    assert_eq!(code, 0, "{err}");
+    let shards: Vec<PathBuf> = (0..3).map(|i| dir.path().join(format!("s{i}"))).collect();
+    for (i, s) in shards.iter().enumerate() {
+        let tile = format!("{i}/3");
+        let mut extra = common.to_vec();
+        extra.extend(["--shard", tile.as_str(), "--threads", "1"]);
+        let (code, err) = evaluate(s, &extra);
+        assert_eq!(code, 0, "shard {i}: {err}");
+        assert!(s.join("shard.json").exists() && s.join("ewa_sobol_f1.exr").exists());
+        assert!(!s.join("report.json").exists(), "a shard scores nothing");
+    }
+    let merged = dir.path().join("merged");
+    let reversed: Vec<&str> = shards.iter().rev().map(|p| p.to_str().unwrap()).collect();
+    let mut args = vec!["--merge"];
+    args.extend(&reversed);
+    let (code, err) = evaluate(&merged, &args);
+    assert_eq!(code, 0, "{err}");
+    for f in [
+        "ground_truth.exr",
+        "ground_truth_f1.exr",
+        "ewa_center.exr",
+        "ewa_sobol.exr",
+        "bilinear_center.png",
+        "ewa_sobol_flip.png",
+    ] {
+        let a = std::fs::read(whole.join(f)).unwrap();
+        let b = std::fs::read(merged.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert!(a == b, "{f} differs from the unsplit evaluation's");
+    }
+    let json = |d: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap()
+    };
+    let (a, b) = (json(&whole), json(&merged));
+    let ra = a["results"].as_array().unwrap();
+    let rb = b["results"].as_array().unwrap();
+    assert_eq!(ra.len(), 4);
+    for (x, y) in ra.iter().zip(rb) {
+        for key in [
+            "filter",
+            "sampler",
+            "rmse",
+            "psnr",
+            "ssim",
+            "flip_mean",
+            "flip_p95",
+            "texels_per_lookup",
+            "max_texels",
+            "lookups",
+            "flicker_per_frame",
+        ] {
+            assert_eq!(x[key], y[key], "{key} of {}", x["filter"]);
+        }
+        assert!(y["render_s"].as_f64().unwrap() > 0.0);
+    }
+    assert!(merged.join("report.html").exists());
+    // Two shards only, or one of them twice: refused in one line, exit 2.
+    for given in [&[0usize, 1][..], &[0, 1, 1]] {
+        let out = dir.path().join("bad");
+        let mut args = vec!["--merge"];
+        args.extend(given.iter().map(|&i| shards[i].to_str().unwrap()));
+        let (code, err) = evaluate(&out, &args);
+        assert_eq!(code, 2, "{given:?}: {err}");
+        assert!(
+            err.trim().lines().count() == 1 && (err.contains("missing") || err.contains("again")),
+            "{given:?}: {err}"
+        );
+    }
+}

@@ -165,10 +165,33 @@ pub struct FiltersArgs {
     /// Worker threads (default: one per core).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
+    /// Render only shard I of N (0 ≤ I < N): band I of the image's rows, of the ground truth
+    /// and of every filter and frame, written to --out as EXR parts with shard.json; no
+    /// metrics. Merge the N shards' folders with --merge. The ground truth dominates the cost,
+    /// so the split is by pixels, not by filters.
+    #[arg(long, value_parser = crate::render::parse_tile)]
+    pub shard: Option<(usize, usize)>,
+    /// Render nothing: merge these shard folders (all N of one evaluation, any order) into
+    /// the report an unsplit run would write to --out (images bit-identical; times and texel
+    /// counts summed over the shards). The scene argument must be the shards' scene.
+    #[arg(long, num_args = 1.., conflicts_with_all = ["shard", "filters", "sampler", "frames", "motion"])]
+    pub merge: Vec<PathBuf>,
 }
 
 /// Runs `weft filters` and prints its table.
 pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
+    if !a.merge.is_empty() {
+        let r = weft_render::evaluate::shard::merge_shards(&a.merge, &a.out)?;
+        // Shards may run from other folders: the scene is recognised by its file name.
+        if std::path::Path::new(&r.scene).file_name() != a.scene.file_name() {
+            return Err(Error::file(
+                &a.scene,
+                format!("the shards evaluated {}, not this scene", r.scene),
+            ));
+        }
+        crate::filters_report::write_html(&r, &a.out)?;
+        return print_table(a, &r);
+    }
     let filters = a
         .filters
         .clone()
@@ -182,8 +205,27 @@ pub fn run_filters(a: &FiltersArgs) -> Result<(), Error> {
         threads: a.threads.map(|t| t as usize),
         progress: terminal_progress(true),
     };
+    if let Some(shard) = a.shard {
+        let r = weft_render::evaluate::shard::evaluate_shard(&a.scene, &a.out, &opts, shard)?;
+        outln!(
+            "{}: shard {} of {} rendered to {} ({} runs, {} frames, ground truth {:.1} s); merge with --merge",
+            r.header.scene,
+            r.shard,
+            r.of,
+            a.out.display(),
+            r.runs.len(),
+            r.header.frames,
+            r.ground_truth.render_s
+        );
+        return Ok(());
+    }
     let r = weft_render::evaluate::evaluate(&a.scene, &a.out, &opts)?;
     crate::filters_report::write_html(&r, &a.out)?;
+    print_table(a, &r)
+}
+
+/// Prints the evaluation's table and where its report is.
+fn print_table(a: &FiltersArgs, r: &weft_render::evaluate::Report) -> Result<(), Error> {
     outln!(
         "{}: {}x{}, scene sampler {} at {} spp, ground truth at {} spp ({:.1} s){}",
         r.scene,

@@ -20,14 +20,21 @@ fn plot(
         let _ = root.fill(&WHITE);
         let xs: Vec<f64> = r.results.iter().map(&x).collect();
         let ys: Vec<f64> = r.results.iter().map(&y).collect();
-        let (x0, x1) = (
-            xs.iter().cloned().fold(f64::INFINITY, f64::min),
-            xs.iter().cloned().fold(0.0, f64::max),
-        );
-        let (y0, y1) = (
-            ys.iter().cloned().fold(f64::INFINITY, f64::min),
-            ys.iter().cloned().fold(0.0, f64::max),
-        );
+        // Axes span the finite values only: a run identical to the ground truth has an
+        // infinite PSNR, and an infinite range never ends plotters' tick search. Such a point
+        // is left out of the plot (the table beside it shows it).
+        let finite = |v: &[f64]| {
+            v.iter()
+                .copied()
+                .filter(|v| v.is_finite())
+                .collect::<Vec<_>>()
+        };
+        let (fx, fy) = (finite(&xs), finite(&ys));
+        let span = |v: &[f64]| {
+            let hi = v.iter().copied().fold(0.0, f64::max);
+            (v.iter().copied().fold(hi, f64::min), hi)
+        };
+        let ((x0, x1), (y0, y1)) = (span(&fx), span(&fy));
         let pad = |a: f64, b: f64| {
             let d = (b - a).abs().max(1e-9) * 0.15;
             ((a - d).max(0.0), b + d)
@@ -46,6 +53,9 @@ fn plot(
                 .draw();
             let samplers = samplers_of(r);
             for (i, res) in r.results.iter().enumerate() {
+                if !(xs[i].is_finite() && ys[i].is_finite()) {
+                    continue;
+                }
                 let k = samplers.iter().position(|s| *s == res.sampler).unwrap_or(0);
                 let c = Palette99::pick(k).to_rgba();
                 let _ =
@@ -75,12 +85,14 @@ fn flicker_plot(r: &Report) -> String {
             .fold(0.0, f64::max)
             .max(1e-9)
             * 1.1;
-        let last = r.frames.max(2) as f64 - 1.0;
+        // Half a frame either side: with two frames the one pair would be an empty range,
+        // on which plotters' tick search does not end.
+        let last = r.frames.max(2) as f64 - 0.5;
         if let Ok(mut chart) = ChartBuilder::on(&root)
             .margin(12)
             .x_label_area_size(36)
             .y_label_area_size(64)
-            .build_cartesian_2d(1.0..last, 0.0..top)
+            .build_cartesian_2d(0.5..last, 0.0..top)
         {
             let _ = chart
                 .configure_mesh()

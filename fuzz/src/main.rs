@@ -11,6 +11,7 @@ mod alloc;
 mod btf;
 mod images;
 mod mutate;
+mod reports;
 mod scenes;
 mod surface;
 mod targets;

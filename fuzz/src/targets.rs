@@ -170,6 +170,16 @@ pub const TARGETS: &[Target] = &[
         fixup: None,
     },
     Target {
+        name: "shard-report",
+        ext: "json",
+        text: true,
+        slow: false,
+        about: "shards' reports (regress report.json, filters shard.json), as the merges read them",
+        seeds: crate::reports::seeds,
+        run: crate::reports::run,
+        fixup: None,
+    },
+    Target {
         name: "wvol",
         ext: "wvol",
         text: false,

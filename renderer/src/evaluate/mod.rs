@@ -17,17 +17,19 @@
 pub mod footprints;
 pub mod motion;
 pub mod report;
+pub mod shard;
 
 pub use motion::{Motion, DOLLY_STEP};
 
 use crate::accel::Accel;
 use crate::error::{Error, Result};
 use crate::metrics;
-use crate::render::{render, RenderOptions, RenderOutput};
+use crate::render::{render, Crop, RenderOptions, RenderOutput};
 use crate::sampler::SamplerKind;
+use crate::scene::description::CameraSpec;
 use crate::scene::{Overrides, PixelFilter, Scene};
 use crate::texture::FilterKind;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// What to evaluate.
@@ -194,14 +196,47 @@ pub fn render_frame(
     render_with(scene, accel, filter, sampling, threads, None)
 }
 
-/// Runs the evaluation of `scene_path` into `out_dir` and returns the report.
-pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result<Report> {
+/// Everything one evaluation's renders share: the scene, the (filter, sampler) runs, filters
+/// outermost, and the frames' cameras.
+struct Plan {
+    scene: Scene,
+    accel: Accel,
+    header: Header,
+    runs: Vec<(FilterKind, Sampling)>,
+    cameras: Vec<CameraSpec>,
+}
+
+/// What an evaluation is, apart from its results: the report's header, and what a shard
+/// records so that the shards can be checked to belong together.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// The scene file.
+    pub scene: String,
+    /// Image size.
+    pub width: usize,
+    /// Image size.
+    pub height: usize,
+    /// The scene's samples per pixel.
+    pub spp: u32,
+    /// The scene's own sampler.
+    pub scene_sampler: String,
+    /// Samples per pixel of the ground truth.
+    pub gt_spp: u32,
+    /// Frames rendered.
+    pub frames: u32,
+    /// The camera move.
+    pub motion: String,
+    /// The (filter, sampler) runs, in render order.
+    pub runs: Vec<[String; 2]>,
+}
+
+fn plan(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result<Plan> {
     if opts.filters.is_empty() {
         return Err(Error::Usage("no filters to evaluate".into()));
     }
     std::fs::create_dir_all(out_dir)
         .map_err(|e| Error::file(out_dir, format!("cannot create the report folder: {e}")))?;
-    let (mut scene, accel) = load_for_evaluation(scene_path, &opts.filters)?;
+    let (scene, accel) = load_for_evaluation(scene_path, &opts.filters)?;
     let spp = scene.film.spp;
     let scene_sampler = scene.film.sampler;
     let samplers = opts.samplers.clone().unwrap_or_else(|| {
@@ -211,64 +246,133 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
         }
         v
     });
-    // Each (filter, sampler) pair, filters outermost.
     let runs: Vec<(FilterKind, Sampling)> = opts
         .filters
         .iter()
         .flat_map(|&f| samplers.iter().map(move |&k| (f, Sampling::new(k, spp))))
         .collect();
-    let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     let frames = opts.frames.max(1);
     let motion = opts.motion.unwrap_or_else(|| Motion::default_for(&scene));
     let cameras = motion
         .cameras(&scene, frames)
         .map_err(|e| Error::file(scene_path, e.to_string()))?;
-    let mut gt_frames: Vec<Vec<f32>> = Vec::new();
-    let mut run_frames: Vec<Vec<Vec<f32>>> = vec![Vec::new(); runs.len()];
-    let mut first: Vec<(RenderOutput, f64)> = Vec::new();
-    let mut gt_first: Option<(RenderOutput, f64)> = None;
+    let header = Header {
+        scene: scene_path.display().to_string(),
+        width: scene.film.width as usize,
+        height: scene.film.height as usize,
+        spp,
+        scene_sampler: scene_sampler.name().into(),
+        gt_spp: opts.gt_spp,
+        frames,
+        motion: motion.name().into(),
+        runs: runs
+            .iter()
+            .map(|&(f, s)| [f.name().into(), s.sampler.name().into()])
+            .collect(),
+    };
+    Ok(Plan {
+        scene,
+        accel,
+        header,
+        runs,
+        cameras,
+    })
+}
+
+/// Renders every frame — the ground truth, then each run — of `crop` (the whole image when
+/// `None`), handing each render to `sink(frame, run, output)`, `run` `None` for the ground truth.
+fn render_all(
+    plan: &mut Plan,
+    opts: &EvalOptions,
+    crop: Option<Crop>,
+    mut sink: impl FnMut(usize, Option<usize>, RenderOutput) -> Result<()>,
+) -> Result<()> {
     // The ground truth converges fastest with the stratified Sobol points.
     let gt_sampling = Sampling::new(SamplerKind::Sobol, opts.gt_spp);
-    for (k, camera) in cameras.iter().enumerate() {
-        scene.camera_spec = *camera;
-        scene.rebuild_camera();
-        let gt = render_with(
-            &mut scene,
-            &accel,
-            FilterKind::Bilinear,
-            gt_sampling,
-            opts.threads,
-            opts.progress.clone(),
-        );
-        gt_frames.push(rgb(&gt));
-        if frames > 1 {
-            crate::io::output::write(&gt, &out_dir.join(format!("ground_truth_f{k}.exr")))?;
+    let render_opts = |sampling: Sampling, scene: &mut Scene, f: FilterKind| {
+        scene.filter_override = Some(f);
+        scene.film.spp = sampling.spp;
+        scene.film.sampler = sampling.sampler;
+        RenderOptions {
+            crop,
+            threads: opts.threads,
+            aovs: Default::default(),
+            progress: opts.progress.clone(),
         }
-        if k == 0 {
-            let t = gt.stats.wall.as_secs_f64();
-            gt_first = Some((gt, t));
-        }
-        for (i, &(f, sampling)) in runs.iter().enumerate() {
-            let out = render_with(
-                &mut scene,
-                &accel,
-                f,
-                sampling,
-                opts.threads,
-                opts.progress.clone(),
-            );
-            run_frames[i].push(rgb(&out));
-            if k == 0 {
-                let t = out.stats.wall.as_secs_f64();
-                first.push((out, t));
-            }
+    };
+    for k in 0..plan.cameras.len() {
+        plan.scene.camera_spec = plan.cameras[k];
+        plan.scene.rebuild_camera();
+        let o = render_opts(gt_sampling, &mut plan.scene, FilterKind::Bilinear);
+        sink(k, None, render(&plan.scene, &plan.accel, &o))?;
+        for i in 0..plan.runs.len() {
+            let (f, sampling) = plan.runs[i];
+            let o = render_opts(sampling, &mut plan.scene, f);
+            sink(k, Some(i), render(&plan.scene, &plan.accel, &o))?;
         }
     }
-    let (gt_out, gt_time) = gt_first.expect("frame 0 rendered");
-    let gt = &gt_frames[0];
+    Ok(())
+}
+
+/// The renders of an evaluation, gathered for scoring: every frame's RGB, and frame 0's whole
+/// output (its stats give the time and the texels read).
+struct Gathered {
+    gt_frames: Vec<Vec<f32>>,
+    gt_first: Option<RenderOutput>,
+    run_frames: Vec<Vec<Vec<f32>>>,
+    first: Vec<Option<RenderOutput>>,
+}
+
+impl Gathered {
+    fn new(runs: usize) -> Self {
+        Gathered {
+            gt_frames: Vec::new(),
+            gt_first: None,
+            run_frames: vec![Vec::new(); runs],
+            first: vec![None; runs],
+        }
+    }
+
+    fn add(&mut self, frame: usize, run: Option<usize>, out: RenderOutput) {
+        let (frames, first) = match run {
+            None => (&mut self.gt_frames, &mut self.gt_first),
+            Some(i) => (&mut self.run_frames[i], &mut self.first[i]),
+        };
+        frames.push(rgb(&out));
+        if frame == 0 {
+            *first = Some(out);
+        }
+    }
+}
+
+/// Runs the evaluation of `scene_path` into `out_dir` and returns the report.
+pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result<Report> {
+    let mut plan = plan(scene_path, out_dir, opts)?;
+    let mut got = Gathered::new(plan.runs.len());
+    let frames = plan.header.frames;
+    render_all(&mut plan, opts, None, |k, run, out| {
+        if run.is_none() && frames > 1 {
+            crate::io::output::write(&out, &out_dir.join(format!("ground_truth_f{k}.exr")))?;
+        }
+        got.add(k, run, out);
+        Ok(())
+    })?;
+    score(&plan.header, &plan.runs, got, out_dir)
+}
+
+/// Measures every run against the ground truth and writes the report's files.
+fn score(
+    header: &Header,
+    runs: &[(FilterKind, Sampling)],
+    got: Gathered,
+    out_dir: &Path,
+) -> Result<Report> {
+    let (w, h, frames) = (header.width, header.height, header.frames);
+    let gt_out = got.gt_first.expect("frame 0 rendered");
+    let gt = &got.gt_frames[0];
     if frames > 1 {
         crate::io::animation::write_gif(
-            &gt_frames,
+            &got.gt_frames,
             w,
             h,
             &out_dir.join("ground_truth_frames.gif"),
@@ -278,16 +382,16 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
     crate::io::output::write(&gt_out, &out_dir.join("ground_truth.png"))?;
     let mut results = Vec::new();
     for (i, &(f, sampling)) in runs.iter().enumerate() {
-        let (out, time) = &first[i];
-        let img = &run_frames[i][0];
+        let out = got.first[i].as_ref().expect("frame 0 rendered");
+        let img = &got.run_frames[i][0];
         let fl = metrics::flip(gt, img, w, h);
         let st = out.stats.filters[f as usize];
-        let per_frame = flicker_per_frame(&gt_frames, &run_frames[i]);
-        let flicker = (frames > 1).then(|| flicker(&gt_frames, &run_frames[i]));
+        let per_frame = flicker_per_frame(&got.gt_frames, &got.run_frames[i]);
+        let flicker = (frames > 1).then(|| flicker(&got.gt_frames, &got.run_frames[i]));
         let stem = image_stem(f, sampling.sampler);
         if frames > 1 {
             crate::io::animation::write_gif(
-                &run_frames[i],
+                &got.run_frames[i],
                 w,
                 h,
                 &out_dir.join(format!("{stem}_frames.gif")),
@@ -305,7 +409,7 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
             ssim: metrics::ssim(gt, img, w, h),
             flip_mean: fl.mean,
             flip_p95: fl.p95,
-            render_s: *time,
+            render_s: out.stats.wall.as_secs_f64(),
             texels_per_lookup: st.texels_per_lookup(),
             max_texels: st.max_texels,
             lookups: st.lookups,
@@ -313,17 +417,18 @@ pub fn evaluate(scene_path: &Path, out_dir: &Path, opts: &EvalOptions) -> Result
             flicker_per_frame: per_frame,
         });
     }
+    let motion: Motion = header.motion.parse().map_err(Error::Usage)?;
     let rep = Report {
-        scene: scene_path.display().to_string(),
+        scene: header.scene.clone(),
         width: w,
         height: h,
-        spp,
-        scene_sampler: scene_sampler.name().into(),
-        gt_spp: opts.gt_spp,
+        spp: header.spp,
+        scene_sampler: header.scene_sampler.clone(),
+        gt_spp: header.gt_spp,
         frames,
-        motion: motion.name().into(),
+        motion: header.motion.clone(),
         motion_description: motion.describe(),
-        gt_render_s: gt_time,
+        gt_render_s: gt_out.stats.wall.as_secs_f64(),
         tonemap: "clamp to [0, 1], then sRGB encoding (8-bit for FLIP)".into(),
         results,
     };
