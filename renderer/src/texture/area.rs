@@ -157,8 +157,8 @@ pub fn area_level(img: &Image, wrap: Wrap, c: Vec2, a: Vec2, b: Vec2) -> Option<
     let p = Poly::new(&[c - ha - hb, c + ha - hb, c + ha + hb, c - ha + hb]);
     let (y_lo, y_hi) = p.range(1);
     // Cell row j spans y in [j + ½, j + 1½] between texel rows j and j + 1.
-    let j0 = (y_lo - 0.5).floor() as i64;
-    let j1 = (y_hi - 0.5).floor() as i64;
+    let j0 = super::round::floor(y_lo - 0.5) as i64;
+    let j1 = super::round::floor(y_hi - 0.5) as i64;
     let mut acc = Vec4::ZERO;
     let mut wsum = 0.0f32;
     let mut texels = 0u64;
@@ -170,8 +170,8 @@ pub fn area_level(img: &Image, wrap: Wrap, c: Vec2, a: Vec2, b: Vec2) -> Option<
         let mut span: Option<(i64, i64)> = None;
         if row.n >= 3 {
             let (x_lo, x_hi) = row.range(0);
-            let i0 = (x_lo - 0.5).floor() as i64;
-            let i1 = (x_hi - 0.5).floor() as i64;
+            let i0 = super::round::floor(x_lo - 0.5) as i64;
+            let i1 = super::round::floor(x_hi - 0.5) as i64;
             for i in i0..=i1 {
                 let (cx0, cx1) = (i as f32 + 0.5, i as f32 + 1.5);
                 let cell = row.clip(0, cx0, true).clip(0, cx1, false);

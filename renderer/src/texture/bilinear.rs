@@ -9,7 +9,7 @@ pub struct Bilinear;
 /// Bilinearly interpolated texel value at continuous texel coordinates (x, y).
 pub fn bilinear_at(image: &Image, wrap: Wrap, x: f32, y: f32) -> Vec4 {
     let (x, y) = (x - 0.5, y - 0.5);
-    let (x0, y0) = (x.floor(), y.floor());
+    let (x0, y0) = (super::round::floor(x), super::round::floor(y));
     let (fx, fy) = (x - x0, y - y0);
     let (x0, y0) = (x0 as i64, y0 as i64);
     let xa = wrap.u.apply(x0, image.width);

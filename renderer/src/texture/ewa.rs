@@ -9,6 +9,7 @@
 
 use super::ellipse::Ellipse;
 use super::pyramid::{blend_levels, level_of, MipMap};
+use super::round::{ceil_to_int, floor};
 use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint, Wrap};
 use glam::{Vec2, Vec4};
 use std::sync::OnceLock;
@@ -97,8 +98,8 @@ pub fn ewa_level(
     let mut acc = Vec4::ZERO;
     let mut wsum = 0.0;
     let mut n = 0;
-    let y0 = (c.y - ey - 0.5).ceil() as i64;
-    let y1 = (c.y + ey - 0.5).floor() as i64;
+    let y0 = ceil_to_int(c.y - ey - 0.5) as i64;
+    let y1 = floor(c.y + ey - 0.5) as i64;
     for y in y0..=y1 {
         let dy = y as f32 + 0.5 - c.y;
         // Row span: a dx² + b dy dx + cc dy² − 1 < 0.
@@ -109,12 +110,16 @@ pub fn ewa_level(
         }
         let sq = disc.sqrt();
         let (dx0, dx1) = ((-qb - sq) / (2.0 * a), (-qb + sq) / (2.0 * a));
-        let x0 = (c.x + dx0 - 0.5).ceil() as i64;
-        let x1 = (c.x + dx1 - 0.5).floor() as i64;
+        let x0 = ceil_to_int(c.x + dx0 - 0.5) as i64;
+        let x1 = floor(c.x + dx1 - 0.5) as i64;
         let yy = wrap.v.apply(y, img.height);
+        let row = &img.texels[yy * img.width..(yy + 1) * img.width];
+        // A row span inside the image (the common case) indexes the row directly.
+        let inside = x0 >= 0 && x1 < img.width as i64;
+        let ccdy2 = cc * dy * dy;
         for x in x0..=x1 {
             let dx = x as f32 + 0.5 - c.x;
-            let r2 = a * dx * dx + b * dx * dy + cc * dy * dy;
+            let r2 = a * dx * dx + b * dx * dy + ccdy2;
             if r2 >= 1.0 {
                 continue;
             }
@@ -123,7 +128,12 @@ pub fn ewa_level(
             } else {
                 ewa_weight(r2, alpha)
             };
-            acc += img.texel(wrap.u.apply(x, img.width), yy) * w;
+            let t = if inside {
+                row[x as usize]
+            } else {
+                row[wrap.u.apply(x, img.width)]
+            };
+            acc += t * w;
             wsum += w;
             n += 1;
         }

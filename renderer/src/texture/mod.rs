@@ -17,6 +17,7 @@ pub mod pyramid;
 pub mod pyramid_file;
 pub mod resample;
 pub mod ripmap;
+pub mod round;
 pub mod stats;
 pub mod stochastic;
 pub mod trilinear;

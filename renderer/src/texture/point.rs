@@ -18,8 +18,8 @@ impl TextureFilter for Point {
         stats.record(1, 1, false);
         let (x, y) = image.uv_to_texel(fp.uv);
         image.texel(
-            wrap.u.apply(x.floor() as i64, image.width),
-            wrap.v.apply(y.floor() as i64, image.height),
+            wrap.u.apply(super::round::floor(x) as i64, image.width),
+            wrap.v.apply(super::round::floor(y) as i64, image.height),
         )
     }
 }

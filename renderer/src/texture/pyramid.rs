@@ -210,7 +210,7 @@ pub fn blend_levels(
     n: usize,
     mut eval: impl FnMut(usize) -> glam::Vec4,
 ) -> (glam::Vec4, u64) {
-    let mut l0 = level.floor() as usize;
+    let mut l0 = super::round::floor(level) as usize;
     let mut f = level - l0 as f32;
     if f < LEVEL_EPSILON {
         f = 0.0;
@@ -238,7 +238,7 @@ impl MipMap {
     /// Returns the value and the texels read.
     #[inline]
     pub fn trilinear(&self, level: f32, uv: glam::Vec2, wrap: Wrap) -> (glam::Vec4, u64) {
-        let l0 = level.floor().max(0.0) as usize;
+        let l0 = super::round::floor(level).max(0.0) as usize;
         let f = level - l0 as f32;
         if f <= 0.0 || l0 + 1 >= self.levels.len() {
             return (self.bilinear(l0, uv, wrap), 4);

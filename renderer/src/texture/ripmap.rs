@@ -25,7 +25,10 @@ impl TextureFilter for Ripmap {
         let su = fp.duv_dx.x.abs().max(fp.duv_dy.x.abs()) * w * bias;
         let sv = fp.duv_dx.y.abs().max(fp.duv_dy.y.abs()) * h * bias;
         let (lu, lv) = (level_of(su, rip.nu), level_of(sv, rip.nv));
-        let (iu, iv) = (lu.floor() as usize, lv.floor() as usize);
+        let (iu, iv) = (
+            super::round::floor(lu) as usize,
+            super::round::floor(lv) as usize,
+        );
         let (fu, fv) = (lu - iu as f32, lv - iv as f32);
         let mut acc = Vec4::ZERO;
         let mut texels = 0;

@@ -52,7 +52,7 @@ impl TextureFilter for Stochastic {
         };
         let e = Ellipse::from_footprint(fp, tex.image.width, tex.image.height, tex.max_anisotropy);
         let level = ewa_level_of(&e, mip, tex.lod_bias);
-        let l0 = level.floor() as usize;
+        let l0 = super::round::floor(level) as usize;
         let f = if l0 + 1 < mip.levels.len() {
             level - l0 as f32
         } else {
@@ -72,7 +72,7 @@ impl TextureFilter for Stochastic {
         let p = c + major * (r * phi.cos()) + minor * (r * phi.sin());
         // Stochastic bilinear: texel x0 or x0 + 1 with probabilities (1 − fx, fx), same in y.
         let q = p - Vec2::splat(0.5);
-        let (x0, y0) = (q.x.floor(), q.y.floor());
+        let (x0, y0) = (super::round::floor(q.x), super::round::floor(q.y));
         let x = x0 as i64 + (u.z < q.x - x0) as i64;
         let y = y0 as i64 + (u.w < q.y - y0) as i64;
         stats.record(1, 1, e.clamped);

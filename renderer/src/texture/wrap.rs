@@ -20,6 +20,11 @@ impl WrapMode {
     #[inline]
     pub fn apply(self, i: i64, n: usize) -> usize {
         let n = n as i64;
+        // In range, every mode is the identity: the common case skips the i64 division of
+        // `rem_euclid`, which dominated bilinear and EWA lookups (BENCHMARKS.md).
+        if (0..n).contains(&i) {
+            return i as usize;
+        }
         match self {
             WrapMode::Repeat => i.rem_euclid(n) as usize,
             WrapMode::Clamp => i.clamp(0, n - 1) as usize,
