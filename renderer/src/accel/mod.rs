@@ -136,6 +136,13 @@ impl Accel {
 
     /// Builds the BVH with a chosen layout.
     pub fn build_with(scene: &Scene, layout: BvhLayout) -> Accel {
+        Self::build_with_params(scene, layout, BvhBuildParams::medium_build())
+    }
+
+    /// Builds the BVH with a chosen layout and obvhs build settings (PLOC search distance,
+    /// reinsertion, splits): the trade between build time and traversal cost that
+    /// `examples/trace_rays.rs --build` measures. Renders use `medium_build`.
+    pub fn build_with_params(scene: &Scene, layout: BvhLayout, params: BvhBuildParams) -> Accel {
         let mut prims = Vec::with_capacity(scene.triangle_count() + scene.spheres.len());
         let mut owners = Vec::with_capacity(prims.capacity());
         for (mi, m) in scene.meshes.iter().enumerate() {
@@ -152,7 +159,6 @@ impl Accel {
             });
             owners.push((ShapeRef::Sphere(si), 0));
         }
-        let params = BvhBuildParams::medium_build();
         let mut t = Duration::default();
         let (tree, order) = if prims.is_empty() {
             (Tree::Bvh2(Bvh2::default()), Vec::new())
@@ -177,6 +183,25 @@ impl Accel {
             prims: prims_ordered,
             owners: owners_ordered,
         }
+    }
+
+    /// Bytes the structure holds: its nodes, the primitives in BVH order (obvhs's triangle
+    /// layout and the spheres) and each primitive's owner — what BENCHMARKS.md reports per
+    /// triangle. Excludes the scene's own meshes.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let tree = match &self.tree {
+            Tree::Bvh2(b) => {
+                b.nodes.len() * size_of::<obvhs::bvh2::node::Bvh2Node>()
+                    + b.primitive_indices.len() * size_of::<u32>()
+            }
+            Tree::CwBvh(b) => {
+                b.nodes.len() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
+                    + b.primitive_indices.len() * size_of::<u32>()
+            }
+        };
+        tree + self.prims.len() * size_of::<Prim>()
+            + self.owners.len() * size_of::<(ShapeRef, u32)>()
     }
 
     /// The closest intersection of `ray` with t in (0, ray.tmax), if any.
