@@ -28,39 +28,19 @@ pub enum BvhLayout {
     CwBvh,
 }
 
-/// One primitive in BVH order.
+/// An analytic sphere in its tree's order.
 #[derive(Clone, Copy)]
-pub enum Prim {
-    /// A triangle in obvhs's intersection layout.
-    Tri(RtTriangle),
-    /// An analytic sphere.
-    Sphere {
-        /// Centre.
-        center: Vec3A,
-        /// Radius.
-        radius: f32,
-    },
+struct SpherePrim {
+    center: Vec3A,
+    radius: f32,
 }
 
-impl Boundable for Prim {
+impl Boundable for SpherePrim {
     fn aabb(&self) -> Aabb {
-        match self {
-            Prim::Tri(t) => t.aabb(),
-            Prim::Sphere { center, radius } => Aabb::new(
-                *center - Vec3A::splat(*radius),
-                *center + Vec3A::splat(*radius),
-            ),
-        }
-    }
-}
-
-impl Prim {
-    #[inline(always)]
-    fn intersect(&self, ray: &BRay) -> f32 {
-        match self {
-            Prim::Tri(t) => t.intersect(ray),
-            Prim::Sphere { center, radius } => intersect_sphere(*center, *radius, ray),
-        }
+        Aabb::new(
+            self.center - Vec3A::splat(self.radius),
+            self.center + Vec3A::splat(self.radius),
+        )
     }
 }
 
@@ -119,12 +99,79 @@ enum Tree {
     CwBvh(CwBvh),
 }
 
-/// The acceleration structure over all of a scene's shapes.
+impl Tree {
+    fn build<T: Boundable>(
+        prims: &[T],
+        layout: BvhLayout,
+        params: BvhBuildParams,
+    ) -> (Tree, Vec<u32>) {
+        let mut t = Duration::default();
+        if prims.is_empty() {
+            return (Tree::Bvh2(Bvh2::default()), Vec::new());
+        }
+        match layout {
+            BvhLayout::Bvh2 => {
+                let b = obvhs::bvh2::builder::build_bvh2(prims, params, &mut t);
+                let order = b.primitive_indices.clone();
+                (Tree::Bvh2(b), order)
+            }
+            BvhLayout::CwBvh => {
+                let b = obvhs::cwbvh::builder::build_cwbvh(prims, params, &mut t);
+                let order = b.primitive_indices.clone();
+                (Tree::CwBvh(b), order)
+            }
+        }
+    }
+
+    fn bytes(&self) -> usize {
+        use std::mem::size_of;
+        match self {
+            Tree::Bvh2(b) => {
+                b.nodes.len() * size_of::<obvhs::bvh2::node::Bvh2Node>()
+                    + b.primitive_indices.len() * size_of::<u32>()
+            }
+            Tree::CwBvh(b) => {
+                b.nodes.len() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
+                    + b.primitive_indices.len() * size_of::<u32>()
+            }
+        }
+    }
+
+    /// Closest hit among `n` primitives, `f(ray, i)` testing primitive i (tree order).
+    #[inline(always)]
+    fn closest(&self, n: usize, r: BRay, f: impl Fn(&BRay, usize) -> f32) -> Option<(f32, u32)> {
+        if n == 0 {
+            return None;
+        }
+        let mut hit = RayHit::none();
+        let found = match self {
+            Tree::Bvh2(b) => b.ray_traverse(r, &mut hit, f),
+            Tree::CwBvh(b) => b.ray_traverse(r, &mut hit, f),
+        };
+        found.then_some((hit.t, hit.primitive_id))
+    }
+
+    /// Whether any of `n` primitives blocks `r`.
+    #[inline(always)]
+    fn any(&self, n: usize, r: BRay, f: impl Fn(&BRay, usize) -> f32) -> bool {
+        n > 0
+            && !match self {
+                Tree::Bvh2(b) => b.ray_traverse_miss(r, f),
+                Tree::CwBvh(b) => b.ray_traverse_miss(r, f),
+            }
+    }
+}
+
+/// The acceleration structure over all of a scene's shapes: one tree over the triangles and
+/// one over the spheres, so that the triangle loop — nearly all of the work — tests obvhs's
+/// triangles (64 bytes each) with no per-primitive branch on the kind of shape.
 pub struct Accel {
-    tree: Tree,
-    /// Primitives, reordered to BVH order.
-    pub prims: Vec<Prim>,
-    /// For each primitive: its shape and its index within the shape.
+    tris: Vec<RtTriangle>,
+    tri_tree: Tree,
+    spheres: Vec<SpherePrim>,
+    sphere_tree: Tree,
+    /// For each primitive, triangles in tree order then spheres in tree order (what
+    /// [`Hit::prim`] indexes): its shape and its index within the shape.
     pub owners: Vec<(ShapeRef, u32)>,
 }
 
@@ -143,97 +190,89 @@ impl Accel {
     /// reinsertion, splits): the trade between build time and traversal cost that
     /// `examples/trace_rays.rs --build` measures. Renders use `medium_build`.
     pub fn build_with_params(scene: &Scene, layout: BvhLayout, params: BvhBuildParams) -> Accel {
-        let mut prims = Vec::with_capacity(scene.triangle_count() + scene.spheres.len());
-        let mut owners = Vec::with_capacity(prims.capacity());
+        let mut tris = Vec::with_capacity(scene.triangle_count());
+        let mut tri_owners = Vec::with_capacity(tris.capacity());
         for (mi, m) in scene.meshes.iter().enumerate() {
             for ti in 0..m.indices.len() {
                 let [a, b, c] = m.triangle(ti);
-                prims.push(Prim::Tri(RtTriangle::new(a.into(), b.into(), c.into())));
-                owners.push((ShapeRef::Mesh(mi), ti as u32));
+                tris.push(RtTriangle::new(a.into(), b.into(), c.into()));
+                tri_owners.push((ShapeRef::Mesh(mi), ti as u32));
             }
         }
-        for (si, s) in scene.spheres.iter().enumerate() {
-            prims.push(Prim::Sphere {
+        let spheres: Vec<SpherePrim> = scene
+            .spheres
+            .iter()
+            .map(|s| SpherePrim {
                 center: s.center.into(),
                 radius: s.radius,
-            });
-            owners.push((ShapeRef::Sphere(si), 0));
-        }
-        let mut t = Duration::default();
-        let (tree, order) = if prims.is_empty() {
-            (Tree::Bvh2(Bvh2::default()), Vec::new())
-        } else {
-            match layout {
-                BvhLayout::Bvh2 => {
-                    let b = obvhs::bvh2::builder::build_bvh2(&prims, params, &mut t);
-                    let order = b.primitive_indices.clone();
-                    (Tree::Bvh2(b), order)
-                }
-                BvhLayout::CwBvh => {
-                    let b = obvhs::cwbvh::builder::build_cwbvh(&prims, params, &mut t);
-                    let order = b.primitive_indices.clone();
-                    (Tree::CwBvh(b), order)
-                }
-            }
-        };
-        let prims_ordered = order.iter().map(|&i| prims[i as usize]).collect();
-        let owners_ordered = order.iter().map(|&i| owners[i as usize]).collect();
+            })
+            .collect();
+        let (tri_tree, tri_order) = Tree::build(&tris, layout, params);
+        let (sphere_tree, sphere_order) = Tree::build(&spheres, layout, params);
+        let owners = tri_order
+            .iter()
+            .map(|&i| tri_owners[i as usize])
+            .chain(
+                sphere_order
+                    .iter()
+                    .map(|&i| (ShapeRef::Sphere(i as usize), 0)),
+            )
+            .collect();
         Accel {
-            tree,
-            prims: prims_ordered,
-            owners: owners_ordered,
+            tris: tri_order.iter().map(|&i| tris[i as usize]).collect(),
+            tri_tree,
+            spheres: sphere_order.iter().map(|&i| spheres[i as usize]).collect(),
+            sphere_tree,
+            owners,
         }
     }
 
-    /// Bytes the structure holds: its nodes, the primitives in BVH order (obvhs's triangle
-    /// layout and the spheres) and each primitive's owner — what BENCHMARKS.md reports per
+    /// Bytes the structure holds: both trees' nodes, obvhs's precomputed triangles and the
+    /// spheres in tree order, and each primitive's owner — what BENCHMARKS.md reports per
     /// triangle. Excludes the scene's own meshes.
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
-        let tree = match &self.tree {
-            Tree::Bvh2(b) => {
-                b.nodes.len() * size_of::<obvhs::bvh2::node::Bvh2Node>()
-                    + b.primitive_indices.len() * size_of::<u32>()
-            }
-            Tree::CwBvh(b) => {
-                b.nodes.len() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
-                    + b.primitive_indices.len() * size_of::<u32>()
-            }
-        };
-        tree + self.prims.len() * size_of::<Prim>()
+        self.tri_tree.bytes()
+            + self.sphere_tree.bytes()
+            + self.tris.len() * size_of::<RtTriangle>()
+            + self.spheres.len() * size_of::<SpherePrim>()
             + self.owners.len() * size_of::<(ShapeRef, u32)>()
     }
 
     /// The closest intersection of `ray` with t in (0, ray.tmax), if any.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        if self.prims.is_empty() {
-            return None;
-        }
         let r = BRay::new(ray.o.into(), positive_zeros(ray.d), 0.0, ray.tmax);
-        let mut hit = RayHit::none();
-        let found = match &self.tree {
-            Tree::Bvh2(b) => b.ray_traverse(r, &mut hit, |r, i| self.prims[i].intersect(r)),
-            Tree::CwBvh(b) => b.ray_traverse(r, &mut hit, |r, i| self.prims[i].intersect(r)),
-        };
-        found.then_some(Hit {
-            t: hit.t,
-            prim: hit.primitive_id,
-        })
+        let tri = self
+            .tri_tree
+            .closest(self.tris.len(), r, |r, i| self.tris[i].intersect(r));
+        // The spheres only need to be nearer than the triangle hit.
+        let tmax = tri.map_or(ray.tmax, |(t, _)| t);
+        let r = BRay::new(ray.o.into(), positive_zeros(ray.d), 0.0, tmax);
+        let sphere = self.sphere_tree.closest(self.spheres.len(), r, |r, i| {
+            let s = &self.spheres[i];
+            intersect_sphere(s.center, s.radius, r)
+        });
+        match (tri, sphere) {
+            (_, Some((t, i))) if tri.is_none_or(|(tt, _)| t < tt) => Some(Hit {
+                t,
+                prim: self.tris.len() as u32 + i,
+            }),
+            (Some((t, i)), _) => Some(Hit { t, prim: i }),
+            _ => None,
+        }
     }
 
     /// True when something blocks the segment from `o` along unit `d` before distance `tmax`.
     #[inline]
     pub fn occluded(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {
-        if self.prims.is_empty() {
-            return false;
-        }
         let r = BRay::new(o.into(), positive_zeros(d), 0.0, tmax);
-        let miss = match &self.tree {
-            Tree::Bvh2(b) => b.ray_traverse_miss(r, |r, i| self.prims[i].intersect(r)),
-            Tree::CwBvh(b) => b.ray_traverse_miss(r, |r, i| self.prims[i].intersect(r)),
-        };
-        !miss
+        self.tri_tree
+            .any(self.tris.len(), r, |r, i| self.tris[i].intersect(r))
+            || self.sphere_tree.any(self.spheres.len(), r, |r, i| {
+                let s = &self.spheres[i];
+                intersect_sphere(s.center, s.radius, r)
+            })
     }
 }
 
