@@ -13,8 +13,24 @@ use crate::sampling::mix64;
 /// shuffle and scramble.
 #[inline]
 pub fn dimension_key(seed: u64, pixel: u64, dimension: u32) -> u64 {
-    mix64(seed ^ mix64(pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ mix64(dimension as u64 + 1)))
+    let d = DIMENSION_HASHES
+        .get(dimension as usize)
+        .copied()
+        .unwrap_or_else(|| mix64(dimension as u64 + 1));
+    mix64(seed ^ mix64(pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ d))
 }
+
+/// `mix64(d + 1)` for the first dimensions, computed at compile time: one hash of the three
+/// per dimension that the sampler no longer evaluates (the keys are unchanged).
+const DIMENSION_HASHES: [u64; 256] = {
+    let mut t = [0u64; 256];
+    let mut d = 0;
+    while d < 256 {
+        t[d] = mix64(d as u64 + 1);
+        d += 1;
+    }
+    t
+};
 
 /// Element `i` of the permutation of 0..n keyed by `key` (i < n; every key gives a bijection).
 pub fn permutation_element(i: u32, n: u32, key: u64) -> u32 {

@@ -43,18 +43,38 @@ pub fn sobol_0(i: u32) -> u32 {
 
 /// Sobol dimension 1 of point `i`, as 32 fraction bits.
 #[inline]
-pub fn sobol_1(mut i: u32) -> u32 {
-    let mut x = 0;
-    let mut k = 0;
-    while i != 0 {
-        if i & 1 != 0 {
-            x ^= SOBOL_1[k];
-        }
-        i >>= 1;
-        k += 1;
-    }
-    x
+pub fn sobol_1(i: u32) -> u32 {
+    // The matrix is linear over GF(2), so the product is the xor of one table entry per
+    // byte of the index: four loads instead of a branch per bit.
+    let b = i.to_le_bytes();
+    SOBOL_1_BYTES[0][b[0] as usize]
+        ^ SOBOL_1_BYTES[1][b[1] as usize]
+        ^ SOBOL_1_BYTES[2][b[2] as usize]
+        ^ SOBOL_1_BYTES[3][b[3] as usize]
 }
+
+/// Dimension 1's matrix applied to every value of each byte of the index.
+const SOBOL_1_BYTES: [[u32; 256]; 4] = {
+    let mut t = [[0u32; 256]; 4];
+    let mut byte = 0;
+    while byte < 4 {
+        let mut v = 0;
+        while v < 256 {
+            let mut x = 0;
+            let mut k = 0;
+            while k < 8 {
+                if v & (1 << k) != 0 {
+                    x ^= SOBOL_1[8 * byte + k];
+                }
+                k += 1;
+            }
+            t[byte][v] = x;
+            v += 1;
+        }
+        byte += 1;
+    }
+    t
+};
 
 /// Nested uniform (Owen) scramble of the fraction bits `v` with `seed`: each bit flipped by a
 /// hash of the bits above it.
@@ -114,6 +134,26 @@ impl Sampler for PaddedSobol {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The byte tables give the matrix product bit by bit, for every index tried.
+    #[test]
+    fn sobol_1_tables_are_the_generator_matrix() {
+        let by_bits = |mut i: u32| {
+            let (mut x, mut k) = (0, 0);
+            while i != 0 {
+                if i & 1 != 0 {
+                    x ^= SOBOL_1[k];
+                }
+                i >>= 1;
+                k += 1;
+            }
+            x
+        };
+        for i in (0..1 << 16).chain((0..4096).map(|k| k * 1_048_573 + 7)) {
+            assert_eq!(sobol_1(i), by_bits(i), "index {i}");
+        }
+        assert_eq!(sobol_1(u32::MAX), by_bits(u32::MAX));
+    }
 
     /// Each of the 2^m × 2^(k−m) elementary intervals of a 2^k-point prefix holds one point.
     fn is_02_net(pts: &[Vec2], k: u32) -> bool {
