@@ -28,6 +28,7 @@ pub mod quilt;
 pub mod registry;
 pub mod sharpness;
 pub mod solid;
+mod solid_detail;
 pub mod surface;
 pub mod tile_blend;
 pub mod transfer;

@@ -143,26 +143,26 @@ impl Sampling {
     }
 }
 
-/// Renders `scene` (already set up) with `filter` forced on every texture.
+/// Renders `crop` of `scene` (already set up; the whole image when `None`) with `filter`
+/// forced on every texture.
 fn render_with(
     scene: &mut Scene,
     accel: &Accel,
-    filter: FilterKind,
-    sampling: Sampling,
+    (filter, sampling): (FilterKind, Sampling),
+    crop: Option<Crop>,
     threads: Option<usize>,
     progress: Option<crate::progress::Progress>,
 ) -> RenderOutput {
     scene.filter_override = Some(filter);
     scene.film.spp = sampling.spp;
     scene.film.sampler = sampling.sampler;
-    let aovs = Default::default();
     render(
         scene,
         accel,
         &RenderOptions {
-            crop: None,
+            crop,
             threads,
-            aovs,
+            aovs: Default::default(),
             progress,
         },
     )
@@ -193,7 +193,7 @@ pub fn render_frame(
 ) -> RenderOutput {
     scene.camera_spec = *camera;
     scene.rebuild_camera();
-    render_with(scene, accel, filter, sampling, threads, None)
+    render_with(scene, accel, (filter, sampling), None, threads, None)
 }
 
 /// Everything one evaluation's renders share: the scene, the (filter, sampler) runs, filters
@@ -288,27 +288,30 @@ fn render_all(
     mut sink: impl FnMut(usize, Option<usize>, RenderOutput) -> Result<()>,
 ) -> Result<()> {
     // The ground truth converges fastest with the stratified Sobol points.
-    let gt_sampling = Sampling::new(SamplerKind::Sobol, opts.gt_spp);
-    let render_opts = |sampling: Sampling, scene: &mut Scene, f: FilterKind| {
-        scene.filter_override = Some(f);
-        scene.film.spp = sampling.spp;
-        scene.film.sampler = sampling.sampler;
-        RenderOptions {
-            crop,
-            threads: opts.threads,
-            aovs: Default::default(),
-            progress: opts.progress.clone(),
-        }
-    };
+    let gt = (
+        FilterKind::Bilinear,
+        Sampling::new(SamplerKind::Sobol, opts.gt_spp),
+    );
     for k in 0..plan.cameras.len() {
         plan.scene.camera_spec = plan.cameras[k];
         plan.scene.rebuild_camera();
-        let o = render_opts(gt_sampling, &mut plan.scene, FilterKind::Bilinear);
-        sink(k, None, render(&plan.scene, &plan.accel, &o))?;
-        for i in 0..plan.runs.len() {
-            let (f, sampling) = plan.runs[i];
-            let o = render_opts(sampling, &mut plan.scene, f);
-            sink(k, Some(i), render(&plan.scene, &plan.accel, &o))?;
+        let runs = std::iter::once((None, gt)).chain(
+            plan.runs
+                .iter()
+                .copied()
+                .enumerate()
+                .map(|(i, r)| (Some(i), r)),
+        );
+        for (run, how) in runs {
+            let out = render_with(
+                &mut plan.scene,
+                &plan.accel,
+                how,
+                crop,
+                opts.threads,
+                opts.progress.clone(),
+            );
+            sink(k, run, out)?;
         }
     }
     Ok(())

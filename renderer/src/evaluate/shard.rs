@@ -27,28 +27,16 @@ pub const SHARD_FILE: &str = "shard.json";
 pub struct PartStats {
     /// Render time, seconds.
     pub render_s: f64,
-    /// Texture lookups made.
-    pub lookups: u64,
-    /// Texels read.
-    pub texels: u64,
-    /// Most texels one lookup read.
-    pub max_texels: u64,
-    /// Probes made.
-    pub probes: u64,
-    /// Lookups whose eccentricity was clamped.
-    pub clamped: u64,
+    /// The render's lookup counters for its filter (written beside `render_s`).
+    #[serde(flatten)]
+    pub lookups: FilterStats,
 }
 
 impl PartStats {
     fn of(out: &RenderOutput, f: FilterKind) -> Self {
-        let s = out.stats.filters[f as usize];
         PartStats {
             render_s: out.stats.wall.as_secs_f64(),
-            lookups: s.lookups,
-            texels: s.texels,
-            max_texels: s.max_texels,
-            probes: s.probes,
-            clamped: s.clamped,
+            lookups: out.stats.filters[f as usize],
         }
     }
 }
@@ -234,13 +222,7 @@ pub fn merge_shards(dirs: &[PathBuf], out_dir: &Path) -> Result<Report> {
                 let mut wall = 0.0;
                 for s in &stats {
                     wall += s.render_s;
-                    sum.merge(&FilterStats {
-                        lookups: s.lookups,
-                        texels: s.texels,
-                        max_texels: s.max_texels,
-                        probes: s.probes,
-                        clamped: s.clamped,
-                    });
+                    sum.merge(&s.lookups);
                 }
                 out.stats.filters[f as usize] = sum;
                 out.stats.wall = Duration::from_secs_f64(wall.max(0.0));

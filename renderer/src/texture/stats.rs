@@ -1,7 +1,7 @@
 //! Per-filter lookup statistics for `weft render --stats`: texels read, probes, clamping.
 
 /// Counters accumulated by lookups (merged across threads by addition).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FilterStats {
     /// Lookups made.
     pub lookups: u64,
