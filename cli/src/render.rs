@@ -16,15 +16,19 @@ use weft_render::texture::FilterKind;
 /// The BVH layouts `--bvh` offers.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Bvh {
-    /// Binary BVH (the default: faster on this project's benchmarks).
+    /// weft's 4-wide BVH, four boxes and four triangles per test (the default: fastest on
+    /// this project's benchmarks).
+    Bvh4,
+    /// obvhs's binary BVH, traced by obvhs.
     Bvh2,
-    /// Compressed 8-wide BVH.
+    /// obvhs's compressed 8-wide BVH.
     Cwbvh,
 }
 
 impl From<Bvh> for BvhLayout {
     fn from(b: Bvh) -> Self {
         match b {
+            Bvh::Bvh4 => BvhLayout::Bvh4,
             Bvh::Bvh2 => BvhLayout::Bvh2,
             Bvh::Cwbvh => BvhLayout::CwBvh,
         }
@@ -117,9 +121,9 @@ pub struct RenderArgs {
     /// at the pixel centre with one-pixel footprints: filter evaluation at 1 spp).
     #[arg(long, value_parser = |s: &str| s.parse::<SamplerKind>())]
     pub sampler: Option<SamplerKind>,
-    /// BVH layout to trace with: bvh2 (binary, the default: faster on this project's
-    /// benchmarks) or cwbvh (compressed 8-wide).
-    #[arg(long, value_enum, default_value = "bvh2")]
+    /// BVH layout to trace with: bvh4 (weft's 4-wide tree, the default: fastest on this
+    /// project's benchmarks), bvh2 (obvhs's binary tree) or cwbvh (obvhs's compressed 8-wide).
+    #[arg(long, value_enum, default_value = "bvh4")]
     pub bvh: Bvh,
     /// After rendering, print per-filter texture statistics: lookups, texels read per lookup
     /// (mean and max), probes per lookup, how often anisotropy was clamped, pyramid memory.

@@ -1,4 +1,4 @@
-//! Rays per second on a ~1M-triangle displaced sphere, for both obvhs layouts: primary
+//! Rays per second on a ~1M-triangle displaced sphere, for each BVH layout: primary
 //! (closest hit from the camera), shadow (early-exit occlusion towards a light) and diffuse
 //! bounce (closest hit along cosine-sampled directions from the primary hits).
 //!
@@ -28,7 +28,7 @@ fn rays(c: &mut Criterion) {
         })
         .collect();
     let light = Vec3::new(3.0, 4.0, 5.0);
-    for layout in [BvhLayout::Bvh2, BvhLayout::CwBvh] {
+    for layout in [BvhLayout::Bvh4, BvhLayout::Bvh2, BvhLayout::CwBvh] {
         let accel = Accel::build_with(&scene, layout);
         // Hit points and their normals, for the secondary rays.
         let hits: Vec<(Vec3, Vec3, Vec3)> = camera_rays

@@ -1,14 +1,19 @@
-//! Ray–scene queries on an obvhs BVH: closest hit and early-exit occlusion.
+//! Ray–scene queries: closest hit and early-exit occlusion, on a BVH that obvhs builds.
 //!
-//! Both of obvhs's layouts are supported; [`BvhLayout::default`] is the one measured faster
-//! on this project's 2-core machine (see BENCHMARKS.md, `cargo bench --bench rays`).
+//! Triangles are traced in weft's 4-wide tree ([`bvh4`]) or in either of obvhs's own layouts;
+//! [`BvhLayout::default`] is the one measured fastest on this project's 2-core machine (see
+//! BENCHMARKS.md, `cargo bench --bench rays`). Spheres, few in any scene, are in an obvhs
+//! binary tree of their own.
 
+pub mod bvh4;
 pub mod interaction;
+pub mod triangle4;
 
 pub use interaction::SurfaceInteraction;
 
 use crate::geometry::Ray;
 use crate::scene::{Scene, ShapeRef};
+use bvh4::Bvh4;
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
@@ -17,12 +22,16 @@ use obvhs::ray::{Ray as BRay, RayHit};
 use obvhs::rt_triangle::RtTriangle;
 use obvhs::{Boundable, BvhBuildParams};
 use std::time::Duration;
+use triangle4::Ray4;
 
-/// Which of obvhs's BVH layouts to build.
+/// Which BVH layout traces the triangles.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BvhLayout {
-    /// Binary BVH with up to several primitives per leaf: measured faster here (BENCHMARKS.md).
+    /// obvhs's binary tree collapsed into weft's 4-wide tree, boxes and triangles tested four
+    /// at a time: measured fastest here (BENCHMARKS.md).
     #[default]
+    Bvh4,
+    /// obvhs's binary BVH with up to several primitives per leaf, traced by obvhs.
     Bvh2,
     /// Compressed 8-wide BVH (Ylitie et al. 2017).
     CwBvh,
@@ -110,7 +119,7 @@ impl Tree {
             return (Tree::Bvh2(Bvh2::default()), Vec::new());
         }
         match layout {
-            BvhLayout::Bvh2 => {
+            BvhLayout::Bvh2 | BvhLayout::Bvh4 => {
                 let b = obvhs::bvh2::builder::build_bvh2(prims, params, &mut t);
                 let order = b.primitive_indices.clone();
                 (Tree::Bvh2(b), order)
@@ -162,16 +171,26 @@ impl Tree {
     }
 }
 
+/// The triangles and the tree that traces them.
+enum Triangles {
+    /// weft's 4-wide tree, which holds its triangle packs.
+    Wide(Bvh4),
+    /// One of obvhs's trees, with obvhs's precomputed triangles in tree order.
+    Obvhs(Tree, Vec<RtTriangle>),
+}
+
 /// The acceleration structure over all of a scene's shapes: one tree over the triangles and
-/// one over the spheres, so that the triangle loop — nearly all of the work — tests obvhs's
-/// triangles (64 bytes each) with no per-primitive branch on the kind of shape.
+/// one over the spheres, so that the triangle loop — nearly all of the work — has no
+/// per-primitive branch on the kind of shape.
 pub struct Accel {
-    tris: Vec<RtTriangle>,
-    tri_tree: Tree,
+    tris: Triangles,
     spheres: Vec<SpherePrim>,
     sphere_tree: Tree,
-    /// For each primitive, triangles in tree order then spheres in tree order (what
-    /// [`Hit::prim`] indexes): its shape and its index within the shape.
+    /// [`Hit::prim`] of the first sphere: triangle slots come first.
+    sphere_base: u32,
+    /// For each primitive slot, triangles in tree order (with a placeholder for each empty
+    /// lane of the 4-wide tree's packs) then spheres in tree order (what [`Hit::prim`]
+    /// indexes): its shape and its index within the shape.
     pub owners: Vec<(ShapeRef, u32)>,
 }
 
@@ -190,15 +209,18 @@ impl Accel {
     /// reinsertion, splits): the trade between build time and traversal cost that
     /// `examples/trace_rays.rs --build` measures. Renders use `medium_build`.
     pub fn build_with_params(scene: &Scene, layout: BvhLayout, params: BvhBuildParams) -> Accel {
-        let mut tris = Vec::with_capacity(scene.triangle_count());
-        let mut tri_owners = Vec::with_capacity(tris.capacity());
+        let mut verts = Vec::with_capacity(scene.triangle_count());
+        let mut tri_owners = Vec::with_capacity(verts.capacity());
         for (mi, m) in scene.meshes.iter().enumerate() {
             for ti in 0..m.indices.len() {
-                let [a, b, c] = m.triangle(ti);
-                tris.push(RtTriangle::new(a.into(), b.into(), c.into()));
+                verts.push(m.triangle(ti).map(Vec3A::from));
                 tri_owners.push((ShapeRef::Mesh(mi), ti as u32));
             }
         }
+        let rt: Vec<RtTriangle> = verts
+            .iter()
+            .map(|&[a, b, c]| RtTriangle::new(a, b, c))
+            .collect();
         let spheres: Vec<SpherePrim> = scene
             .spheres
             .iter()
@@ -207,11 +229,38 @@ impl Accel {
                 radius: s.radius,
             })
             .collect();
-        let (tri_tree, tri_order) = Tree::build(&tris, layout, params);
-        let (sphere_tree, sphere_order) = Tree::build(&spheres, layout, params);
-        let owners = tri_order
+        let (tris, tri_order) = match layout {
+            BvhLayout::Bvh4 => {
+                // Leaves must fit the 4-wide tree's packs.
+                let cap = (4 * bvh4::MAX_LEAF_PACKS) as u32;
+                let params = BvhBuildParams {
+                    max_prims_per_leaf: params.max_prims_per_leaf.min(cap),
+                    ..params
+                };
+                let (tree, _) = Tree::build(&rt, BvhLayout::Bvh2, params);
+                let Tree::Bvh2(bvh) = tree else {
+                    unreachable!("a binary tree was asked for")
+                };
+                let (wide, lanes) = Bvh4::build(&bvh, &verts);
+                (Triangles::Wide(wide), lanes)
+            }
+            _ => {
+                let (tree, order) = Tree::build(&rt, layout, params);
+                let tris = order.iter().map(|&i| rt[i as usize]).collect();
+                (Triangles::Obvhs(tree, tris), order)
+            }
+        };
+        let sphere_layout = if layout == BvhLayout::CwBvh {
+            BvhLayout::CwBvh
+        } else {
+            BvhLayout::Bvh2
+        };
+        let (sphere_tree, sphere_order) = Tree::build(&spheres, sphere_layout, params);
+        // Empty lanes are never hit; their placeholder owner is never read.
+        let empty_lane = (ShapeRef::Mesh(0), u32::MAX);
+        let owners: Vec<(ShapeRef, u32)> = tri_order
             .iter()
-            .map(|&i| tri_owners[i as usize])
+            .map(|&i| tri_owners.get(i as usize).copied().unwrap_or(empty_lane))
             .chain(
                 sphere_order
                     .iter()
@@ -219,22 +268,24 @@ impl Accel {
             )
             .collect();
         Accel {
-            tris: tri_order.iter().map(|&i| tris[i as usize]).collect(),
-            tri_tree,
+            tris,
             spheres: sphere_order.iter().map(|&i| spheres[i as usize]).collect(),
             sphere_tree,
+            sphere_base: tri_order.len() as u32,
             owners,
         }
     }
 
-    /// Bytes the structure holds: both trees' nodes, obvhs's precomputed triangles and the
-    /// spheres in tree order, and each primitive's owner — what BENCHMARKS.md reports per
+    /// Bytes the structure holds: both trees' nodes, the precomputed triangles (packed or
+    /// obvhs's) and the spheres in tree order, and each primitive slot's owner — what BENCHMARKS.md reports per
     /// triangle. Excludes the scene's own meshes.
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
-        self.tri_tree.bytes()
-            + self.sphere_tree.bytes()
-            + self.tris.len() * size_of::<RtTriangle>()
+        let tris = match &self.tris {
+            Triangles::Wide(w) => w.bytes(),
+            Triangles::Obvhs(tree, tris) => tree.bytes() + tris.len() * size_of::<RtTriangle>(),
+        };
+        tris + self.sphere_tree.bytes()
             + self.spheres.len() * size_of::<SpherePrim>()
             + self.owners.len() * size_of::<(ShapeRef, u32)>()
     }
@@ -242,10 +293,7 @@ impl Accel {
     /// The closest intersection of `ray` with t in (0, ray.tmax), if any.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        let r = BRay::new(ray.o.into(), positive_zeros(ray.d), 0.0, ray.tmax);
-        let tri = self
-            .tri_tree
-            .closest(self.tris.len(), r, |r, i| self.tris[i].intersect(r));
+        let tri = self.closest_triangle(ray.o.into(), positive_zeros(ray.d), ray.tmax);
         // The spheres only need to be nearer than the triangle hit.
         let tmax = tri.map_or(ray.tmax, |(t, _)| t);
         let r = BRay::new(ray.o.into(), positive_zeros(ray.d), 0.0, tmax);
@@ -256,23 +304,43 @@ impl Accel {
         match (tri, sphere) {
             (_, Some((t, i))) if tri.is_none_or(|(tt, _)| t < tt) => Some(Hit {
                 t,
-                prim: self.tris.len() as u32 + i,
+                prim: self.sphere_base + i,
             }),
             (Some((t, i)), _) => Some(Hit { t, prim: i }),
             _ => None,
         }
     }
 
+    /// The closest triangle hit from `o` along `d` (no −0.0 components) before `tmax`.
+    #[inline(always)]
+    fn closest_triangle(&self, o: Vec3A, d: Vec3A, tmax: f32) -> Option<(f32, u32)> {
+        match &self.tris {
+            Triangles::Wide(w) => w.closest(&Ray4::new(o, d, 0.0), tmax),
+            Triangles::Obvhs(tree, tris) => {
+                tree.closest(tris.len(), BRay::new(o, d, 0.0, tmax), |r, i| {
+                    tris[i].intersect(r)
+                })
+            }
+        }
+    }
+
     /// True when something blocks the segment from `o` along unit `d` before distance `tmax`.
     #[inline]
     pub fn occluded(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {
-        let r = BRay::new(o.into(), positive_zeros(d), 0.0, tmax);
-        self.tri_tree
-            .any(self.tris.len(), r, |r, i| self.tris[i].intersect(r))
-            || self.sphere_tree.any(self.spheres.len(), r, |r, i| {
-                let s = &self.spheres[i];
-                intersect_sphere(s.center, s.radius, r)
-            })
+        let (o, d) = (Vec3A::from(o), positive_zeros(d));
+        let tri = match &self.tris {
+            Triangles::Wide(w) => w.any(&Ray4::new(o, d, 0.0), tmax),
+            Triangles::Obvhs(tree, tris) => {
+                tree.any(tris.len(), BRay::new(o, d, 0.0, tmax), |r, i| {
+                    tris[i].intersect(r)
+                })
+            }
+        };
+        let r = BRay::new(o, d, 0.0, tmax);
+        tri || self.sphere_tree.any(self.spheres.len(), r, |r, i| {
+            let s = &self.spheres[i];
+            intersect_sphere(s.center, s.radius, r)
+        })
     }
 }
 
@@ -304,7 +372,7 @@ mod tests {
     #[test]
     fn both_layouts_find_hits_and_occlusion() {
         let s = scene_with_sphere();
-        for layout in [BvhLayout::CwBvh, BvhLayout::Bvh2] {
+        for layout in [BvhLayout::CwBvh, BvhLayout::Bvh2, BvhLayout::Bvh4] {
             let a = Accel::build_with(&s, layout);
             let h = a
                 .intersect(&Ray::new(Vec3::ZERO, -Vec3::Z))

@@ -1,0 +1,445 @@
+//! A 4-wide BVH over triangles: obvhs builds the binary tree (PLOC, reinsertion), which is
+//! collapsed here into nodes of four children whose boxes are tested against a ray at once,
+//! and leaves of [`Triangle4`] packs tested four triangles at a time.
+//!
+//! Why: one 4-wide box test replaces the two levels of a binary tree it collapses, and the
+//! stack holds a quarter as many entries; the packed triangle test does four triangles for
+//! the price of about one. Children are visited nearest first, and entries farther than the
+//! closest hit so far are skipped when popped. Hand-written: obvhs's own wide layout
+//! (CWBVH) is built for GPUs and traced slower here (BENCHMARKS.md), and no crate offers a
+//! CPU 4-wide traversal over obvhs's trees.
+
+use super::triangle4::{Ray4, Triangle4};
+use glam::{Vec3A, Vec4};
+use obvhs::bvh2::Bvh2;
+
+/// Set in a child entry that is a leaf: bits 0–27 hold its first pack, bits 28–30 its pack
+/// count less one.
+const LEAF: u32 = 1 << 31;
+const PACK_BITS: u32 = 28;
+const PACK_MASK: u32 = (1 << PACK_BITS) - 1;
+/// Packs in one leaf at most: leaves of the binary tree are kept to 4 × this many triangles.
+pub const MAX_LEAF_PACKS: usize = 8;
+/// Child entry of a slot with no child; its box is empty, so it is never entered.
+const EMPTY: u32 = u32::MAX;
+/// Stack entries kept on the call stack; deeper trees use a heap stack.
+const INLINE_STACK: usize = 64;
+/// Far distances are scaled up by 1 + 2γ₃ (pbrt's bound on the slab test's rounding) so a
+/// box is never missed by rounding.
+const FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+
+/// An inner node: its four children's boxes, lane by lane, and their entries.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+struct Node4 {
+    /// min x, max x, min y, max y, min z, max z of the four children.
+    bounds: [Vec4; 6],
+    /// Per child: a node index, a leaf (with [`LEAF`]) or [`EMPTY`].
+    child: [u32; 4],
+}
+
+impl Node4 {
+    /// Which children `r` enters before `tmax` (bit per lane) and where it enters them.
+    #[inline(always)]
+    fn enter(&self, r: &Ray4, tmax: f32) -> (u32, Vec4) {
+        let b = &self.bounds;
+        let slab = |axis: usize| {
+            let near = (b[r.near[axis]] - r.o[axis]) * r.inv_d[axis];
+            let far = (b[r.near[axis] ^ 1] - r.o[axis]) * r.inv_d[axis];
+            (near, far)
+        };
+        let (nx, fx) = slab(0);
+        let (ny, fy) = slab(1);
+        let (nz, fz) = slab(2);
+        // A NaN slab (0 × ∞ for a ray in a box's plane) gives way to the other operand: the
+        // test stays conservative.
+        let tnear = nx.max(ny.max(nz.max(Vec4::splat(r.tmin))));
+        let tfar = fx.min(fy.min(fz.min(Vec4::splat(tmax)))) * FAR_SCALE;
+        (tnear.cmple(tfar).bitmask(), tnear)
+    }
+}
+
+/// The 4-wide tree and its triangle packs.
+pub struct Bvh4 {
+    nodes: Vec<Node4>,
+    packs: Vec<Triangle4>,
+    /// The root's entry (a node or a leaf); `None` with no triangles.
+    root: Option<u32>,
+    /// Stack entries the deepest path can need.
+    stack_need: usize,
+}
+
+impl Bvh4 {
+    /// Collapses obvhs's binary tree over `tris` (each leaf at most 4 × [`MAX_LEAF_PACKS`]
+    /// triangles). Returns the tree and, for each pack lane (pack × 4 + lane), the index into
+    /// `tris` it holds, or `u32::MAX` for an empty lane.
+    pub fn build(bvh: &Bvh2, tris: &[[Vec3A; 3]]) -> (Bvh4, Vec<u32>) {
+        let mut out = Bvh4 {
+            nodes: Vec::new(),
+            packs: Vec::new(),
+            root: None,
+            stack_need: 1,
+        };
+        let mut lanes = Vec::new();
+        if tris.is_empty() || bvh.nodes.is_empty() {
+            return (out, lanes);
+        }
+        // (binary node, parent node and slot or None for the root, depth)
+        let mut work = vec![(0usize, None::<(usize, usize)>, 0usize)];
+        let mut depth = 0;
+        while let Some((k, parent, d)) = work.pop() {
+            depth = depth.max(d);
+            let n = &bvh.nodes[k];
+            let entry = if n.prim_count > 0 {
+                let first = n.first_index as usize;
+                let prims = &bvh.primitive_indices[first..first + n.prim_count as usize];
+                out.leaf(prims, tris, &mut lanes)
+            } else {
+                let kids = four_children(bvh, k);
+                let index = out.nodes.len();
+                assert!(index < LEAF as usize, "the tree has too many nodes");
+                let mut rows = [[f32::INFINITY; 4], [f32::NEG_INFINITY; 4]].repeat(3);
+                for (slot, &c) in kids.iter().enumerate() {
+                    let a = bvh.nodes[c].aabb;
+                    let b = [a.min.x, a.max.x, a.min.y, a.max.y, a.min.z, a.max.z];
+                    for (row, v) in rows.iter_mut().zip(b) {
+                        row[slot] = v;
+                    }
+                    work.push((c, Some((index, slot)), d + 1));
+                }
+                let mut node = Node4 {
+                    bounds: [Vec4::ZERO; 6],
+                    child: [EMPTY; 4],
+                };
+                for (b, row) in node.bounds.iter_mut().zip(&rows) {
+                    *b = Vec4::from_array(*row);
+                }
+                out.nodes.push(node);
+                index as u32
+            };
+            match parent {
+                Some((p, slot)) => out.nodes[p].child[slot] = entry,
+                None => out.root = Some(entry),
+            }
+        }
+        // Each level pushes at most three entries.
+        out.stack_need = 3 * depth + 1;
+        (out, lanes)
+    }
+
+    /// Packs a leaf's triangles and returns its entry.
+    fn leaf(&mut self, prims: &[u32], tris: &[[Vec3A; 3]], lanes: &mut Vec<u32>) -> u32 {
+        let first = self.packs.len();
+        assert!(
+            prims.len() <= 4 * MAX_LEAF_PACKS && first + MAX_LEAF_PACKS <= PACK_MASK as usize,
+            "a leaf of {} triangles, or too many triangles",
+            prims.len()
+        );
+        for chunk in prims.chunks(4) {
+            let verts: Vec<[Vec3A; 3]> = chunk.iter().map(|&p| tris[p as usize]).collect();
+            self.packs.push(Triangle4::new(&verts));
+            lanes.extend(chunk.iter().copied());
+            lanes.resize(self.packs.len() * 4, u32::MAX);
+        }
+        let count = self.packs.len() - first;
+        LEAF | ((count as u32 - 1) << PACK_BITS) | first as u32
+    }
+
+    /// Bytes held: nodes and packs.
+    pub fn bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.nodes.len() * size_of::<Node4>() + self.packs.len() * size_of::<Triangle4>()
+    }
+
+    /// Lanes in all packs (what the lane numbers returned by [`Bvh4::closest`] range over).
+    pub fn lanes(&self) -> usize {
+        self.packs.len() * 4
+    }
+
+    /// The closest hit with distance in [tmin, tmax] as (distance, pack × 4 + lane).
+    #[inline]
+    pub fn closest(&self, r: &Ray4, tmax: f32) -> Option<(f32, u32)> {
+        let root = self.root?;
+        if self.stack_need <= INLINE_STACK {
+            let mut stack = [(0u32, 0f32); INLINE_STACK];
+            self.closest_with(r, tmax, root, &mut stack)
+        } else {
+            self.closest_with(r, tmax, root, &mut vec![(0, 0.0); self.stack_need])
+        }
+    }
+
+    #[inline(always)]
+    fn closest_with(
+        &self,
+        r: &Ray4,
+        tmax: f32,
+        root: u32,
+        stack: &mut [(u32, f32)],
+    ) -> Option<(f32, u32)> {
+        let (mut best, mut found) = (tmax, None);
+        let mut sp = 0;
+        let mut entry = root;
+        loop {
+            if entry & LEAF == 0 {
+                let node = &self.nodes[entry as usize];
+                let (mut mask, tnear) = node.enter(r, best);
+                if mask != 0 {
+                    let tnear = tnear.to_array();
+                    let first = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    if mask == 0 {
+                        entry = node.child[first];
+                        continue;
+                    }
+                    // Two to four children: sort them by entry distance (insertion, stable),
+                    // push all but the nearest, farthest first, and go on with the nearest.
+                    let mut order = [(0u32, 0f32); 4];
+                    order[0] = (node.child[first], tnear[first]);
+                    let mut n = 1;
+                    while mask != 0 {
+                        let c = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        let mut j = n;
+                        while j > 0 && order[j - 1].1 > tnear[c] {
+                            order[j] = order[j - 1];
+                            j -= 1;
+                        }
+                        order[j] = (node.child[c], tnear[c]);
+                        n += 1;
+                    }
+                    for &e in order[1..n].iter().rev() {
+                        stack[sp] = e;
+                        sp += 1;
+                    }
+                    entry = order[0].0;
+                    continue;
+                }
+            } else {
+                let first = (entry & PACK_MASK) as usize;
+                let count = ((entry & !LEAF) >> PACK_BITS) as usize + 1;
+                for (p, pack) in self.packs[first..first + count].iter().enumerate() {
+                    if let Some((t, lane)) = pack.intersect(r, best) {
+                        if t < best {
+                            best = t;
+                            found = Some((t, ((first + p) * 4 + lane) as u32));
+                        }
+                    }
+                }
+            }
+            // Pop the next entry still nearer than the closest hit.
+            loop {
+                if sp == 0 {
+                    return found;
+                }
+                sp -= 1;
+                let (e, t) = stack[sp];
+                if t <= best * FAR_SCALE {
+                    entry = e;
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Whether anything meets `r` at a distance in [tmin, tmax]; stops at the first hit.
+    #[inline]
+    pub fn any(&self, r: &Ray4, tmax: f32) -> bool {
+        let Some(root) = self.root else {
+            return false;
+        };
+        if self.stack_need <= INLINE_STACK {
+            let mut stack = [0u32; INLINE_STACK];
+            self.any_with(r, tmax, root, &mut stack)
+        } else {
+            self.any_with(r, tmax, root, &mut vec![0; self.stack_need])
+        }
+    }
+
+    #[inline(always)]
+    fn any_with(&self, r: &Ray4, tmax: f32, root: u32, stack: &mut [u32]) -> bool {
+        let mut sp = 0;
+        let mut entry = root;
+        loop {
+            if entry & LEAF == 0 {
+                let node = &self.nodes[entry as usize];
+                let (mut mask, _) = node.enter(r, tmax);
+                while mask != 0 {
+                    stack[sp] = node.child[mask.trailing_zeros() as usize];
+                    sp += 1;
+                    mask &= mask - 1;
+                }
+            } else {
+                let first = (entry & PACK_MASK) as usize;
+                let count = ((entry & !LEAF) >> PACK_BITS) as usize + 1;
+                if self.packs[first..first + count]
+                    .iter()
+                    .any(|p| p.any(r, tmax))
+                {
+                    return true;
+                }
+            }
+            if sp == 0 {
+                return false;
+            }
+            sp -= 1;
+            entry = stack[sp];
+        }
+    }
+}
+
+/// Up to four descendants of binary inner node `k` covering it: its children, with the
+/// inner one of largest surface area replaced by its own two children while there is room.
+fn four_children(bvh: &Bvh2, k: usize) -> Vec<usize> {
+    let first = bvh.nodes[k].first_index as usize;
+    let mut kids = vec![first, first + 1];
+    while kids.len() < 4 {
+        let widest = kids
+            .iter()
+            .enumerate()
+            .filter(|&(_, &c)| bvh.nodes[c].prim_count == 0)
+            .max_by(|a, b| {
+                let area = |c: usize| bvh.nodes[c].aabb.half_area();
+                area(*a.1).total_cmp(&area(*b.1))
+            })
+            .map(|(i, _)| i);
+        let Some(i) = widest else { break };
+        let c = bvh.nodes[kids[i]].first_index as usize;
+        kids[i] = c;
+        kids.push(c + 1);
+    }
+    kids
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Rng;
+    use obvhs::ray::Ray as BRay;
+    use obvhs::rt_triangle::RtTriangle;
+    use obvhs::BvhBuildParams;
+
+    fn point(rng: &mut Rng, scale: f32) -> Vec3A {
+        let [a, b] = rng.next_2d().to_array();
+        Vec3A::new(a - 0.5, b - 0.5, rng.next_f32() - 0.5) * scale
+    }
+
+    /// A soup of small triangles, traced against brute force: the same nearest distance (bit
+    /// for bit, but where a rounded hit distance falls short of its own box's rounded entry
+    /// distance: then within 10⁻⁶ of it), a lane holding a triangle at that distance, the same
+    /// occlusion answers.
+    fn matches_brute_force(tris: &[[Vec3A; 3]], params: BvhBuildParams, rng: &mut Rng) {
+        let rt: Vec<RtTriangle> = tris
+            .iter()
+            .map(|&[a, b, c]| RtTriangle::new(a, b, c))
+            .collect();
+        let bvh = obvhs::bvh2::builder::build_bvh2(&rt, params, &mut Default::default());
+        let (wide, lanes) = Bvh4::build(&bvh, tris);
+        assert_eq!(lanes.len(), wide.lanes());
+        let mut seen: Vec<u32> = lanes.iter().copied().filter(|&l| l != u32::MAX).collect();
+        seen.sort_unstable();
+        assert_eq!(
+            seen,
+            (0..tris.len() as u32).collect::<Vec<_>>(),
+            "every triangle once"
+        );
+        let (mut hits, mut exact) = (0, 0);
+        for _ in 0..2000 {
+            let o = point(rng, 3.0);
+            // Half the rays aim at a triangle's centroid, the rest anywhere near the soup.
+            let k = (rng.next_f32() * tris.len() as f32) as usize % tris.len();
+            let aim = if rng.next_f32() < 0.5 {
+                (tris[k][0] + tris[k][1] + tris[k][2]) / 3.0
+            } else {
+                point(rng, 1.0)
+            };
+            let d = (aim - o).normalize() + Vec3A::ZERO;
+            let tmax = if rng.next_f32() < 0.5 {
+                f32::INFINITY
+            } else {
+                1.5
+            };
+            let brute = rt
+                .iter()
+                .map(|t| t.intersect(&BRay::new(o, d, 0.0, tmax)))
+                .filter(|t| *t < tmax)
+                .fold(f32::INFINITY, f32::min);
+            let r = Ray4::new(o, d, 0.0);
+            match wide.closest(&r, tmax) {
+                Some((t, lane)) => {
+                    assert!((t - brute).abs() <= 1e-6 * brute, "{t} against {brute}");
+                    exact += usize::from(t.to_bits() == brute.to_bits());
+                    let [a, b, c] = tris[lanes[lane as usize] as usize];
+                    let again = RtTriangle::new(a, b, c).intersect(&BRay::new(o, d, 0.0, tmax));
+                    assert_eq!(again.to_bits(), t.to_bits(), "the lane holds the hit");
+                    hits += 1;
+                }
+                None => assert!(brute.is_infinite(), "missed a hit at {brute}"),
+            }
+            assert_eq!(wide.any(&r, tmax), brute.is_finite());
+        }
+        assert!(hits > 200, "{hits} hits");
+        assert!(exact * 100 >= hits * 99, "{exact} of {hits} hits exact");
+    }
+
+    #[test]
+    fn closest_and_any_match_brute_force() {
+        let mut rng = Rng::new(3, 5);
+        let tris: Vec<[Vec3A; 3]> = (0..3000)
+            .map(|_| {
+                let c = point(&mut rng, 2.0);
+                [
+                    c + point(&mut rng, 0.2),
+                    c + point(&mut rng, 0.2),
+                    c + point(&mut rng, 0.2),
+                ]
+            })
+            .collect();
+        matches_brute_force(&tris, BvhBuildParams::medium_build(), &mut rng);
+        // One triangle per binary leaf, and leaves as large as the packs allow.
+        let one = BvhBuildParams {
+            max_prims_per_leaf: 1,
+            ..BvhBuildParams::fast_build()
+        };
+        matches_brute_force(&tris, one, &mut rng);
+        let big = BvhBuildParams {
+            max_prims_per_leaf: 32,
+            collapse_traversal_cost: 100.0,
+            ..BvhBuildParams::medium_build()
+        };
+        matches_brute_force(&tris, big, &mut rng);
+    }
+
+    /// Triangles strung along a line at doubling distances build a deep tree, which traces
+    /// through the heap stack.
+    #[test]
+    fn deep_trees_use_a_heap_stack() {
+        let mut rng = Rng::new(9, 1);
+        let tris: Vec<[Vec3A; 3]> = (0..330)
+            .map(|i| {
+                let x = 1e-30 * 1.3f32.powi(i);
+                let c = Vec3A::new(x, 0.0, 0.0);
+                [
+                    c,
+                    c + Vec3A::new(0.0, x * 0.1, 0.0),
+                    c + Vec3A::new(0.0, 0.0, x * 0.1),
+                ]
+            })
+            .collect();
+        let rt: Vec<RtTriangle> = tris
+            .iter()
+            .map(|&[a, b, c]| RtTriangle::new(a, b, c))
+            .collect();
+        let one = BvhBuildParams {
+            max_prims_per_leaf: 1,
+            ..BvhBuildParams::fast_build()
+        };
+        let bvh = obvhs::bvh2::builder::build_bvh2(&rt, one, &mut Default::default());
+        let (wide, _) = Bvh4::build(&bvh, &tris);
+        assert!(
+            wide.stack_need > INLINE_STACK,
+            "depth gives {}",
+            wide.stack_need
+        );
+        matches_brute_force(&tris, one, &mut rng);
+    }
+}
