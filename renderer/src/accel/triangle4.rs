@@ -46,25 +46,26 @@ impl Ray4 {
 }
 
 /// Four triangles, one per lane; unused lanes hold NaN and never report a hit.
+///
+/// The normal e1 × e2 is not stored but recomputed per test: 144 bytes a pack instead of 192,
+/// which incoherent rays, bound by memory, trace faster, and the same bits as a stored one.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(16))]
 pub struct Triangle4 {
     v0: [Vec4; 3],
     e1: [Vec4; 3],
     e2: [Vec4; 3],
-    ng: [Vec4; 3],
 }
 
 impl Triangle4 {
     /// Packs up to four triangles given by their vertices; missing lanes are left empty.
     pub fn new(tris: &[[Vec3A; 3]]) -> Triangle4 {
         assert!(tris.len() <= 4, "a pack holds four triangles");
-        let mut lanes = [[[f32::NAN; 4]; 3]; 4]; // [field][axis][lane]
+        let mut lanes = [[[f32::NAN; 4]; 3]; 3]; // [field][axis][lane]
         for (l, &[a, b, c]) in tris.iter().enumerate() {
             let e1 = a - b;
             let e2 = c - a;
-            let ng = e1.cross(e2);
-            for (f, v) in [a, e1, e2, ng].into_iter().enumerate() {
+            for (f, v) in [a, e1, e2].into_iter().enumerate() {
                 for axis in 0..3 {
                     lanes[f][axis][l] = v[axis];
                 }
@@ -75,7 +76,6 @@ impl Triangle4 {
             v0: field(0),
             e1: field(1),
             e2: field(2),
-            ng: field(3),
         }
     }
 
@@ -113,10 +113,14 @@ impl Triangle4 {
         let rx = dy * cz - dz * cy;
         let ry = dz * cx - dx * cz;
         let rz = dx * cy - dy * cx;
-        let [ngx, ngy, ngz] = self.ng;
+        // ng = e1 × e2, as glam's cross (and obvhs's stored normal).
+        let ([e1x, e1y, e1z], [e2x, e2y, e2z]) = (self.e1, self.e2);
+        let ngx = e1y * e2z - e1z * e2y;
+        let ngy = e1z * e2x - e1x * e2z;
+        let ngz = e1x * e2y - e1y * e2x;
         let inv_det = Vec4::ONE / (ngx * dx + ngy * dy + ngz * dz);
-        let u = (rx * self.e2[0] + ry * self.e2[1] + rz * self.e2[2]) * inv_det;
-        let v = (rx * self.e1[0] + ry * self.e1[1] + rz * self.e1[2]) * inv_det;
+        let u = (rx * e2x + ry * e2y + rz * e2z) * inv_det;
+        let v = (rx * e1x + ry * e1y + rz * e1z) * inv_det;
         let w = Vec4::ONE - u - v;
         let t = (ngx * cx + ngy * cy + ngz * cz) * inv_det;
         // A set sign bit in u, v or w (−0.0 included) is a miss, as in obvhs's test.
