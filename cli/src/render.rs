@@ -16,9 +16,11 @@ use weft_render::texture::FilterKind;
 /// The BVH layouts `--bvh` offers.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Bvh {
-    /// weft's 4-wide BVH, four boxes and four triangles per test (the default: fastest on
-    /// this project's benchmarks).
-    Bvh4,
+    /// weft's wide BVH: eight boxes per test where the CPU has AVX2, four elsewhere, four
+    /// triangles per test (the default: fastest on this project's benchmarks).
+    Wide,
+    /// weft's wide BVH with four boxes per test even where the CPU has AVX2.
+    Wide4,
     /// obvhs's binary BVH, traced by obvhs.
     Bvh2,
     /// obvhs's compressed 8-wide BVH.
@@ -28,7 +30,8 @@ pub enum Bvh {
 impl From<Bvh> for BvhLayout {
     fn from(b: Bvh) -> Self {
         match b {
-            Bvh::Bvh4 => BvhLayout::Bvh4,
+            Bvh::Wide => BvhLayout::Wide,
+            Bvh::Wide4 => BvhLayout::Wide4,
             Bvh::Bvh2 => BvhLayout::Bvh2,
             Bvh::Cwbvh => BvhLayout::CwBvh,
         }
@@ -121,9 +124,10 @@ pub struct RenderArgs {
     /// at the pixel centre with one-pixel footprints: filter evaluation at 1 spp).
     #[arg(long, value_parser = |s: &str| s.parse::<SamplerKind>())]
     pub sampler: Option<SamplerKind>,
-    /// BVH layout to trace with: bvh4 (weft's 4-wide tree, the default: fastest on this
-    /// project's benchmarks), bvh2 (obvhs's binary tree) or cwbvh (obvhs's compressed 8-wide).
-    #[arg(long, value_enum, default_value = "bvh4")]
+    /// BVH layout to trace with: wide (weft's tree, 8-wide with AVX2 and 4-wide without; the
+    /// default, fastest on this project's benchmarks), wide4 (weft's tree, always 4-wide),
+    /// bvh2 (obvhs's binary tree) or cwbvh (obvhs's compressed 8-wide).
+    #[arg(long, value_enum, default_value = "wide")]
     pub bvh: Bvh,
     /// After rendering, print per-filter texture statistics: lookups, texels read per lookup
     /// (mean and max), probes per lookup, how often anisotropy was clamped, pyramid memory.

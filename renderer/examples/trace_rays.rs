@@ -1,7 +1,7 @@
 //! Times weft's ray queries on rays given in a file, for `benches/compare_embree.py`, which
 //! times Embree on the same rays in the same run.
 //!
-//! `cargo run --release -p weft-render --example trace_rays -- MESH RAYS [--layout bvh4|bvh2|cwbvh]
+//! `cargo run --release -p weft-render --example trace_rays -- MESH RAYS [--layout wide|wide4|bvh2|cwbvh]
 //! [--build fastest|very_fast|fast|medium|slow|very_slow] [--repeats K]` (`--build`: obvhs's
 //! build presets; renders use medium). MESH: little-endian u32 vertex count, u32 triangle count, then f32 x y z per
 //! vertex and u32 a b c per triangle. RAYS: u32 count, then f32 ox oy oz dx dy dz tmax per ray
@@ -68,7 +68,8 @@ fn main() {
     let layout = match flag("--layout").map(String::as_str) {
         Some("cwbvh") => BvhLayout::CwBvh,
         Some("bvh2") => BvhLayout::Bvh2,
-        _ => BvhLayout::Bvh4,
+        Some("wide4") => BvhLayout::Wide4,
+        _ => BvhLayout::Wide,
     };
     let params = match flag("--build").map(String::as_str) {
         Some("fastest") => obvhs::BvhBuildParams::fastest_build(),

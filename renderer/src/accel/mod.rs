@@ -1,19 +1,19 @@
 //! Ray–scene queries: closest hit and early-exit occlusion, on a BVH that obvhs builds.
 //!
-//! Triangles are traced in weft's 4-wide tree ([`bvh4`]) or in either of obvhs's own layouts;
+//! Triangles are traced in weft's wide tree ([`wide_bvh`]) or in either of obvhs's own layouts;
 //! [`BvhLayout::default`] is the one measured fastest on this project's 2-core machine (see
 //! BENCHMARKS.md, `cargo bench --bench rays`). Spheres, few in any scene, are in an obvhs
 //! binary tree of their own.
 
-pub mod bvh4;
 pub mod interaction;
 pub mod triangle4;
+pub mod wide_bvh;
+pub mod wide_node;
 
 pub use interaction::SurfaceInteraction;
 
 use crate::geometry::Ray;
 use crate::scene::{Scene, ShapeRef};
-use bvh4::Bvh4;
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
@@ -23,14 +23,19 @@ use obvhs::rt_triangle::RtTriangle;
 use obvhs::{Boundable, BvhBuildParams};
 use std::time::Duration;
 use triangle4::Ray4;
+use wide_bvh::WideTree;
 
 /// Which BVH layout traces the triangles.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BvhLayout {
-    /// obvhs's binary tree collapsed into weft's 4-wide tree, boxes and triangles tested four
-    /// at a time: measured fastest here (BENCHMARKS.md).
+    /// obvhs's binary tree collapsed into weft's wide tree: eight boxes per test where the
+    /// CPU has AVX2, four elsewhere, triangles four at a time. Measured fastest here
+    /// (BENCHMARKS.md).
     #[default]
-    Bvh4,
+    Wide,
+    /// The wide tree with four boxes per test even where the CPU has AVX2 (what CPUs without
+    /// it trace with; for comparisons and tests).
+    Wide4,
     /// obvhs's binary BVH with up to several primitives per leaf, traced by obvhs.
     Bvh2,
     /// Compressed 8-wide BVH (Ylitie et al. 2017).
@@ -119,7 +124,7 @@ impl Tree {
             return (Tree::Bvh2(Bvh2::default()), Vec::new());
         }
         match layout {
-            BvhLayout::Bvh2 | BvhLayout::Bvh4 => {
+            BvhLayout::Bvh2 | BvhLayout::Wide | BvhLayout::Wide4 => {
                 let b = obvhs::bvh2::builder::build_bvh2(prims, params, &mut t);
                 let order = b.primitive_indices.clone();
                 (Tree::Bvh2(b), order)
@@ -174,7 +179,7 @@ impl Tree {
 /// The triangles and the tree that traces them.
 enum Triangles {
     /// weft's 4-wide tree, which holds its triangle packs.
-    Wide(Bvh4),
+    Wide(WideTree),
     /// One of obvhs's trees, with obvhs's precomputed triangles in tree order.
     Obvhs(Tree, Vec<RtTriangle>),
 }
@@ -230,9 +235,9 @@ impl Accel {
             })
             .collect();
         let (tris, tri_order) = match layout {
-            BvhLayout::Bvh4 => {
-                // Leaves must fit the 4-wide tree's packs.
-                let cap = (4 * bvh4::MAX_LEAF_PACKS) as u32;
+            BvhLayout::Wide | BvhLayout::Wide4 => {
+                // Leaves must fit the wide tree's packs.
+                let cap = (4 * wide_bvh::MAX_LEAF_PACKS) as u32;
                 let params = BvhBuildParams {
                     max_prims_per_leaf: params.max_prims_per_leaf.min(cap),
                     ..params
@@ -241,7 +246,7 @@ impl Accel {
                 let Tree::Bvh2(bvh) = tree else {
                     unreachable!("a binary tree was asked for")
                 };
-                let (wide, lanes) = Bvh4::build(&bvh, &verts);
+                let (wide, lanes) = WideTree::build(&bvh, &verts, layout == BvhLayout::Wide);
                 (Triangles::Wide(wide), lanes)
             }
             _ => {
@@ -372,7 +377,12 @@ mod tests {
     #[test]
     fn both_layouts_find_hits_and_occlusion() {
         let s = scene_with_sphere();
-        for layout in [BvhLayout::CwBvh, BvhLayout::Bvh2, BvhLayout::Bvh4] {
+        for layout in [
+            BvhLayout::CwBvh,
+            BvhLayout::Bvh2,
+            BvhLayout::Wide,
+            BvhLayout::Wide4,
+        ] {
             let a = Accel::build_with(&s, layout);
             let h = a
                 .intersect(&Ray::new(Vec3::ZERO, -Vec3::Z))

@@ -19,7 +19,8 @@ pub struct Ray4 {
     /// 1 / direction, one splat per axis.
     pub inv_d: [Vec4; 3],
     /// Per axis, the index (0, 2 or 4, plus 1 when the direction is negative) of the bound a
-    /// box is entered through in [`super::bvh4::Node4`]'s bounds; the exit bound is `near ^ 1`.
+    /// box is entered through in a wide node's bound rows ([`super::wide_node`]); the exit bound is
+    /// `near ^ 1`.
     pub near: [usize; 3],
     /// Nearest distance accepted.
     pub tmin: f32,

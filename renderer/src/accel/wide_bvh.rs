@@ -1,16 +1,19 @@
-//! A 4-wide BVH over triangles: obvhs builds the binary tree (PLOC, reinsertion), which is
-//! collapsed here into nodes of four children whose boxes are tested against a ray at once,
-//! and leaves of [`Triangle4`] packs tested four triangles at a time.
+//! The wide BVH over triangles: obvhs builds the binary tree (PLOC, reinsertion), which is
+//! collapsed here into nodes of four or eight children whose boxes are tested against a ray
+//! at once ([`super::wide_node`]), with leaves of [`Triangle4`] packs tested four triangles
+//! at a time.
 //!
-//! Why: one 4-wide box test replaces the two levels of a binary tree it collapses, and the
-//! stack holds a quarter as many entries; the packed triangle test does four triangles for
-//! the price of about one. Children are visited nearest first, and entries farther than the
-//! closest hit so far are skipped when popped. Hand-written: obvhs's own wide layout
-//! (CWBVH) is built for GPUs and traced slower here (BENCHMARKS.md), and no crate offers a
-//! CPU 4-wide traversal over obvhs's trees.
+//! Why: one N-wide box test replaces the log₂ N levels of a binary tree it collapses, and the
+//! packed triangle test does four triangles for the price of about one. Children are visited
+//! nearest first, and entries farther than the closest hit so far are skipped when popped.
+//! Eight-wide nodes (one AVX2 register of boxes) are used where the CPU has AVX2, four-wide
+//! (SSE2, every x86-64) elsewhere. Hand-written: obvhs's own wide layout (CWBVH) is built for
+//! GPUs and traced slower here (BENCHMARKS.md), and no crate offers a CPU wide traversal over
+//! obvhs's trees.
 
 use super::triangle4::{Ray4, Triangle4};
-use glam::{Vec3A, Vec4};
+use super::wide_node::{Node4, Node8, WideNode};
+use glam::Vec3A;
 use obvhs::bvh2::Bvh2;
 
 /// Set in a child entry that is a leaf: bits 0–27 hold its first pack, bits 28–30 its pack
@@ -20,48 +23,83 @@ const PACK_BITS: u32 = 28;
 const PACK_MASK: u32 = (1 << PACK_BITS) - 1;
 /// Packs in one leaf at most: leaves of the binary tree are kept to 4 × this many triangles.
 pub const MAX_LEAF_PACKS: usize = 8;
-/// Child entry of a slot with no child; its box is empty, so it is never entered.
-const EMPTY: u32 = u32::MAX;
+/// Child entry of a slot with no child: a leaf of the one empty pack, pack 0. Its box is
+/// inverted, so only a ray with a NaN origin enters it, and then finds nothing.
+const EMPTY: u32 = LEAF;
 /// Stack entries kept on the call stack; deeper trees use a heap stack.
-const INLINE_STACK: usize = 64;
-/// Far distances are scaled up by 1 + 2γ₃ (pbrt's bound on the slab test's rounding) so a
-/// box is never missed by rounding.
-const FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+const INLINE_STACK: usize = 128;
 
-/// An inner node: its four children's boxes, lane by lane, and their entries.
-#[derive(Clone, Copy, Debug)]
-#[repr(C, align(64))]
-struct Node4 {
-    /// min x, max x, min y, max y, min z, max z of the four children.
-    bounds: [Vec4; 6],
-    /// Per child: a node index, a leaf (with [`LEAF`]) or [`EMPTY`].
-    child: [u32; 4],
+/// The wide tree of the width this CPU traces fastest.
+pub enum WideTree {
+    /// Four children per node (SSE2).
+    Four(WideBvh<Node4>),
+    /// Eight children per node; only built where the CPU has AVX2.
+    Eight(WideBvh<Node8>),
 }
 
-impl Node4 {
-    /// Which children `r` enters before `tmax` (bit per lane) and where it enters them.
-    #[inline(always)]
-    fn enter(&self, r: &Ray4, tmax: f32) -> (u32, Vec4) {
-        let b = &self.bounds;
-        let slab = |axis: usize| {
-            let near = (b[r.near[axis]] - r.o[axis]) * r.inv_d[axis];
-            let far = (b[r.near[axis] ^ 1] - r.o[axis]) * r.inv_d[axis];
-            (near, far)
-        };
-        let (nx, fx) = slab(0);
-        let (ny, fy) = slab(1);
-        let (nz, fz) = slab(2);
-        // A NaN slab (0 × ∞ for a ray in a box's plane) gives way to the other operand: the
-        // test stays conservative.
-        let tnear = nx.max(ny.max(nz.max(Vec4::splat(r.tmin))));
-        let tfar = fx.min(fy.min(fz.min(Vec4::splat(tmax)))) * FAR_SCALE;
-        (tnear.cmple(tfar).bitmask(), tnear)
+impl WideTree {
+    /// Collapses `bvh` into 8-wide nodes where the CPU has AVX2 and `allow_eight`, into
+    /// 4-wide nodes otherwise. Returns the tree and its lanes (see [`WideBvh::build`]).
+    pub fn build(bvh: &Bvh2, tris: &[[Vec3A; 3]], allow_eight: bool) -> (WideTree, Vec<u32>) {
+        if allow_eight && has_avx2() {
+            let (t, lanes) = WideBvh::build(bvh, tris);
+            (WideTree::Eight(t), lanes)
+        } else {
+            let (t, lanes) = WideBvh::build(bvh, tris);
+            (WideTree::Four(t), lanes)
+        }
+    }
+
+    /// Bytes held: nodes and packs.
+    pub fn bytes(&self) -> usize {
+        match self {
+            WideTree::Four(t) => t.bytes(),
+            WideTree::Eight(t) => t.bytes(),
+        }
+    }
+
+    /// Children per node.
+    pub fn width(&self) -> usize {
+        match self {
+            WideTree::Four(_) => 4,
+            WideTree::Eight(_) => 8,
+        }
+    }
+
+    /// The closest hit with distance in [tmin, tmax] as (distance, pack × 4 + lane).
+    #[inline]
+    pub fn closest(&self, r: &Ray4, tmax: f32) -> Option<(f32, u32)> {
+        match self {
+            WideTree::Four(t) => t.closest(r, tmax),
+            // SAFETY: an 8-wide tree exists only where the CPU has AVX2.
+            WideTree::Eight(t) => unsafe { t.closest_avx2(r, tmax) },
+        }
+    }
+
+    /// Whether anything meets `r` at a distance in [tmin, tmax]; stops at the first hit.
+    #[inline]
+    pub fn any(&self, r: &Ray4, tmax: f32) -> bool {
+        match self {
+            WideTree::Four(t) => t.any(r, tmax),
+            // SAFETY: an 8-wide tree exists only where the CPU has AVX2.
+            WideTree::Eight(t) => unsafe { t.any_avx2(r, tmax) },
+        }
     }
 }
 
-/// The 4-wide tree and its triangle packs.
-pub struct Bvh4 {
-    nodes: Vec<Node4>,
+/// Whether this CPU has AVX2 (the 8-wide nodes' box test).
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// A wide tree of nodes `N` and its triangle packs.
+pub struct WideBvh<N> {
+    nodes: Vec<N>,
     packs: Vec<Triangle4>,
     /// The root's entry (a node or a leaf); `None` with no triangles.
     root: Option<u32>,
@@ -69,12 +107,12 @@ pub struct Bvh4 {
     stack_need: usize,
 }
 
-impl Bvh4 {
+impl<N: WideNode> WideBvh<N> {
     /// Collapses obvhs's binary tree over `tris` (each leaf at most 4 × [`MAX_LEAF_PACKS`]
     /// triangles). Returns the tree and, for each pack lane (pack × 4 + lane), the index into
     /// `tris` it holds, or `u32::MAX` for an empty lane.
-    pub fn build(bvh: &Bvh2, tris: &[[Vec3A; 3]]) -> (Bvh4, Vec<u32>) {
-        let mut out = Bvh4 {
+    pub fn build(bvh: &Bvh2, tris: &[[Vec3A; 3]]) -> (WideBvh<N>, Vec<u32>) {
+        let mut out = WideBvh {
             nodes: Vec::new(),
             packs: Vec::new(),
             root: None,
@@ -84,6 +122,9 @@ impl Bvh4 {
         if tris.is_empty() || bvh.nodes.is_empty() {
             return (out, lanes);
         }
+        // Pack 0 is the empty leaf that empty slots point to.
+        out.packs.push(Triangle4::new(&[]));
+        lanes.resize(4, u32::MAX);
         // (binary node, parent node and slot or None for the root, depth)
         let mut work = vec![(0usize, None::<(usize, usize)>, 0usize)];
         let mut depth = 0;
@@ -95,35 +136,25 @@ impl Bvh4 {
                 let prims = &bvh.primitive_indices[first..first + n.prim_count as usize];
                 out.leaf(prims, tris, &mut lanes)
             } else {
-                let kids = four_children(bvh, k);
+                let kids = wide_children(bvh, k, N::WIDTH);
                 let index = out.nodes.len();
                 assert!(index < LEAF as usize, "the tree has too many nodes");
-                let mut rows = [[f32::INFINITY; 4], [f32::NEG_INFINITY; 4]].repeat(3);
+                let mut boxes = Vec::with_capacity(kids.len());
                 for (slot, &c) in kids.iter().enumerate() {
                     let a = bvh.nodes[c].aabb;
-                    let b = [a.min.x, a.max.x, a.min.y, a.max.y, a.min.z, a.max.z];
-                    for (row, v) in rows.iter_mut().zip(b) {
-                        row[slot] = v;
-                    }
+                    boxes.push((a.min, a.max));
                     work.push((c, Some((index, slot)), d + 1));
                 }
-                let mut node = Node4 {
-                    bounds: [Vec4::ZERO; 6],
-                    child: [EMPTY; 4],
-                };
-                for (b, row) in node.bounds.iter_mut().zip(&rows) {
-                    *b = Vec4::from_array(*row);
-                }
-                out.nodes.push(node);
+                out.nodes.push(N::new(&boxes, &[], EMPTY));
                 index as u32
             };
             match parent {
-                Some((p, slot)) => out.nodes[p].child[slot] = entry,
+                Some((p, slot)) => out.nodes[p].set_child(slot, entry),
                 None => out.root = Some(entry),
             }
         }
-        // Each level pushes at most three entries.
-        out.stack_need = 3 * depth + 1;
+        // Each level pushes at most WIDTH − 1 entries.
+        out.stack_need = (N::WIDTH - 1) * depth + 1;
         (out, lanes)
     }
 
@@ -148,16 +179,16 @@ impl Bvh4 {
     /// Bytes held: nodes and packs.
     pub fn bytes(&self) -> usize {
         use std::mem::size_of;
-        self.nodes.len() * size_of::<Node4>() + self.packs.len() * size_of::<Triangle4>()
+        self.nodes.len() * size_of::<N>() + self.packs.len() * size_of::<Triangle4>()
     }
 
-    /// Lanes in all packs (what the lane numbers returned by [`Bvh4::closest`] range over).
+    /// Lanes in all packs (what the lane numbers returned by [`WideBvh::closest`] range over).
     pub fn lanes(&self) -> usize {
         self.packs.len() * 4
     }
 
     /// The closest hit with distance in [tmin, tmax] as (distance, pack × 4 + lane).
-    #[inline]
+    #[inline(always)]
     pub fn closest(&self, r: &Ray4, tmax: f32) -> Option<(f32, u32)> {
         let root = self.root?;
         if self.stack_need <= INLINE_STACK {
@@ -184,17 +215,16 @@ impl Bvh4 {
                 let node = &self.nodes[entry as usize];
                 let (mut mask, tnear) = node.enter(r, best);
                 if mask != 0 {
-                    let tnear = tnear.to_array();
                     let first = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
                     if mask == 0 {
-                        entry = node.child[first];
+                        entry = node.child(first);
                         continue;
                     }
-                    // Two to four children: sort them by entry distance (insertion, stable),
+                    // Two or more children: sort them by entry distance (insertion, stable),
                     // push all but the nearest, farthest first, and go on with the nearest.
-                    let mut order = [(0u32, 0f32); 4];
-                    order[0] = (node.child[first], tnear[first]);
+                    let mut order = [(0u32, 0f32); 8];
+                    order[0] = (node.child(first), tnear[first]);
                     let mut n = 1;
                     while mask != 0 {
                         let c = mask.trailing_zeros() as usize;
@@ -204,7 +234,7 @@ impl Bvh4 {
                             order[j] = order[j - 1];
                             j -= 1;
                         }
-                        order[j] = (node.child[c], tnear[c]);
+                        order[j] = (node.child(c), tnear[c]);
                         n += 1;
                     }
                     for &e in order[1..n].iter().rev() {
@@ -226,14 +256,15 @@ impl Bvh4 {
                     }
                 }
             }
-            // Pop the next entry still nearer than the closest hit.
+            // Pop the next entry still nearer than the closest hit (with the slab test's
+            // rounding allowance: a hit's rounded distance can fall short of its box's).
             loop {
                 if sp == 0 {
                     return found;
                 }
                 sp -= 1;
                 let (e, t) = stack[sp];
-                if t <= best * FAR_SCALE {
+                if t <= best * super::wide_node::FAR_SCALE {
                     entry = e;
                     break;
                 }
@@ -242,7 +273,7 @@ impl Bvh4 {
     }
 
     /// Whether anything meets `r` at a distance in [tmin, tmax]; stops at the first hit.
-    #[inline]
+    #[inline(always)]
     pub fn any(&self, r: &Ray4, tmax: f32) -> bool {
         let Some(root) = self.root else {
             return false;
@@ -264,7 +295,7 @@ impl Bvh4 {
                 let node = &self.nodes[entry as usize];
                 let (mut mask, _) = node.enter(r, tmax);
                 while mask != 0 {
-                    stack[sp] = node.child[mask.trailing_zeros() as usize];
+                    stack[sp] = node.child(mask.trailing_zeros() as usize);
                     sp += 1;
                     mask &= mask - 1;
                 }
@@ -287,12 +318,43 @@ impl Bvh4 {
     }
 }
 
-/// Up to four descendants of binary inner node `k` covering it: its children, with the
+#[cfg(target_arch = "x86_64")]
+impl WideBvh<Node8> {
+    /// [`WideBvh::closest`] compiled for AVX2, so that [`Node8`]'s test inlines.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[target_feature(enable = "avx2")]
+    unsafe fn closest_avx2(&self, r: &Ray4, tmax: f32) -> Option<(f32, u32)> {
+        self.closest(r, tmax)
+    }
+
+    /// [`WideBvh::any`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[target_feature(enable = "avx2")]
+    unsafe fn any_avx2(&self, r: &Ray4, tmax: f32) -> bool {
+        self.any(r, tmax)
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+impl WideBvh<Node8> {
+    unsafe fn closest_avx2(&self, _: &Ray4, _: f32) -> Option<(f32, u32)> {
+        unreachable!("8-wide trees are built only on x86-64 with AVX2")
+    }
+    unsafe fn any_avx2(&self, _: &Ray4, _: f32) -> bool {
+        unreachable!("8-wide trees are built only on x86-64 with AVX2")
+    }
+}
+
+/// Up to `width` descendants of binary inner node `k` covering it: its children, with the
 /// inner one of largest surface area replaced by its own two children while there is room.
-fn four_children(bvh: &Bvh2, k: usize) -> Vec<usize> {
+fn wide_children(bvh: &Bvh2, k: usize, width: usize) -> Vec<usize> {
     let first = bvh.nodes[k].first_index as usize;
     let mut kids = vec![first, first + 1];
-    while kids.len() < 4 {
+    while kids.len() < width {
         let widest = kids
             .iter()
             .enumerate()
@@ -328,13 +390,31 @@ mod tests {
     /// distance: then within 10⁻⁶ of it), a lane holding a triangle at that distance, the same
     /// occlusion answers.
     fn matches_brute_force(tris: &[[Vec3A; 3]], params: BvhBuildParams, rng: &mut Rng) {
+        matches_brute_force_at::<Node4>(tris, params, rng);
+        // The 8-wide tree is only traced where the CPU has AVX2 (this project's machines do).
+        if has_avx2() {
+            matches_brute_force_at::<Node8>(tris, params, rng);
+        }
+    }
+
+    fn matches_brute_force_at<N: WideNode>(
+        tris: &[[Vec3A; 3]],
+        params: BvhBuildParams,
+        rng: &mut Rng,
+    ) {
         let rt: Vec<RtTriangle> = tris
             .iter()
             .map(|&[a, b, c]| RtTriangle::new(a, b, c))
             .collect();
         let bvh = obvhs::bvh2::builder::build_bvh2(&rt, params, &mut Default::default());
-        let (wide, lanes) = Bvh4::build(&bvh, tris);
-        assert_eq!(lanes.len(), wide.lanes());
+        let (_, lanes) = WideBvh::<N>::build(&bvh, tris);
+        let wide = if N::WIDTH == 8 {
+            // Through WideTree, so that the AVX2 path is the one tested.
+            WideTree::Eight(WideBvh::build(&bvh, tris).0)
+        } else {
+            WideTree::Four(WideBvh::build(&bvh, tris).0)
+        };
+        assert_eq!(lanes.len() % 4, 0);
         let mut seen: Vec<u32> = lanes.iter().copied().filter(|&l| l != u32::MAX).collect();
         seen.sort_unstable();
         assert_eq!(
@@ -434,7 +514,7 @@ mod tests {
             ..BvhBuildParams::fast_build()
         };
         let bvh = obvhs::bvh2::builder::build_bvh2(&rt, one, &mut Default::default());
-        let (wide, _) = Bvh4::build(&bvh, &tris);
+        let (wide, _) = WideBvh::<Node4>::build(&bvh, &tris);
         assert!(
             wide.stack_need > INLINE_STACK,
             "depth gives {}",
