@@ -104,7 +104,7 @@ fn positive_zeros(d: Vec3) -> Vec3A {
 pub struct Hit {
     /// Distance along the ray.
     pub t: f32,
-    /// Index into [`Accel::prims`].
+    /// Index into [`Accel::owners`]: a triangle slot, or a sphere after the triangle slots.
     pub prim: u32,
 }
 

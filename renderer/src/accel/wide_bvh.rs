@@ -15,6 +15,7 @@ use super::triangle4::{Ray4, Triangle4};
 use super::wide_node::{Node4, Node8, WideNode};
 use glam::Vec3A;
 use obvhs::bvh2::Bvh2;
+use std::mem::MaybeUninit;
 
 /// Set in a child entry that is a leaf: bits 0–27 hold its first pack, bits 28–30 its pack
 /// count less one.
@@ -191,11 +192,13 @@ impl<N: WideNode> WideBvh<N> {
     #[inline(always)]
     pub fn closest(&self, r: &Ray4, tmax: f32) -> Option<(f32, u32)> {
         let root = self.root?;
+        // Uninitialised: zeroing a kilobyte per ray cost several percent of traversal.
         if self.stack_need <= INLINE_STACK {
-            let mut stack = [(0u32, 0f32); INLINE_STACK];
+            let mut stack = [const { MaybeUninit::uninit() }; INLINE_STACK];
             self.closest_with(r, tmax, root, &mut stack)
         } else {
-            self.closest_with(r, tmax, root, &mut vec![(0, 0.0); self.stack_need])
+            let mut stack = vec![MaybeUninit::uninit(); self.stack_need];
+            self.closest_with(r, tmax, root, &mut stack)
         }
     }
 
@@ -205,7 +208,7 @@ impl<N: WideNode> WideBvh<N> {
         r: &Ray4,
         tmax: f32,
         root: u32,
-        stack: &mut [(u32, f32)],
+        stack: &mut [MaybeUninit<(u32, f32)>],
     ) -> Option<(f32, u32)> {
         let (mut best, mut found) = (tmax, None);
         let mut sp = 0;
@@ -238,7 +241,7 @@ impl<N: WideNode> WideBvh<N> {
                         n += 1;
                     }
                     for &e in order[1..n].iter().rev() {
-                        stack[sp] = e;
+                        stack[sp] = MaybeUninit::new(e);
                         sp += 1;
                     }
                     entry = order[0].0;
@@ -263,7 +266,8 @@ impl<N: WideNode> WideBvh<N> {
                     return found;
                 }
                 sp -= 1;
-                let (e, t) = stack[sp];
+                // SAFETY: every entry below sp was written by a push.
+                let (e, t) = unsafe { stack[sp].assume_init() };
                 if t <= best * super::wide_node::FAR_SCALE {
                     entry = e;
                     break;
@@ -279,15 +283,16 @@ impl<N: WideNode> WideBvh<N> {
             return false;
         };
         if self.stack_need <= INLINE_STACK {
-            let mut stack = [0u32; INLINE_STACK];
+            let mut stack = [const { MaybeUninit::uninit() }; INLINE_STACK];
             self.any_with(r, tmax, root, &mut stack)
         } else {
-            self.any_with(r, tmax, root, &mut vec![0; self.stack_need])
+            let mut stack = vec![MaybeUninit::uninit(); self.stack_need];
+            self.any_with(r, tmax, root, &mut stack)
         }
     }
 
     #[inline(always)]
-    fn any_with(&self, r: &Ray4, tmax: f32, root: u32, stack: &mut [u32]) -> bool {
+    fn any_with(&self, r: &Ray4, tmax: f32, root: u32, stack: &mut [MaybeUninit<u32>]) -> bool {
         let mut sp = 0;
         let mut entry = root;
         loop {
@@ -295,7 +300,7 @@ impl<N: WideNode> WideBvh<N> {
                 let node = &self.nodes[entry as usize];
                 let (mut mask, _) = node.enter(r, tmax);
                 while mask != 0 {
-                    stack[sp] = node.child(mask.trailing_zeros() as usize);
+                    stack[sp] = MaybeUninit::new(node.child(mask.trailing_zeros() as usize));
                     sp += 1;
                     mask &= mask - 1;
                 }
@@ -313,7 +318,8 @@ impl<N: WideNode> WideBvh<N> {
                 return false;
             }
             sp -= 1;
-            entry = stack[sp];
+            // SAFETY: every entry below sp was written by a push.
+            entry = unsafe { stack[sp].assume_init() };
         }
     }
 }

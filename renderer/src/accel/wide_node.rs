@@ -121,7 +121,7 @@ impl WideNode for Node8 {
         }
     }
 
-    /// The AVX2 slab test ([`enter8`]).
+    /// The AVX2 slab test (in `enter8`, compiled for AVX2).
     #[inline(always)]
     fn enter(&self, r: &Ray4, tmax: f32) -> (u32, [f32; 8]) {
         #[cfg(target_arch = "x86_64")]
