@@ -58,6 +58,20 @@ impl Boundable for SpherePrim {
     }
 }
 
+/// A triangle's vertices, bounded as obvhs bounds its `RtTriangle` (from v0, v0 − e1 and
+/// v0 + e2), so the wide tree is built on the same boxes as obvhs's own without the 64 bytes
+/// per triangle an `RtTriangle` takes.
+#[derive(Clone, Copy)]
+struct TriangleBox([Vec3A; 3]);
+
+impl Boundable for TriangleBox {
+    fn aabb(&self) -> Aabb {
+        let [a, b, c] = self.0;
+        let (e1, e2) = (a - b, c - a);
+        Aabb::from_points(&[a, a - e1, a + e2])
+    }
+}
+
 /// Nearest t in [tmin, tmax] where `ray` meets the sphere, or infinity.
 #[inline]
 fn intersect_sphere(center: Vec3A, radius: f32, ray: &BRay) -> f32 {
@@ -222,10 +236,6 @@ impl Accel {
                 tri_owners.push((ShapeRef::Mesh(mi), ti as u32));
             }
         }
-        let rt: Vec<RtTriangle> = verts
-            .iter()
-            .map(|&[a, b, c]| RtTriangle::new(a, b, c))
-            .collect();
         let spheres: Vec<SpherePrim> = scene
             .spheres
             .iter()
@@ -242,7 +252,8 @@ impl Accel {
                     max_prims_per_leaf: params.max_prims_per_leaf.min(cap),
                     ..params
                 };
-                let (tree, _) = Tree::build(&rt, BvhLayout::Bvh2, params);
+                let boxes: Vec<TriangleBox> = verts.iter().map(|&v| TriangleBox(v)).collect();
+                let (tree, _) = Tree::build(&boxes, BvhLayout::Bvh2, params);
                 let Tree::Bvh2(bvh) = tree else {
                     unreachable!("a binary tree was asked for")
                 };
@@ -250,6 +261,10 @@ impl Accel {
                 (Triangles::Wide(wide), lanes)
             }
             _ => {
+                let rt: Vec<RtTriangle> = verts
+                    .iter()
+                    .map(|&[a, b, c]| RtTriangle::new(a, b, c))
+                    .collect();
                 let (tree, order) = Tree::build(&rt, layout, params);
                 let tris = order.iter().map(|&i| rt[i as usize]).collect();
                 (Triangles::Obvhs(tree, tris), order)

@@ -137,16 +137,16 @@ impl<N: WideNode> WideBvh<N> {
                 let prims = &bvh.primitive_indices[first..first + n.prim_count as usize];
                 out.leaf(prims, tris, &mut lanes)
             } else {
-                let kids = wide_children(bvh, k, N::WIDTH);
+                let (kids, count) = wide_children(bvh, k, N::WIDTH);
                 let index = out.nodes.len();
                 assert!(index < LEAF as usize, "the tree has too many nodes");
-                let mut boxes = Vec::with_capacity(kids.len());
-                for (slot, &c) in kids.iter().enumerate() {
+                let mut boxes = [(Vec3A::ZERO, Vec3A::ZERO); 8];
+                for (slot, &c) in kids[..count].iter().enumerate() {
                     let a = bvh.nodes[c].aabb;
-                    boxes.push((a.min, a.max));
+                    boxes[slot] = (a.min, a.max);
                     work.push((c, Some((index, slot)), d + 1));
                 }
-                out.nodes.push(N::new(&boxes, &[], EMPTY));
+                out.nodes.push(N::new(&boxes[..count], &[], EMPTY));
                 index as u32
             };
             match parent {
@@ -168,8 +168,11 @@ impl<N: WideNode> WideBvh<N> {
             prims.len()
         );
         for chunk in prims.chunks(4) {
-            let verts: Vec<[Vec3A; 3]> = chunk.iter().map(|&p| tris[p as usize]).collect();
-            self.packs.push(Triangle4::new(&verts));
+            let mut verts = [[Vec3A::ZERO; 3]; 4];
+            for (v, &p) in verts.iter_mut().zip(chunk) {
+                *v = tris[p as usize];
+            }
+            self.packs.push(Triangle4::new(&verts[..chunk.len()]));
             lanes.extend(chunk.iter().copied());
             lanes.resize(self.packs.len() * 4, u32::MAX);
         }
@@ -355,13 +358,15 @@ impl WideBvh<Node8> {
     }
 }
 
-/// Up to `width` descendants of binary inner node `k` covering it: its children, with the
-/// inner one of largest surface area replaced by its own two children while there is room.
-fn wide_children(bvh: &Bvh2, k: usize, width: usize) -> Vec<usize> {
+/// Up to `width` (≤ 8) descendants of binary inner node `k` covering it, and how many: its
+/// children, with the inner one of largest surface area replaced by its own two children
+/// while there is room.
+fn wide_children(bvh: &Bvh2, k: usize, width: usize) -> ([usize; 8], usize) {
     let first = bvh.nodes[k].first_index as usize;
-    let mut kids = vec![first, first + 1];
-    while kids.len() < width {
-        let widest = kids
+    let mut kids = [first, first + 1, 0, 0, 0, 0, 0, 0];
+    let mut n = 2;
+    while n < width {
+        let widest = kids[..n]
             .iter()
             .enumerate()
             .filter(|&(_, &c)| bvh.nodes[c].prim_count == 0)
@@ -373,9 +378,10 @@ fn wide_children(bvh: &Bvh2, k: usize, width: usize) -> Vec<usize> {
         let Some(i) = widest else { break };
         let c = bvh.nodes[kids[i]].first_index as usize;
         kids[i] = c;
-        kids.push(c + 1);
+        kids[n] = c + 1;
+        n += 1;
     }
-    kids
+    (kids, n)
 }
 
 #[cfg(test)]
