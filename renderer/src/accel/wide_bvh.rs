@@ -534,4 +534,45 @@ mod tests {
         );
         matches_brute_force(&tris, one, &mut rng);
     }
+
+    /// Rays with NaN or infinite components enter boxes the slab test cannot rule out, empty
+    /// slots among them: they find nothing and do not panic, in both widths.
+    #[test]
+    fn degenerate_rays_find_nothing() {
+        let mut rng = Rng::new(4, 4);
+        let tris: Vec<[Vec3A; 3]> = (0..40)
+            .map(|_| {
+                [
+                    point(&mut rng, 1.0),
+                    point(&mut rng, 1.0),
+                    point(&mut rng, 1.0),
+                ]
+            })
+            .collect();
+        let rt: Vec<RtTriangle> = tris
+            .iter()
+            .map(|&[a, b, c]| RtTriangle::new(a, b, c))
+            .collect();
+        let bvh = obvhs::bvh2::builder::build_bvh2(
+            &rt,
+            BvhBuildParams::medium_build(),
+            &mut Default::default(),
+        );
+        let mut trees = vec![WideTree::Four(WideBvh::build(&bvh, &tris).0)];
+        if has_avx2() {
+            trees.push(WideTree::Eight(WideBvh::build(&bvh, &tris).0));
+        }
+        let nan = Vec3A::splat(f32::NAN);
+        for tree in &trees {
+            for (o, d) in [
+                (nan, Vec3A::X),
+                (Vec3A::ZERO, nan),
+                (Vec3A::INFINITY, Vec3A::X),
+            ] {
+                let r = Ray4::new(o, d, 0.0);
+                assert_eq!(tree.closest(&r, f32::INFINITY), None, "{o} {d}");
+                assert!(!tree.any(&r, f32::INFINITY), "{o} {d}");
+            }
+        }
+    }
 }
