@@ -146,7 +146,7 @@ impl<N: WideNode> WideBvh<N> {
                     boxes[slot] = (a.min, a.max);
                     work.push((c, Some((index, slot)), d + 1));
                 }
-                out.nodes.push(N::new(&boxes[..count], &[], EMPTY));
+                out.nodes.push(N::new(&boxes[..count], EMPTY));
                 index as u32
             };
             match parent {

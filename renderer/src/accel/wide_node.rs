@@ -19,9 +19,9 @@ pub trait WideNode: Copy {
     const WIDTH: usize;
     /// Entry distances, one per lane.
     type Distances: Copy + std::ops::Index<usize, Output = f32>;
-    /// A node over children with boxes `boxes` (min, max) and entries `child`; slots past
-    /// `boxes.len()` get an empty box and entry `empty`.
-    fn new(boxes: &[(Vec3A, Vec3A)], child: &[u32], empty: u32) -> Self;
+    /// A node over children with boxes `boxes` (min, max), every entry `empty` until set;
+    /// slots past `boxes.len()` get an empty box.
+    fn new(boxes: &[(Vec3A, Vec3A)], empty: u32) -> Self;
     /// Which children `r` enters before `tmax` (a bit per lane) and where it enters them.
     fn enter(&self, r: &Ray4, tmax: f32) -> (u32, Self::Distances);
     /// Child `i`'s entry.
@@ -63,12 +63,10 @@ impl WideNode for Node4 {
     const WIDTH: usize = 4;
     type Distances = [f32; 4];
 
-    fn new(boxes: &[(Vec3A, Vec3A)], child: &[u32], empty: u32) -> Node4 {
-        let mut c = [empty; 4];
-        c[..child.len()].copy_from_slice(child);
+    fn new(boxes: &[(Vec3A, Vec3A)], empty: u32) -> Node4 {
         Node4 {
             bounds: rows::<4>(boxes).map(Vec4::from_array),
-            child: c,
+            child: [empty; 4],
         }
     }
 
@@ -112,12 +110,10 @@ impl WideNode for Node8 {
     const WIDTH: usize = 8;
     type Distances = [f32; 8];
 
-    fn new(boxes: &[(Vec3A, Vec3A)], child: &[u32], empty: u32) -> Node8 {
-        let mut c = [empty; 8];
-        c[..child.len()].copy_from_slice(child);
+    fn new(boxes: &[(Vec3A, Vec3A)], empty: u32) -> Node8 {
         Node8 {
             bounds: rows::<8>(boxes),
-            child: c,
+            child: [empty; 8],
         }
     }
 
