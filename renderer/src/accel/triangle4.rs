@@ -49,7 +49,7 @@ impl Ray4 {
 /// Four triangles, one per lane; unused lanes hold NaN and never report a hit.
 ///
 /// The normal e1 × e2 is not stored but recomputed per test: 144 bytes a pack instead of 192,
-/// which incoherent rays, bound by memory, trace faster, and the same bits as a stored one.
+/// the same bits as a stored one, and no slower (measured; BENCHMARKS.md).
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(16))]
 pub struct Triangle4 {
