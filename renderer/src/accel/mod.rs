@@ -72,6 +72,14 @@ impl Boundable for TriangleBox {
     }
 }
 
+/// obvhs's binary tree over `prims` (empty for no primitives).
+fn build_bvh2<T: Boundable>(prims: &[T], params: BvhBuildParams) -> Bvh2 {
+    if prims.is_empty() {
+        return Bvh2::default();
+    }
+    obvhs::bvh2::builder::build_bvh2(prims, params, &mut Duration::default())
+}
+
 /// Nearest t in [tmin, tmax] where `ray` meets the sphere, or infinity.
 #[inline]
 fn intersect_sphere(center: Vec3A, radius: f32, ray: &BRay) -> f32 {
@@ -139,7 +147,7 @@ impl Tree {
         }
         match layout {
             BvhLayout::Bvh2 | BvhLayout::Wide | BvhLayout::Wide4 => {
-                let b = obvhs::bvh2::builder::build_bvh2(prims, params, &mut t);
+                let b = build_bvh2(prims, params);
                 let order = b.primitive_indices.clone();
                 (Tree::Bvh2(b), order)
             }
@@ -192,7 +200,7 @@ impl Tree {
 
 /// The triangles and the tree that traces them.
 enum Triangles {
-    /// weft's 4-wide tree, which holds its triangle packs.
+    /// weft's wide tree, which holds its triangle packs.
     Wide(WideTree),
     /// One of obvhs's trees, with obvhs's precomputed triangles in tree order.
     Obvhs(Tree, Vec<RtTriangle>),
@@ -253,10 +261,7 @@ impl Accel {
                     ..params
                 };
                 let boxes: Vec<TriangleBox> = verts.iter().map(|&v| TriangleBox(v)).collect();
-                let (tree, _) = Tree::build(&boxes, BvhLayout::Bvh2, params);
-                let Tree::Bvh2(bvh) = tree else {
-                    unreachable!("a binary tree was asked for")
-                };
+                let bvh = build_bvh2(&boxes, params);
                 let (wide, lanes) = WideTree::build(&bvh, &verts, layout == BvhLayout::Wide);
                 (Triangles::Wide(wide), lanes)
             }
@@ -270,12 +275,8 @@ impl Accel {
                 (Triangles::Obvhs(tree, tris), order)
             }
         };
-        let sphere_layout = if layout == BvhLayout::CwBvh {
-            BvhLayout::CwBvh
-        } else {
-            BvhLayout::Bvh2
-        };
-        let (sphere_tree, sphere_order) = Tree::build(&spheres, sphere_layout, params);
+        // The wide layouts keep the spheres in obvhs's binary tree (Tree::build).
+        let (sphere_tree, sphere_order) = Tree::build(&spheres, layout, params);
         // Empty lanes are never hit; their placeholder owner is never read.
         let empty_lane = (ShapeRef::Mesh(0), u32::MAX);
         let owners: Vec<(ShapeRef, u32)> = tri_order
@@ -297,8 +298,8 @@ impl Accel {
     }
 
     /// Bytes the structure holds: both trees' nodes, the precomputed triangles (packed or
-    /// obvhs's) and the spheres in tree order, and each primitive slot's owner — what BENCHMARKS.md reports per
-    /// triangle. Excludes the scene's own meshes.
+    /// obvhs's) and the spheres in tree order, and each primitive slot's owner — what
+    /// BENCHMARKS.md reports per triangle. Excludes the scene's own meshes.
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
         let tris = match &self.tris {

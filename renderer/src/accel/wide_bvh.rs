@@ -59,14 +59,6 @@ impl WideTree {
         }
     }
 
-    /// Children per node.
-    pub fn width(&self) -> usize {
-        match self {
-            WideTree::Four(_) => 4,
-            WideTree::Eight(_) => 8,
-        }
-    }
-
     /// The closest hit with distance in [tmin, tmax] as (distance, pack × 4 + lane).
     #[inline]
     pub fn closest(&self, r: &Ray4, tmax: f32) -> Option<(f32, u32)> {
@@ -111,8 +103,9 @@ pub struct WideBvh<N> {
 impl<N: WideNode> WideBvh<N> {
     /// Collapses obvhs's binary tree over `tris` (each leaf at most 4 × [`MAX_LEAF_PACKS`]
     /// triangles). Returns the tree and, for each pack lane (pack × 4 + lane), the index into
-    /// `tris` it holds, or `u32::MAX` for an empty lane.
-    pub fn build(bvh: &Bvh2, tris: &[[Vec3A; 3]]) -> (WideBvh<N>, Vec<u32>) {
+    /// `tris` it holds, or `u32::MAX` for an empty lane. Private, so that outside this module
+    /// a tree of [`Node8`] comes only from [`WideTree::build`], which checks for AVX2.
+    fn build(bvh: &Bvh2, tris: &[[Vec3A; 3]]) -> (WideBvh<N>, Vec<u32>) {
         let mut out = WideBvh {
             nodes: Vec::new(),
             packs: Vec::new(),
@@ -186,16 +179,12 @@ impl<N: WideNode> WideBvh<N> {
         self.nodes.len() * size_of::<N>() + self.packs.len() * size_of::<Triangle4>()
     }
 
-    /// Lanes in all packs (what the lane numbers returned by [`WideBvh::closest`] range over).
-    pub fn lanes(&self) -> usize {
-        self.packs.len() * 4
-    }
-
     /// The closest hit with distance in [tmin, tmax] as (distance, pack × 4 + lane).
     #[inline(always)]
     pub fn closest(&self, r: &Ray4, tmax: f32) -> Option<(f32, u32)> {
         let root = self.root?;
-        // Uninitialised: zeroing a kilobyte per ray cost several percent of traversal.
+        // Uninitialised: zeroing a kilobyte per ray cost several percent of traversal. (A
+        // shared helper taking the traversal as a closure measured 5–9% slower here.)
         if self.stack_need <= INLINE_STACK {
             let mut stack = [const { MaybeUninit::uninit() }; INLINE_STACK];
             self.closest_with(r, tmax, root, &mut stack)
