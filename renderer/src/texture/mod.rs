@@ -25,6 +25,8 @@ pub mod volume;
 pub mod wrap;
 
 #[cfg(test)]
+mod fast_path_tests;
+#[cfg(test)]
 mod filter_tests;
 
 pub use filter::{FilterKind, TextureFilter};

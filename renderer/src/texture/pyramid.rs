@@ -210,6 +210,15 @@ pub fn blend_levels(
     n: usize,
     mut eval: impl FnMut(usize) -> glam::Vec4,
 ) -> (glam::Vec4, u64) {
+    match blend_weights(level, n) {
+        (l0, f, true) => (eval(l0) * (1.0 - f) + eval(l0 + 1) * f, 2),
+        (l0, _, false) => (eval(l0), 1),
+    }
+}
+
+/// The levels [`blend_levels`] reads for continuous `level` of an `n`-level pyramid: the finer
+/// level, the coarser one's weight, and whether the coarser one is read at all.
+pub fn blend_weights(level: f32, n: usize) -> (usize, f32, bool) {
     let mut l0 = super::round::floor(level) as usize;
     let mut f = level - l0 as f32;
     if f < LEVEL_EPSILON {
@@ -218,11 +227,7 @@ pub fn blend_levels(
         l0 += 1;
         f = 0.0;
     }
-    if f > 0.0 && l0 + 1 < n {
-        (eval(l0) * (1.0 - f) + eval(l0 + 1) * f, 2)
-    } else {
-        (eval(l0), 1)
-    }
+    (l0, f, f > 0.0 && l0 + 1 < n)
 }
 
 impl MipMap {
