@@ -17,14 +17,24 @@ pub struct Ellipse {
     pub clamped: bool,
 }
 
-impl Ellipse {
-    /// The ellipse of `fp` on a `w` × `h` image, eccentricity capped at `max_aniso`.
-    pub fn from_footprint(fp: &UvFootprint, w: usize, h: usize, max_aniso: f32) -> Self {
+/// The screen-to-texel Jacobian J = [a b] of a footprint (texel space, y down its rows) and
+/// the eigen-decomposition of J·Jᵀ: the major axis's direction and both eigenvalues (the
+/// squared semi-axis lengths).
+struct Singular {
+    a: Vec2,
+    b: Vec2,
+    dir: Vec2,
+    l1: f32,
+    l2: f32,
+}
+
+impl Singular {
+    #[inline]
+    fn of(fp: &UvFootprint, w: usize, h: usize) -> Self {
         let (wf, hf) = (w as f32, h as f32);
         // Texel space has y pointing down the rows, so v derivatives change sign.
         let a = Vec2::new(fp.duv_dx.x * wf, -fp.duv_dx.y * hf);
         let b = Vec2::new(fp.duv_dy.x * wf, -fp.duv_dy.y * hf);
-        let center = Vec2::new(fp.uv.x * wf, (1.0 - fp.uv.y) * hf);
         // Semi-axes are the singular vectors of J = [a b]: eigenvectors of J·Jᵀ.
         let m00 = a.x * a.x + b.x * b.x;
         let m01 = a.x * a.y + b.x * b.y;
@@ -40,6 +50,28 @@ impl Ellipse {
         } else {
             Vec2::Y
         };
+        Singular { a, b, dir, l1, l2 }
+    }
+}
+
+impl Ellipse {
+    /// Exactly `from_footprint(fp, w, h, f32::INFINITY).major_len()`, without the minor axis
+    /// (trilinear filtering needs only the major). The minor's length is finite whenever the
+    /// major's is (`min` drops a NaN quotient, and an infinite one yields the major), so the
+    /// major is zeroed under the same condition, and an infinite cap clamps nothing.
+    #[inline]
+    pub fn major_len_of(fp: &UvFootprint, w: usize, h: usize) -> f32 {
+        let s = Singular::of(fp, w, h);
+        let la = s.l1.sqrt();
+        let la = if la.is_finite() { la } else { 0.0 };
+        (s.dir * la).length()
+    }
+
+    /// The ellipse of `fp` on a `w` × `h` image, eccentricity capped at `max_aniso`.
+    pub fn from_footprint(fp: &UvFootprint, w: usize, h: usize, max_aniso: f32) -> Self {
+        let (wf, hf) = (w as f32, h as f32);
+        let center = Vec2::new(fp.uv.x * wf, (1.0 - fp.uv.y) * hf);
+        let Singular { a, b, dir, l1, l2 } = Singular::of(fp, w, h);
         // σ₂ = |det J| / σ₁: the eigenvalue difference (tr − disc) / 2 cancels catastrophically
         // in f32 for eccentric footprints.
         let det = (a.x * b.y - a.y * b.x).abs();

@@ -8,8 +8,8 @@
 //! (r = 1) instead of jumping from e^(−α) to 0 there. α is the texture's `ewa_alpha`.
 
 use super::ellipse::Ellipse;
+use super::ewa_sum::{span_buf, LevelWork};
 use super::pyramid::{blend_weights, level_of, MipMap};
-use super::round::{ceil_to_int, floor};
 use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint, Wrap};
 use glam::{Vec2, Vec4};
 use std::sync::OnceLock;
@@ -17,7 +17,8 @@ use std::sync::OnceLock;
 /// Default falloff of the Gaussian (pbrt-v4's and Heckbert's α = 2): weight
 /// exp(−α r²) − exp(−α) for r² < 1 (r = 1 on the ellipse).
 pub const DEFAULT_ALPHA: f32 = 2.0;
-const LUT_SIZE: usize = 256;
+/// Entries of the default kernel's table over r² ∈ [0, 1).
+pub const LUT_SIZE: usize = 256;
 
 /// The kernel's weight at squared radius `r2` (< 1) for falloff `alpha`.
 #[inline]
@@ -26,7 +27,7 @@ pub fn ewa_weight(r2: f32, alpha: f32) -> f32 {
 }
 
 /// The default kernel tabulated over r² (other α values evaluate the exponential).
-fn weight_lut() -> &'static [f32; LUT_SIZE] {
+pub fn weight_lut() -> &'static [f32; LUT_SIZE] {
     static LUT: OnceLock<[f32; LUT_SIZE]> = OnceLock::new();
     LUT.get_or_init(|| {
         let mut t = [0.0; LUT_SIZE];
@@ -77,207 +78,6 @@ pub fn ellipse_at_level(
     (e.center * s, major, minor)
 }
 
-/// Rows an ellipse's texels are gathered in at a time: each batch's spans are all found (and
-/// their texels prefetched) before any is summed. Found one row at a time, each row's chain of
-/// square root, two divisions and roundings waited behind the previous row's summation and a
-/// mispredicted loop exit; cache-resident lookups at anisotropy 16 spent 40 cycles per texel.
-const ROW_BATCH: usize = 64;
-
-/// A texel span of one row of an ellipse on a level: row `y` (unwrapped), columns `x0..=x1`.
-#[derive(Clone, Copy, Default)]
-struct Span {
-    y: i64,
-    x0: i64,
-    x1: i64,
-}
-
-/// The footprint ellipse on one level in implicit form, a dx² + b dx dy + cc dy² < 1 around
-/// centre `c` (texel units of the level), with the rows it covers.
-pub struct Conic {
-    c: Vec2,
-    a: f32,
-    b: f32,
-    cc: f32,
-    y0: i64,
-    y1: i64,
-}
-
-impl Conic {
-    /// The ellipse with centre `c` and semi-axis vectors `major`, `minor`: M = Σ axis axisᵀ /
-    /// |axis|⁴.
-    pub fn new(c: Vec2, major: Vec2, minor: Vec2) -> Self {
-        let (la2, lb2) = (major.length_squared(), minor.length_squared());
-        let a = major.x * major.x / (la2 * la2) + minor.x * minor.x / (lb2 * lb2);
-        let b = 2.0 * (major.x * major.y / (la2 * la2) + minor.x * minor.y / (lb2 * lb2));
-        let cc = major.y * major.y / (la2 * la2) + minor.y * minor.y / (lb2 * lb2);
-        let ey = (major.y * major.y + minor.y * minor.y).sqrt();
-        Conic {
-            c,
-            a,
-            b,
-            cc,
-            y0: ceil_to_int(c.y - ey - 0.5) as i64,
-            y1: floor(c.y + ey - 0.5) as i64,
-        }
-    }
-
-    /// Fills `out` with the non-empty spans of rows `from..` (at most [`ROW_BATCH`]),
-    /// prefetching their texels on `img`; returns the count and the next row to do.
-    fn spans(
-        &self,
-        img: &Image,
-        wrap: Wrap,
-        from: i64,
-        out: &mut [Span; ROW_BATCH],
-    ) -> (usize, i64) {
-        let mut n = 0;
-        let mut y = from;
-        while y <= self.y1 && n < ROW_BATCH {
-            let dy = y as f32 + 0.5 - self.c.y;
-            // Row span: a dx² + b dy dx + cc dy² − 1 < 0.
-            let (qb, qc) = (self.b * dy, self.cc * dy * dy - 1.0);
-            let disc = qb * qb - 4.0 * self.a * qc;
-            if disc >= 0.0 {
-                let sq = disc.sqrt();
-                let (dx0, dx1) = ((-qb - sq) / (2.0 * self.a), (-qb + sq) / (2.0 * self.a));
-                let x0 = ceil_to_int(self.c.x + dx0 - 0.5) as i64;
-                let x1 = floor(self.c.x + dx1 - 0.5) as i64;
-                if x0 <= x1 {
-                    prefetch_span(img, wrap, y, x0, x1);
-                    out[n] = Span { y, x0, x1 };
-                    n += 1;
-                }
-            }
-            y += 1;
-        }
-        (n, y)
-    }
-}
-
-/// Asks for the cache lines of row `y`'s texels `x0..=x1` (ends wrapped; a wrapped span
-/// prefetches only its ends). Texels are 16 bytes, so every fourth is on a new line.
-#[inline]
-fn prefetch_span(img: &Image, wrap: Wrap, y: i64, x0: i64, x1: i64) {
-    let row = wrap.v.apply(y, img.height) * img.width;
-    if x0 >= 0 && x1 < img.width as i64 {
-        let mut x = x0;
-        while x < x1 {
-            prefetch(&img.texels[row + x as usize]);
-            x += 4;
-        }
-        prefetch(&img.texels[row + x1 as usize]);
-    } else {
-        prefetch(&img.texels[row + wrap.u.apply(x0, img.width)]);
-        prefetch(&img.texels[row + wrap.u.apply(x1, img.width)]);
-    }
-}
-
-/// A hint to bring `t`'s cache line into L1; no effect on results.
-#[inline(always)]
-fn prefetch(t: &Vec4) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch never faults and writes nothing; `t` is a live reference anyway.
-    unsafe {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        _mm_prefetch::<_MM_HINT_T0>((t as *const Vec4).cast());
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = t;
-}
-
-/// A running Gaussian-weighted sum over one level.
-struct Sum {
-    acc: Vec4,
-    wsum: f32,
-    n: u64,
-}
-
-impl Sum {
-    /// Adds the texels of `spans` whose centres fall inside `q`, row by row, left to right.
-    fn add(&mut self, img: &Image, wrap: Wrap, q: &Conic, spans: &[Span], alpha: f32) {
-        let use_lut = alpha == DEFAULT_ALPHA;
-        let lut = weight_lut();
-        for s in spans {
-            let dy = s.y as f32 + 0.5 - q.c.y;
-            let yy = wrap.v.apply(s.y, img.height);
-            let row = &img.texels[yy * img.width..(yy + 1) * img.width];
-            // A row span inside the image (the common case) indexes the row directly.
-            let inside = s.x0 >= 0 && s.x1 < img.width as i64;
-            let ccdy2 = q.cc * dy * dy;
-            for x in s.x0..=s.x1 {
-                let dx = x as f32 + 0.5 - q.c.x;
-                let r2 = q.a * dx * dx + q.b * dx * dy + ccdy2;
-                if r2 >= 1.0 {
-                    continue;
-                }
-                let w = if use_lut {
-                    lut[((r2 * LUT_SIZE as f32) as usize).min(LUT_SIZE - 1)]
-                } else {
-                    ewa_weight(r2, alpha)
-                };
-                let t = if inside {
-                    row[x as usize]
-                } else {
-                    row[wrap.u.apply(x, img.width)]
-                };
-                self.acc += t * w;
-                self.wsum += w;
-                self.n += 1;
-            }
-        }
-    }
-}
-
-/// One level's share of an EWA lookup: its conic, running sum, the first batch of spans
-/// (found, and prefetched, before either level is summed) and where the next batch starts.
-struct LevelWork<'a> {
-    img: &'a Image,
-    q: Conic,
-    sum: Sum,
-    spans: [Span; ROW_BATCH],
-    n: usize,
-    next: i64,
-}
-
-impl<'a> LevelWork<'a> {
-    fn start(img: &'a Image, wrap: Wrap, c: Vec2, major: Vec2, minor: Vec2) -> Self {
-        let q = Conic::new(c, major, minor);
-        let mut spans = [Span::default(); ROW_BATCH];
-        let (n, next) = q.spans(img, wrap, q.y0, &mut spans);
-        LevelWork {
-            img,
-            q,
-            sum: Sum {
-                acc: Vec4::ZERO,
-                wsum: 0.0,
-                n: 0,
-            },
-            spans,
-            n,
-            next,
-        }
-    }
-
-    /// Sums every batch; returns (value, texels read).
-    fn finish(mut self, wrap: Wrap, alpha: f32) -> (Vec4, u64) {
-        loop {
-            self.sum
-                .add(self.img, wrap, &self.q, &self.spans[..self.n], alpha);
-            if self.next > self.q.y1 {
-                break;
-            }
-            (self.n, self.next) = self.q.spans(self.img, wrap, self.next, &mut self.spans);
-        }
-        let Sum { acc, wsum, n } = self.sum;
-        if wsum > 0.0 {
-            (acc / wsum, n)
-        } else {
-            let c = self.q.c;
-            (super::bilinear::bilinear_at(self.img, wrap, c.x, c.y), 4)
-        }
-    }
-}
-
 /// Gaussian-weighted sum over the texels whose centres fall inside the ellipse on `img`.
 /// Returns (value, texels read).
 pub fn ewa_level(
@@ -288,7 +88,7 @@ pub fn ewa_level(
     minor: Vec2,
     alpha: f32,
 ) -> (Vec4, u64) {
-    LevelWork::start(img, wrap, c, major, minor).finish(wrap, alpha)
+    LevelWork::start(img, wrap, (c, major, minor), &mut span_buf()).finish(wrap, alpha)
 }
 
 /// Levels coarser than the one where the minor semi-axis spans one texel (Heckbert's and
@@ -332,14 +132,12 @@ impl TextureFilter for Ewa {
         }
         let level = ewa_level_of(&e, mip, tex.lod_bias);
         let (l0, f, two) = blend_weights(level, mip.levels.len());
-        let work = |l: usize| {
-            let img = &mip.levels[l];
-            let (c, ma, mi) = ellipse_at_level(&e, &tex.image, img, 1.0);
-            LevelWork::start(img, tex.wrap, c, ma, mi)
-        };
+        let (mut fine_buf, mut coarse_buf) = (span_buf(), span_buf());
+        let at = |l: usize| ellipse_at_level(&e, &tex.image, &mip.levels[l], 1.0);
         // Both levels' first rows are found and prefetched before either is summed.
-        let fine = work(l0);
-        let coarse = two.then(|| work(l0 + 1));
+        let fine = LevelWork::start(&mip.levels[l0], tex.wrap, at(l0), &mut fine_buf);
+        let coarse = two
+            .then(|| LevelWork::start(&mip.levels[l0 + 1], tex.wrap, at(l0 + 1), &mut coarse_buf));
         let (v, mut total) = fine.finish(tex.wrap, tex.ewa_alpha);
         let (v, levels) = match coarse {
             Some(w) => {

@@ -9,6 +9,7 @@ pub mod area;
 pub mod bilinear;
 pub mod ellipse;
 pub mod ewa;
+mod ewa_sum;
 pub mod filter;
 pub mod footprint;
 pub mod image;

@@ -241,18 +241,59 @@ impl MipMap {
 
     /// Trilinear lookup: bilinear on the two levels around continuous level `level`, blended.
     /// Returns the value and the texels read.
-    #[inline]
+    #[inline(always)]
     pub fn trilinear(&self, level: f32, uv: glam::Vec2, wrap: Wrap) -> (glam::Vec4, u64) {
         let l0 = super::round::floor(level).max(0.0) as usize;
         let f = level - l0 as f32;
         if f <= 0.0 || l0 + 1 >= self.levels.len() {
             return (self.bilinear(l0, uv, wrap), 4);
         }
-        (
-            self.bilinear(l0, uv, wrap) * (1.0 - f) + self.bilinear(l0 + 1, uv, wrap) * f,
-            8,
-        )
+        let (fine, coarse) = bilinear_pair(&self.levels[l0], &self.levels[l0 + 1], uv, wrap);
+        (fine * (1.0 - f) + coarse * f, 8)
     }
+}
+
+/// Bilinear lookups of `uv` on two levels at once: both levels' texel coordinates, floors and
+/// fractions in one set of four lanes, then all eight texel loads issued together (two calls
+/// to [`super::bilinear::bilinear_at`] left the second level's loads waiting behind the first
+/// level's arithmetic). Each lane computes exactly what `bilinear_at` computes, so the two
+/// values are bit-identical to its.
+#[inline(always)]
+fn bilinear_pair(a: &Image, b: &Image, uv: glam::Vec2, wrap: Wrap) -> (glam::Vec4, glam::Vec4) {
+    use glam::Vec4;
+    let (u, v) = (uv.x, 1.0 - uv.y);
+    let size = Vec4::new(
+        a.width as f32,
+        a.height as f32,
+        b.width as f32,
+        b.height as f32,
+    );
+    let p = Vec4::new(u, v, u, v) * size - Vec4::splat(0.5);
+    let p0 = super::round::floor4(p);
+    let frac = p - p0;
+    let i = super::round::to_i64x4(p0);
+    let ta = corners(a, wrap, i[0], i[1]);
+    let tb = corners(b, wrap, i[2], i[3]);
+    (mix(ta, frac.x, frac.y), mix(tb, frac.z, frac.w))
+}
+
+/// The four texels from texel (x0, y0) of `img` to (x0 + 1, y0 + 1), wrapped.
+#[inline(always)]
+fn corners(img: &Image, wrap: Wrap, x0: i64, y0: i64) -> [glam::Vec4; 4] {
+    let xa = wrap.u.apply(x0, img.width);
+    let xb = wrap.u.apply(x0 + 1, img.width);
+    let ya = wrap.v.apply(y0, img.height) * img.width;
+    let yb = wrap.v.apply(y0 + 1, img.height) * img.width;
+    let t = &img.texels;
+    [t[ya + xa], t[ya + xb], t[yb + xa], t[yb + xb]]
+}
+
+/// [`corners`] blended by fractions (fx, fy), in `bilinear_at`'s order.
+#[inline(always)]
+fn mix(t: [glam::Vec4; 4], fx: f32, fy: f32) -> glam::Vec4 {
+    let top = t[0] * (1.0 - fx) + t[1] * fx;
+    let bottom = t[2] * (1.0 - fx) + t[3] * fx;
+    top * (1.0 - fy) + bottom * fy
 }
 
 /// Colour of level `k` of `n` in a level-marker pyramid: red = k / (n − 1), so that linear

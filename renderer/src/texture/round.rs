@@ -36,6 +36,40 @@ pub fn ceil_to_int(x: f32) -> f32 {
     }
 }
 
+/// [`floor`] in four lanes at once: exactly `f32::floor` per lane, ±0, NaN and large values
+/// included (glam's `trunc` returns values past 2²³ and NaN unchanged, but −0 as +0).
+#[inline(always)]
+pub fn floor4(x: glam::Vec4) -> glam::Vec4 {
+    let t = x.trunc();
+    let f = glam::Vec4::select(t.cmpgt(x), t - glam::Vec4::ONE, t);
+    glam::Vec4::select(x.cmpeq(glam::Vec4::ZERO), x, f)
+}
+
+/// [`ceil_to_int`] in four lanes at once: the same value per lane up to the sign of zero, so
+/// the same integer.
+#[inline(always)]
+pub fn ceil4_to_int(x: glam::Vec4) -> glam::Vec4 {
+    let t = x.trunc();
+    glam::Vec4::select(t.cmplt(x), t + glam::Vec4::ONE, t)
+}
+
+/// Exactly `[v.x as i64, v.y as i64, v.z as i64, v.w as i64]`: one SIMD conversion when every
+/// lane is within ±2³¹ (and not NaN), where it truncates as `as` does; lane by lane, with
+/// `as`'s saturation and NaN-to-0, otherwise. Four saturating conversions cost two dozen
+/// instructions, a fifth of a trilinear lookup's.
+#[inline(always)]
+pub fn to_i64x4(v: glam::Vec4) -> [i64; 4] {
+    #[cfg(target_arch = "x86_64")]
+    if v.abs().cmplt(glam::Vec4::splat(2_147_483_520.0)).all() {
+        // SAFETY: SSE2 is part of the x86-64 baseline; the transmute is between types of the
+        // same size for which every bit pattern is valid.
+        let i: [i32; 4] =
+            unsafe { std::mem::transmute(std::arch::x86_64::_mm_cvttps_epi32(v.into())) };
+        return i.map(i64::from);
+    }
+    [v.x as i64, v.y as i64, v.z as i64, v.w as i64]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -80,6 +114,28 @@ mod tests {
             );
             if !c.is_nan() {
                 assert_eq!(c as i64, d as i64);
+            }
+            let v = glam::Vec4::new(x, -x, x * 0.5, x + 0.25);
+            let ints = to_i64x4(v);
+            for k in 0..4 {
+                assert_eq!(ints[k], v[k] as i64, "to_i64x4({:e})", v[k]);
+            }
+            let small = v * 1e-30 + glam::Vec4::new(0.0, 3.5, -7.25, 1e9);
+            assert_eq!(to_i64x4(small), small.to_array().map(|x| x as i64));
+            let (f4, c4) = (floor4(v), ceil4_to_int(v));
+            for k in 0..4 {
+                let (f, c) = (floor(v[k]), ceil_to_int(v[k]));
+                assert!(
+                    f4[k].to_bits() == f.to_bits() || (f.is_nan() && f4[k].is_nan()),
+                    "floor4({:e}): {} against {f}",
+                    v[k],
+                    f4[k]
+                );
+                assert!(
+                    c4[k] == c || (c.is_nan() && c4[k].is_nan()),
+                    "ceil4({})",
+                    v[k]
+                );
             }
         }
     }

@@ -23,8 +23,14 @@ impl TextureFilter for Trilinear {
         let Some(mip) = &tex.mip else {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         };
-        let e = Ellipse::from_footprint(fp, tex.image.width, tex.image.height, f32::INFINITY);
-        let level = level_of(e.major_len() * tex.lod_bias.exp2(), mip.levels.len());
+        let major = Ellipse::major_len_of(fp, tex.image.width, tex.image.height);
+        // 2⁰ is exactly 1, and the libm call showed in the profile.
+        let scale = if tex.lod_bias == 0.0 {
+            1.0
+        } else {
+            tex.lod_bias.exp2()
+        };
+        let level = level_of(major * scale, mip.levels.len());
         let (v, n) = mip.trilinear(level, fp.uv, tex.wrap);
         stats.record(n, 1, false);
         v

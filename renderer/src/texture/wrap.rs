@@ -17,7 +17,7 @@ pub enum WrapMode {
 
 impl WrapMode {
     /// Maps texel index `i` into [0, n).
-    #[inline]
+    #[inline(always)]
     pub fn apply(self, i: i64, n: usize) -> usize {
         let n = n as i64;
         // In range, every mode is the identity: the common case skips the i64 division of

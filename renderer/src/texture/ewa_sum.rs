@@ -1,0 +1,308 @@
+//! EWA's weighted sum over one pyramid level: the footprint ellipse in implicit form, the
+//! texel span of each row it covers, and the Gaussian-weighted sum over those texels.
+//!
+//! Rows are found in batches, four at a time in SIMD lanes, and each batch's texels are
+//! prefetched before any is summed; texels are weighted four at a time too. Found and summed
+//! one row and one texel at a time, each row's chain of square root, two divisions and
+//! roundings waited behind the previous row's sum and a mispredicted loop exit: 40 cycles per
+//! texel even with the texture in cache, and twice that when every row missed it. The sum
+//! itself is unchanged, texel by texel in the same order, so results are bit-identical to the
+//! one-at-a-time loop (`fast_path_tests.rs` holds it as the reference).
+
+use super::ewa::{ewa_weight, weight_lut, DEFAULT_ALPHA, LUT_SIZE};
+use super::round::{ceil4_to_int, ceil_to_int, floor, floor4};
+use super::{Image, Wrap};
+use glam::{Vec2, Vec4};
+use std::mem::MaybeUninit;
+
+/// Rows in one batch: found and prefetched together, then summed.
+const ROW_BATCH: usize = 64;
+
+/// A texel span of one row of an ellipse on a level: row `y` (unwrapped), columns `x0..=x1`.
+#[derive(Clone, Copy)]
+pub struct Span {
+    y: i64,
+    x0: i64,
+    x1: i64,
+}
+
+/// The footprint ellipse on one level in implicit form, a dx² + b dx dy + cc dy² < 1 around
+/// centre `c` (the level's texel units), and the rows `y0..=y1` it covers.
+struct Conic {
+    c: Vec2,
+    a: f32,
+    b: f32,
+    cc: f32,
+    y0: i64,
+    y1: i64,
+}
+
+impl Conic {
+    /// The ellipse with centre `c` and semi-axis vectors `major`, `minor`: M = Σ axis axisᵀ /
+    /// |axis|⁴.
+    fn new(c: Vec2, major: Vec2, minor: Vec2) -> Self {
+        let (la2, lb2) = (major.length_squared(), minor.length_squared());
+        let a = major.x * major.x / (la2 * la2) + minor.x * minor.x / (lb2 * lb2);
+        let b = 2.0 * (major.x * major.y / (la2 * la2) + minor.x * minor.y / (lb2 * lb2));
+        let cc = major.y * major.y / (la2 * la2) + minor.y * minor.y / (lb2 * lb2);
+        let ey = (major.y * major.y + minor.y * minor.y).sqrt();
+        Conic {
+            c,
+            a,
+            b,
+            cc,
+            y0: ceil_to_int(c.y - ey - 0.5) as i64,
+            y1: floor(c.y + ey - 0.5) as i64,
+        }
+    }
+
+    /// Fills `out` with the non-empty spans of rows `from..` (at most [`ROW_BATCH`]),
+    /// prefetching their texels on `img`; returns the count and the next row to do. Four rows
+    /// per step: every lane computes exactly what one row alone would (a dx² + b dy dx +
+    /// cc dy² − 1 < 0 solved for dx, then rounded inwards to texel centres).
+    fn spans(&self, img: &Image, wrap: Wrap, from: i64, out: &mut SpanBuf) -> (usize, i64) {
+        let (b, cc, a4, a2) = (
+            Vec4::splat(self.b),
+            Vec4::splat(self.cc),
+            Vec4::splat(4.0 * self.a),
+            Vec4::splat(2.0 * self.a),
+        );
+        let (cx, cy) = (Vec4::splat(self.c.x), Vec4::splat(self.c.y));
+        let mut n = 0;
+        let mut y = from;
+        while y <= self.y1 && n + 4 <= ROW_BATCH {
+            let ys = Vec4::new(y as f32, (y + 1) as f32, (y + 2) as f32, (y + 3) as f32);
+            let dy = ys + Vec4::splat(0.5) - cy;
+            let (qb, qc) = (b * dy, cc * dy * dy - Vec4::ONE);
+            let disc = qb * qb - a4 * qc;
+            // Not `>= 0`: a NaN discriminant went on, as in the one-row-at-a-time loop.
+            let real = !disc.cmplt(Vec4::ZERO).bitmask();
+            let sq = sqrt4(disc);
+            let (dx0, dx1) = ((-qb - sq) / a2, (-qb + sq) / a2);
+            let x0 = ceil4_to_int(cx + dx0 - Vec4::splat(0.5));
+            let x1 = floor4(cx + dx1 - Vec4::splat(0.5));
+            for k in 0..4 {
+                let yk = y + k as i64;
+                if real & (1 << k) == 0 || yk > self.y1 {
+                    continue;
+                }
+                let (x0, x1) = (x0[k] as i64, x1[k] as i64);
+                if x0 <= x1 {
+                    prefetch_span(img, wrap, yk, x0, x1);
+                    out[n] = MaybeUninit::new(Span { y: yk, x0, x1 });
+                    n += 1;
+                }
+            }
+            y += 4;
+        }
+        (n, y)
+    }
+}
+
+/// Square roots of four lanes (correctly rounded, so each equals `f32::sqrt`).
+#[inline(always)]
+fn sqrt4(v: Vec4) -> Vec4 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: SSE is part of the x86-64 baseline.
+        unsafe { std::arch::x86_64::_mm_sqrt_ps(v.into()).into() }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        Vec4::new(v.x.sqrt(), v.y.sqrt(), v.z.sqrt(), v.w.sqrt())
+    }
+}
+
+/// Asks for the cache lines at the ends and the middle of row `y`'s texels `x0..=x1` (the
+/// ends only, wrapped, for a span that wraps). A fixed count, not one per line: a loop of
+/// varying length mispredicts its exit on every row, and the hardware's stream prefetcher
+/// follows longer rows by itself.
+#[inline]
+fn prefetch_span(img: &Image, wrap: Wrap, y: i64, x0: i64, x1: i64) {
+    let row = wrap.v.apply(y, img.height) * img.width;
+    if x0 >= 0 && x1 < img.width as i64 {
+        prefetch(&img.texels[row + x0 as usize]);
+        prefetch(&img.texels[row + ((x0 + x1) / 2) as usize]);
+        prefetch(&img.texels[row + x1 as usize]);
+    } else {
+        prefetch(&img.texels[row + wrap.u.apply(x0, img.width)]);
+        prefetch(&img.texels[row + wrap.u.apply(x1, img.width)]);
+    }
+}
+
+/// A hint to bring `t`'s cache line into L1; no effect on results.
+#[inline(always)]
+fn prefetch(t: &Vec4) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch never faults and writes nothing; `t` is a live reference anyway.
+    unsafe {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        _mm_prefetch::<_MM_HINT_T0>((t as *const Vec4).cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = t;
+}
+
+/// A running Gaussian-weighted sum over one level.
+struct Sum {
+    acc: Vec4,
+    wsum: f32,
+    n: u64,
+}
+
+impl Sum {
+    /// Adds the texels of `spans` whose centres fall inside `q` (r² < 1, or NaN as the
+    /// one-at-a-time loop had it), row by row, left to right. Weights are found four texels at
+    /// a time; a texel outside gets weight 0, and since texels are finite and the running sums
+    /// never −0, adding its zero product changes no bit.
+    fn add(&mut self, img: &Image, wrap: Wrap, q: &Conic, spans: &[Span], alpha: f32) {
+        let use_lut = alpha == DEFAULT_ALPHA;
+        let lut = weight_lut();
+        let (a, b, cx) = (Vec4::splat(q.a), Vec4::splat(q.b), Vec4::splat(q.c.x));
+        // Locals, not fields: a field would be stored back before every bounds check.
+        let (mut acc, mut wsum, mut n) = (self.acc, self.wsum, self.n);
+        for s in spans {
+            let dy = s.y as f32 + 0.5 - q.c.y;
+            let yy = wrap.v.apply(s.y, img.height);
+            let row = &img.texels[yy * img.width..(yy + 1) * img.width];
+            // A row span inside the image (the common case) indexes the row directly.
+            let inside = s.x0 >= 0 && s.x1 < img.width as i64;
+            let (dyv, ccdy2) = (Vec4::splat(dy), Vec4::splat(q.cc * dy * dy));
+            // Columns as f32 lanes: stepped by 4 (exact below 2²³), else converted one by one.
+            let stepped = s.x0.abs() < EXACT_COLUMNS && s.x1.abs() < EXACT_COLUMNS;
+            let mut xs = Vec4::splat(s.x0 as f32) + LANES;
+            let mut x = s.x0;
+            while x <= s.x1 {
+                if !stepped {
+                    xs = Vec4::new(x as f32, (x + 1) as f32, (x + 2) as f32, (x + 3) as f32);
+                }
+                let dx = xs + Vec4::splat(0.5) - cx;
+                let r2 = a * dx * dx + b * dx * dyv + ccdy2;
+                let live = LANES.cmple(Vec4::splat((s.x1 - x).min(4) as f32));
+                let mask = !r2.cmpge(Vec4::ONE) & live;
+                let w = if use_lut {
+                    let i = lut_index4(r2);
+                    Vec4::new(lut[i[0]], lut[i[1]], lut[i[2]], lut[i[3]])
+                } else {
+                    Vec4::new(
+                        ewa_weight(r2.x, alpha),
+                        ewa_weight(r2.y, alpha),
+                        ewa_weight(r2.z, alpha),
+                        ewa_weight(r2.w, alpha),
+                    )
+                };
+                let w = Vec4::select(mask, w, Vec4::ZERO);
+                n += u64::from(mask.bitmask().count_ones());
+                for k in 0..4 {
+                    let xk = (x + k as i64).min(s.x1);
+                    let t = if inside {
+                        row[xk as usize]
+                    } else {
+                        row[wrap.u.apply(xk, img.width)]
+                    };
+                    acc += t * w[k];
+                    wsum += w[k];
+                }
+                x += 4;
+                xs += Vec4::splat(4.0);
+            }
+        }
+        (self.acc, self.wsum, self.n) = (acc, wsum, n);
+    }
+}
+
+/// Lane offsets 0, 1, 2, 3 of a chunk of four columns.
+const LANES: Vec4 = Vec4::new(0.0, 1.0, 2.0, 3.0);
+
+/// Columns below this magnitude are exact in f32 even after stepping a chunk past the span.
+const EXACT_COLUMNS: i64 = 1 << 23;
+
+/// Weight-table indices of four r² values: exactly `((r2 * 256) as usize).min(255)` per lane
+/// (negative and NaN give 0: `max` returns its second operand for NaN), without a saturating
+/// conversion's branches per lane.
+#[inline(always)]
+fn lut_index4(r2: Vec4) -> [usize; 4] {
+    let x = (r2 * Vec4::splat(LUT_SIZE as f32))
+        .max(Vec4::ZERO)
+        .min(Vec4::splat((LUT_SIZE - 1) as f32));
+    #[cfg(target_arch = "x86_64")]
+    let i: [i32; 4] = {
+        // SAFETY: SSE2 is part of the x86-64 baseline; the lanes are in [0, 255], where
+        // truncation is exact.
+        let v = unsafe { std::arch::x86_64::_mm_cvttps_epi32(x.into()) };
+        // SAFETY: __m128i and [i32; 4] have the same size, and every bit pattern is valid.
+        unsafe { std::mem::transmute::<std::arch::x86_64::__m128i, [i32; 4]>(v) }
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let i = [x.x as i32, x.y as i32, x.z as i32, x.w as i32];
+    [i[0] as usize, i[1] as usize, i[2] as usize, i[3] as usize]
+}
+
+/// Room for one batch of spans, left uninitialised: zeroing it per lookup and level cost a
+/// fifth of a small lookup. Only the first `n` entries a batch wrote are ever read.
+pub type SpanBuf = [MaybeUninit<Span>; ROW_BATCH];
+
+/// A fresh, uninitialised [`SpanBuf`].
+pub fn span_buf() -> SpanBuf {
+    [const { MaybeUninit::uninit() }; ROW_BATCH]
+}
+
+/// One level's share of an EWA lookup: its conic, running sum, the current batch of spans in
+/// a caller's buffer (the first found, and prefetched, before either level is summed) and
+/// where the next batch starts.
+pub struct LevelWork<'a> {
+    img: &'a Image,
+    q: Conic,
+    sum: Sum,
+    spans: &'a mut SpanBuf,
+    n: usize,
+    next: i64,
+}
+
+impl<'a> LevelWork<'a> {
+    /// Sets up the ellipse with centre `c` and semi-axes `major`, `minor` on level `img` and
+    /// finds (and prefetches) its first batch of rows into `spans`.
+    pub fn start(
+        img: &'a Image,
+        wrap: Wrap,
+        (c, major, minor): (Vec2, Vec2, Vec2),
+        spans: &'a mut SpanBuf,
+    ) -> Self {
+        let q = Conic::new(c, major, minor);
+        let (n, next) = q.spans(img, wrap, q.y0, spans);
+        LevelWork {
+            img,
+            q,
+            sum: Sum {
+                acc: Vec4::ZERO,
+                wsum: 0.0,
+                n: 0,
+            },
+            spans,
+            n,
+            next,
+        }
+    }
+
+    /// Sums every batch; returns (value, texels read). With no texel inside, the level is
+    /// reconstructed bilinearly at the centre.
+    pub fn finish(mut self, wrap: Wrap, alpha: f32) -> (Vec4, u64) {
+        loop {
+            // SAFETY: `spans` filled entries 0..n of this batch.
+            let batch =
+                unsafe { std::slice::from_raw_parts(self.spans.as_ptr().cast::<Span>(), self.n) };
+            self.sum.add(self.img, wrap, &self.q, batch, alpha);
+            if self.next > self.q.y1 {
+                break;
+            }
+            (self.n, self.next) = self.q.spans(self.img, wrap, self.next, self.spans);
+        }
+        let Sum { acc, wsum, n } = self.sum;
+        if wsum > 0.0 {
+            (acc / wsum, n)
+        } else {
+            let c = self.q.c;
+            (super::bilinear::bilinear_at(self.img, wrap, c.x, c.y), 4)
+        }
+    }
+}
