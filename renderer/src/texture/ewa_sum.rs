@@ -10,7 +10,7 @@
 //! one-at-a-time loop (`fast_path_tests.rs` holds it as the reference).
 
 use super::ewa::{ewa_weight, weight_lut, DEFAULT_ALPHA, LUT_SIZE};
-use super::round::{ceil4_to_int, ceil_to_int, floor, floor4};
+use super::round::{ceil4_to_int, ceil_to_int, floor, floor4, to_i64x4};
 use super::{Image, Wrap};
 use glam::{Vec2, Vec4};
 use std::mem::MaybeUninit;
@@ -76,17 +76,23 @@ impl Conic {
             let (qb, qc) = (b * dy, cc * dy * dy - Vec4::ONE);
             let disc = qb * qb - a4 * qc;
             // Not `>= 0`: a NaN discriminant went on, as in the one-row-at-a-time loop.
-            let real = !disc.cmplt(Vec4::ZERO).bitmask();
+            let real_lanes = !disc.cmplt(Vec4::ZERO);
+            let real = real_lanes.bitmask();
             let sq = sqrt4(disc);
             let (dx0, dx1) = ((-qb - sq) / a2, (-qb + sq) / a2);
+            // Rows without a real span are skipped below, and `as i64` takes NaN to 0: zeroing
+            // those lanes first keeps the conversion on its one-instruction path.
             let x0 = ceil4_to_int(cx + dx0 - Vec4::splat(0.5));
             let x1 = floor4(cx + dx1 - Vec4::splat(0.5));
+            let off = !real_lanes | x0.is_nan_mask() | x1.is_nan_mask();
+            let x0 = to_i64x4(Vec4::select(off, Vec4::ZERO, x0));
+            let x1 = to_i64x4(Vec4::select(off, Vec4::ZERO, x1));
             for k in 0..4 {
                 let yk = y + k as i64;
                 if real & (1 << k) == 0 || yk > self.y1 {
                     continue;
                 }
-                let (x0, x1) = (x0[k] as i64, x1[k] as i64);
+                let (x0, x1) = (x0[k], x1[k]);
                 if x0 <= x1 {
                     prefetch_span(img, wrap, yk, x0, x1);
                     out[n] = MaybeUninit::new(Span { y: yk, x0, x1 });
