@@ -2,6 +2,8 @@
 //! (the code they replaced, kept here as the reference): every result must be bit-identical,
 //! over random footprints, wrap modes, falloffs, biases and anisotropy caps.
 
+// Bilinear on one level: `bilinear_at` itself is not a fast path, so it is its own reference.
+use super::bilinear::bilinear_at as bilinear_ref;
 use super::ellipse::Ellipse;
 use super::ewa::{ellipse_at_level, ewa_level_of, ewa_weight, DEFAULT_ALPHA};
 use super::pyramid::{blend_levels, level_of};
@@ -9,21 +11,6 @@ use super::round::{ceil_to_int, floor};
 use super::*;
 use crate::sampling::Rng;
 use glam::{Vec2, Vec4};
-
-/// Bilinear on one level, one texel at a time.
-fn bilinear_ref(image: &Image, wrap: Wrap, x: f32, y: f32) -> Vec4 {
-    let (x, y) = (x - 0.5, y - 0.5);
-    let (x0, y0) = (floor(x), floor(y));
-    let (fx, fy) = (x - x0, y - y0);
-    let (x0, y0) = (x0 as i64, y0 as i64);
-    let xa = wrap.u.apply(x0, image.width);
-    let xb = wrap.u.apply(x0 + 1, image.width);
-    let ya = wrap.v.apply(y0, image.height);
-    let yb = wrap.v.apply(y0 + 1, image.height);
-    let top = image.texel(xa, ya) * (1.0 - fx) + image.texel(xb, ya) * fx;
-    let bottom = image.texel(xa, yb) * (1.0 - fx) + image.texel(xb, yb) * fx;
-    top * (1.0 - fy) + bottom * fy
-}
 
 fn mip_bilinear_ref(mip: &MipMap, l: usize, uv: Vec2, wrap: Wrap) -> Vec4 {
     let img = &mip.levels[l.min(mip.levels.len() - 1)];
