@@ -127,26 +127,13 @@ fn sqrt4(v: Vec4) -> Vec4 {
 fn prefetch_span(img: &Image, wrap: Wrap, y: i64, x0: i64, x1: i64) {
     let row = wrap.v.apply(y, img.height) * img.width;
     if x0 >= 0 && x1 < img.width as i64 {
-        prefetch(&img.texels[row + x0 as usize]);
-        prefetch(&img.texels[row + ((x0 + x1) / 2) as usize]);
-        prefetch(&img.texels[row + x1 as usize]);
+        img.prefetch(row + x0 as usize);
+        img.prefetch(row + ((x0 + x1) / 2) as usize);
+        img.prefetch(row + x1 as usize);
     } else {
-        prefetch(&img.texels[row + wrap.u.apply(x0, img.width)]);
-        prefetch(&img.texels[row + wrap.u.apply(x1, img.width)]);
+        img.prefetch(row + wrap.u.apply(x0, img.width));
+        img.prefetch(row + wrap.u.apply(x1, img.width));
     }
-}
-
-/// A hint to bring `t`'s cache line into L1; no effect on results.
-#[inline(always)]
-fn prefetch(t: &Vec4) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch never faults and writes nothing; `t` is a live reference anyway.
-    unsafe {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        _mm_prefetch::<_MM_HINT_T0>((t as *const Vec4).cast());
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = t;
 }
 
 /// A running Gaussian-weighted sum over one level.

@@ -146,6 +146,20 @@ impl Image {
         self.texels[y * self.width + x]
     }
 
+    /// A hint to bring texel `i` (row-major index)'s cache line into L1; no effect on results.
+    #[inline(always)]
+    pub fn prefetch(&self, i: usize) {
+        let t = &self.texels[i];
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: a prefetch never faults and writes nothing; `t` is a live reference anyway.
+        unsafe {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            _mm_prefetch::<_MM_HINT_T0>((t as *const Vec4).cast());
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = t;
+    }
+
     /// Continuous texel coordinates of `uv`: u = 0 is the left edge, v = 0 the bottom edge.
     #[inline]
     pub fn uv_to_texel(&self, uv: Vec2) -> (f32, f32) {
