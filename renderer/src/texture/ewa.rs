@@ -10,7 +10,7 @@
 use super::ellipse::Ellipse;
 use super::ewa_sum::{span_buf, LevelWork};
 use super::pyramid::{blend_weights, level_of, MipMap};
-use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint, Wrap};
+use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint};
 use glam::{Vec2, Vec4};
 use std::sync::OnceLock;
 
@@ -76,19 +76,6 @@ pub fn ellipse_at_level(
         minor *= 2.0 / lb;
     }
     (e.center * s, major, minor)
-}
-
-/// Gaussian-weighted sum over the texels whose centres fall inside the ellipse on `img`.
-/// Returns (value, texels read).
-pub fn ewa_level(
-    img: &Image,
-    wrap: Wrap,
-    c: Vec2,
-    major: Vec2,
-    minor: Vec2,
-    alpha: f32,
-) -> (Vec4, u64) {
-    LevelWork::start(img, wrap, (c, major, minor), &mut span_buf()).finish(wrap, alpha)
 }
 
 /// Levels coarser than the one where the minor semi-axis spans one texel (Heckbert's and

@@ -204,7 +204,8 @@ pub fn level_of(len: f32, n_levels: usize) -> f32 {
 pub const LEVEL_EPSILON: f32 = 1.0 / 1024.0;
 
 /// `eval` on the two levels around continuous `level` of an `n`-level pyramid, blended
-/// linearly (EWA's and `area`'s blend). Returns the value and the levels read.
+/// linearly (`area`'s blend; EWA sets both levels up before summing either, so it takes
+/// [`blend_weights`] and blends the same way). Returns the value and the levels read.
 pub fn blend_levels(
     level: f32,
     n: usize,
