@@ -4,6 +4,7 @@
 
 use super::ellipse::Ellipse;
 use super::pyramid::level_of;
+use super::round::exp2;
 use super::{FilterStats, ImageTexture, TextureFilter, UvFootprint};
 use glam::{Vec2, Vec4};
 
@@ -24,7 +25,7 @@ impl TextureFilter for Aniso {
         let (w, h) = (tex.image.width as f32, tex.image.height as f32);
         let e = Ellipse::from_footprint(fp, tex.image.width, tex.image.height, tex.max_anisotropy);
         let (la, lb) = (e.major_len(), e.minor_len().max(1e-8));
-        let level = level_of(lb * tex.lod_bias.exp2(), mip.levels.len());
+        let level = level_of(lb * exp2(tex.lod_bias), mip.levels.len());
         let aspect = (la / lb).max(1.0);
         let n = ((2.0 * aspect - 1.0).round() as usize).max(1);
         if n == 1 {

@@ -23,6 +23,7 @@
 
 use super::ellipse::Ellipse;
 use super::pyramid::{blend_levels, level_of};
+use super::round::exp2;
 use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint, Wrap};
 use glam::{Vec2, Vec4};
 
@@ -253,10 +254,7 @@ impl TextureFilter for Area {
         if !(minor > 0.0 && minor.is_finite()) {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         }
-        let level = level_of(
-            minor * (LEVEL_OFFSET + tex.lod_bias).exp2(),
-            mip.levels.len(),
-        );
+        let level = level_of(minor * exp2(LEVEL_OFFSET + tex.lod_bias), mip.levels.len());
         let c = Vec2::new(fp.uv.x * w as f32, (1.0 - fp.uv.y) * h as f32);
         let mut total = 0;
         let (v, levels) = blend_levels(level, mip.levels.len(), |l| {

@@ -10,6 +10,7 @@
 use super::ellipse::Ellipse;
 use super::ewa_sum::{span_buf, LevelWork};
 use super::pyramid::{blend_weights, level_of, MipMap};
+use super::round::exp2;
 use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint};
 use glam::{Vec2, Vec4};
 use std::sync::OnceLock;
@@ -94,10 +95,10 @@ pub const LEVEL_BIAS: f32 = -1.0;
 /// The continuous level EWA uses for ellipse `e` on `mip`, `lod_bias` levels coarser than
 /// the minor axis's.
 pub fn ewa_level_of(e: &Ellipse, mip: &MipMap, lod_bias: f32) -> f32 {
-    let bias = LEVEL_BIAS + lod_bias;
-    // 2⁻¹ is exactly ½ (a test checks libm agrees); the call showed in small lookups' profiles.
-    let scale = if bias == -1.0 { 0.5 } else { bias.exp2() };
-    level_of(e.minor_len() * scale, mip.levels.len())
+    level_of(
+        e.minor_len() * exp2(LEVEL_BIAS + lod_bias),
+        mip.levels.len(),
+    )
 }
 
 impl TextureFilter for Ewa {

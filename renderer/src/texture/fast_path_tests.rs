@@ -174,16 +174,3 @@ fn fast_paths_are_bit_identical_to_the_straightforward_filters() {
     }
     assert_eq!(checked, 3 * 3 * 3 * 400);
 }
-
-#[test]
-fn libm_gives_exact_powers_of_two_for_the_skipped_calls() {
-    // EWA's level (bias −1) and trilinear's (bias 0) skip exp2 for these exact values.
-    assert_eq!(
-        std::hint::black_box(-1.0f32).exp2().to_bits(),
-        0.5f32.to_bits()
-    );
-    assert_eq!(
-        std::hint::black_box(0.0f32).exp2().to_bits(),
-        1.0f32.to_bits()
-    );
-}

@@ -3,6 +3,8 @@
 //! trilinear lookup (BENCHMARKS.md). These give exactly `f32::floor` / `f32::ceil` for every
 //! input (±0, NaN, infinities and values past 2²³, which are already integers, are returned
 //! as they are), so lookups through them are bit-identical. Hand-written: no crate offers it.
+//! Beside them: four-lane versions and an exact four-lane `as i64` (SIMD lookups), and `exp2`
+//! without the libm call for the integer level biases lookups usually carry.
 
 /// Values at least this large in magnitude are integers in f32.
 const EXACT: f32 = 8_388_608.0; // 2²³
@@ -68,6 +70,19 @@ pub fn to_i64x4(v: glam::Vec4) -> [i64; 4] {
         return i.map(i64::from);
     }
     [v.x as i64, v.y as i64, v.z as i64, v.w as i64]
+}
+
+/// Exactly `x.exp2()`, without the libm call when x is an integer in [−126, 127] (a level bias
+/// usually is): there the result is the power of two itself, built from its exponent bits, as
+/// libm returns it (a test checks every such x).
+#[inline]
+pub fn exp2(x: f32) -> f32 {
+    let i = x as i32;
+    if i as f32 == x && (-126..=127).contains(&i) {
+        f32::from_bits(((i + 127) as u32) << 23)
+    } else {
+        x.exp2()
+    }
 }
 
 #[cfg(test)]
@@ -137,6 +152,31 @@ mod tests {
                     v[k]
                 );
             }
+        }
+    }
+
+    #[test]
+    fn exp2_is_libms_bit_for_bit() {
+        let ints = (-130..=130).map(|i| i as f32);
+        let others = [
+            -0.0,
+            0.5,
+            -1.5,
+            0.7,
+            1e-8,
+            f32::NAN,
+            f32::INFINITY,
+            -f32::INFINITY,
+        ];
+        for x in ints.chain(others) {
+            let (a, b) = (
+                exp2(std::hint::black_box(x)),
+                std::hint::black_box(x).exp2(),
+            );
+            assert!(
+                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                "exp2({x})"
+            );
         }
     }
 }

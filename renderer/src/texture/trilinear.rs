@@ -6,6 +6,7 @@
 
 use super::ellipse::Ellipse;
 use super::pyramid::level_of;
+use super::round::exp2;
 use super::{FilterStats, ImageTexture, TextureFilter, UvFootprint};
 use glam::Vec4;
 
@@ -24,13 +25,7 @@ impl TextureFilter for Trilinear {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         };
         let major = Ellipse::major_len_of(fp, tex.image.width, tex.image.height);
-        // 2⁰ is exactly 1, and the libm call showed in the profile.
-        let scale = if tex.lod_bias == 0.0 {
-            1.0
-        } else {
-            tex.lod_bias.exp2()
-        };
-        let level = level_of(major * scale, mip.levels.len());
+        let level = level_of(major * exp2(tex.lod_bias), mip.levels.len());
         let (v, n) = mip.trilinear(level, fp.uv, tex.wrap);
         stats.record(n, 1, false);
         v
