@@ -11,17 +11,19 @@
 
 use super::ewa::{ewa_weight, weight_lut, DEFAULT_ALPHA, LUT_SIZE};
 use super::round::{ceil4_to_int, ceil_to_int, floor, floor4, to_i64x4};
-use super::{Image, Wrap};
+use super::{Image, Wrap, WrapMode};
 use glam::{Vec2, Vec4};
 use std::mem::MaybeUninit;
 
 /// Rows in one batch: found and prefetched together, then summed.
 const ROW_BATCH: usize = 64;
 
-/// A texel span of one row of an ellipse on a level: row `y` (unwrapped), columns `x0..=x1`.
+/// A texel span of one row of an ellipse on a level: row `y` (unwrapped), the index of its
+/// wrapped row's first texel, columns `x0..=x1`.
 #[derive(Clone, Copy)]
 pub struct Span {
     y: i64,
+    row: usize,
     x0: i64,
     x1: i64,
 }
@@ -94,8 +96,9 @@ impl Conic {
                 }
                 let (x0, x1) = (x0[k], x1[k]);
                 if x0 <= x1 {
-                    prefetch_span(img, wrap, yk, x0, x1);
-                    out[n] = MaybeUninit::new(Span { y: yk, x0, x1 });
+                    let row = wrap.v.apply(yk, img.height) * img.width;
+                    prefetch_span(img, wrap.u, row, x0, x1);
+                    out[n] = MaybeUninit::new(Span { y: yk, row, x0, x1 });
                     n += 1;
                 }
             }
@@ -119,20 +122,19 @@ fn sqrt4(v: Vec4) -> Vec4 {
     }
 }
 
-/// Asks for the cache lines at the ends and the middle of row `y`'s texels `x0..=x1` (the
-/// ends only, wrapped, for a span that wraps). A fixed count, not one per line: a loop of
-/// varying length mispredicts its exit on every row, and the hardware's stream prefetcher
-/// follows longer rows by itself.
+/// Asks for the cache lines at the ends and the middle of texels `x0..=x1` of the row whose
+/// first texel is `row` (the ends only, wrapped, for a span that wraps). A fixed count, not one
+/// per line: a loop of varying length mispredicts its exit on every row, and the hardware's
+/// stream prefetcher follows longer rows by itself.
 #[inline]
-fn prefetch_span(img: &Image, wrap: Wrap, y: i64, x0: i64, x1: i64) {
-    let row = wrap.v.apply(y, img.height) * img.width;
+fn prefetch_span(img: &Image, wrap_u: WrapMode, row: usize, x0: i64, x1: i64) {
     if x0 >= 0 && x1 < img.width as i64 {
         img.prefetch(row + x0 as usize);
         img.prefetch(row + ((x0 + x1) / 2) as usize);
         img.prefetch(row + x1 as usize);
     } else {
-        img.prefetch(row + wrap.u.apply(x0, img.width));
-        img.prefetch(row + wrap.u.apply(x1, img.width));
+        img.prefetch(row + wrap_u.apply(x0, img.width));
+        img.prefetch(row + wrap_u.apply(x1, img.width));
     }
 }
 
@@ -156,8 +158,7 @@ impl Sum {
         let (mut acc, mut wsum, mut n) = (self.acc, self.wsum, self.n);
         for s in spans {
             let dy = s.y as f32 + 0.5 - q.c.y;
-            let yy = wrap.v.apply(s.y, img.height);
-            let row = &img.texels[yy * img.width..(yy + 1) * img.width];
+            let row = &img.texels[s.row..s.row + img.width];
             // A row span inside the image (the common case) indexes the row directly.
             let inside = s.x0 >= 0 && s.x1 < img.width as i64;
             let (dyv, ccdy2) = (Vec4::splat(dy), Vec4::splat(q.cc * dy * dy));
