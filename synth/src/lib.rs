@@ -29,6 +29,7 @@ pub mod registry;
 pub mod sharpness;
 pub mod solid;
 mod solid_detail;
+pub mod source_map;
 pub mod surface;
 pub mod tile_blend;
 pub mod transfer;

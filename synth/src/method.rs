@@ -35,6 +35,25 @@ pub trait Synthesizer: Sync {
         height: usize,
         o: &Options,
     ) -> Result<Image>;
+
+    /// The exemplar pixel (x, y) that each pixel of a `width` × `height` output copies,
+    /// row-major, for methods whose output is made only of exemplar pixels (quilt, graphcut,
+    /// pixel). Through it any stack aligned with the exemplar is synthesized at once — a BTF's
+    /// full set of geometry maps matched on its first few ([`crate::source_map`]). Methods
+    /// that blend pixels refuse.
+    fn sources(
+        &self,
+        exemplar: &Image,
+        width: usize,
+        height: usize,
+        o: &Options,
+    ) -> Result<Vec<[i32; 2]>> {
+        let _ = (exemplar, width, height, o);
+        Err(crate::Error::Param(format!(
+            "`{}` blends exemplar pixels, so its output has no source per pixel; use quilt, graphcut or pixel",
+            self.name()
+        )))
+    }
 }
 
 /// Copies of the output a method may hold at once (the output, its distances and candidates,

@@ -377,6 +377,10 @@ impl Synthesizer for Pixel {
     fn synthesize(&self, ex: &Image, w: usize, h: usize, o: &Options) -> Result<Image> {
         Ok(self.synthesize_with_sources(ex, w, h, o)?.0)
     }
+
+    fn sources(&self, ex: &Image, w: usize, h: usize, o: &Options) -> Result<Vec<[i32; 2]>> {
+        Ok(self.synthesize_with_sources(ex, w, h, o)?.1)
+    }
 }
 
 impl Pixel {

@@ -187,8 +187,8 @@ impl Synthesizer for Transfer {
                 })
             };
             let report = |f: f32| o.report((pass as f32 + f) / n as f32);
-            let out = blocks.lay(ex, w, h, o.tileable, &mut rng, &mut cost, &report)?;
-            previous = Some(out);
+            let src = blocks.lay(ex, w, h, o.tileable, &mut rng, &mut cost, &report)?;
+            previous = Some(crate::source_map::gather(ex, &src, w, h)?);
         }
         Ok(previous.expect("at least one pass"))
     }

@@ -27,8 +27,10 @@ pub mod file;
 pub mod idw;
 pub mod leave_one_out;
 pub mod nearest;
+pub mod rotation;
 pub mod sampling;
 pub mod svd;
+pub mod synthesis;
 pub mod texture;
 
 pub use angular::{AngularInterpolation, InterpolationKind, PairWeights};

@@ -216,6 +216,10 @@ impl Synthesizer for Graphcut {
     fn synthesize(&self, ex: &Image, w: usize, h: usize, o: &Options) -> Result<Image> {
         Ok(self.synthesize_with_sources(ex, w, h, o)?.0)
     }
+
+    fn sources(&self, ex: &Image, w: usize, h: usize, o: &Options) -> Result<Vec<[i32; 2]>> {
+        Ok(self.synthesize_with_sources(ex, w, h, o)?.1)
+    }
 }
 
 impl Graphcut {

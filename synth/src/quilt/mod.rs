@@ -107,7 +107,13 @@ impl Synthesizer for Quilt {
         "quilt"
     }
 
-    fn synthesize(&self, ex: &Image, width: usize, height: usize, o: &Options) -> Result<Image> {
+    fn sources(
+        &self,
+        ex: &Image,
+        width: usize,
+        height: usize,
+        o: &Options,
+    ) -> Result<Vec<[i32; 2]>> {
         self.check(ex, width, height)?;
         let corr = Correlator::new(&ex.data, ex.width, ex.height, ex.channels);
         let blocks = Blocks {
@@ -122,6 +128,10 @@ impl Synthesizer for Quilt {
         blocks.lay(ex, width, height, o.tileable, &mut rng, &mut cost, &|f| {
             o.report(f)
         })
+    }
+
+    fn synthesize(&self, ex: &Image, width: usize, height: usize, o: &Options) -> Result<Image> {
+        crate::source_map::gather(ex, &self.sources(ex, width, height, o)?, width, height)
     }
 }
 
@@ -140,7 +150,8 @@ pub(crate) type BlockCost<'a> = dyn FnMut(usize, usize, &[f32], &[f32]) -> Optio
 impl Blocks {
     /// Lays blocks in raster order over a `width` × `height` output (a torus with
     /// `tileable`), each chosen at random within (1 + tolerance) of the cheapest by `cost` and
-    /// joined along minimum-error cuts.
+    /// joined along minimum-error cuts; returns the exemplar pixel (x, y) each output pixel
+    /// copies, row-major (read values through [`crate::source_map::gather`]).
     #[allow(clippy::too_many_arguments)]
     pub fn lay(
         &self,
@@ -151,12 +162,13 @@ impl Blocks {
         rng: &mut rand_pcg::Pcg64Mcg,
         cost: &mut BlockCost,
         report: &dyn Fn(f32),
-    ) -> Result<Image> {
+    ) -> Result<Vec<[i32; 2]>> {
         let (b, ov, ch) = (self.patch, self.overlap, ex.channels);
         let (xs, cw) = origins(width, b, ov, tileable)?;
         let (ys, chh) = origins(height, b, ov, tileable)?;
         let mut canvas = Image::new(cw, chh, ch);
         let mut filled = vec![false; cw * chh];
+        let mut src = vec![[0i32; 2]; cw * chh];
         let (nx, ny) = (ex.width - b + 1, ex.height - b + 1);
         let wrap = |v: usize, n: usize| if tileable { v % n } else { v };
         let total = (xs.len() * ys.len()) as f32;
@@ -241,21 +253,15 @@ impl Blocks {
                                 .pixel_mut(cx, cy)
                                 .copy_from_slice(ex.pixel(sx + i, sy + j));
                             filled[cy * cw + cx] = true;
+                            src[cy * cw + cx] = [(sx + i) as i32, (sy + j) as i32];
                         }
                     }
                 }
                 report((by * xs.len() + bx + 1) as f32 / total);
             }
         }
-        if (cw, chh) == (width, height) {
-            return Ok(canvas);
-        }
-        let mut out = Image::new(width, height, ch);
-        for y in 0..height {
-            let src = canvas.index(0, y);
-            let dst = out.index(0, y);
-            out.data[dst..dst + width * ch].copy_from_slice(&canvas.data[src..src + width * ch]);
-        }
-        Ok(out)
+        Ok((0..height)
+            .flat_map(|y| src[y * cw..y * cw + width].iter().copied())
+            .collect())
     }
 }
