@@ -25,6 +25,10 @@ pub enum BtfCommand {
     Slice(SliceArgs),
     /// Import a Bonn University DFMF `.btf` (UBO2014 and others) into weft's BTF EXR.
     Import(ImportArgs),
+    /// Synthesize a larger BTF from a small sample (quilting, graphcut or pixel synthesis
+    /// matched on its leading principal coordinates); the result keeps the sample's angular
+    /// factors, so every other btf command and the btf material read it.
+    Synth(crate::btf_synth::SynthArgs),
 }
 
 /// Arguments of `weft btf compress`.
@@ -124,6 +128,7 @@ pub fn run(c: &BtfCommand) -> Result<()> {
         BtfCommand::Info(a) => info(a),
         BtfCommand::Slice(a) => slice(a),
         BtfCommand::Import(a) => import(a),
+        BtfCommand::Synth(a) => crate::btf_synth::run(a),
     }
 }
 

@@ -224,7 +224,7 @@ pub struct EvalArgs {
     pub json: bool,
 }
 
-fn parse_size(s: &str) -> Result<(usize, usize), String> {
+pub(crate) fn parse_size(s: &str) -> Result<(usize, usize), String> {
     let bad = || format!("size `{s}` is not WIDTHxHEIGHT with sides 1 to 16384");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
     let p = |v: &str| {

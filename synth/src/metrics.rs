@@ -174,12 +174,18 @@ impl PatchSet {
 /// over every 7 × 7 patch of every image (stride 2), completeness of the exemplar's patches
 /// against all of theirs (the surface metrics measure work images this way).
 pub fn similarity(exemplar: &Image, images: &[Image]) -> (Spread, Spread) {
-    let ex = PatchSet::new(patches(exemplar, 1));
-    let out: Vec<Vec<f32>> = images.iter().flat_map(|i| patches(i, 2)).collect();
-    let coh = ex.nearest(&out);
+    let coh = coherence(exemplar, images);
     let all: Vec<Vec<f32>> = images.iter().flat_map(|i| patches(i, 1)).collect();
     let comp = PatchSet::new(all).nearest(&patches(exemplar, 2));
-    (Spread::of(coh), Spread::of(comp))
+    (coh, Spread::of(comp))
+}
+
+/// The coherence half of [`similarity`]: the distance of every 7 × 7 patch of the images
+/// (stride 2) to its nearest patch of `exemplar`, RMS per value.
+pub fn coherence(exemplar: &Image, images: &[Image]) -> Spread {
+    let ex = PatchSet::new(patches(exemplar, 1));
+    let out: Vec<Vec<f32>> = images.iter().flat_map(|i| patches(i, 2)).collect();
+    Spread::of(ex.nearest(&out))
 }
 
 /// Wasserstein-1 distance between two samples of values, from 1024 quantiles.
@@ -313,7 +319,8 @@ fn gradient_split(
 /// (x, y) per pixel, as graphcut reports them): across the seams — neighbours whose sources are
 /// not adjacent in the exemplar, wherever the cuts put them — the mean difference between the
 /// two pixels, relative to the mean difference the exemplar itself has there (between each
-/// pair's first source and that source's neighbour). 1: the seams are invisible; a seam
+/// pair's first source and that source's neighbour, or the neighbour before it at the
+/// exemplar's last column or row). 1: the seams are invisible; a seam
 /// that hides along an edge of the texture is not penalised for the edge.
 pub fn seam_energy_of_sources(exemplar: &Image, result: &Image, sources: &[[i32; 2]]) -> f64 {
     let (w, h) = (result.width, result.height);
@@ -342,7 +349,15 @@ pub fn seam_energy_of_sources(exemplar: &Image, result: &Image, sources: &[[i32;
                     continue;
                 }
                 across += diff(result.pixel(x, y), result.pixel(q.0, q.1));
-                natural += diff(ex_at(a), ex_at([a[0] + d[0], a[1] + d[1]]));
+                // The exemplar's own step there; at its last column or row, the step into it
+                // (clamping would compare the pixel with itself and count nothing).
+                let next = [a[0] + d[0], a[1] + d[1]];
+                let inside = next[0] < exemplar.width as i32 && next[1] < exemplar.height as i32;
+                natural += if inside {
+                    diff(ex_at(a), ex_at(next))
+                } else {
+                    diff(ex_at([a[0] - d[0], a[1] - d[1]]), ex_at(a))
+                };
             }
         }
     }

@@ -143,16 +143,52 @@ pub fn crop(btf: &Btf, x0: usize, y0: usize, w: usize, h: usize) -> Result<Btf, 
     Ok(out)
 }
 
-/// The tile mean of B at every stored (view, light) pair, in pair order.
+/// The tile mean of B at every stored (view, light) pair, in pair order: Σ_k mean(g_k)·p_k,
+/// what the tile looks like from far away, where rendering filters the maps over the whole
+/// tile before evaluating (and clamping) B. Close up, each texel's value is clamped at zero
+/// on its own; where a truncated factorization dips below zero that mean is larger.
 pub fn tile_means(btf: &Btf) -> Result<Vec<Vec3>, String> {
     let (k, maps, factors) = factored(btf)?;
-    let t = btf.texels();
-    let mean: Vec<f32> = (0..k)
-        .map(|j| ((0..t).map(|i| maps[i * k + j] as f64).sum::<f64>() / t as f64) as f32)
-        .collect();
+    let mean: Vec<f32> = map_means(k, maps).into_iter().map(|m| m as f32).collect();
     Ok((0..btf.pairs())
         .map(|p| super::factored_value(&mean, factors, p))
         .collect())
+}
+
+/// The per-map tile means of a factored BTF.
+fn map_means(k: usize, maps: &[f32]) -> Vec<f64> {
+    let t = maps.len() / k;
+    (0..k)
+        .map(|j| (0..t).map(|i| maps[i * k + j] as f64).sum::<f64>() / t as f64)
+        .collect()
+}
+
+/// Shifts every geometry map of `out` by a constant so that its tile mean is `sample`'s. B is
+/// linear in the maps, so the mean appearance at every (view, light) pair is then the
+/// sample's (before clamping): synthesis that copied some texels more often than others keeps
+/// its structure but not the bias that over-representation gave the far field. Both BTFs must
+/// share their angular factors (as [`gather`]'s results do).
+pub fn match_means(sample: &Btf, out: &mut Btf) -> Result<(), String> {
+    let (k, maps, _) = factored(sample)?;
+    let target = map_means(k, maps);
+    let BtfData::Factored { terms, maps, .. } = &mut out.data else {
+        return Err("the synthesized BTF is not factored".into());
+    };
+    if *terms != k {
+        return Err(format!("the BTFs have {k} and {terms} terms"));
+    }
+    let have = map_means(k, maps);
+    let shift: Vec<f32> = target
+        .iter()
+        .zip(&have)
+        .map(|(t, h)| (t - h) as f32)
+        .collect();
+    for g in maps.chunks_exact_mut(k) {
+        for (v, d) in g.iter_mut().zip(&shift) {
+            *v += d;
+        }
+    }
+    Ok(())
 }
 
 /// A synthesized BTF and what made it.
@@ -166,20 +202,25 @@ pub struct Synthesized {
 }
 
 /// Synthesizes a `width` × `height` BTF from `sample` with `method`, matching on `terms`
-/// principal coordinates; bit-identical for a seed on any thread count.
+/// principal coordinates, with [`match_means`] applied when `match_mean`; bit-identical for a
+/// seed on any thread count.
 pub fn synthesize(
     sample: &Btf,
     method: &dyn Synthesizer,
     width: usize,
     height: usize,
     terms: usize,
+    match_mean: bool,
     o: &Options,
 ) -> Result<Synthesized, String> {
     let features = geometry_features(sample, terms)?;
     let sources = method
         .sources(&features, width, height, o)
         .map_err(|e| e.to_string())?;
-    let btf = gather(sample, &sources, width, height)?;
+    let mut btf = gather(sample, &sources, width, height)?;
+    if match_mean {
+        match_means(sample, &mut btf)?;
+    }
     Ok(Synthesized {
         btf,
         sources,
@@ -270,6 +311,45 @@ mod tests {
         assert!(geometry_features(&full, 4)
             .unwrap_err()
             .contains("compress"));
+    }
+
+    #[test]
+    fn matched_means_are_the_samples_and_keep_the_differences() {
+        let b = sample();
+        // Every output texel from the sample's left third: a biased copy.
+        let (w, h) = (20, 14);
+        let sources: Vec<[i32; 2]> = (0..w * h)
+            .map(|i| [(i % 4) as i32, (i / w % b.height) as i32])
+            .collect();
+        let mut out = gather(&b, &sources, w, h).unwrap();
+        let before = out.clone();
+        match_means(&b, &mut out).unwrap();
+        let (
+            BtfData::Factored { maps: m0, .. },
+            BtfData::Factored { maps: m1, .. },
+            BtfData::Factored { maps: mb, .. },
+        ) = (&b.data, &out.data, &before.data)
+        else {
+            unreachable!()
+        };
+        let k = 12;
+        let (want, got, had) = (map_means(k, m0), map_means(k, m1), map_means(k, mb));
+        for j in 0..k {
+            assert!(
+                (want[j] - got[j]).abs() < 1e-5,
+                "map {j}: {} vs {}",
+                want[j],
+                got[j]
+            );
+        }
+        // The biased copy really was off, and the shift is one constant per map.
+        assert!((0..k).any(|j| (want[j] - had[j]).abs() > 1e-3));
+        let d = |t: usize, j: usize| m1[t * k + j] - mb[t * k + j];
+        for t in [1, 77, w * h - 1] {
+            for j in 0..k {
+                assert!((d(t, j) - d(0, j)).abs() < 1e-5);
+            }
+        }
     }
 
     #[test]
