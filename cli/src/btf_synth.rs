@@ -1,7 +1,7 @@
 //! `weft btf synth`: a larger BTF synthesized from a small sample in the plane, by quilting,
 //! graphcut or pixel synthesis matched on the sample's leading principal coordinates
 //! (`weft_render::btf::synthesis`), with a report measuring it against tiling the sample and
-//! laying its blocks at random.
+//! laying its blocks at random; with `--mesh`, on a surface ([`crate::btf_surface`]).
 
 use crate::check_output;
 use crate::synth::synth_error;
@@ -25,7 +25,7 @@ pub enum PlaneMethod {
 }
 
 impl PlaneMethod {
-    fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             PlaneMethod::Quilt => "quilt",
             PlaneMethod::Graphcut => "graphcut",
@@ -42,12 +42,15 @@ pub struct SynthArgs {
     /// Output BTF (weft EXR): the synthesized geometry maps with the sample's angular factors.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Output texels, WIDTHxHEIGHT.
-    #[arg(long, value_parser = crate::synth::parse_size)]
-    pub size: (usize, usize),
-    /// The synthesis method.
-    #[arg(long, value_enum, default_value_t = PlaneMethod::Quilt)]
-    pub method: PlaneMethod,
+    /// Output texels: WIDTHxHEIGHT in the plane (required); with --mesh, the atlas's side N
+    /// (default 512).
+    #[arg(long)]
+    pub size: Option<String>,
+    /// The synthesis method (default: quilt in the plane; on a mesh only graphcut applies).
+    #[arg(long, value_enum)]
+    pub method: Option<PlaneMethod>,
+    #[command(flatten)]
+    pub surface: crate::btf_surface::SurfaceArgs,
     /// Make the output wrap without a seam (its right edge continues into its left, its bottom
     /// into its top).
     #[arg(long)]
@@ -60,7 +63,7 @@ pub struct SynthArgs {
     #[arg(long, default_value_t = synthesis::MATCH_TERMS as u32, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub terms: u32,
     /// Block side in texels (quilt, graphcut; default: quilt 32, graphcut a third of the
-    /// sample's smaller side, both at most half of it).
+    /// sample's smaller side, both at most half of it; on a mesh, the work patch side, 32).
     #[arg(long)]
     pub patch: Option<usize>,
     /// Overlap between quilting blocks in texels (quilt; default: patch / 6).
@@ -105,14 +108,15 @@ fn method_params(a: &SynthArgs, sample: &Btf) -> Result<TextSource> {
         }
     };
     let side = sample.width.min(sample.height);
-    let patch = match (a.patch, a.method) {
+    let method = a.method.unwrap_or(PlaneMethod::Quilt);
+    let patch = match (a.patch, method) {
         (None, PlaneMethod::Quilt) => Some(weft_synth::quilt::Quilt::default().patch.min(side / 2)),
         (p, _) => p,
     };
     let (quilt, graphcut, pixel) = (
-        a.method == PlaneMethod::Quilt,
-        a.method == PlaneMethod::Graphcut,
-        a.method == PlaneMethod::Pixel,
+        method == PlaneMethod::Quilt,
+        method == PlaneMethod::Graphcut,
+        method == PlaneMethod::Pixel,
     );
     for (flag, given, applies) in [
         ("patch", a.patch.is_some(), !pixel),
@@ -125,7 +129,7 @@ fn method_params(a: &SynthArgs, sample: &Btf) -> Result<TextSource> {
         if given && !applies {
             return Err(Error::Usage(format!(
                 "--{flag} does not apply to --method {}",
-                a.method.name()
+                method.name()
             )));
         }
     }
@@ -140,11 +144,23 @@ fn method_params(a: &SynthArgs, sample: &Btf) -> Result<TextSource> {
 
 /// Runs `weft btf synth`.
 pub fn run(a: &SynthArgs) -> Result<()> {
+    if a.surface.mesh.is_some() {
+        return crate::btf_surface::run(a);
+    }
+    if let Some(flag) = a.surface.given() {
+        return Err(Error::Usage(format!("--{flag} applies only with --mesh")));
+    }
+    let size = a
+        .size
+        .as_deref()
+        .ok_or_else(|| Error::Usage("--size WIDTHxHEIGHT is required in the plane".into()))?;
+    let (w, h) =
+        crate::synth::parse_size(size).map_err(|e| Error::Usage(format!("--size: {e}")))?;
     check_output(&a.output)?;
     let sample = btf::file::read_any(&a.sample)?;
-    let (w, h) = a.size;
     let mut src = method_params(a, &sample)?;
-    let method = weft_synth::registry::build(a.method.name(), &mut Params::new(&mut src))
+    let method_kind = a.method.unwrap_or(PlaneMethod::Quilt);
+    let method = weft_synth::registry::build(method_kind.name(), &mut Params::new(&mut src))
         .map_err(synth_error)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.threads.unwrap_or(0) as usize)
@@ -174,17 +190,20 @@ pub fn run(a: &SynthArgs) -> Result<()> {
     let seconds = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
     btf::file::write(&made.btf, &a.output)?;
-    outln!(
-        "{}: {w}×{h} texels from the {}×{} sample by {} on {} terms in {seconds:.1} s",
-        a.output.display(),
-        sample.width,
-        sample.height,
-        a.method.name(),
-        made.features.channels,
-    );
+    if !a.quiet {
+        outln!(
+            "{}: {w}×{h} texels from the {}×{} sample by {} on {} terms in {seconds:.1} s",
+            a.output.display(),
+            sample.width,
+            sample.height,
+            method_kind.name(),
+            made.features.channels,
+        );
+    }
     if let Some(dir) = &a.report {
         let m = pool.install(|| measure(&sample, &made, a.seed, block_side(a, &sample)))?;
-        outln!(
+        if !a.quiet {
+            outln!(
             "coherence {:.4} (random tiling {:.4}), seam energy {:.3} (sample tiled {:.3}), worst tile-mean difference {:.2}% ({:.2}% as copied)",
             m.coherence,
             m.random_coherence,
@@ -193,6 +212,7 @@ pub fn run(a: &SynthArgs) -> Result<()> {
             100.0 * m.worst_mean_error,
             100.0 * m.copied_worst_mean_error,
         );
+        }
         write_report(dir, a, &sample, &made, &m, seconds)?;
     }
     Ok(())
@@ -201,10 +221,11 @@ pub fn run(a: &SynthArgs) -> Result<()> {
 /// The block side the random-tiling baseline uses: the method's patch.
 fn block_side(a: &SynthArgs, sample: &Btf) -> usize {
     let side = sample.width.min(sample.height);
-    a.patch.unwrap_or(match a.method {
-        PlaneMethod::Quilt => weft_synth::quilt::Quilt::default().patch.min(side / 2),
-        _ => (side / 3).max(2),
-    })
+    a.patch
+        .unwrap_or(match a.method.unwrap_or(PlaneMethod::Quilt) {
+            PlaneMethod::Quilt => weft_synth::quilt::Quilt::default().patch.min(side / 2),
+            _ => (side / 3).max(2),
+        })
 }
 
 /// How a synthesized BTF compares with its baselines.
@@ -321,7 +342,7 @@ fn write_report(
     let json = serde_json::json!({
         "sample": a.sample.display().to_string(),
         "output": a.output.display().to_string(),
-        "method": a.method.name(),
+        "method": a.method.unwrap_or(PlaneMethod::Quilt).name(),
         "size": [made.btf.width, made.btf.height],
         "sample_size": [sample.width, sample.height],
         "matching_terms": made.features.channels,
@@ -352,7 +373,7 @@ fn write_report(
         sample.width,
         sample.height,
         esc(a.sample.display().to_string()),
-        a.method.name(),
+        a.method.unwrap_or(PlaneMethod::Quilt).name(),
         made.features.channels,
         a.seed,
         m.coherence,

@@ -20,6 +20,7 @@
 //!   Filtering the maps filters B exactly, since B is linear in them.
 
 pub mod angular;
+pub mod atlas;
 pub mod barycentric;
 pub mod dfmf;
 pub mod dome;
@@ -331,5 +332,34 @@ pub(crate) mod test_btf {
         let (c4, _) = b.compress(4, 1).unwrap();
         let expect = (64.0 * 41.0 * 41.0 * 3.0) / (64.0 * 4.0 + 41.0 * 41.0 * 4.0 * 3.0);
         assert!((c4.compression_ratio() - expect).abs() < 1e-9);
+    }
+
+    /// A BTF that is neither symmetric in space under a quarter turn nor isotropic: its
+    /// reflectance grows towards light azimuth 0 (grooves along tile y), its albedo varies
+    /// along x and y differently.
+    pub fn anisotropic(dome: &Dome, w: usize, h: usize) -> Btf {
+        let v = dome.vectors();
+        let n = v.len();
+        let mut data = vec![0.0f32; w * h * n * n * 3];
+        for t in 0..w * h {
+            let (x, y) = ((t % w) as f32 / w as f32, (t / w) as f32 / h as f32);
+            let alb = Vec3::new(0.2 + 0.5 * x, 0.4 + 0.3 * y * y, 0.3);
+            for a in 0..n {
+                for l in 0..n {
+                    let groove = 1.0 + 0.8 * v[l].x / (v[l].x.hypot(v[l].y) + 1e-3);
+                    let val = alb * groove * v[l].z * (1.0 + 0.3 * v[a].y);
+                    let o = t * n * n * 3 + (a * n + l) * 3;
+                    data[o..o + 3].copy_from_slice(&val.to_array());
+                }
+            }
+        }
+        Btf {
+            views: dome.clone(),
+            lights: dome.clone(),
+            width: w,
+            height: h,
+            data: BtfData::Full(data),
+            error: None,
+        }
     }
 }

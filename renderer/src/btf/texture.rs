@@ -30,6 +30,9 @@ pub struct BtfTexture {
     pub size: (usize, usize),
     /// Light-direction sampling tables from the tile-mean BTF.
     pub light_table: super::sampling::LightTable,
+    /// On a mesh atlas ([`super::atlas`]): the azimuth α of every texel (row-major, tile y
+    /// down the rows), by which a hit turns its directions (−α) before evaluating.
+    pub azimuth: Option<Vec<f32>>,
     /// π × the tile-mean B seen and lit along the normal: the reflectance a Lambertian tile
     /// with the same response there would have (what the albedo AOV reports).
     pub mean_albedo: Vec3,
@@ -60,10 +63,40 @@ pub struct BtfSample {
 }
 
 impl BtfTexture {
-    /// Packs `btf`'s maps into textures filtered with `filter`; `btf` must be factored with at
-    /// most [`MAX_RENDER_TERMS`] terms.
+    /// Packs `btf`'s maps into textures filtered with `filter`, repeating as a tile; `btf` must
+    /// be factored with at most [`MAX_RENDER_TERMS`] terms.
     pub fn new(
         btf: &Btf,
+        filter: FilterKind,
+        max_anisotropy: f32,
+        interpolation: InterpolationKind,
+    ) -> Result<Self, String> {
+        Self::with_wrap(btf, WrapMode::Repeat, filter, max_anisotropy, interpolation)
+    }
+
+    /// A baked atlas BTF ([`super::atlas::AtlasBtf`]): its maps clamped at the atlas's border
+    /// (gutters hold the surface's continuation, nothing lies beyond) and its azimuths.
+    pub fn atlas(
+        atlas: &super::atlas::AtlasBtf,
+        filter: FilterKind,
+        max_anisotropy: f32,
+        interpolation: InterpolationKind,
+    ) -> Result<Self, String> {
+        let mut t = Self::with_wrap(
+            &atlas.btf,
+            WrapMode::Clamp,
+            filter,
+            max_anisotropy,
+            interpolation,
+        )?;
+        t.azimuth = Some(atlas.azimuth.clone());
+        Ok(t)
+    }
+
+    /// [`BtfTexture::new`] with the maps' wrap mode given.
+    fn with_wrap(
+        btf: &Btf,
+        wrap: WrapMode,
         filter: FilterKind,
         max_anisotropy: f32,
         interpolation: InterpolationKind,
@@ -87,10 +120,7 @@ impl BtfTexture {
             ));
         }
         let (w, h) = (btf.width, btf.height);
-        let wrap = Wrap {
-            u: WrapMode::Repeat,
-            v: WrapMode::Repeat,
-        };
+        let wrap = Wrap { u: wrap, v: wrap };
         let packs = (0..k.div_ceil(4))
             .map(|p| {
                 let texels = (0..w * h)
@@ -149,7 +179,16 @@ impl BtfTexture {
             interpolation,
             size: (w, h),
             light_table,
+            azimuth: None,
         })
+    }
+
+    /// The azimuth α at tile coordinates (the nearest texel's; 0 off an atlas).
+    pub fn azimuth_at(&self, tile: Vec2) -> f32 {
+        match &self.azimuth {
+            Some(a) => super::atlas::azimuth_at(a, self.size.0, self.size.1, tile),
+            None => 0.0,
+        }
     }
 
     /// Sets every map's `lod_bias` and `ewa_alpha` (the image-texture keys of the same names).

@@ -129,7 +129,8 @@ pub fn eval_spectrum(
 /// A BTF material's filtered maps at a hit and its tile frame: x along the tangent
 /// normalize(∂p/∂u) projected onto the shading plane, y along ±n × x with the sign that makes
 /// it follow ∂p/∂v (so mirrored uvs mirror the angular frame too), z along the shading normal
-/// turned towards `wi` (two-sided), then x and y turned by the material's `rotation`. `None`
+/// turned towards `wi` (two-sided), then x and y turned by the material's `rotation` (less an
+/// atlas texel's azimuth, [`crate::btf::atlas`]). `None`
 /// for every other material.
 pub fn surface_btf(
     scene: &Scene,
@@ -167,9 +168,11 @@ pub fn surface_btf(
         let v = v * *uv_scale;
         Vec2::new(cr * v.x - sr * v.y, sr * v.x + cr * v.y)
     };
+    // On an atlas the sample is turned by the texel's azimuth α: directions turn by −α more.
+    let (sa, ca) = (rotation - texture.0.azimuth_at(to_tile(fp.uv))).sin_cos();
     let frame = Frame {
-        s: base.s * cr - base.t * sr,
-        t: base.s * sr + base.t * cr,
+        s: base.s * ca - base.t * sa,
+        t: base.s * sa + base.t * ca,
         n,
     };
     let kind = scene.filter_override.unwrap_or(*filter);

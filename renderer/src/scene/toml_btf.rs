@@ -3,6 +3,7 @@
 //! | key | default | meaning |
 //! |---|---|---|
 //! | `path` | (required) | a weft BTF EXR or a Bonn DFMF `.btf`, relative to the scene; factored, ≤ 128 terms |
+//! | `atlas` | none | an indirection EXR from `weft btf synth SAMPLE --mesh MESH`: `path` is then the sample, read through it over the mesh's atlas uvs (baked to an atlas-sized map stack with its own pyramids, directions turned by each texel's azimuth; [`crate::btf::atlas`]); `uv_scale` and `rotation` do not apply |
 //! | `uv_scale` | 1 | tiles per unit of surface uv: a number or `[su, sv]` |
 //! | `rotation` | 0 | degrees, counter-clockwise from +u: turns the tile and its angular frame |
 //! | `interpolation` | `barycentric` | between stored directions: `barycentric`, `idw` or `nearest` |
@@ -38,6 +39,17 @@ pub(super) fn btf_material(t: &mut Table) -> Result<Material> {
         return Err(t.err_at("uv_scale", "uv_scale must be finite and non-zero"));
     }
     let rotation: f32 = t.or("rotation", 0.0)?;
+    let atlas = match t.get::<String>("atlas")? {
+        Some(a) => {
+            for key in ["uv_scale", "rotation"] {
+                if t.has(key) {
+                    return Err(t.err_at(key, format!("`{key}` does not apply with `atlas` (the atlas's uvs place every texel)")));
+                }
+            }
+            Some(t.resolve(&a))
+        }
+        None => None,
+    };
     let interpolation = match t.get::<String>("interpolation")? {
         None => InterpolationKind::default(),
         Some(s) => s
@@ -47,9 +59,18 @@ pub(super) fn btf_material(t: &mut Table) -> Result<Material> {
     let filter: FilterKind = t.or("filter", FilterKind::default())?;
     let (max_anisotropy, lod_bias, ewa_alpha) = super::toml_texture::lookup_tuning(t)?;
     let btf = crate::btf::file::read_any(&path)?;
-    let texture = BtfTexture::new(&btf, filter, max_anisotropy, interpolation)
-        .map_err(|e| crate::error::Error::file(&path, e))?
-        .tuned(lod_bias, ewa_alpha);
+    let texture = match &atlas {
+        None => BtfTexture::new(&btf, filter, max_anisotropy, interpolation)
+            .map_err(|e| crate::error::Error::file(&path, e))?,
+        Some(a) => {
+            let ind = crate::btf::atlas::Indirection::read(a)?;
+            let baked = crate::btf::atlas::AtlasBtf::bake(&btf, &ind)
+                .map_err(|e| crate::error::Error::file(a, e))?;
+            BtfTexture::atlas(&baked, filter, max_anisotropy, interpolation)
+                .map_err(|e| crate::error::Error::file(&path, e))?
+        }
+    }
+    .tuned(lod_bias, ewa_alpha);
     Ok(Material::Btf {
         texture: super::material::BtfRef(Arc::new(texture)),
         uv_scale,
