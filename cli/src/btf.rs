@@ -29,6 +29,9 @@ pub enum BtfCommand {
     /// matched on its leading principal coordinates); the result keeps the sample's angular
     /// factors, so every other btf command and the btf material read it.
     Synth(crate::btf_synth::SynthArgs),
+    /// Paint a sample's imperfection (stain, crack) where a target mask says, by constrained
+    /// graphcut on its leading principal coordinates, in the plane or on a mesh's atlas.
+    Paint(crate::btf_paint::PaintArgs),
 }
 
 /// Arguments of `weft btf compress`.
@@ -129,6 +132,7 @@ pub fn run(c: &BtfCommand) -> Result<()> {
         BtfCommand::Slice(a) => slice(a),
         BtfCommand::Import(a) => import(a),
         BtfCommand::Synth(a) => crate::btf_synth::run(a),
+        BtfCommand::Paint(a) => crate::btf_paint::run(a),
     }
 }
 

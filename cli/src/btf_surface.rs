@@ -77,8 +77,8 @@ impl SurfaceArgs {
     }
 }
 
-/// `features` with its rows reversed: tile rows (y along v) as an image's rows (y down).
-fn flipped(features: &Image) -> Image {
+/// `features` (or a mask) with its rows reversed: tile rows (y along v) as an image's rows (y down).
+pub fn flipped(features: &Image) -> Image {
     let (w, h, c) = (features.width, features.height, features.channels);
     let mut out = Image::new(w, h, c);
     for y in 0..h {
@@ -116,6 +116,40 @@ fn azimuth(g: &Mcgim, mesh: &SurfaceMesh, s: usize, theta: f32) -> (f32, bool) {
     let x = x.normalize();
     let beta = x.dot(g.bitangent[s]).atan2(x.dot(g.tangent[s]));
     (theta - beta, n.cross(x).dot(dpdv) < 0.0)
+}
+
+/// The synthesis's per-sample indirection (sources in the rows-reversed features, rotations
+/// against the field) as the renderer's atlas indirection: sources in tile coordinates,
+/// azimuths in the renderer's frame, gutters filled from across the seams. Also how many
+/// samples lie on mirrored charts.
+pub fn to_render(
+    mesh: &SurfaceMesh,
+    g: &Mcgim,
+    sample: &Btf,
+    ind: &weft_synth::surface::indirection::Indirection,
+) -> (Indirection, usize) {
+    let h = sample.height as f32;
+    let mut mirrored = 0usize;
+    let values: Vec<f32> = (0..g.len())
+        .flat_map(|s| {
+            let src = ind.src[s];
+            let (alpha, m) = azimuth(g, mesh, s, ind.angle[s]);
+            mirrored += m as usize;
+            [src.x, h - 1.0 - src.y, alpha]
+        })
+        .collect();
+    let img = weft_synth::surface::gutter::fill(mesh, g, &values, 3);
+    let out = Indirection {
+        width: g.n,
+        height: g.n,
+        src: img
+            .data
+            .chunks_exact(3)
+            .map(|v| Vec2::new(v[0], v[1]))
+            .collect(),
+        azimuth: img.data.chunks_exact(3).map(|v| v[2]).collect(),
+    };
+    (out, mirrored)
 }
 
 /// Runs `weft btf synth --mesh`.
@@ -212,28 +246,8 @@ pub fn run(a: &SynthArgs) -> Result<()> {
         .install(|| gc.synthesize(&surface, &ex, &opts))
         .map_err(|e| output_error(e, &a.output))?;
     bar.finish_and_clear();
-    let h = sample.height as f32;
-    let mut mirrored = 0usize;
-    let values: Vec<f32> = (0..g.len())
-        .flat_map(|s| {
-            let src = ind.src[s];
-            let (alpha, m) = azimuth(&g, &mesh, s, ind.angle[s]);
-            mirrored += m as usize;
-            [src.x, h - 1.0 - src.y, alpha]
-        })
-        .collect();
-    let img = pool.install(|| weft_synth::surface::gutter::fill(&mesh, &g, &values, 3));
+    let (indirection, mirrored) = pool.install(|| to_render(&mesh, &g, &sample, &ind));
     let seconds = start.elapsed().as_secs_f64();
-    let indirection = Indirection {
-        width: size,
-        height: size,
-        src: img
-            .data
-            .chunks_exact(3)
-            .map(|v| Vec2::new(v[0], v[1]))
-            .collect(),
-        azimuth: img.data.chunks_exact(3).map(|v| v[2]).collect(),
-    };
     let report = match &a.report {
         Some(dir) => Some(measure(&mesh, &g, &sample, &indirection, dir)?),
         None => None,

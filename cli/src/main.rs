@@ -14,6 +14,7 @@ macro_rules! outln {
 mod atlas;
 mod btf;
 mod btf_capture;
+mod btf_paint;
 mod btf_surface;
 mod btf_synth;
 mod export;

@@ -84,7 +84,7 @@ pub struct PaintArgs {
 }
 
 /// A mask: its one channel, or the mean of its colour channels.
-fn load_mask(path: &Path) -> Result<Image, Error> {
+pub(crate) fn load_mask(path: &Path) -> Result<Image, Error> {
     let img = Image::load(path).map_err(synth_error)?;
     let colours = match img.channels {
         1 | 2 => 1,

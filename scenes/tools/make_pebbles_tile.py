@@ -3,8 +3,12 @@
 sample BTF synthesis is tested and demonstrated on (the ridged tile has one feature per period,
 which no synthesis can rearrange). Deterministic: a fixed linear congruential stream places
 non-overlapping spheres in the unit period (the capture repeats it periodically, so pebbles
-may cross the border)."""
-import math, os
+may cross the border).
+Also writes scenes/btf/pebbles_feature.png, the 64² feature mask `weft btf paint` takes: white on
+the texels the largest quartz pebble covers seen from above (its circle where it meets the
+soil), rows as the captured tile's (row j spans y in [j/64, (j+1)/64]). One compact feature, as
+painting expects: it places that pebble where a target mask says."""
+import math, os, struct, zlib
 
 state = 12345
 def rnd():
@@ -73,3 +77,28 @@ for (x, y, r, sink, kind) in pebbles:
 path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "btf", "pebbles.toml")
 open(path, "w").write("\n".join(out))
 print(path, len(pebbles), "pebbles")
+
+n = 64
+quartz = [p for p in pebbles if names[p[4]] == "quartz"]
+feature = max(quartz, key=lambda p: p[2] * math.sqrt(1 - p[3] * p[3]))
+rows = []
+for j in range(n):
+    row = bytearray()
+    for i in range(n):
+        cx, cy = (i + 0.5) / n, (j + 0.5) / n
+        on = False
+        for (x, y, r, sink, kind) in [feature]:
+            dx = min(abs(cx - x), 1 - abs(cx - x))
+            dy = min(abs(cy - y), 1 - abs(cy - y))
+            if math.hypot(dx, dy) < r * math.sqrt(1 - sink * sink):
+                on = True
+        row.append(255 if on else 0)
+    rows.append(bytes(row))
+raw = b"".join(b"\x00" + r for r in rows)
+def chunk(tag, data):
+    return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xffffffff)
+png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", n, n, 8, 0, 0, 0, 0)) \
+    + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b"")
+mask = os.path.join(os.path.dirname(path), "pebbles_feature.png")
+open(mask, "wb").write(png)
+print(mask)
