@@ -72,10 +72,36 @@ pub(crate) fn transform(
     });
 }
 
+/// A masked template's kernel spectra ([`Correlator::template`]): transformed once, matched
+/// against every correlator of the same transform size (the rotated copies of one exemplar)
+/// by [`Correlator::ssd_of`].
+pub struct TemplateSpectra {
+    w: usize,
+    h: usize,
+    /// Per kernel (each channel's M·T_c, then the mask M), its conjugate spectrum times its
+    /// gain (−2 against E_c, 1 against S = Σ_c E_c²).
+    kernels: Vec<Vec<C64>>,
+    /// Σ M·T², the template's own energy.
+    t_energy: f64,
+}
+
 impl Correlator {
     /// Spectra of the `w` × `h` exemplar with `channels` interleaved values per pixel.
     pub fn new(exemplar: &[f32], ew: usize, eh: usize, channels: usize) -> Self {
-        let (w, h) = (smooth_size(ew), smooth_size(eh));
+        Self::with_size(exemplar, ew, eh, channels, smooth_size(ew), smooth_size(eh))
+    }
+
+    /// [`Correlator::new`] on a `w` × `h` transform (at least the exemplar's size), so that
+    /// exemplars of different sizes share one [`TemplateSpectra`].
+    pub fn with_size(
+        exemplar: &[f32],
+        ew: usize,
+        eh: usize,
+        channels: usize,
+        w: usize,
+        h: usize,
+    ) -> Self {
+        assert!(w >= ew && h >= eh, "the transform must hold the exemplar");
         let mut planner = FftPlanner::new();
         let (row_fwd, row_inv) = (planner.plan_fft_forward(w), planner.plan_fft_inverse(w));
         let (col_fwd, col_inv) = (planner.plan_fft_forward(h), planner.plan_fft_inverse(h));
@@ -116,10 +142,26 @@ impl Correlator {
         }
     }
 
+    /// The transform size (width, height).
+    pub fn size(&self) -> (usize, usize) {
+        (self.w, self.h)
+    }
+
     /// SSD of the `bw` × `bh` template (interleaved like the exemplar) under `mask` (1 where a
     /// pixel counts, 0 elsewhere) against the window at every top-left (x, y); entry
     /// `y * w + x` (w the exemplar's width) is valid for x ≤ w − bw and y ≤ h − bh.
     pub fn ssd(&self, template: &[f32], mask: &[f32], bw: usize, bh: usize) -> Vec<f64> {
+        self.ssd_of(&self.template(template, mask, bw, bh))
+    }
+
+    /// The kernel spectra of a template under `mask` (as [`Correlator::ssd`] takes them).
+    pub fn template(
+        &self,
+        template: &[f32],
+        mask: &[f32],
+        bw: usize,
+        bh: usize,
+    ) -> TemplateSpectra {
         let (w, h, ch) = (self.w, self.h, self.channels);
         // Kernels: M·T_c (gain −2, against E_c) for each channel, and M (gain 1, against S).
         // Two real kernels share one complex transform (real and imaginary parts), separated
@@ -144,10 +186,9 @@ impl Correlator {
             }
         }
         let gain = |c: usize| if c < ch { -2.0 } else { 1.0 };
-        let mut acc = vec![C64::default(); w * h];
-        let mut z = vec![C64::default(); w * h];
+        let mut kernels = Vec::with_capacity(ch + 1);
         for pair in (0..=ch).collect::<Vec<_>>().chunks(2) {
-            z.iter_mut().for_each(|v| *v = C64::default());
+            let mut z = vec![C64::default(); w * h];
             for y in 0..bh {
                 for x in 0..bw {
                     let im = pair.get(1).map_or(0.0, |&c| kernel(c, y, x));
@@ -155,29 +196,58 @@ impl Correlator {
                 }
             }
             transform(&mut z, w, h, &self.row_fwd, &self.col_fwd);
-            let (ca, cb) = (pair[0], pair.get(1).copied());
-            let (sa, sb) = (&self.spectra[ca], cb.map(|c| &self.spectra[c]));
-            let (ga, gb) = (gain(ca), cb.map_or(0.0, gain));
-            let zr = &z;
-            acc.par_chunks_mut(w).enumerate().for_each(|(ky, row)| {
+            // Separate the pair and keep each kernel's conjugate spectrum times its gain (a
+            // power of two, so that folding it in first rounds exactly as applying it last).
+            let (mut ka, mut kb) = (vec![C64::default(); w * h], vec![C64::default(); w * h]);
+            for ky in 0..h {
                 let ny = (h - ky) % h;
-                for (kx, a) in row.iter_mut().enumerate() {
+                for kx in 0..w {
                     let k = ky * w + kx;
-                    let zc = zr[ny * w + (w - kx) % w].conj();
-                    let ka = (zr[k] + zc) * 0.5;
-                    *a += sa[k] * ka.conj() * ga as F;
-                    if let Some(sb) = sb {
-                        let kb = (zr[k] - zc) * C64::new(0.0, -0.5);
-                        *a += sb[k] * kb.conj() * gb as F;
+                    let zc = z[ny * w + (w - kx) % w].conj();
+                    ka[k] = ((z[k] + zc) * 0.5).conj() * gain(pair[0]) as F;
+                    if let Some(&c) = pair.get(1) {
+                        kb[k] = ((z[k] - zc) * C64::new(0.0, -0.5)).conj() * gain(c) as F;
                     }
                 }
-            });
+            }
+            kernels.push(ka);
+            if pair.len() == 2 {
+                kernels.push(kb);
+            }
         }
+        TemplateSpectra {
+            w,
+            h,
+            kernels,
+            t_energy,
+        }
+    }
+
+    /// [`Correlator::ssd`] of a template already transformed, by this correlator or by another
+    /// of the same transform size and channel count.
+    pub fn ssd_of(&self, t: &TemplateSpectra) -> Vec<f64> {
+        let (w, h, ch) = (self.w, self.h, self.channels);
+        assert_eq!((t.w, t.h), (w, h), "template transformed at another size");
+        assert_eq!(
+            t.kernels.len(),
+            ch + 1,
+            "template with another channel count"
+        );
+        let mut acc = vec![C64::default(); w * h];
+        acc.par_chunks_mut(w).enumerate().for_each(|(ky, row)| {
+            let at = ky * w;
+            for (s, k) in self.spectra.iter().zip(&t.kernels) {
+                let (s, k) = (&s[at..at + w], &k[at..at + w]);
+                for ((a, &s), &k) in row.iter_mut().zip(s).zip(k) {
+                    *a += s * k;
+                }
+            }
+        });
         transform(&mut acc, w, h, &self.row_inv, &self.col_inv);
         let norm = 1.0 / (w * h) as f64;
         let (ew, eh) = (self.ew, self.eh);
         (0..ew * eh)
-            .map(|p| (acc[(p / ew) * w + p % ew].re as f64 * norm + t_energy).max(0.0))
+            .map(|p| (acc[(p / ew) * w + p % ew].re as f64 * norm + t.t_energy).max(0.0))
             .collect()
     }
 }
@@ -341,6 +411,76 @@ mod tests {
                     "({x},{y}): {} vs {s}",
                     got[y * w + x]
                 );
+            }
+        }
+    }
+
+    /// The shared-template path rounds exactly as separating each pair per window did (the
+    /// formula before templates were shared), so synthesis results did not move; and a copy
+    /// transformed at a larger size still matches the direct sum.
+    #[test]
+    fn shared_templates_keep_the_bits_and_any_transform_size() {
+        let (w, h, ch) = (13, 11, 3);
+        let ex: Vec<f32> = (0..w * h * ch)
+            .map(|i| ((i * 7919) % 101) as f32 / 101.0)
+            .collect();
+        let (bw, bh) = (4, 3);
+        let tpl: Vec<f32> = (0..bw * bh * ch)
+            .map(|i| ((i * 31) % 17) as f32 / 17.0)
+            .collect();
+        let mask: Vec<f32> = (0..bw * bh).map(|i| (i % 3 != 1) as u8 as f32).collect();
+        let c = Correlator::new(&ex, w, h, ch);
+        let got = c.ssd(&tpl, &mask, bw, bh);
+        // The per-pair formula: transform each pair, separate it at every frequency, multiply.
+        let (tw, th) = c.size();
+        let kernel = |k: usize, y: usize, x: usize| -> f64 {
+            let m = mask[y * bw + x] as f64;
+            if k < ch {
+                m * tpl[(y * bw + x) * ch + k] as f64
+            } else {
+                m
+            }
+        };
+        let mut t_energy = 0.0f64;
+        for i in 0..bw * bh {
+            for k in 0..ch {
+                t_energy += mask[i] as f64 * (tpl[i * ch + k] as f64).powi(2);
+            }
+        }
+        let gain = |k: usize| if k < ch { -2.0f32 } else { 1.0 };
+        let mut acc = vec![C64::default(); tw * th];
+        for pair in [[0, 1], [2, 3]] {
+            let mut z = vec![C64::default(); tw * th];
+            for y in 0..bh {
+                for x in 0..bw {
+                    z[y * tw + x] =
+                        C64::new(kernel(pair[0], y, x) as F, kernel(pair[1], y, x) as F);
+                }
+            }
+            transform(&mut z, tw, th, &c.row_fwd, &c.col_fwd);
+            for ky in 0..th {
+                for kx in 0..tw {
+                    let k = ky * tw + kx;
+                    let zc = z[((th - ky) % th) * tw + (tw - kx) % tw].conj();
+                    let ka = (z[k] + zc) * 0.5;
+                    let kb = (z[k] - zc) * C64::new(0.0, -0.5);
+                    acc[k] += c.spectra[pair[0]][k] * ka.conj() * gain(pair[0]);
+                    acc[k] += c.spectra[pair[1]][k] * kb.conj() * gain(pair[1]);
+                }
+            }
+        }
+        transform(&mut acc, tw, th, &c.row_inv, &c.col_inv);
+        let norm = 1.0 / (tw * th) as f64;
+        for p in 0..w * h {
+            let want = (acc[(p / w) * tw + p % w].re as f64 * norm + t_energy).max(0.0);
+            assert_eq!(got[p].to_bits(), want.to_bits(), "window {p}");
+        }
+        // A transform twice the size: the same sums, to rounding.
+        let big = Correlator::with_size(&ex, w, h, ch, 2 * tw, 2 * th);
+        let other = big.ssd_of(&big.template(&tpl, &mask, bw, bh));
+        for y in 0..=h - bh {
+            for x in 0..=w - bw {
+                assert!((other[y * w + x] - got[y * w + x]).abs() < 1e-4);
             }
         }
     }

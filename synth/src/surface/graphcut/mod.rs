@@ -39,6 +39,7 @@ use crate::{Error, Image, Options, Result};
 use glam::Vec2;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
+use rayon::prelude::*;
 use std::collections::BTreeSet;
 
 /// Samples per work pixel (relative to the density) beyond which a work patch is folded.
@@ -242,7 +243,14 @@ impl<'a> Run<'a> {
     ) -> Self {
         let n = s.mcgim.len();
         let centre = Vec2::new(ex.width as f32 - 1.0, ex.height as f32 - 1.0) * 0.5;
+        // Every copy is transformed at the unturned exemplar's size (the largest), so that one
+        // transform of each work template serves all of them.
+        let size = (
+            crate::masked_ssd::smooth_size(ex.width),
+            crate::masked_ssd::smooth_size(ex.height),
+        );
         let copies = (0..gc.rotations)
+            .into_par_iter()
             .map(|j| {
                 let angle = std::f32::consts::TAU * j as f32 / gc.rotations as f32;
                 let turn = |im: &Image| {
@@ -258,10 +266,17 @@ impl<'a> Run<'a> {
                 } else {
                     Vec2::splat(img.width as f32 - 1.0) * 0.5
                 };
-                let correlator = Correlator::new(&img.data, img.width, img.height, img.channels);
+                let correlator = Correlator::with_size(
+                    &img.data,
+                    img.width,
+                    img.height,
+                    img.channels,
+                    size.0,
+                    size.1,
+                );
                 let mask = constraint.as_ref().map(|c| {
                     let m = turn(c.feature);
-                    Correlator::new(&m.data, m.width, m.height, 1)
+                    Correlator::with_size(&m.data, m.width, m.height, 1, size.0, size.1)
                 });
                 Copy {
                     img,
@@ -444,16 +459,29 @@ impl<'a> Run<'a> {
         let mask_norm =
             painting.map_or(0.0, |c| c.weight as f64 * self.variance / m.max(1.0) as f64);
         let mut cands: Vec<(f64, (usize, usize, usize))> = Vec::new();
-        for (c, copy) in self.copies.iter().enumerate() {
-            let ssd = if n > 0.0 {
-                copy.correlator.ssd(&tpl, &mask, b, b)
-            } else {
-                Vec::new()
-            };
-            let constraint = match (&copy.mask, painting) {
-                (Some(mc), Some(_)) => mc.ssd(&target, &every, b, b),
-                _ => Vec::new(),
-            };
+        // The template and the target mask are transformed once, then matched against every
+        // copy in parallel (each copy's result depends on it alone: deterministic).
+        let first = &self.copies[0];
+        let tpl_spectra = (n > 0.0).then(|| first.correlator.template(&tpl, &mask, b, b));
+        let target_spectra = match (&first.mask, painting) {
+            (Some(mc), Some(_)) => Some(mc.template(&target, &every, b, b)),
+            _ => None,
+        };
+        let matched: Vec<(Vec<f64>, Vec<f64>)> = self
+            .copies
+            .par_iter()
+            .map(|copy| {
+                let ssd = tpl_spectra
+                    .as_ref()
+                    .map_or_else(Vec::new, |t| copy.correlator.ssd_of(t));
+                let constraint = match (&copy.mask, &target_spectra) {
+                    (Some(mc), Some(t)) => mc.ssd_of(t),
+                    _ => Vec::new(),
+                };
+                (ssd, constraint)
+            })
+            .collect();
+        for (c, (copy, (ssd, constraint))) in self.copies.iter().zip(matched).enumerate() {
             let (cw, chh) = (copy.img.width, copy.img.height);
             for y in 0..=chh - b {
                 for x in 0..=cw - b {
