@@ -45,8 +45,31 @@ pub struct Correlator {
     row_inv: Arc<dyn Fft<F>>,
     col_fwd: Arc<dyn Fft<F>>,
     col_inv: Arc<dyn Fft<F>>,
-    /// FFT of each channel, then of S = Σ_c E_c².
-    spectra: Vec<Vec<C64>>,
+    /// FFT of each channel, then of S = Σ_c E_c², as split real and imaginary parts (so that
+    /// the per-window products vectorize).
+    spectra: Vec<Split>,
+    /// Only rows 0 to h/2 of the spectra are kept ([`Correlator::halved`]).
+    half: bool,
+}
+
+/// A spectrum as separate real and imaginary planes.
+struct Split {
+    re: Vec<F>,
+    im: Vec<F>,
+}
+
+impl Split {
+    fn of(v: &[C64]) -> Split {
+        Split {
+            re: v.iter().map(|c| c.re).collect(),
+            im: v.iter().map(|c| c.im).collect(),
+        }
+    }
+
+    #[cfg(test)]
+    fn at(&self, k: usize) -> C64 {
+        C64::new(self.re[k], self.im[k])
+    }
 }
 
 pub(crate) fn transform(
@@ -80,7 +103,7 @@ pub struct TemplateSpectra {
     h: usize,
     /// Per kernel (each channel's M·T_c, then the mask M), its conjugate spectrum times its
     /// gain (−2 against E_c, 1 against S = Σ_c E_c²).
-    kernels: Vec<Vec<C64>>,
+    kernels: Vec<Split>,
     /// Σ M·T², the template's own energy.
     t_energy: f64,
 }
@@ -126,7 +149,7 @@ impl Correlator {
                 })
                 .collect();
             transform(&mut d, w, h, &row_fwd, &col_fwd);
-            spectra.push(d);
+            spectra.push(Split::of(&d));
         }
         Correlator {
             ew,
@@ -139,6 +162,7 @@ impl Correlator {
             col_fwd,
             col_inv,
             spectra,
+            half: false,
         }
     }
 
@@ -210,9 +234,9 @@ impl Correlator {
                     }
                 }
             }
-            kernels.push(ka);
+            kernels.push(Split::of(&ka));
             if pair.len() == 2 {
-                kernels.push(kb);
+                kernels.push(Split::of(&kb));
             }
         }
         TemplateSpectra {
@@ -233,22 +257,56 @@ impl Correlator {
             ch + 1,
             "template with another channel count"
         );
+        let rows = if self.half { h / 2 + 1 } else { h };
         let mut acc = vec![C64::default(); w * h];
-        acc.par_chunks_mut(w).enumerate().for_each(|(ky, row)| {
-            let at = ky * w;
-            for (s, k) in self.spectra.iter().zip(&t.kernels) {
-                let (s, k) = (&s[at..at + w], &k[at..at + w]);
-                for ((a, &s), &k) in row.iter_mut().zip(s).zip(k) {
-                    *a += s * k;
+        acc[..rows * w]
+            .par_chunks_mut(w)
+            .enumerate()
+            .for_each(|(ky, row)| {
+                let at = ky * w;
+                let (mut re, mut im) = (vec![0.0 as F; w], vec![0.0 as F; w]);
+                for (s, k) in self.spectra.iter().zip(&t.kernels) {
+                    let (sr, si) = (&s.re[at..at + w], &s.im[at..at + w]);
+                    let (kr, ki) = (&k.re[at..at + w], &k.im[at..at + w]);
+                    // The complex product as num-complex forms it, term by term: the same bits.
+                    for i in 0..w {
+                        re[i] += sr[i] * kr[i] - si[i] * ki[i];
+                        im[i] += sr[i] * ki[i] + si[i] * kr[i];
+                    }
                 }
+                for (a, (&r, &i)) in row.iter_mut().zip(re.iter().zip(&im)) {
+                    *a = C64::new(r, i);
+                }
+            });
+        // The product of real signals' spectra is conjugate-symmetric: the other rows mirror.
+        for ky in rows..h {
+            let from = (h - ky) * w;
+            for kx in 0..w {
+                acc[ky * w + kx] = acc[from + (w - kx) % w].conj();
             }
-        });
+        }
         transform(&mut acc, w, h, &self.row_inv, &self.col_inv);
         let norm = 1.0 / (w * h) as f64;
         let (ew, eh) = (self.ew, self.eh);
         (0..ew * eh)
             .map(|p| (acc[(p / ew) * w + p % ew].re as f64 * norm + t.t_energy).max(0.0))
             .collect()
+    }
+
+    /// This correlator keeping only the spectrum rows 0 to h/2, the rest being their
+    /// conjugate mirror: half the memory, and half the spectra a match streams (what bounds
+    /// matching many rotated copies). Its SSDs differ from the full product's only by the
+    /// transforms' rounding (their outputs are conjugate-symmetric to about 1e-7, not exactly).
+    pub fn halved(mut self) -> Self {
+        let keep = (self.h / 2 + 1) * self.w;
+        for s in &mut self.spectra {
+            s.re.truncate(keep);
+            s.re.shrink_to_fit();
+            s.im.truncate(keep);
+            s.im.shrink_to_fit();
+        }
+        self.half = true;
+        self
     }
 }
 
@@ -464,8 +522,8 @@ mod tests {
                     let zc = z[((th - ky) % th) * tw + (tw - kx) % tw].conj();
                     let ka = (z[k] + zc) * 0.5;
                     let kb = (z[k] - zc) * C64::new(0.0, -0.5);
-                    acc[k] += c.spectra[pair[0]][k] * ka.conj() * gain(pair[0]);
-                    acc[k] += c.spectra[pair[1]][k] * kb.conj() * gain(pair[1]);
+                    acc[k] += c.spectra[pair[0]].at(k) * ka.conj() * gain(pair[0]);
+                    acc[k] += c.spectra[pair[1]].at(k) * kb.conj() * gain(pair[1]);
                 }
             }
         }
@@ -475,12 +533,17 @@ mod tests {
             let want = (acc[(p / w) * tw + p % w].re as f64 * norm + t_energy).max(0.0);
             assert_eq!(got[p].to_bits(), want.to_bits(), "window {p}");
         }
-        // A transform twice the size: the same sums, to rounding.
-        let big = Correlator::with_size(&ex, w, h, ch, 2 * tw, 2 * th);
-        let other = big.ssd_of(&big.template(&tpl, &mask, bw, bh));
-        for y in 0..=h - bh {
-            for x in 0..=w - bw {
-                assert!((other[y * w + x] - got[y * w + x]).abs() < 1e-4);
+        // A transform twice the size, and one halved: the same sums, to rounding.
+        for big in [
+            Correlator::with_size(&ex, w, h, ch, 2 * tw, 2 * th),
+            Correlator::with_size(&ex, w, h, ch, 2 * tw, 2 * th + 1).halved(),
+            Correlator::new(&ex, w, h, ch).halved(),
+        ] {
+            let other = big.ssd_of(&big.template(&tpl, &mask, bw, bh));
+            for y in 0..=h - bh {
+                for x in 0..=w - bw {
+                    assert!((other[y * w + x] - got[y * w + x]).abs() < 1e-4);
+                }
             }
         }
     }

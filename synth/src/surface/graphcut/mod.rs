@@ -266,17 +266,22 @@ impl<'a> Run<'a> {
                 } else {
                     Vec2::splat(img.width as f32 - 1.0) * 0.5
                 };
-                let correlator = Correlator::with_size(
+                // Many copies are matched by half spectra (what streams from memory bounds
+                // them); a single copy keeps the full product and the results it always gave.
+                let halve = |c: Correlator| if gc.rotations > 1 { c.halved() } else { c };
+                let correlator = halve(Correlator::with_size(
                     &img.data,
                     img.width,
                     img.height,
                     img.channels,
                     size.0,
                     size.1,
-                );
+                ));
                 let mask = constraint.as_ref().map(|c| {
                     let m = turn(c.feature);
-                    Correlator::with_size(&m.data, m.width, m.height, 1, size.0, size.1)
+                    halve(Correlator::with_size(
+                        &m.data, m.width, m.height, 1, size.0, size.1,
+                    ))
                 });
                 Copy {
                     img,
@@ -481,14 +486,39 @@ impl<'a> Run<'a> {
                 (ssd, constraint)
             })
             .collect();
-        for (c, (copy, (ssd, constraint))) in self.copies.iter().zip(matched).enumerate() {
-            let (cw, chh) = (copy.img.width, copy.img.height);
-            for y in 0..=chh - b {
-                for x in 0..=cw - b {
-                    let i = y * cw + x;
-                    let colour = ssd.get(i).map_or(0.0, |v| v * norm);
-                    let feature = constraint.get(i).map_or(0.0, |v| v.max(0.0) * mask_norm);
-                    cands.push((colour + feature, (c, x, y)));
+        let costs: Vec<Vec<f64>> = self
+            .copies
+            .par_iter()
+            .zip(matched)
+            .map(|(copy, (ssd, constraint))| {
+                let (cw, chh) = (copy.img.width, copy.img.height);
+                let mut out = Vec::with_capacity((cw - b + 1) * (chh - b + 1));
+                for y in 0..=chh - b {
+                    for x in 0..=cw - b {
+                        let i = y * cw + x;
+                        let colour = ssd.get(i).map_or(0.0, |v| v * norm);
+                        let feature = constraint.get(i).map_or(0.0, |v| v.max(0.0) * mask_norm);
+                        out.push(colour + feature);
+                    }
+                }
+                out
+            })
+            .collect();
+        // With many copies, candidates whose weight exp(−(C − min)/T) is below e⁻⁴⁰ (4·10⁻¹⁸
+        // of the best's) are left out of the draw: they could only move the sum of weights in
+        // its last bits, and keeping all of them (72 × every translation) costs more than the
+        // matching. A single copy keeps every candidate and the draws it always made.
+        let cutoff = if self.copies.len() > 1 {
+            let min = costs.iter().flatten().fold(f64::INFINITY, |m, &c| m.min(c));
+            min + 40.0 * self.temperature
+        } else {
+            f64::INFINITY
+        };
+        for (c, (copy, cost)) in self.copies.iter().zip(&costs).enumerate() {
+            let span = copy.img.width - b + 1;
+            for (i, &v) in cost.iter().enumerate() {
+                if v <= cutoff {
+                    cands.push((v, (c, i % span, i / span)));
                 }
             }
         }
