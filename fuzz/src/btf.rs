@@ -46,6 +46,44 @@ pub(crate) fn dfmf_seeds(_: &Path) -> Vec<Vec<u8>> {
         .collect()
 }
 
+/// Indirections over a 3 × 2 atlas: sources inside the 2 × 2 sample, some turned.
+pub(crate) fn atlas_seeds(_: &Path) -> Vec<Vec<u8>> {
+    let rgb: Vec<f32> = (0..6)
+        .flat_map(|i| [(i % 2) as f32 * 0.7, (i / 3) as f32, i as f32 * 0.5])
+        .collect();
+    weft_render::io::output::encode_rgb_exr(3, 2, rgb)
+        .into_iter()
+        .collect()
+}
+
+pub(crate) fn run_atlas(file: &Path) -> Result<(), String> {
+    use weft_render::btf::atlas::{AtlasBtf, Indirection};
+    let ind = Indirection::read(file).map_err(|e| e.to_string())?;
+    let (sample, _) = small_btf().compress(3, 1)?;
+    let baked = AtlasBtf::bake(&sample, &ind)?;
+    let t = weft_render::btf::BtfTexture::atlas(
+        &baked,
+        weft_render::texture::FilterKind::Trilinear,
+        8.0,
+        Default::default(),
+    )?;
+    let a = t.azimuth_at(glam::Vec2::new(0.4, 0.6));
+    let dir = weft_render::btf::rotation::turn(glam::Vec3::new(0.3, 0.1, 0.9).normalize(), -a);
+    let s = t.lookup(
+        glam::Vec2::new(0.4, 0.6),
+        glam::Vec2::new(0.01, 0.0),
+        glam::Vec2::new(0.0, 0.02),
+        weft_render::texture::FilterKind::Trilinear,
+        glam::Vec4::splat(0.5),
+        &mut Default::default(),
+    );
+    let v = t.eval(&s, dir, glam::Vec3::Z);
+    if !v.is_finite() {
+        panic!("an atlas BTF evaluation is not finite: {v}");
+    }
+    Ok(())
+}
+
 pub(crate) fn tile_seeds(root: &Path) -> Vec<Vec<u8>> {
     // The work folder holds scenes/btf/ as btf/; the seeds are written at its top.
     files_with(&root.join("scenes/btf"), "toml")

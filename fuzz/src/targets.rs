@@ -210,6 +210,16 @@ pub const TARGETS: &[Target] = &[
         fixup: None,
     },
     Target {
+        name: "btf-atlas",
+        ext: "exr",
+        text: false,
+        slow: false,
+        about: "BTF atlas indirections (RGB EXR), read and baked from a small sample",
+        seeds: crate::btf::atlas_seeds,
+        run: crate::btf::run_atlas,
+        fixup: None,
+    },
+    Target {
         name: "btf-tile",
         ext: "toml",
         text: true,
