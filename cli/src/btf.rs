@@ -209,19 +209,17 @@ fn write_report(
          <table><tr><th>terms</th><th>per-texel rel. RMSE</th><th>tile-mean rel. RMSE</th><th>ratio</th></tr>{rows}</table>",
         input.display().to_string().replace('<', "&lt;")
     );
-    let files: [(PathBuf, Vec<u8>); 3] = [
-        (
-            dir.join("report.json"),
-            serde_json::to_vec_pretty(&json).unwrap_or_default(),
-        ),
-        (dir.join("error.svg"), svg.into_bytes()),
-        (dir.join("report.html"), html.into_bytes()),
-    ];
-    let refs: Vec<(&Path, &[u8])> = files
-        .iter()
-        .map(|(p, b)| (p.as_path(), b.as_slice()))
-        .collect();
-    weft_synth::io::write_atomic_all(&refs).map_err(|e| Error::file(dir, e))
+    crate::btf::write_files(
+        dir,
+        &[
+            (
+                "report.json",
+                serde_json::to_vec_pretty(&json).unwrap_or_default(),
+            ),
+            ("error.svg", svg.into_bytes()),
+            ("report.html", html.into_bytes()),
+        ],
+    )
 }
 
 /// Both error curves against K on a log scale.
@@ -377,4 +375,15 @@ fn import(a: &ImportArgs) -> Result<()> {
         b.terms().unwrap_or(0)
     );
     Ok(())
+}
+
+/// Writes a report's files (name, bytes) into `dir` together, atomically: all of them or none.
+pub(crate) fn write_files(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
+    let paths: Vec<PathBuf> = files.iter().map(|(n, _)| dir.join(n)).collect();
+    let refs: Vec<(&Path, &[u8])> = paths
+        .iter()
+        .zip(files)
+        .map(|(p, (_, b))| (p.as_path(), b.as_slice()))
+        .collect();
+    weft_synth::io::write_atomic_all(&refs).map_err(|e| Error::file(dir, e))
 }

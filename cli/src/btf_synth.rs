@@ -384,16 +384,14 @@ fn write_report(
         100.0 * m.worst_mean_error,
         100.0 * m.copied_worst_mean_error,
     );
-    let files: [(PathBuf, Vec<u8>); 2] = [
-        (
-            dir.join("report.json"),
-            serde_json::to_vec_pretty(&json).unwrap_or_default(),
-        ),
-        (dir.join("report.html"), html.into_bytes()),
-    ];
-    let refs: Vec<(&Path, &[u8])> = files
-        .iter()
-        .map(|(p, b)| (p.as_path(), b.as_slice()))
-        .collect();
-    weft_synth::io::write_atomic_all(&refs).map_err(|e| Error::file(dir, e))
+    crate::btf::write_files(
+        dir,
+        &[
+            (
+                "report.json",
+                serde_json::to_vec_pretty(&json).unwrap_or_default(),
+            ),
+            ("report.html", html.into_bytes()),
+        ],
+    )
 }
