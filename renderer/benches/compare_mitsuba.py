@@ -6,7 +6,11 @@ Scenes (each written for both renderers by this script, into a temporary folder)
   * mesh-primary — the ~1M-triangle displaced sphere of benches/common.rs, first-hit albedo
     only: one camera ray per sample (rays/s = samples/s);
   * mesh-direct  — the same mesh lit by a point light with the `direct` integrator: per sample
-    one camera ray, one shadow ray and one BSDF-sampled bounce ray.
+    one camera ray, one shadow ray and one BSDF-sampled bounce ray;
+  * default, and the texture-heavy filters/grazing, filters/zoneplate, filters/mirror — the
+    scene files themselves, written for Mitsuba by `weft export mitsuba` (box pixel filter on
+    both sides); weft filters their textures with EWA (`--filter ewa`), Mitsuba's bitmaps
+    bilinearly (Mitsuba 3 has no mipmapped filtering), at the scene's own size.
 
 Mitsuba variants: scalar_rgb and llvm_ad_rgb (the latter needs LLVM >= 15; set
 DRJIT_LIBLLVM_PATH, e.g. /usr/lib/x86_64-linux-gnu/libLLVM-19.so). For llvm_ad_rgb a warm-up
@@ -125,8 +129,35 @@ CORNELL_XML = """<scene version="3.0.0">
 </scene>"""
 
 
-def time_weft(scene, spp, out):
-    r = subprocess.run([WEFT, "render", scene, "-o", out, "--spp", str(spp)], capture_output=True, text=True)
+# Scene files timed as they are, exported for Mitsuba: (name, path under scenes/, weft's
+# texture filter or None for the scene's own).
+EXPORTED = [
+    ("default", "default.toml", None),
+    ("grazing-ewa", "filters/grazing.toml", "ewa"),
+    ("zoneplate-ewa", "filters/zoneplate.toml", "ewa"),
+    ("mirror-ewa", "filters/mirror.toml", "ewa"),
+]
+
+
+def export(scene, folder):
+    """`weft export mitsuba` of `scene` into `folder`, box pixel filter; returns scene.xml's path."""
+    r = subprocess.run([WEFT, "export", "mitsuba", scene, folder, "--pixel-filter", "box"],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit(f"export of {scene} failed: {r.stderr.strip()}")
+    return os.path.join(folder, "scene.xml")
+
+
+def film_pixels(scene):
+    """The [film] width × height of a weft scene file."""
+    import tomllib
+    film = tomllib.load(open(scene, "rb")).get("film", {})
+    return film.get("width", 640) * film.get("height", 360)
+
+
+def time_weft(scene, spp, out, extra=()):
+    r = subprocess.run([WEFT, "render", scene, "-o", out, "--spp", str(spp), "--pixel-filter", "box", *extra],
+                       capture_output=True, text=True)
     if r.returncode != 0:
         sys.exit("weft failed: " + r.stderr)
     m = re.search(r"in ([0-9.]+) s", r.stderr.strip().splitlines()[-1])
@@ -150,6 +181,8 @@ def main():
     ap.add_argument("--spp-cornell", type=int, default=64)
     ap.add_argument("--spp-mesh", type=int, default=16)
     ap.add_argument("--size", type=int, default=256, help="mesh image side in pixels")
+    ap.add_argument("--spp-scenes", type=int, default=64, help="spp of the exported scene files")
+    ap.add_argument("--only", help="comma-separated scene names to run (default: all)")
     ap.add_argument("--json", help="also write the results as JSON here")
     args = ap.parse_args()
     import mitsuba
@@ -175,11 +208,19 @@ def main():
     cornell_xml = os.path.join(tmp, "cornell.xml")
     open(cornell_xml, "w").write(CORNELL_XML.format(spp=args.spp_cornell))
     jobs.append(("cornell", os.path.join(ROOT, "scenes", "cornell.toml"), cornell_xml, args.spp_cornell, 256 * 256))
+    for name, path, flt in EXPORTED:
+        toml = os.path.join(ROOT, "scenes", path)
+        xml = export(toml, os.path.join(tmp, name))
+        jobs.append((name, toml, xml, args.spp_scenes, film_pixels(toml), ("--filter", flt) if flt else ()))
+    jobs = [j if len(j) == 6 else (*j, ()) for j in jobs]
+    if args.only:
+        keep = args.only.split(",")
+        jobs = [j for j in jobs if j[0] in keep]
     rows = []
     print(f"mitsuba {mitsuba.__version__}; weft {WEFT}; {os.cpu_count()} cores")
     print(f"{'scene':14} {'spp':>5} {'weft s':>8} " + " ".join(f"{v + ' s':>14} {'ratio':>6}" for v in variants))
-    for name, toml, xml, spp, pixels in jobs:
-        tw = time_weft(toml, spp, os.path.join(tmp, name + ".exr"))
+    for name, toml, xml, spp, pixels, extra in jobs:
+        tw = time_weft(toml, spp, os.path.join(tmp, name + ".exr"), extra)
         row = {"scene": name, "spp": spp, "pixels": pixels, "weft_s": tw,
                "weft_samples_per_s": pixels * spp / tw}
         line = f"{name:14} {spp:5d} {tw:8.3f} "

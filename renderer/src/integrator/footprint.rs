@@ -56,21 +56,24 @@ pub fn surface_offsets(
     }
 }
 
-/// The texture footprint at `si` (a point lookup when offsets are unavailable).
-pub fn uv_footprint(fp: &PathFootprint, si: &SurfaceInteraction, ray: &Ray) -> UvFootprint {
-    match surface_offsets(fp, si, ray) {
+/// The texture footprint at `si` from its [`surface_offsets`] (a point lookup when they are
+/// unavailable).
+pub fn uv_footprint(offsets: Option<(Vec3, Vec3)>, si: &SurfaceInteraction) -> UvFootprint {
+    match offsets {
         Some((dx, dy)) => si.footprint_from_dp(dx, dy),
         None => UvFootprint::at(si.uv),
     }
 }
 
-/// The footprint of the path's next segment, leaving `si` in direction `wo`.
+/// The footprint of the path's next segment, leaving `si` in direction `wo`, given the
+/// [`surface_offsets`] of `fp` at `si` (computed once per hit, for its lookups and for this).
 ///
 /// `n` is the shading normal on the side of the incoming direction, `eta` the relative
 /// index crossed (η_t/η_i; 1 for reflection), `specular` whether the event was a delta one.
 #[allow(clippy::too_many_arguments)]
 pub fn propagate(
     fp: &PathFootprint,
+    offsets: Option<(Vec3, Vec3)>,
     scene: &Scene,
     si: &SurfaceInteraction,
     ray: &Ray,
@@ -80,7 +83,6 @@ pub fn propagate(
     specular: bool,
     camera_spread: f32,
 ) -> PathFootprint {
-    let offsets = surface_offsets(fp, si, ray);
     match (fp, offsets, specular) {
         (PathFootprint::Differential(d), Some((dpdx, dpdy)), true) => {
             let w = -ray.d;
@@ -180,8 +182,10 @@ mod tests {
             ry_d: Vec3::new(0.0, 0.01, -1.0).normalize(),
         };
         let si = plane_hit(Vec3::ZERO, 1.0);
+        let pf = PathFootprint::Differential(d);
         let out = propagate(
-            &PathFootprint::Differential(d),
+            &pf,
+            surface_offsets(&pf, &si, &ray),
             &scene(),
             &si,
             &ray,
@@ -225,8 +229,10 @@ mod tests {
             ry_d: Vec3::new(0.0, 0.01, -1.0).normalize(),
         };
         let si = plane_hit(Vec3::ZERO, 1.0);
+        let pf = PathFootprint::Differential(d);
         let out = propagate(
-            &PathFootprint::Differential(d),
+            &pf,
+            surface_offsets(&pf, &si, &ray),
             &scene(),
             &si,
             &ray,
@@ -252,10 +258,12 @@ mod tests {
             ry_o: ray.o,
             ry_d: Vec3::new(0.0, 0.01, -1.0).normalize(),
         };
+        let (pf, si) = (PathFootprint::Differential(d), plane_hit(Vec3::ZERO, 1.0));
         let out = propagate(
-            &PathFootprint::Differential(d),
+            &pf,
+            surface_offsets(&pf, &si, &ray),
             &scene(),
-            &plane_hit(Vec3::ZERO, 1.0),
+            &si,
             &ray,
             Vec3::Z,
             Vec3::Z,

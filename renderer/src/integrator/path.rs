@@ -5,7 +5,7 @@
 //! directly, 2 adds direct lighting, −1 is unlimited. The `direct` integrator is this one with
 //! `max_depth` = 2 and no roulette.
 
-use super::footprint::{propagate, uv_footprint, PathFootprint};
+use super::footprint::{propagate, surface_offsets, uv_footprint, PathFootprint};
 use super::{
     surface_albedo, surface_bsdf, surface_btf, surface_metal_rough, Counters, Integrator,
     PathSample, RenderContext,
@@ -16,7 +16,8 @@ use crate::light::{Emitter, EmitterHit};
 use crate::sampler::Sampler;
 use crate::sampling::mis_power;
 use crate::scene::Scene;
-use glam::Vec3;
+use crate::texture::UvFootprint;
+use glam::{Vec3, Vec4};
 
 /// Depth from which Russian roulette may end paths.
 pub const RR_DEPTH: u32 = 5;
@@ -30,6 +31,9 @@ pub struct PathIntegrator {
     /// Whether a ray can find emission by hitting something (an area light or an
     /// environment). Without, the last bounce, which could only collect emission, is skipped.
     pub hittable_emitters: bool,
+    /// Whether any material reads a texture through its footprint. Without, no path tracks
+    /// footprints: their ray differentials and cones would never be read.
+    pub footprints: bool,
 }
 
 impl PathIntegrator {
@@ -40,6 +44,7 @@ impl PathIntegrator {
             max_depth,
             rr_depth,
             hittable_emitters,
+            footprints: scene.materials.iter().any(|m| m.reads_footprint()),
         }
     }
 }
@@ -95,8 +100,19 @@ impl Integrator for PathIntegrator {
                 break;
             };
             let wi = -ray.d;
-            let fp = uv_footprint(&pfp, &si, &ray);
-            let lookup_u = rng.next_4d();
+            let offsets = if self.footprints {
+                surface_offsets(&pfp, &si, &ray)
+            } else {
+                None
+            };
+            // An untextured hit draws no lookup dimensions (they stay reserved, so the path's
+            // later dimensions are the same either way) and needs no footprint.
+            let (fp, lookup_u) = if scene.materials[si.material].reads_footprint() {
+                (uv_footprint(offsets, &si), rng.next_4d())
+            } else {
+                rng.skip_4d();
+                (UvFootprint::at(si.uv), Vec4::ZERO)
+            };
             let albedo = surface_albedo(scene, &si, &fp, lookup_u, c);
             if depth == 0 {
                 out.albedo = albedo;
@@ -190,17 +206,20 @@ impl Integrator for PathIntegrator {
             } else {
                 frame.n
             };
-            pfp = propagate(
-                &pfp,
-                scene,
-                &si,
-                &ray,
-                wo,
-                n_w,
-                bs.eta,
-                bs.delta,
-                ctx.camera_spread,
-            );
+            if self.footprints {
+                pfp = propagate(
+                    &pfp,
+                    offsets,
+                    scene,
+                    &si,
+                    &ray,
+                    wo,
+                    n_w,
+                    bs.eta,
+                    bs.delta,
+                    ctx.camera_spread,
+                );
+            }
             throughput *= bs.weight;
             eta *= bs.eta;
             prev_pdf = bs.pdf;

@@ -35,6 +35,12 @@ pub trait Sampler {
         let b = self.next_2d();
         Vec4::new(a.x, a.y, b.x, b.y)
     }
+    /// Passes over the next four dimensions as [`Sampler::next_4d`] would, without the values:
+    /// a path skips the texture-lookup dimensions of an untextured hit this way, and every
+    /// later dimension is the one it would have been.
+    fn skip_4d(&mut self) {
+        self.next_4d();
+    }
 }
 
 impl Sampler for Rng {
@@ -153,6 +159,13 @@ impl Sampler for PixelSampler {
             PixelSampler::Sobol(s) => s.next_2d(),
         }
     }
+    fn skip_4d(&mut self) {
+        match self {
+            PixelSampler::Independent(r) | PixelSampler::Center(r) => r.skip_4d(),
+            PixelSampler::Stratified(s) => s.skip_4d(),
+            PixelSampler::Sobol(s) => s.skip_4d(),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -212,6 +225,24 @@ mod tests {
             }
             let p = crate::chi2::p_value(&h1, &vec![n / bins as f64; bins]);
             assert!(p > level, "{kind:?}: 1D p = {p}");
+        }
+    }
+
+    /// Skipping four dimensions leaves every sampler where drawing them would have.
+    #[test]
+    fn skip_4d_lands_where_next_4d_does() {
+        for kind in SamplerKind::ALL {
+            for (pixel, index) in [(0u64, 0u32), (91, 5), (4000, 15)] {
+                let mut a = PixelSampler::new(kind, 7, pixel, index, 16);
+                let mut b = a.clone();
+                a.pixel_2d();
+                b.pixel_2d();
+                let drawn = a.next_4d();
+                b.skip_4d();
+                assert!(drawn.cmpge(Vec4::ZERO).all());
+                assert_eq!((a.next_2d(), a.next_f32()), (b.next_2d(), b.next_f32()));
+                assert_eq!(a.next_4d(), b.next_4d(), "{kind:?}");
+            }
         }
     }
 

@@ -98,18 +98,20 @@ pub fn to_unit(x: u32) -> f32 {
 impl PaddedSobol {
     /// Sample `index` of `spp` of pixel number `pixel`.
     pub fn new(seed: u64, pixel: u64, index: u32, spp: u32) -> Self {
+        let spp = spp.max(1);
         PaddedSobol {
             seed,
             pixel,
-            index,
-            spp: spp.max(1),
+            // Reduced once here rather than by a division per dimension.
+            index: index % spp,
+            spp,
             dimension: 0,
         }
     }
 
     fn shuffled(&self) -> (u32, u64) {
         let key = dimension_key(self.seed, self.pixel, self.dimension);
-        let i = permutation_element(self.index % self.spp, self.spp, key);
+        let i = permutation_element(self.index, self.spp, key);
         (i, crate::sampling::mix64(key))
     }
 }
@@ -128,6 +130,11 @@ impl Sampler for PaddedSobol {
             to_unit(owen_scramble(sobol_0(i), h as u32)),
             to_unit(owen_scramble(sobol_1(i), (h >> 32) as u32)),
         )
+    }
+
+    fn skip_4d(&mut self) {
+        // Each dimension's values depend only on its number: nothing else to advance.
+        self.dimension += 4;
     }
 }
 

@@ -40,7 +40,8 @@ impl Stratified {
         Stratified {
             seed,
             pixel,
-            index,
+            // Reduced once here rather than by a division per dimension.
+            index: index % spp.max(1),
             spp: spp.max(1),
             grid: grid_of(spp),
             dimension: 0,
@@ -50,7 +51,7 @@ impl Stratified {
 
     fn stratum(&mut self) -> u32 {
         let key = dimension_key(self.seed, self.pixel, self.dimension);
-        permutation_element(self.index % self.spp, self.spp, key)
+        permutation_element(self.index, self.spp, key)
     }
 }
 

@@ -104,6 +104,29 @@ pub enum Material {
     },
 }
 
+impl Material {
+    /// Whether a hit on this material reads a texture through its footprint (an image or
+    /// solid texture, a metal-rough map, a BTF): only then does a path need the hit's
+    /// footprint and its texture-lookup dimensions.
+    pub fn reads_footprint(&self) -> bool {
+        let textured = |s: &Spectrum| !matches!(s, Spectrum::Constant(_));
+        match self {
+            Material::Diffuse { albedo } => textured(albedo),
+            Material::Mirror { .. } | Material::Dielectric { .. } => false,
+            Material::RoughConductor {
+                specular_reflectance,
+                ..
+            } => textured(specular_reflectance),
+            Material::RoughPlastic {
+                diffuse_reflectance,
+                ..
+            } => textured(diffuse_reflectance),
+            Material::MetalRough { base, texture, .. } => textured(base) || texture.is_some(),
+            Material::Btf { .. } => true,
+        }
+    }
+}
+
 /// A shared BTF texture, compared by identity (two loads of one file are two materials).
 #[derive(Clone)]
 pub struct BtfRef(pub Arc<crate::btf::BtfTexture>);
