@@ -82,6 +82,55 @@ pub fn with_atlas(
     }
 }
 
+/// A painting mesh's own atlas, refused (naming the mesh) when its uvs do not form one at
+/// `n` texels: painting reads a target drawn in that atlas, so it cannot make its own.
+pub(crate) fn painted_mesh(path: &Path, n: usize) -> Result<SurfaceMesh, Error> {
+    let mesh = load_surface(path)?;
+    if let Some(why) = atlas::atlas_problem(&mesh, n) {
+        return Err(Error::file(
+            path,
+            format!("its uvs are not an atlas ({why}); give it one with `weft atlas`"),
+        ));
+    }
+    Ok(mesh)
+}
+
+/// The direction field of `--up` (the tangent towards it), else the default field.
+pub(crate) fn up_field(up: Option<Vec3>) -> Result<Field, Error> {
+    match up {
+        Some(up) => Field::up(up).map_err(synth_error),
+        None => Ok(Field::default()),
+    }
+}
+
+/// What every surface command builds before synthesizing: the `n` × `n` geometry image of
+/// `mesh` (at `path`) under `field`, in `pool`, and the world size of one synthesized texel
+/// (`texel_size`, else the image's own mean). Refuses an image with no texel inside a chart
+/// and a texel size that is not positive.
+pub(crate) fn geometry_image(
+    pool: &rayon::ThreadPool,
+    mesh: &SurfaceMesh,
+    path: &Path,
+    n: usize,
+    field: &Field,
+    texel_size: Option<f32>,
+) -> Result<(Mcgim, f32), Error> {
+    let g = pool.install(|| Mcgim::new(mesh, n, field));
+    if g.is_empty() {
+        return Err(Error::file(
+            path,
+            format!("no atlas texel of {n}² lies inside a chart"),
+        ));
+    }
+    let texel_size = texel_size.unwrap_or(g.texel_world);
+    if !(texel_size > 0.0 && texel_size.is_finite()) {
+        return Err(Error::Usage(format!(
+            "--texel-size {texel_size} must be > 0"
+        )));
+    }
+    Ok((g, texel_size))
+}
+
 /// Runs `weft atlas`.
 pub fn run_atlas(a: &AtlasArgs) -> Result<(), Error> {
     if a.output.extension().and_then(|e| e.to_str()) != Some("obj") {
@@ -285,24 +334,9 @@ pub fn run_synth_atlas(a: &SynthAtlasArgs) -> Result<(), Error> {
             let text = weft_synth::io::read_text(f).map_err(|e| Error::file(f, e))?;
             Field::parse_keys(&text, &mesh, &f.display().to_string()).map_err(synth_error)?
         }
-        None => match a.up {
-            Some(up) => Field::up(up).map_err(synth_error)?,
-            None => Field::default(),
-        },
+        None => up_field(a.up)?,
     };
-    let g = pool.install(|| Mcgim::new(&mesh, a.size, &field));
-    if g.is_empty() {
-        return Err(Error::file(
-            &a.mesh,
-            format!("no atlas texel of {}² lies inside a chart", a.size),
-        ));
-    }
-    let texel_size = a.texel_size.unwrap_or(g.texel_world);
-    if !(texel_size > 0.0 && texel_size.is_finite()) {
-        return Err(Error::Usage(format!(
-            "--texel-size {texel_size} must be > 0"
-        )));
-    }
+    let (g, texel_size) = geometry_image(&pool, &mesh, &a.mesh, a.size, &field, a.texel_size)?;
     let bar = crate::progress::bar(!a.quiet, 1000);
     let progress = |f: f32| bar.set_position((f * 1000.0) as u64);
     let opts = Options {

@@ -7,7 +7,7 @@
 //! `weft btf slice` writes them); on a mesh it is the indirection EXR the `btf` material's
 //! `atlas` key reads, as `weft btf synth --mesh` writes it.
 
-use crate::atlas::{load_surface, parse_vec3};
+use crate::atlas::{geometry_image, painted_mesh, parse_vec3, up_field};
 use crate::btf_surface::{flipped, to_render, ROTATIONS};
 use crate::synth::{output_error, synth_error};
 use glam::Vec3;
@@ -15,10 +15,7 @@ use std::path::PathBuf;
 use weft_render::btf::atlas::{AtlasBtf, Indirection};
 use weft_render::btf::{self, synthesis};
 use weft_render::error::{Error, Result};
-use weft_synth::surface::atlas;
-use weft_synth::surface::field::Field;
 use weft_synth::surface::graphcut::{Surface, SurfaceGraphcut};
-use weft_synth::surface::mcgim::Mcgim;
 use weft_synth::surface::paint::Painting;
 use weft_synth::surface::plane::Plane;
 use weft_synth::Options;
@@ -204,24 +201,10 @@ pub fn run(a: &PaintArgs) -> Result<()> {
                     ),
                 ));
             }
-            let mesh = load_surface(mesh_path)?;
-            if let Some(why) = atlas::atlas_problem(&mesh, target.width) {
-                return Err(Error::file(
-                    mesh_path,
-                    format!("its uvs are not an atlas ({why}); give it one with `weft atlas`"),
-                ));
-            }
-            let field = match a.up {
-                Some(up) => Field::up(up).map_err(synth_error)?,
-                None => Field::default(),
-            };
-            let g = pool.install(|| Mcgim::new(&mesh, target.width, &field));
-            let texel_size = a.texel_size.unwrap_or(g.texel_world);
-            if !(texel_size > 0.0 && texel_size.is_finite()) {
-                return Err(Error::Usage(format!(
-                    "--texel-size {texel_size} must be > 0"
-                )));
-            }
+            let mesh = painted_mesh(mesh_path, target.width)?;
+            let field = up_field(a.up)?;
+            let (g, texel_size) =
+                geometry_image(&pool, &mesh, mesh_path, target.width, &field, a.texel_size)?;
             let surface = Surface::new(&g, texel_size);
             let t: Vec<f32> = g.texel.iter().map(|&i| target.data[i as usize]).collect();
             let gc = graphcut(a, &feature, a.rotations.unwrap_or(ROTATIONS));

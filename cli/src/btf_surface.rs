@@ -10,16 +10,15 @@
 //! sample's frame, and each texel's azimuth is then measured against the frame the renderer
 //! builds there (x along ∂p/∂u).
 
-use crate::atlas::{load_surface, with_atlas};
+use crate::atlas::{geometry_image, load_surface, up_field, with_atlas};
 use crate::btf_synth::{PlaneMethod, SynthArgs};
-use crate::synth::{output_error, synth_error};
+use crate::synth::output_error;
 use glam::{Vec2, Vec3};
 use std::path::{Path, PathBuf};
 use weft_render::btf::atlas::{AtlasBtf, Indirection};
 use weft_render::btf::{self, synthesis, Btf, InterpolationKind};
 use weft_render::error::{Error, Result};
 use weft_synth::surface::atlas::AtlasOptions;
-use weft_synth::surface::field::Field;
 use weft_synth::surface::graphcut::{Surface, SurfaceGraphcut};
 use weft_synth::surface::mcgim::Mcgim;
 use weft_synth::surface::mesh::SurfaceMesh;
@@ -208,23 +207,8 @@ pub fn run(a: &SynthArgs) -> Result<()> {
         .map_err(|e| Error::Usage(format!("cannot start threads: {e}")))?;
     let start = std::time::Instant::now();
     let (mesh, how) = with_atlas(mesh, &ao, false, mesh_path)?;
-    let field = match sa.up {
-        Some(up) => Field::up(up).map_err(synth_error)?,
-        None => Field::default(),
-    };
-    let g = pool.install(|| Mcgim::new(&mesh, size, &field));
-    if g.is_empty() {
-        return Err(Error::file(
-            mesh_path,
-            format!("no atlas texel of {size}² lies inside a chart"),
-        ));
-    }
-    let texel_size = sa.texel_size.unwrap_or(g.texel_world);
-    if !(texel_size > 0.0 && texel_size.is_finite()) {
-        return Err(Error::Usage(format!(
-            "--texel-size {texel_size} must be > 0"
-        )));
-    }
+    let field = up_field(sa.up)?;
+    let (g, texel_size) = geometry_image(&pool, &mesh, mesh_path, size, &field, sa.texel_size)?;
     let d = SurfaceGraphcut::default();
     let gc = SurfaceGraphcut {
         patch: a.patch.unwrap_or(d.patch),

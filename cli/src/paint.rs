@@ -2,17 +2,14 @@
 //! feature where a target mask says, on a flat image or on a mesh's atlas, over weft-synth's
 //! `surface::paint`.
 
-use crate::atlas::{load_surface, parse_vec3, GraphcutArgs};
+use crate::atlas::{geometry_image, painted_mesh, parse_vec3, up_field, GraphcutArgs};
 use crate::stack::load_stack;
 use crate::synth::{output_error, synth_error};
 use clap::Args;
 use glam::Vec3;
 use std::path::{Path, PathBuf};
 use weft_render::error::Error;
-use weft_synth::surface::atlas;
-use weft_synth::surface::field::Field;
 use weft_synth::surface::graphcut::Surface;
-use weft_synth::surface::mcgim::Mcgim;
 use weft_synth::surface::paint::Painting;
 use weft_synth::surface::plane::Plane;
 use weft_synth::{Image, Options};
@@ -179,24 +176,10 @@ pub fn run(a: &PaintArgs) -> Result<(), Error> {
                     ),
                 ));
             }
-            let mesh = load_surface(mesh_path)?;
-            if let Some(why) = atlas::atlas_problem(&mesh, target.width) {
-                return Err(Error::file(
-                    mesh_path,
-                    format!("its uvs are not an atlas ({why}); give it one with `weft atlas`"),
-                ));
-            }
-            let field = match a.up {
-                Some(up) => Field::up(up).map_err(synth_error)?,
-                None => Field::default(),
-            };
-            let g = pool.install(|| Mcgim::new(&mesh, target.width, &field));
-            let texel_size = a.texel_size.unwrap_or(g.texel_world);
-            if !(texel_size > 0.0 && texel_size.is_finite()) {
-                return Err(Error::Usage(format!(
-                    "--texel-size {texel_size} must be > 0"
-                )));
-            }
+            let mesh = painted_mesh(mesh_path, target.width)?;
+            let field = up_field(a.up)?;
+            let (g, texel_size) =
+                geometry_image(&pool, &mesh, mesh_path, target.width, &field, a.texel_size)?;
             let surface = Surface::new(&g, texel_size);
             let at = |img: &Image| -> Vec<f32> {
                 g.texel
