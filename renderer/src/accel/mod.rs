@@ -315,6 +315,9 @@ impl Accel {
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let tri = self.closest_triangle(ray.o.into(), positive_zeros(ray.d), ray.tmax);
+        if self.spheres.is_empty() {
+            return tri.map(|(t, prim)| Hit { t, prim });
+        }
         // The spheres only need to be nearer than the triangle hit.
         let tmax = tri.map_or(ray.tmax, |(t, _)| t);
         let r = BRay::new(ray.o.into(), positive_zeros(ray.d), 0.0, tmax);
@@ -357,8 +360,11 @@ impl Accel {
                 })
             }
         };
+        if tri || self.spheres.is_empty() {
+            return tri;
+        }
         let r = BRay::new(o, d, 0.0, tmax);
-        tri || self.sphere_tree.any(self.spheres.len(), r, |r, i| {
+        self.sphere_tree.any(self.spheres.len(), r, |r, i| {
             let s = &self.spheres[i];
             intersect_sphere(s.center, s.radius, r)
         })

@@ -3,7 +3,7 @@
 
 use super::{surface_albedo, Counters, Integrator, PathSample, RenderContext};
 use crate::geometry::{Ray, RayDifferential};
-use crate::sampler::Sampler;
+use crate::sampler::{PixelSampler, Sampler};
 
 /// First-hit albedo.
 pub struct AlbedoIntegrator;
@@ -14,7 +14,7 @@ impl Integrator for AlbedoIntegrator {
         ctx: &RenderContext,
         ray: Ray,
         diff: &RayDifferential,
-        rng: &mut dyn Sampler,
+        rng: &mut PixelSampler,
         c: &mut Counters,
     ) -> PathSample {
         c.rays += 1;

@@ -10,7 +10,7 @@ pub use path::PathIntegrator;
 use crate::accel::{Accel, SurfaceInteraction};
 use crate::bsdf::{Dielectric, Diffuse, Mirror, SurfaceBsdf};
 use crate::geometry::{Frame, Ray, RayDifferential};
-use crate::sampler::Sampler;
+use crate::sampler::PixelSampler;
 use crate::scene::{IntegratorKind, Material, Scene, Spectrum};
 use crate::texture::{FilterStats, UvFootprint};
 use glam::{Vec2, Vec3, Vec4};
@@ -87,7 +87,7 @@ pub trait Integrator: Sync {
         ctx: &RenderContext,
         ray: Ray,
         diff: &RayDifferential,
-        rng: &mut dyn Sampler,
+        rng: &mut PixelSampler,
         c: &mut Counters,
     ) -> PathSample;
 }

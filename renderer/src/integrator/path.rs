@@ -13,7 +13,7 @@ use super::{
 use crate::bsdf::{Bsdf, Lobes};
 use crate::geometry::{offset_origin, Ray, RayDifferential};
 use crate::light::{Emitter, EmitterHit};
-use crate::sampler::Sampler;
+use crate::sampler::{PixelSampler, Sampler};
 use crate::sampling::mis_power;
 use crate::scene::Scene;
 use crate::texture::UvFootprint;
@@ -55,7 +55,7 @@ impl Integrator for PathIntegrator {
         ctx: &RenderContext,
         ray: Ray,
         diff: &RayDifferential,
-        rng: &mut dyn Sampler,
+        rng: &mut PixelSampler,
         c: &mut Counters,
     ) -> PathSample {
         let scene = ctx.scene;
