@@ -100,7 +100,7 @@ impl Camera {
                 },
             );
         }
-        let d = self.direction(p).normalize();
+        let d = self.generate_ray_only(p).d;
         let dx = self.direction(p + Vec2::X).normalize();
         let dy = self.direction(p + Vec2::Y).normalize();
         (
@@ -112,6 +112,15 @@ impl Camera {
                 ry_d: dy,
             },
         )
+    }
+
+    /// The ray through film position `p` alone (exactly [`Camera::generate_ray`]'s), for
+    /// integrators that read no differentials: one normalisation instead of three.
+    pub fn generate_ray_only(&self, p: Vec2) -> Ray {
+        match self.ortho {
+            Some(half) => Ray::new(self.ortho_origin(p, half), self.forward),
+            None => Ray::new(self.eye, self.direction(p).normalize()),
+        }
     }
 
     /// The smallest angle (radians) between the rays of neighbouring pixels, over the image's

@@ -45,6 +45,16 @@ pub struct RayDifferential {
 }
 
 impl RayDifferential {
+    /// Zero offsets: the differentials of `ray` for an integrator that reads none.
+    pub fn none(ray: &Ray) -> Self {
+        RayDifferential {
+            rx_o: ray.o,
+            rx_d: ray.d,
+            ry_o: ray.o,
+            ry_d: ray.d,
+        }
+    }
+
     /// Scales the offsets about the main ray (pbrt-v4 scales by max(1/8, 1/√spp)).
     pub fn scaled(&self, ray: &Ray, s: f32) -> Self {
         RayDifferential {

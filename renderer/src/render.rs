@@ -4,6 +4,7 @@
 
 use crate::accel::Accel;
 use crate::film::{Aovs, PixelStats};
+use crate::geometry::RayDifferential;
 use crate::integrator::{self, Counters, RenderContext};
 use crate::progress::{self, Progress};
 use crate::sampler::{PixelSampler, SamplerKind};
@@ -186,6 +187,7 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
     let aovs = opts.aovs;
     let channels = aovs.channels();
     let integ = integrator::from_scene(scene);
+    let reads_diff = integ.reads_differentials();
     let diff_scale = differential_scale(sampler, spp);
     let ctx = RenderContext {
         scene,
@@ -220,8 +222,13 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                                 PixelSampler::new(sampler, scene.film.seed, pixel, s, spp);
                             let centre = Vec2::new(fx as f32 + 0.5, fy as f32 + 0.5);
                             let p = centre + filter.sample(smp.pixel_2d());
-                            let (ray, diff) = scene.camera.generate_ray(p);
-                            let diff = diff.scaled(&ray, diff_scale);
+                            let (ray, diff) = if reads_diff {
+                                let (ray, diff) = scene.camera.generate_ray(p);
+                                (ray, diff.scaled(&ray, diff_scale))
+                            } else {
+                                let ray = scene.camera.generate_ray_only(p);
+                                (ray, RayDifferential::none(&ray))
+                            };
                             let mut r = integ.sample(&ctx, ray, &diff, &mut smp, &mut c);
                             let mut dropped = !r.radiance.is_finite();
                             if dropped {

@@ -90,6 +90,13 @@ pub trait Integrator: Sync {
         rng: &mut PixelSampler,
         c: &mut Counters,
     ) -> PathSample;
+
+    /// Whether [`Integrator::sample`] reads the camera ray's differentials (for texture
+    /// footprints). Without, the render loop passes [`RayDifferential::none`] and saves the
+    /// two extra camera directions.
+    fn reads_differentials(&self) -> bool {
+        true
+    }
 }
 
 /// The integrator a scene asks for.

@@ -50,6 +50,10 @@ impl PathIntegrator {
 }
 
 impl Integrator for PathIntegrator {
+    fn reads_differentials(&self) -> bool {
+        self.footprints
+    }
+
     fn sample(
         &self,
         ctx: &RenderContext,
