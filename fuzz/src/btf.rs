@@ -67,21 +67,40 @@ pub(crate) fn run_atlas(file: &Path) -> Result<(), String> {
         8.0,
         Default::default(),
     )?;
-    let a = t.azimuth_at(glam::Vec2::new(0.4, 0.6));
+    let uv = glam::Vec2::new(0.4, 0.6);
+    let a = t.azimuth_at(uv);
     let dir = weft_render::btf::rotation::turn(glam::Vec3::new(0.3, 0.1, 0.9).normalize(), -a);
+    evaluate_finite(
+        &t,
+        uv,
+        weft_render::texture::FilterKind::Trilinear,
+        dir,
+        "an atlas BTF",
+    );
+    Ok(())
+}
+
+/// Looks `t` up at `uv` with a small footprint and `kind`, evaluates it towards `dir` under a
+/// zenith light, and panics (a fuzz failure naming `what`) if the value is not finite.
+fn evaluate_finite(
+    t: &weft_render::btf::BtfTexture,
+    uv: glam::Vec2,
+    kind: weft_render::texture::FilterKind,
+    dir: glam::Vec3,
+    what: &str,
+) {
     let s = t.lookup(
-        glam::Vec2::new(0.4, 0.6),
+        uv,
         glam::Vec2::new(0.01, 0.0),
         glam::Vec2::new(0.0, 0.02),
-        weft_render::texture::FilterKind::Trilinear,
+        kind,
         glam::Vec4::splat(0.5),
         &mut Default::default(),
     );
     let v = t.eval(&s, dir, glam::Vec3::Z);
     if !v.is_finite() {
-        panic!("an atlas BTF evaluation is not finite: {v}");
+        panic!("{what} evaluation is not finite: {v}");
     }
-    Ok(())
 }
 
 pub(crate) fn tile_seeds(root: &Path) -> Vec<Vec<u8>> {
@@ -108,22 +127,13 @@ pub(crate) fn run_btf(file: &Path) -> Result<(), String> {
             16.0,
             Default::default(),
         )?;
-        let s = t.lookup(
+        evaluate_finite(
+            &t,
             glam::Vec2::new(0.3, 0.7),
-            glam::Vec2::new(0.01, 0.0),
-            glam::Vec2::new(0.0, 0.02),
             weft_render::texture::FilterKind::Ewa,
-            glam::Vec4::splat(0.5),
-            &mut Default::default(),
-        );
-        let v = t.eval(
-            &s,
             glam::Vec3::new(0.3, 0.1, 0.9).normalize(),
-            glam::Vec3::Z,
+            "a BTF",
         );
-        if !v.is_finite() {
-            panic!("a BTF evaluation is not finite: {v}");
-        }
     }
     Ok(())
 }

@@ -37,12 +37,13 @@ pub fn grid_of(n: u32) -> (u32, u32) {
 impl Stratified {
     /// Sample `index` of `spp` of pixel number `pixel`.
     pub fn new(seed: u64, pixel: u64, index: u32, spp: u32) -> Self {
+        let spp = spp.max(1);
         Stratified {
             seed,
             pixel,
             // Reduced once here rather than by a division per dimension.
-            index: index % spp.max(1),
-            spp: spp.max(1),
+            index: index % spp,
+            spp,
             grid: grid_of(spp),
             dimension: 0,
             jitter: Rng::for_sample(seed ^ 0x5151_7a7a, pixel, index as u64),

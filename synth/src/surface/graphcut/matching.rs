@@ -61,7 +61,7 @@ impl Run<'_> {
             (Some(mc), Some(_)) => Some(mc.template(&target, &every, b, b)),
             _ => None,
         };
-        let matched: Vec<(Vec<f64>, Vec<f64>)> = self
+        let costs: Vec<Vec<f64>> = self
             .copies
             .par_iter()
             .map(|copy| {
@@ -72,14 +72,6 @@ impl Run<'_> {
                     (Some(mc), Some(t)) => mc.ssd_of(t),
                     _ => Vec::new(),
                 };
-                (ssd, constraint)
-            })
-            .collect();
-        let costs: Vec<Vec<f64>> = self
-            .copies
-            .par_iter()
-            .zip(matched)
-            .map(|(copy, (ssd, constraint))| {
                 let (cw, chh) = (copy.img.width, copy.img.height);
                 let mut out = Vec::with_capacity((cw - b + 1) * (chh - b + 1));
                 for y in 0..=chh - b {
