@@ -1,6 +1,7 @@
 //! Texture filter cost: ns per lookup for every filter at anisotropy 1, 4 and 16 on a 1024²
-//! texture (texels per lookup printed beside), and the pyramid build time for a 4096² RGBA
-//! texture. `cargo bench -p weft-render --bench filters`; figures in BENCHMARKS.md.
+//! texture (texels per lookup printed beside), trilinear also through the batched entry
+//! point, and the pyramid build time for a 4096² RGBA texture.
+//! `cargo bench -p weft-render --bench filters`; figures in BENCHMARKS.md.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use glam::{Vec2, Vec4};
@@ -69,6 +70,17 @@ fn lookups(c: &mut Criterion) {
                 })
             });
         }
+        // Trilinear through the batched entry point (footprints in SIMD lanes), the same
+        // lookups as above, bit for bit.
+        let us = vec![Vec4::splat(0.37); fps.len()];
+        let mut out = vec![Vec4::ZERO; fps.len()];
+        g.bench_function("trilinear_batch", |b| {
+            b.iter(|| {
+                let mut s = FilterStats::default();
+                tex.lookup_batch(&fps, FilterKind::Trilinear, &us, &mut out, &mut s);
+                out.iter().copied().sum::<Vec4>()
+            })
+        });
         g.finish();
     }
 }

@@ -2,7 +2,7 @@
 //! Jacobian (Heckbert 1989), with its eccentricity clamped for bounded cost.
 
 use super::UvFootprint;
-use glam::Vec2;
+use glam::{Vec2, Vec4};
 
 /// A texel-space ellipse: centre and the two semi-axis vectors (major first).
 #[derive(Clone, Copy, Debug)]
@@ -65,6 +65,39 @@ impl Ellipse {
         let la = s.l1.sqrt();
         let la = if la.is_finite() { la } else { 0.0 };
         (s.dir * la).length()
+    }
+
+    /// [`Ellipse::major_len_of`] of four footprints at once, one per SIMD lane (batched
+    /// trilinear lookups). Each lane performs the scalar version's operations in its order,
+    /// branches turned into selects under the same conditions, so every lane is bit-identical
+    /// to it (a test checks degenerate, infinite and NaN footprints too).
+    #[inline]
+    pub fn major_len_of4(fps: [&UvFootprint; 4], w: usize, h: usize) -> Vec4 {
+        use super::round::sqrt4;
+        let (wf, hf) = (Vec4::splat(w as f32), Vec4::splat(h as f32));
+        let lane = |f: fn(&UvFootprint) -> f32| Vec4::from_array(fps.map(f));
+        let ax = lane(|f| f.duv_dx.x) * wf;
+        let ay = lane(|f| -f.duv_dx.y) * hf;
+        let bx = lane(|f| f.duv_dy.x) * wf;
+        let by = lane(|f| -f.duv_dy.y) * hf;
+        let m00 = ax * ax + bx * bx;
+        let m01 = ax * ay + bx * by;
+        let m11 = ay * ay + by * by;
+        let tr = m00 + m11;
+        let d = m00 - m11;
+        let disc = sqrt4(d * d + Vec4::splat(4.0) * m01 * m01);
+        // `_mm_max_ps` returns its second operand when the first is NaN, as `f32::max` does.
+        let l1 = (Vec4::splat(0.5) * (tr + disc)).max(Vec4::ZERO);
+        let (vx, vy) = (l1 - m11, m01);
+        let r = Vec4::ONE / sqrt4(vx * vx + vy * vy);
+        let skewed = m01.abs().cmpgt(Vec4::splat(1e-20));
+        let wide = m00.cmpge(m11);
+        let dx = Vec4::select(skewed, vx * r, Vec4::select(wide, Vec4::ONE, Vec4::ZERO));
+        let dy = Vec4::select(skewed, vy * r, Vec4::select(wide, Vec4::ZERO, Vec4::ONE));
+        let la = sqrt4(l1);
+        let la = Vec4::select(la.is_finite_mask(), la, Vec4::ZERO);
+        let (x, y) = (dx * la, dy * la);
+        sqrt4(x * x + y * y)
     }
 
     /// The ellipse of `fp` on a `w` × `h` image, eccentricity capped at `max_aniso`.

@@ -174,3 +174,71 @@ fn fast_paths_are_bit_identical_to_the_straightforward_filters() {
     }
     assert_eq!(checked, 3 * 3 * 3 * 400);
 }
+
+/// Footprints where the major axis's branches and guards matter: zero, axis-aligned (the
+/// off-diagonal term zero, either axis longer), tiny, huge, infinite and NaN derivatives.
+fn degenerate_footprints() -> Vec<UvFootprint> {
+    let d = [
+        (Vec2::ZERO, Vec2::ZERO),
+        (Vec2::new(0.1, 0.0), Vec2::new(0.0, 0.02)),
+        (Vec2::new(0.0, 0.1), Vec2::new(0.02, 0.0)),
+        (Vec2::new(1e-30, 0.0), Vec2::new(0.0, 1e-30)),
+        (Vec2::new(1e20, 3e19), Vec2::new(-2e19, 1e20)),
+        (Vec2::new(f32::INFINITY, 0.0), Vec2::new(0.0, 0.01)),
+        // Squares overflow to an infinite eigenvalue with a finite off-diagonal term.
+        (Vec2::new(1e20, 0.0), Vec2::new(0.0, 0.01)),
+        (Vec2::new(f32::NAN, 0.1), Vec2::new(0.0, 0.01)),
+        (Vec2::new(0.3, 0.3), Vec2::new(0.3, 0.3)),
+        (Vec2::new(-0.0, 0.0), Vec2::new(0.0, -0.0)),
+    ];
+    d.iter()
+        .enumerate()
+        .map(|(i, &(dx, dy))| UvFootprint {
+            uv: Vec2::new(0.1 * i as f32, 0.7 - 0.05 * i as f32),
+            duv_dx: dx,
+            duv_dy: dy,
+        })
+        .collect()
+}
+
+#[test]
+fn batched_lookups_are_bit_identical_to_single_ones() {
+    let mut tex = noise_texture(37, 90, Wrap::default());
+    tex.prepare(FilterKind::Ripmap);
+    let mut fps = random_footprints(37, 90, 301, 77);
+    // Degenerate ones in every lane position, and an odd length for the tail.
+    for (k, fp) in degenerate_footprints().into_iter().enumerate() {
+        for lane in 0..4 {
+            fps.insert(4 * (k * 4 + lane) + lane, fp);
+        }
+    }
+    let mut r = Rng::new(8, 9);
+    let us: Vec<Vec4> = fps.iter().map(|_| r.next_4d()).collect();
+    for bias in [0.0, 0.7, -1.3] {
+        tex.lod_bias = bias;
+        for name in FilterKind::NAMES {
+            let kind: FilterKind = name.parse().unwrap();
+            let (mut one, mut many) = (FilterStats::default(), FilterStats::default());
+            let single: Vec<Vec4> = fps
+                .iter()
+                .zip(&us)
+                .map(|(fp, u)| tex.lookup(fp, kind, *u, &mut one))
+                .collect();
+            let mut batch = vec![Vec4::splat(-1.0); fps.len()];
+            tex.lookup_batch(&fps, kind, &us, &mut batch, &mut many);
+            for (i, (a, b)) in single.iter().zip(&batch).enumerate() {
+                assert!(same_bits(*a, *b), "{name} bias {bias}: {:?}", fps[i]);
+            }
+            assert_eq!(one, many, "{name}");
+        }
+    }
+    // The lanes' major axes themselves, before the level clamps hide small differences.
+    for f in fps.chunks_exact(4) {
+        let lanes = Ellipse::major_len_of4([&f[0], &f[1], &f[2], &f[3]], 37, 90);
+        for k in 0..4 {
+            let one = Ellipse::major_len_of(&f[k], 37, 90);
+            let same = lanes[k].to_bits() == one.to_bits() || (one.is_nan() && lanes[k].is_nan());
+            assert!(same, "{:?}: {} against {one}", f[k], lanes[k]);
+        }
+    }
+}

@@ -23,6 +23,26 @@ pub trait TextureFilter: Sync {
         u: Vec4,
         stats: &mut FilterStats,
     ) -> Vec4;
+
+    /// [`TextureFilter::lookup`] of every footprint in `fps` (with its sample in `u`) into
+    /// `out`, bit-identical to one call per footprint, stats included. Filters whose lookups
+    /// have independent latency chains override it to run several in SIMD lanes.
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    fn lookup_batch(
+        &self,
+        tex: &ImageTexture,
+        fps: &[UvFootprint],
+        u: &[Vec4],
+        out: &mut [Vec4],
+        stats: &mut FilterStats,
+    ) {
+        assert!(fps.len() == u.len() && fps.len() == out.len());
+        for ((fp, u), o) in fps.iter().zip(u).zip(out.iter_mut()) {
+            *o = self.lookup(tex, fp, *u, stats);
+        }
+    }
 }
 
 /// Every filter name the scene format accepts.

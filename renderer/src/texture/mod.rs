@@ -180,4 +180,20 @@ impl ImageTexture {
     ) -> Vec4 {
         filter.filter().lookup(self, fp, u, stats)
     }
+
+    /// [`ImageTexture::lookup`] of every footprint in `fps` into `out`, bit-identical to one
+    /// call each; faster where the filter runs lookups in lanes ([`TextureFilter::lookup_batch`]).
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn lookup_batch(
+        &self,
+        fps: &[UvFootprint],
+        filter: FilterKind,
+        u: &[Vec4],
+        out: &mut [Vec4],
+        stats: &mut FilterStats,
+    ) {
+        filter.filter().lookup_batch(self, fps, u, out, stats)
+    }
 }

@@ -254,13 +254,80 @@ impl MipMap {
     }
 }
 
-/// Bilinear lookups of `uv` on two levels at once: both levels' texel coordinates, floors and
-/// fractions in one set of four lanes, then all eight texel loads issued together (two calls
-/// to [`super::bilinear::bilinear_at`] left the second level's loads waiting behind the first
-/// level's arithmetic). Each lane computes exactly what `bilinear_at` computes, so the two
-/// values are bit-identical to its.
+/// Where one trilinear lookup reads and how it blends, found before any texel is loaded, so
+/// that a batch of lookups can prefetch all their texels first
+/// ([`MipMap::trilinear_taps`], [`MipMap::trilinear_gather`]).
+#[derive(Clone, Copy, Debug)]
+pub struct TrilinearTaps {
+    /// The finer and the coarser level (the same level when only one is read).
+    levels: [usize; 2],
+    /// Each level's four corner texels (row-major indices), in [`corner_indices`]' order.
+    texels: [[usize; 4]; 2],
+    /// Bilinear fractions: fine x, fine y, coarse x, coarse y.
+    frac: glam::Vec4,
+    /// The coarser level's blend weight, when two levels are read.
+    blend: Option<f32>,
+}
+
+impl MipMap {
+    /// The taps of [`MipMap::trilinear`]`(level, uv, wrap)`: gathered by
+    /// [`MipMap::trilinear_gather`], they give its value and texel count bit for bit.
+    #[inline(always)]
+    pub fn trilinear_taps(&self, level: f32, uv: glam::Vec2, wrap: Wrap) -> TrilinearTaps {
+        let l0 = super::round::floor(level).max(0.0) as usize;
+        let f = level - l0 as f32;
+        let (levels, blend) = if f <= 0.0 || l0 + 1 >= self.levels.len() {
+            let l = l0.min(self.levels.len() - 1);
+            ([l, l], None)
+        } else {
+            ([l0, l0 + 1], Some(f))
+        };
+        let (a, b) = (&self.levels[levels[0]], &self.levels[levels[1]]);
+        let (frac, i) = pair_coords(a, b, uv);
+        TrilinearTaps {
+            levels,
+            texels: [
+                corner_indices(a, wrap, i[0], i[1]),
+                corner_indices(b, wrap, i[2], i[3]),
+            ],
+            frac,
+            blend,
+        }
+    }
+
+    /// Brings the cache lines `taps` will read toward L1 (a hint: no effect on results).
+    #[inline(always)]
+    pub fn prefetch_taps(&self, taps: &TrilinearTaps) {
+        let n = if taps.blend.is_some() { 2 } else { 1 };
+        for k in 0..n {
+            let img = &self.levels[taps.levels[k]];
+            img.prefetch(taps.texels[k][0]);
+            img.prefetch(taps.texels[k][2]);
+        }
+    }
+
+    /// The trilinear value and texels read of `taps`.
+    #[inline(always)]
+    pub fn trilinear_gather(&self, taps: &TrilinearTaps) -> (glam::Vec4, u64) {
+        let load = |k: usize| {
+            let t = &self.levels[taps.levels[k]].texels;
+            taps.texels[k].map(|i| t[i])
+        };
+        let fine = mix(load(0), taps.frac.x, taps.frac.y);
+        match taps.blend {
+            None => (fine, 4),
+            Some(f) => {
+                let coarse = mix(load(1), taps.frac.z, taps.frac.w);
+                (fine * (1.0 - f) + coarse * f, 8)
+            }
+        }
+    }
+}
+
+/// Both levels' bilinear fractions and lower-left texel coordinates of `uv`, in one set of
+/// four lanes: exactly what [`super::bilinear::bilinear_at`] computes per level.
 #[inline(always)]
-fn bilinear_pair(a: &Image, b: &Image, uv: glam::Vec2, wrap: Wrap) -> (glam::Vec4, glam::Vec4) {
+fn pair_coords(a: &Image, b: &Image, uv: glam::Vec2) -> (glam::Vec4, [i64; 4]) {
     use glam::Vec4;
     let (u, v) = (uv.x, 1.0 - uv.y);
     let size = Vec4::new(
@@ -271,25 +338,34 @@ fn bilinear_pair(a: &Image, b: &Image, uv: glam::Vec2, wrap: Wrap) -> (glam::Vec
     );
     let p = Vec4::new(u, v, u, v) * size - Vec4::splat(0.5);
     let p0 = super::round::floor4(p);
-    let frac = p - p0;
-    let i = super::round::to_i64x4(p0);
-    let ta = corners(a, wrap, i[0], i[1]);
-    let tb = corners(b, wrap, i[2], i[3]);
-    (mix(ta, frac.x, frac.y), mix(tb, frac.z, frac.w))
+    (p - p0, super::round::to_i64x4(p0))
 }
 
-/// The four texels from texel (x0, y0) of `img` to (x0 + 1, y0 + 1), wrapped.
+/// The row-major indices of the four texels from (x0, y0) of `img` to (x0 + 1, y0 + 1),
+/// wrapped.
 #[inline(always)]
-fn corners(img: &Image, wrap: Wrap, x0: i64, y0: i64) -> [glam::Vec4; 4] {
+fn corner_indices(img: &Image, wrap: Wrap, x0: i64, y0: i64) -> [usize; 4] {
     let xa = wrap.u.apply(x0, img.width);
     let xb = wrap.u.apply(x0 + 1, img.width);
     let ya = wrap.v.apply(y0, img.height) * img.width;
     let yb = wrap.v.apply(y0 + 1, img.height) * img.width;
-    let t = &img.texels;
-    [t[ya + xa], t[ya + xb], t[yb + xa], t[yb + xb]]
+    [ya + xa, ya + xb, yb + xa, yb + xb]
 }
 
-/// [`corners`] blended by fractions (fx, fy), in `bilinear_at`'s order.
+/// Bilinear lookups of `uv` on two levels at once: both levels' texel coordinates, floors and
+/// fractions in one set of four lanes, then all eight texel loads issued together (two calls
+/// to [`super::bilinear::bilinear_at`] left the second level's loads waiting behind the first
+/// level's arithmetic). Each lane computes exactly what `bilinear_at` computes, so the two
+/// values are bit-identical to its.
+#[inline(always)]
+fn bilinear_pair(a: &Image, b: &Image, uv: glam::Vec2, wrap: Wrap) -> (glam::Vec4, glam::Vec4) {
+    let (frac, i) = pair_coords(a, b, uv);
+    let ta = corner_indices(a, wrap, i[0], i[1]).map(|k| a.texels[k]);
+    let tb = corner_indices(b, wrap, i[2], i[3]).map(|k| b.texels[k]);
+    (mix(ta, frac.x, frac.y), mix(tb, frac.z, frac.w))
+}
+
+/// Four corner texels ([`corner_indices`]' order) blended by fractions (fx, fy), in `bilinear_at`'s order.
 #[inline(always)]
 fn mix(t: [glam::Vec4; 4], fx: f32, fy: f32) -> glam::Vec4 {
     let top = t[0] * (1.0 - fx) + t[1] * fx;

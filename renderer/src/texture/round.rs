@@ -72,6 +72,17 @@ pub fn to_i64x4(v: glam::Vec4) -> [i64; 4] {
     [v.x as i64, v.y as i64, v.z as i64, v.w as i64]
 }
 
+/// Square roots of four lanes in one instruction (`sqrtps`, SSE2), correctly rounded as
+/// `f32::sqrt` is; glam's `Vec4::sqrt` takes them one lane at a time.
+#[inline(always)]
+pub fn sqrt4(v: glam::Vec4) -> glam::Vec4 {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of the x86-64 baseline.
+    return unsafe { std::arch::x86_64::_mm_sqrt_ps(v.into()) }.into();
+    #[cfg(not(target_arch = "x86_64"))]
+    v.sqrt()
+}
+
 /// Exactly `x.exp2()`, without the libm call when x is an integer in [−126, 127] (a level bias
 /// usually is): there the result is the power of two itself, built from its exponent bits, as
 /// libm returns it (a test checks every such x).
@@ -137,6 +148,15 @@ mod tests {
             }
             let small = v * 1e-30 + glam::Vec4::new(0.0, 3.5, -7.25, 1e9);
             assert_eq!(to_i64x4(small), small.to_array().map(|x| x as i64));
+            let s4 = sqrt4(v);
+            for k in 0..4 {
+                let s = v[k].sqrt();
+                assert!(
+                    s4[k].to_bits() == s.to_bits() || (s.is_nan() && s4[k].is_nan()),
+                    "sqrt4({:e})",
+                    v[k]
+                );
+            }
             let (f4, c4) = (floor4(v), ceil4_to_int(v));
             for k in 0..4 {
                 let (f, c) = (floor(v[k]), ceil_to_int(v[k]));
