@@ -241,7 +241,9 @@ impl MipMap {
     }
 
     /// Trilinear lookup: bilinear on the two levels around continuous level `level`, blended.
-    /// Returns the value and the texels read.
+    /// Returns the value and the texels read. Batches go through [`MipMap::trilinear_taps`] and
+    /// [`MipMap::trilinear_gather`] instead (the same bits); one lookup alone is faster here,
+    /// where a single level needs one corner set, not two.
     #[inline(always)]
     pub fn trilinear(&self, level: f32, uv: glam::Vec2, wrap: Wrap) -> (glam::Vec4, u64) {
         let l0 = super::round::floor(level).max(0.0) as usize;
@@ -365,7 +367,8 @@ fn bilinear_pair(a: &Image, b: &Image, uv: glam::Vec2, wrap: Wrap) -> (glam::Vec
     (mix(ta, frac.x, frac.y), mix(tb, frac.z, frac.w))
 }
 
-/// Four corner texels ([`corner_indices`]' order) blended by fractions (fx, fy), in `bilinear_at`'s order.
+/// Four corner texels ([`corner_indices`]' order) blended by fractions (fx, fy), in
+/// `bilinear_at`'s order.
 #[inline(always)]
 fn mix(t: [glam::Vec4; 4], fx: f32, fy: f32) -> glam::Vec4 {
     let top = t[0] * (1.0 - fx) + t[1] * fx;

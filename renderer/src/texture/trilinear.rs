@@ -4,9 +4,10 @@
 //! The level is log2 of the derivative's length in texels (one pixel step), not of twice it:
 //! the factor of two pbrt-v3 once had (fixed in its PR #275) blurs a minified checker by 2×.
 //!
-//! Batched lookups take four footprints at a time: their major axes in SIMD lanes, then every
-//! lookup's texel addresses, prefetched together, then the loads and blends. The four latency
-//! chains (square roots, `log2f`, cache misses) overlap instead of running one after another.
+//! Batched lookups take eight footprints at a time: their major axes four to a set of SIMD
+//! lanes, then every lookup's texel addresses, prefetched together, then the loads and blends.
+//! The eight latency chains (square roots, `log2f`, cache misses) overlap instead of running
+//! one after another.
 
 use super::ellipse::Ellipse;
 use super::pyramid::{level_of, TrilinearTaps};
