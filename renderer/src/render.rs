@@ -5,7 +5,7 @@
 use crate::accel::Accel;
 use crate::film::{Aovs, PixelStats};
 use crate::geometry::RayDifferential;
-use crate::integrator::{self, Counters, RenderContext};
+use crate::integrator::{self, CameraSample, Counters, RenderContext};
 use crate::progress::{self, Progress};
 use crate::sampler::{PixelSampler, SamplerKind};
 use crate::scene::Scene;
@@ -17,6 +17,8 @@ use std::time::{Duration, Instant};
 const BAND_ROWS: usize = 4;
 /// Bands rendered before their blocks are merged (bounds memory on huge images).
 const BANDS_PER_CHUNK: usize = 64;
+/// Camera samples handed to the integrator at once (a wavefront's width).
+const BATCH: usize = 256;
 
 /// A rectangle of an image's pixels, half-open: columns `x0..x1`, rows `y0..y1`. A render of
 /// it gives exactly those pixels of the whole image's render (each pixel's samples are seeded
@@ -159,6 +161,34 @@ pub fn differential_scale(sampler: SamplerKind, spp: u32) -> f32 {
     }
 }
 
+/// Sample `s` of pixel (`fx`, `fy`) of the whole image: its stream, its position drawn from
+/// the pixel filter, and the camera ray there, with differentials scaled for the sample count
+/// when `differentials` is set.
+pub fn camera_sample(
+    scene: &Scene,
+    fx: usize,
+    fy: usize,
+    s: u32,
+    differentials: bool,
+) -> CameraSample {
+    let film = &scene.film;
+    let pixel = (fy * film.width as usize + fx) as u64;
+    let mut rng = PixelSampler::new(film.sampler, film.seed, pixel, s, film.spp);
+    let centre = Vec2::new(fx as f32 + 0.5, fy as f32 + 0.5);
+    let p = centre + film.pixel_filter.sample(rng.pixel_2d());
+    let (ray, diff) = if differentials {
+        let (ray, diff) = scene.camera.generate_ray(p);
+        (
+            ray,
+            diff.scaled(&ray, differential_scale(film.sampler, film.spp)),
+        )
+    } else {
+        let ray = scene.camera.generate_ray_only(p);
+        (ray, RayDifferential::none(&ray))
+    };
+    CameraSample { ray, diff, rng }
+}
+
 /// Renders `scene` with `accel`.
 pub fn render(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderOutput {
     let mut builder = rayon::ThreadPoolBuilder::new();
@@ -182,7 +212,6 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
     });
     let (w, h) = (crop.x1 - crop.x0, crop.y1 - crop.y0);
     let spp = scene.film.spp;
-    let filter = scene.film.pixel_filter;
     let sampler = scene.film.sampler;
     let aovs = opts.aovs;
     let channels = aovs.channels();
@@ -212,52 +241,56 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                 let mut bad = 0u64;
                 let mut values = [0.0f32; crate::film::MAX_CHANNELS];
                 let k_mean = aovs.mean_channels();
-                for y in y_start..y_end {
-                    for x in 0..w {
-                        let (fx, fy) = (x + crop.x0, y + crop.y0);
-                        let pixel = (fy * full_w + fx) as u64;
-                        let mut stats = PixelStats::default();
-                        for s in 0..spp {
-                            let mut smp =
-                                PixelSampler::new(sampler, scene.film.seed, pixel, s, spp);
-                            let centre = Vec2::new(fx as f32 + 0.5, fy as f32 + 0.5);
-                            let p = centre + filter.sample(smp.pixel_2d());
-                            let (ray, diff) = if reads_diff {
-                                let (ray, diff) = scene.camera.generate_ray(p);
-                                (ray, diff.scaled(&ray, diff_scale))
-                            } else {
-                                let ray = scene.camera.generate_ray_only(p);
-                                (ray, RayDifferential::none(&ray))
-                            };
-                            let mut r = integ.sample(&ctx, ray, &diff, &mut smp, &mut c);
-                            let mut dropped = !r.radiance.is_finite();
-                            if dropped {
-                                r.radiance = glam::Vec3::ZERO;
-                            }
-                            values[..3].copy_from_slice(&r.radiance.to_array());
-                            let mut k = 3;
-                            if aovs.albedo {
-                                values[k..k + 3].copy_from_slice(&r.albedo.to_array());
-                                k += 3;
-                            }
-                            if aovs.normal {
-                                values[k..k + 3].copy_from_slice(&r.normal.to_array());
-                                k += 3;
-                            }
-                            if aovs.depth {
-                                values[k] = r.depth;
-                            }
-                            // A NaN in an AOV (a degenerate texture lookup) is dropped like a
-                            // NaN radiance: every written image is finite.
-                            for v in values[..k_mean].iter_mut().filter(|v| !v.is_finite()) {
-                                *v = 0.0;
-                                dropped = true;
-                            }
-                            bad += u64::from(dropped);
-                            stats.add(&values[..k_mean], aovs);
+                let camera_sample = |k: usize| {
+                    let (px, s) = (k / spp as usize, (k % spp as usize) as u32);
+                    let (fx, fy) = (px % w + crop.x0, y_start + px / w + crop.y0);
+                    camera_sample(scene, fx, fy, s, reads_diff)
+                };
+                // The band's samples in (pixel, sample) order, a batch at a time; each result
+                // is added to its pixel in that order, so batches change no bit.
+                let total = (y_end - y_start) * w * spp as usize;
+                let mut stats = PixelStats::default();
+                let mut results = Vec::with_capacity(BATCH);
+                for first in (0..total).step_by(BATCH) {
+                    let last = (first + BATCH).min(total);
+                    results.clear();
+                    integ.sample_batch(
+                        &ctx,
+                        (first..last).map(camera_sample).collect(),
+                        &mut results,
+                        &mut c,
+                    );
+                    for (k, mut r) in (first..last).zip(results.drain(..)) {
+                        let mut dropped = !r.radiance.is_finite();
+                        if dropped {
+                            r.radiance = glam::Vec3::ZERO;
                         }
-                        let i = ((y - y_start) * w + x) * channels;
-                        stats.resolve(aovs, &mut out[i..i + channels]);
+                        values[..3].copy_from_slice(&r.radiance.to_array());
+                        let mut m = 3;
+                        if aovs.albedo {
+                            values[m..m + 3].copy_from_slice(&r.albedo.to_array());
+                            m += 3;
+                        }
+                        if aovs.normal {
+                            values[m..m + 3].copy_from_slice(&r.normal.to_array());
+                            m += 3;
+                        }
+                        if aovs.depth {
+                            values[m] = r.depth;
+                        }
+                        // A NaN in an AOV (a degenerate texture lookup) is dropped like a NaN
+                        // radiance: every written image is finite.
+                        for v in values[..k_mean].iter_mut().filter(|v| !v.is_finite()) {
+                            *v = 0.0;
+                            dropped = true;
+                        }
+                        bad += u64::from(dropped);
+                        stats.add(&values[..k_mean], aovs);
+                        if (k + 1) % spp as usize == 0 {
+                            let i = k / spp as usize * channels;
+                            stats.resolve(aovs, &mut out[i..i + channels]);
+                            stats = PixelStats::default();
+                        }
                     }
                 }
                 let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;

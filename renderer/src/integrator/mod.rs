@@ -3,6 +3,7 @@
 pub mod albedo;
 pub mod footprint;
 pub mod path;
+pub mod wavefront;
 
 pub use albedo::AlbedoIntegrator;
 pub use path::PathIntegrator;
@@ -14,6 +15,18 @@ use crate::sampler::PixelSampler;
 use crate::scene::{IntegratorKind, Material, Scene, Spectrum};
 use crate::texture::{FilterStats, UvFootprint};
 use glam::{Vec2, Vec3, Vec4};
+
+/// One camera sample as the render loop hands it to an integrator: the camera ray, its
+/// differentials (or [`RayDifferential::none`]) and the sample's own stream.
+#[derive(Clone, Debug)]
+pub struct CameraSample {
+    /// The camera ray.
+    pub ray: Ray,
+    /// Its differentials towards the neighbouring pixels, scaled for the sample count.
+    pub diff: RayDifferential,
+    /// The stream of this (pixel, sample), past the two pixel-position dimensions.
+    pub rng: PixelSampler,
+}
 
 /// What one camera sample returns: radiance and the first hit's AOVs.
 #[derive(Clone, Copy, Debug, Default)]
@@ -81,15 +94,21 @@ pub struct RenderContext<'a> {
 
 /// A light transport estimator.
 pub trait Integrator: Sync {
-    /// Estimates the radiance along camera ray `ray`.
-    fn sample(
+    /// Estimates the radiance along camera sample `cam`'s ray.
+    fn sample(&self, ctx: &RenderContext, cam: CameraSample, c: &mut Counters) -> PathSample;
+
+    /// Estimates a batch of camera samples, appending `out[i]` for `cams[i]`: bit for bit what
+    /// [`Integrator::sample`] gives for each, however the batch is split. An integrator that
+    /// gains from running many paths together (a wavefront) overrides it.
+    fn sample_batch(
         &self,
         ctx: &RenderContext,
-        ray: Ray,
-        diff: &RayDifferential,
-        rng: &mut PixelSampler,
+        cams: Vec<CameraSample>,
+        out: &mut Vec<PathSample>,
         c: &mut Counters,
-    ) -> PathSample;
+    ) {
+        out.extend(cams.into_iter().map(|cam| self.sample(ctx, cam, c)));
+    }
 
     /// Whether [`Integrator::sample`] reads the camera ray's differentials (for texture
     /// footprints). Without, the render loop passes [`RayDifferential::none`] and saves the

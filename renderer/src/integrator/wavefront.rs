@@ -1,0 +1,164 @@
+//! The path tracer over a batch of paths, stage by stage: the first step of the wavefront
+//! renderer (docs/wavefront.md).
+//!
+//! Each round takes every live path one bounce further:
+//! 1. closest hits of all their rays (a miss ends the path with the environment's emission);
+//! 2. hit records for the hits;
+//! 3. the hits sorted by material, so that each material's paths are shaded together;
+//! 4. shading ([`PathIntegrator::shade`]): emission, the next-event shadow ray, the next ray;
+//! 5. occlusion of all the shadow rays, whose estimates go to the paths whose lights are seen;
+//! 6. the live paths compacted for the next round.
+//!
+//! A path meets the same operations in the same order as in [`Integrator::sample`], with its
+//! own sample stream, so its result is the same bits; only the order in which different paths
+//! are worked on changes, and no result depends on it. The stages are scalar for now; they are
+//! where SIMD lanes, ray packets and batched texture lookups go next.
+
+use super::path::{PathIntegrator, PathState, ShadowRay};
+#[cfg(doc)]
+use super::Integrator;
+use super::{CameraSample, Counters, PathSample, RenderContext};
+use crate::accel::{Hit, SurfaceInteraction};
+
+/// Runs the camera samples `cams` through `integ` as one batch, appending each one's result to
+/// `out` in order.
+pub fn trace(
+    integ: &PathIntegrator,
+    ctx: &RenderContext,
+    cams: Vec<CameraSample>,
+    out: &mut Vec<PathSample>,
+    c: &mut Counters,
+) {
+    let (scene, accel) = (ctx.scene, ctx.accel);
+    let mut paths: Vec<PathState> = cams.into_iter().map(PathState::new).collect();
+    let n = paths.len();
+    let mut live: Vec<u32> = (0..n as u32).collect();
+    let mut next: Vec<u32> = Vec::with_capacity(n);
+    let mut hits: Vec<(u32, Hit)> = Vec::with_capacity(n);
+    let mut records: Vec<(u32, SurfaceInteraction)> = Vec::with_capacity(n);
+    let mut order: Vec<u64> = Vec::with_capacity(n);
+    let mut shadows: Vec<(u32, ShadowRay)> = Vec::with_capacity(n);
+    while !live.is_empty() {
+        hits.clear();
+        for &i in &live {
+            let path = &mut paths[i as usize];
+            c.rays += 1;
+            match accel.intersect(&path.ray) {
+                Some(h) => hits.push((i, h)),
+                None => integ.miss(scene, path),
+            }
+        }
+        records.clear();
+        records.extend(hits.iter().map(|&(i, h)| {
+            (
+                i,
+                SurfaceInteraction::new(scene, accel, &paths[i as usize].ray, h),
+            )
+        }));
+        // Material in the high half, record in the low: sorted, each material's hits are
+        // together and in path order.
+        order.clear();
+        order.extend(
+            records
+                .iter()
+                .enumerate()
+                .map(|(k, (_, si))| ((si.material as u64) << 32) | k as u64),
+        );
+        order.sort_unstable();
+        shadows.clear();
+        next.clear();
+        for &key in &order {
+            let (i, si) = &records[key as u32 as usize];
+            let shaded = integ.shade(ctx, &mut paths[*i as usize], si, c);
+            if let Some(sh) = shaded.shadow {
+                shadows.push((*i, sh));
+            }
+            if shaded.alive {
+                next.push(*i);
+            }
+        }
+        for (i, sh) in &shadows {
+            c.rays += 1;
+            if !accel.occluded(sh.o, sh.d, sh.tmax) {
+                paths[*i as usize].out.radiance += sh.radiance;
+            }
+        }
+        std::mem::swap(&mut live, &mut next);
+    }
+    out.extend(paths.into_iter().map(|p| p.out));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::Accel;
+    use crate::integrator::from_scene;
+    use crate::render::camera_sample;
+    use crate::scene::Scene;
+
+    fn bits(r: &PathSample) -> [u32; 10] {
+        let [a, b, c] = r.radiance.to_array();
+        let [d, e, f] = r.albedo.to_array();
+        let [g, h, i] = r.normal.to_array();
+        [a, b, c, d, e, f, g, h, i, r.depth].map(f32::to_bits)
+    }
+
+    /// On scenes with area lights, an environment, glass, mirrors, textures through ray
+    /// differentials and a BTF, batches of any size give each camera sample the bits that
+    /// tracing it alone gives, and count the same rays and lookups.
+    #[test]
+    fn batches_give_the_bits_of_paths_traced_one_at_a_time() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes");
+        for name in [
+            "cornell.toml",
+            "envmap.toml",
+            "glass_sphere.toml",
+            "mirror_texture.toml",
+            "btf.toml",
+            "roughplastic.toml",
+        ] {
+            let scene = Scene::load(&dir.join(name)).unwrap();
+            let accel = Accel::build(&scene);
+            let integ = from_scene(&scene);
+            let ctx = RenderContext {
+                scene: &scene,
+                accel: &accel,
+                camera_spread: scene.camera.pixel_spread()
+                    * crate::render::differential_scale(scene.film.sampler, scene.film.spp),
+            };
+            let (w, h) = (scene.film.width as usize, scene.film.height as usize);
+            // A scatter of pixels over the whole image, two samples each.
+            let cams: Vec<CameraSample> = (0..w * h)
+                .step_by(97)
+                .flat_map(|p| (0..2).map(move |s| (p, s)))
+                .map(|(p, s)| camera_sample(&scene, p % w, p / w, s, integ.reads_differentials()))
+                .collect();
+            let mut alone = Counters::default();
+            let want: Vec<[u32; 10]> = cams
+                .iter()
+                .map(|cam| bits(&integ.sample(&ctx, cam.clone(), &mut alone)))
+                .collect();
+            assert!(
+                want.iter().any(|b| b[..3].iter().any(|&v| v != 0)),
+                "{name}: some sample must see light"
+            );
+            for batch in [1, 7, 256, cams.len()] {
+                let mut c = Counters::default();
+                let mut got = Vec::new();
+                for part in cams.chunks(batch) {
+                    integ.sample_batch(&ctx, part.to_vec(), &mut got, &mut c);
+                }
+                let got: Vec<[u32; 10]> = got.iter().map(bits).collect();
+                assert_eq!(got, want, "{name}, batches of {batch}");
+                assert_eq!(c.rays, alone.rays, "{name}: rays");
+                assert_eq!(
+                    [c.btf_lookups, c.btf_evals, c.btf_pairs],
+                    [alone.btf_lookups, alone.btf_evals, alone.btf_pairs],
+                    "{name}: BTF counts"
+                );
+                let lookups = |c: &Counters| c.filters.map(|f| (f.lookups, f.texels, f.probes));
+                assert_eq!(lookups(&c), lookups(&alone), "{name}: texture lookups");
+            }
+        }
+    }
+}
