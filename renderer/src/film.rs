@@ -25,6 +25,9 @@ pub enum PixelFilter {
 /// Segments of the tabulated 1D Gaussian the sampler inverts (piecewise linear: the sampled
 /// density matches the filter to about 10⁻⁵ relative, so the weight f/pdf is taken as 1).
 const GAUSSIAN_SEGMENTS: usize = 2048;
+/// Equal-probability buckets of the guide table that starts each inversion's segment search
+/// (a power of two, so `u` · buckets is exact).
+const GUIDE_BUCKETS: usize = 4096;
 
 impl PixelFilter {
     /// Support radius in pixels.
@@ -93,6 +96,9 @@ struct Table1d {
     values: Vec<f64>,
     cdf: Vec<f64>,
     total: f64,
+    /// For bucket j of u, the first CDF entry above j/buckets of the total: where the
+    /// search for any u in the bucket may start (a guide table, Chen & Asau 1974).
+    guide: Vec<u32>,
 }
 
 fn gaussian_table() -> &'static Table1d {
@@ -110,11 +116,18 @@ fn gaussian_table() -> &'static Table1d {
             cdf[i + 1] = cdf[i] + 0.5 * (values[i] + values[i + 1]) * h;
         }
         let total = cdf[n];
+        let guide = (0..GUIDE_BUCKETS)
+            .map(|j| {
+                let lo = (j as f32 / GUIDE_BUCKETS as f32) as f64 * total;
+                cdf.partition_point(|&c| c <= lo) as u32
+            })
+            .collect();
         Table1d {
             r,
             values,
             cdf,
             total,
+            guide,
         }
     })
 }
@@ -125,7 +138,7 @@ impl Table1d {
         let n = self.values.len() - 1;
         let h = 2.0 * self.r / n as f64;
         let target = u as f64 * self.total;
-        let i = self.cdf.partition_point(|&c| c <= target).clamp(1, n) - 1;
+        let i = self.first_above(u, target).clamp(1, n) - 1;
         let (f0, f1) = (self.values[i], self.values[i + 1]);
         // Area from the segment's start: f0·s·h + (f1 − f0)·s²·h/2 = rest, for s in [0, 1].
         let rest = (target - self.cdf[i]) / h;
@@ -140,6 +153,19 @@ impl Table1d {
             2.0 * rest / (b + (b * b + 4.0 * a * rest).max(0.0).sqrt())
         };
         (-self.r + h * (i as f64 + s.clamp(0.0, 1.0))) as f32
+    }
+
+    /// The first CDF entry above `target` (= `u` · total), found by a short scan from `u`'s
+    /// guide bucket: the same index as a binary search over the whole table, because the
+    /// bucket's lower bound, rounded the same way, is never above `target`.
+    #[inline]
+    fn first_above(&self, u: f32, target: f64) -> usize {
+        let j = ((u * GUIDE_BUCKETS as f32) as usize).min(GUIDE_BUCKETS - 1);
+        let mut p = self.guide[j] as usize;
+        while p < self.cdf.len() && self.cdf[p] <= target {
+            p += 1;
+        }
+        p
     }
 }
 
@@ -307,6 +333,27 @@ mod tests {
         // The inversion is monotone and symmetric.
         assert!(f.sample(Vec2::splat(0.5)).length() < 1e-3);
         assert!((f.sample(Vec2::splat(0.1)).x + f.sample(Vec2::splat(0.9)).x).abs() < 1e-3);
+    }
+
+    /// The guide table's scan finds the segment a binary search over the whole table finds,
+    /// for every u on a fine grid, the ends and the bucket edges.
+    #[test]
+    fn guided_search_is_the_full_binary_search() {
+        let t = gaussian_table();
+        let edges = (0..GUIDE_BUCKETS as u32).flat_map(|j| {
+            let u = j as f32 / GUIDE_BUCKETS as f32;
+            [
+                u,
+                f32::from_bits(u.to_bits().saturating_sub(1)),
+                f32::from_bits(u.to_bits() + 1),
+            ]
+        });
+        let grid = (0..1 << 20).map(|k| k as f32 / (1 << 20) as f32);
+        for u in grid.chain(edges).chain([0.0, 1.0 - f32::EPSILON / 2.0]) {
+            let target = u as f64 * t.total;
+            let want = t.cdf.partition_point(|&c| c <= target);
+            assert_eq!(t.first_above(u, target), want, "u = {u}");
+        }
     }
 
     #[test]
