@@ -7,11 +7,10 @@ use crate::film::{Aovs, PixelStats};
 use crate::geometry::RayDifferential;
 use crate::integrator::{self, CameraSample, Counters, RenderContext};
 use crate::progress::{self, Progress};
-use crate::sampler::{PixelKeys, PixelSampler, SamplerKind};
+use crate::sampler::{PixelSampler, SamplerKind};
 use crate::scene::Scene;
 use glam::Vec2;
 use rayon::prelude::*;
-use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 /// Rows per parallel work item.
@@ -162,24 +161,19 @@ pub fn differential_scale(sampler: SamplerKind, spp: u32) -> f32 {
     }
 }
 
-/// The sample-stream keys of pixel (`fx`, `fy`) of the whole image, for its [`camera_sample`]s.
-pub fn pixel_keys(scene: &Scene, fx: usize, fy: usize) -> Rc<PixelKeys> {
-    let pixel = (fy * scene.film.width as usize + fx) as u64;
-    Rc::new(PixelKeys::new(scene.film.seed, pixel))
-}
-
-/// Sample `s` of the pixel whose [`pixel_keys`] are `keys`, at (`fx`, `fy`): its stream, its
-/// position drawn from the pixel filter, and the camera ray there, with differentials scaled
-/// for the sample count when `differentials` is set.
+/// Sample `s` of pixel (`fx`, `fy`) of the whole image: its stream, its position drawn from
+/// the pixel filter, and the camera ray there, with differentials scaled for the sample count
+/// when `differentials` is set.
 pub fn camera_sample(
     scene: &Scene,
-    (fx, fy): (usize, usize),
-    keys: &Rc<PixelKeys>,
+    fx: usize,
+    fy: usize,
     s: u32,
     differentials: bool,
 ) -> CameraSample {
     let film = &scene.film;
-    let mut rng = PixelSampler::with_keys(film.sampler, keys, s, film.spp);
+    let pixel = (fy * film.width as usize + fx) as u64;
+    let mut rng = PixelSampler::new(film.sampler, film.seed, pixel, s, film.spp);
     let centre = Vec2::new(fx as f32 + 0.5, fy as f32 + 0.5);
     let p = centre + film.pixel_filter.sample(rng.pixel_2d());
     let (ray, diff) = if differentials {
@@ -247,15 +241,10 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                 let mut bad = 0u64;
                 let mut values = [0.0f32; crate::film::MAX_CHANNELS];
                 let k_mean = aovs.mean_channels();
-                // The samples of one pixel share its keys, even across batches.
-                let mut keys = (usize::MAX, pixel_keys(scene, 0, 0));
-                let mut camera_sample = |k: usize| {
+                let camera_sample = |k: usize| {
                     let (px, s) = (k / spp as usize, (k % spp as usize) as u32);
-                    let xy = (px % w + crop.x0, y_start + px / w + crop.y0);
-                    if keys.0 != px {
-                        keys = (px, pixel_keys(scene, xy.0, xy.1));
-                    }
-                    camera_sample(scene, xy, &keys.1, s, reads_diff)
+                    let (fx, fy) = (px % w + crop.x0, y_start + px / w + crop.y0);
+                    camera_sample(scene, fx, fy, s, reads_diff)
                 };
                 // The band's samples in (pixel, sample) order, a batch at a time; each result
                 // is added to its pixel in that order, so batches change no bit.
@@ -267,7 +256,7 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                     results.clear();
                     integ.sample_batch(
                         &ctx,
-                        (first..last).map(&mut camera_sample).collect(),
+                        (first..last).map(camera_sample).collect(),
                         &mut results,
                         &mut c,
                     );

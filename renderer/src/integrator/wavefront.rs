@@ -93,7 +93,7 @@ mod tests {
     use super::*;
     use crate::accel::Accel;
     use crate::integrator::from_scene;
-    use crate::render::{camera_sample, pixel_keys};
+    use crate::render::camera_sample;
     use crate::scene::Scene;
 
     fn bits(r: &PathSample) -> [u32; 10] {
@@ -131,16 +131,7 @@ mod tests {
             let cams: Vec<CameraSample> = (0..w * h)
                 .step_by(97)
                 .flat_map(|p| (0..2).map(move |s| (p, s)))
-                .map(|(p, s)| {
-                    let keys = pixel_keys(&scene, p % w, p / w);
-                    camera_sample(
-                        &scene,
-                        (p % w, p / w),
-                        &keys,
-                        s,
-                        integ.reads_differentials(),
-                    )
-                })
+                .map(|(p, s)| camera_sample(&scene, p % w, p / w, s, integ.reads_differentials()))
                 .collect();
             let mut alone = Counters::default();
             let want: Vec<[u32; 10]> = cams

@@ -22,8 +22,6 @@ pub mod stratified;
 
 use crate::sampling::Rng;
 use glam::{Vec2, Vec4};
-pub use permute::PixelKeys;
-use std::rc::Rc;
 
 /// A source of sample values for one camera sample, dimension after dimension.
 pub trait Sampler {
@@ -136,17 +134,6 @@ impl PixelSampler {
         }
     }
 
-    /// Like [`PixelSampler::new`] for the pixel of `keys`, whose per-dimension keys the
-    /// pixel's samples share (the Sobol sampler reads them instead of hashing per draw).
-    pub fn with_keys(kind: SamplerKind, keys: &Rc<PixelKeys>, index: u32, spp: u32) -> Self {
-        match kind {
-            SamplerKind::Sobol => {
-                PixelSampler::Sobol(sobol::PaddedSobol::with_keys(keys.clone(), index, spp))
-            }
-            kind => PixelSampler::new(kind, keys.seed, keys.pixel, index, spp),
-        }
-    }
-
     /// The position within the pixel, in [0, 1)² (the first two dimensions; (½, ½) exactly
     /// for `center`, which consumes nothing for it).
     pub fn pixel_2d(&mut self) -> Vec2 {
@@ -255,27 +242,6 @@ mod tests {
                 assert!(drawn.cmpge(Vec4::ZERO).all());
                 assert_eq!((a.next_2d(), a.next_f32()), (b.next_2d(), b.next_f32()));
                 assert_eq!(a.next_4d(), b.next_4d(), "{kind:?}");
-            }
-        }
-    }
-
-    /// Samples sharing their pixel's keys draw what samples made alone draw, in every
-    /// dimension, whichever sample uses a dimension's key first.
-    #[test]
-    fn shared_keys_give_the_streams_of_samples_made_alone() {
-        for kind in SamplerKind::ALL {
-            let keys = Rc::new(PixelKeys::new(7, 1234));
-            for index in [3u32, 0, 15, 3] {
-                let mut shared = PixelSampler::with_keys(kind, &keys, index, 16);
-                let mut alone = PixelSampler::new(kind, 7, 1234, index, 16);
-                assert_eq!(shared.pixel_2d(), alone.pixel_2d());
-                for d in 0..40 + 7 * index {
-                    if d % 3 == 0 {
-                        assert_eq!(shared.next_2d(), alone.next_2d(), "{kind:?} {index} {d}");
-                    } else {
-                        assert_eq!(shared.next_f32(), alone.next_f32(), "{kind:?} {index} {d}");
-                    }
-                }
             }
         }
     }

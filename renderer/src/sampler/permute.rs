@@ -8,7 +8,6 @@
 //! Kensler's (2013) `permute` for correlated multi-jittered sampling.
 
 use crate::sampling::mix64;
-use std::cell::RefCell;
 
 /// A 64-bit hash of a pixel sample's (seed, pixel, dimension): the key of that dimension's
 /// shuffle and scramble.
@@ -19,50 +18,6 @@ pub fn dimension_key(seed: u64, pixel: u64, dimension: u32) -> u64 {
         .copied()
         .unwrap_or_else(|| mix64(dimension as u64 + 1));
     mix64(seed ^ mix64(pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ d))
-}
-
-/// Dimensions whose keys [`PixelKeys`] computes at a time.
-const KEY_BLOCK: usize = 16;
-
-/// One pixel's [`dimension_key`]s and their `mix64`s (the scramble seeds), each computed once
-/// and shared by all the samples of the pixel that one thread draws together. Those three
-/// 64-bit hashes per dimension depend only on (seed, pixel, dimension), not on the sample, and
-/// were the largest part of the Sobol sampler's cost.
-#[derive(Debug)]
-pub struct PixelKeys {
-    /// The film's seed.
-    pub seed: u64,
-    /// The pixel's number in the whole image.
-    pub pixel: u64,
-    keys: RefCell<Vec<(u64, u64)>>,
-}
-
-impl PixelKeys {
-    /// The keys of pixel number `pixel` under `seed`, none computed yet.
-    pub fn new(seed: u64, pixel: u64) -> Self {
-        PixelKeys {
-            seed,
-            pixel,
-            keys: RefCell::new(Vec::new()),
-        }
-    }
-
-    /// Dimension `dimension`'s key and the key's `mix64`, computed (with the rest of its block
-    /// of dimensions) on first use.
-    #[inline]
-    pub fn get(&self, dimension: u32) -> (u64, u64) {
-        let d = dimension as usize;
-        let mut keys = self.keys.borrow_mut();
-        if d >= keys.len() {
-            let end = (d / KEY_BLOCK + 1) * KEY_BLOCK;
-            let start = keys.len() as u32;
-            keys.extend((start..end as u32).map(|k| {
-                let key = dimension_key(self.seed, self.pixel, k);
-                (key, mix64(key))
-            }));
-        }
-        keys[d]
-    }
 }
 
 /// `mix64(d + 1)` for the first dimensions, computed at compile time: one hash of the three
@@ -130,16 +85,6 @@ mod tests {
                     seen[p] = true;
                 }
             }
-        }
-    }
-
-    /// Cached keys are the hashes themselves, in any order of first use.
-    #[test]
-    fn pixel_keys_are_the_dimension_keys() {
-        let keys = PixelKeys::new(11, 4242);
-        for d in [40u32, 0, 15, 16, 17, 3, 300, 41] {
-            let k = dimension_key(11, 4242, d);
-            assert_eq!(keys.get(d), (k, mix64(k)), "dimension {d}");
         }
     }
 

@@ -8,15 +8,15 @@
 //! seed). The scramble is the hash-based nested uniform scramble of Burley (2020, "Practical
 //! Hash-based Owen Scrambling"), the Laine–Karras construction on bit-reversed values.
 
-use super::permute::{permutation_element, PixelKeys};
+use super::permute::{dimension_key, permutation_element};
 use super::Sampler;
 use glam::Vec2;
-use std::rc::Rc;
 
 /// Padded Owen-scrambled Sobol samples for one pixel sample.
 #[derive(Clone, Debug)]
 pub struct PaddedSobol {
-    keys: Rc<PixelKeys>,
+    seed: u64,
+    pixel: u64,
     index: u32,
     spp: u32,
     dimension: u32,
@@ -98,15 +98,10 @@ pub fn to_unit(x: u32) -> f32 {
 impl PaddedSobol {
     /// Sample `index` of `spp` of pixel number `pixel`.
     pub fn new(seed: u64, pixel: u64, index: u32, spp: u32) -> Self {
-        Self::with_keys(Rc::new(PixelKeys::new(seed, pixel)), index, spp)
-    }
-
-    /// Sample `index` of `spp` of the pixel whose dimension keys are `keys` (shared with the
-    /// pixel's other samples).
-    pub fn with_keys(keys: Rc<PixelKeys>, index: u32, spp: u32) -> Self {
         let spp = spp.max(1);
         PaddedSobol {
-            keys,
+            seed,
+            pixel,
             // Reduced once here rather than by a division per dimension.
             index: index % spp,
             spp,
@@ -115,8 +110,9 @@ impl PaddedSobol {
     }
 
     fn shuffled(&self) -> (u32, u64) {
-        let (key, hash) = self.keys.get(self.dimension);
-        (permutation_element(self.index, self.spp, key), hash)
+        let key = dimension_key(self.seed, self.pixel, self.dimension);
+        let i = permutation_element(self.index, self.spp, key);
+        (i, crate::sampling::mix64(key))
     }
 }
 
