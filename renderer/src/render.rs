@@ -5,7 +5,7 @@
 use crate::accel::Accel;
 use crate::film::{Aovs, PixelStats};
 use crate::geometry::RayDifferential;
-use crate::integrator::{self, CameraSample, Counters, RenderContext};
+use crate::integrator::{self, CameraSample, Counters, PathSample, RenderContext};
 use crate::progress::{self, Progress};
 use crate::sampler::{PixelSampler, SamplerKind};
 use crate::scene::Scene;
@@ -162,31 +162,63 @@ pub fn differential_scale(sampler: SamplerKind, spp: u32) -> f32 {
 }
 
 /// Sample `s` of pixel (`fx`, `fy`) of the whole image: its stream, its position drawn from
-/// the pixel filter, and the camera ray there, with differentials scaled for the sample count
-/// when `differentials` is set.
+/// the pixel filter, and the camera ray there, with differentials scaled by `diff_scale`
+/// ([`differential_scale`]) when the integrator reads them, [`RayDifferential::none`] when
+/// `diff_scale` is `None`.
 pub fn camera_sample(
     scene: &Scene,
     fx: usize,
     fy: usize,
     s: u32,
-    differentials: bool,
+    diff_scale: Option<f32>,
 ) -> CameraSample {
     let film = &scene.film;
     let pixel = (fy * film.width as usize + fx) as u64;
     let mut rng = PixelSampler::new(film.sampler, film.seed, pixel, s, film.spp);
     let centre = Vec2::new(fx as f32 + 0.5, fy as f32 + 0.5);
     let p = centre + film.pixel_filter.sample(rng.pixel_2d());
-    let (ray, diff) = if differentials {
-        let (ray, diff) = scene.camera.generate_ray(p);
-        (
-            ray,
-            diff.scaled(&ray, differential_scale(film.sampler, film.spp)),
-        )
-    } else {
-        let ray = scene.camera.generate_ray_only(p);
-        (ray, RayDifferential::none(&ray))
+    let (ray, diff) = match diff_scale {
+        Some(scale) => {
+            let (ray, diff) = scene.camera.generate_ray(p);
+            (ray, diff.scaled(&ray, scale))
+        }
+        None => {
+            let ray = scene.camera.generate_ray_only(p);
+            (ray, RayDifferential::none(&ray))
+        }
     };
     CameraSample { ray, diff, rng }
+}
+
+/// Writes sample `r`'s mean channels into `values` (RGB, then the AOVs `aovs` asks for), so
+/// that every written image is finite: a radiance with a non-finite channel as black, and a
+/// non-finite AOV value (a degenerate texture lookup's NaN) as zero. Returns whether anything
+/// was dropped.
+fn film_values(r: PathSample, aovs: Aovs, values: &mut [f32]) -> bool {
+    let mut dropped = !r.radiance.is_finite();
+    let radiance = if dropped {
+        glam::Vec3::ZERO
+    } else {
+        r.radiance
+    };
+    values[..3].copy_from_slice(&radiance.to_array());
+    let mut m = 3;
+    if aovs.albedo {
+        values[m..m + 3].copy_from_slice(&r.albedo.to_array());
+        m += 3;
+    }
+    if aovs.normal {
+        values[m..m + 3].copy_from_slice(&r.normal.to_array());
+        m += 3;
+    }
+    if aovs.depth {
+        values[m] = r.depth;
+    }
+    for v in values.iter_mut().filter(|v| !v.is_finite()) {
+        *v = 0.0;
+        dropped = true;
+    }
+    dropped
 }
 
 /// Renders `scene` with `accel`.
@@ -244,7 +276,7 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                 let camera_sample = |k: usize| {
                     let (px, s) = (k / spp as usize, (k % spp as usize) as u32);
                     let (fx, fy) = (px % w + crop.x0, y_start + px / w + crop.y0);
-                    camera_sample(scene, fx, fy, s, reads_diff)
+                    camera_sample(scene, fx, fy, s, reads_diff.then_some(diff_scale))
                 };
                 // The band's samples in (pixel, sample) order, a batch at a time; each result
                 // is added to its pixel in that order, so batches change no bit.
@@ -260,31 +292,8 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                         &mut results,
                         &mut c,
                     );
-                    for (k, mut r) in (first..last).zip(results.drain(..)) {
-                        let mut dropped = !r.radiance.is_finite();
-                        if dropped {
-                            r.radiance = glam::Vec3::ZERO;
-                        }
-                        values[..3].copy_from_slice(&r.radiance.to_array());
-                        let mut m = 3;
-                        if aovs.albedo {
-                            values[m..m + 3].copy_from_slice(&r.albedo.to_array());
-                            m += 3;
-                        }
-                        if aovs.normal {
-                            values[m..m + 3].copy_from_slice(&r.normal.to_array());
-                            m += 3;
-                        }
-                        if aovs.depth {
-                            values[m] = r.depth;
-                        }
-                        // A NaN in an AOV (a degenerate texture lookup) is dropped like a NaN
-                        // radiance: every written image is finite.
-                        for v in values[..k_mean].iter_mut().filter(|v| !v.is_finite()) {
-                            *v = 0.0;
-                            dropped = true;
-                        }
-                        bad += u64::from(dropped);
+                    for (k, r) in (first..last).zip(results.drain(..)) {
+                        bad += u64::from(film_values(r, aovs, &mut values[..k_mean]));
                         stats.add(&values[..k_mean], aovs);
                         if (k + 1) % spp as usize == 0 {
                             let i = k / spp as usize * channels;

@@ -40,6 +40,9 @@ pub struct PathIntegrator {
     /// Whether any material reads a texture through its footprint. Without, no path tracks
     /// footprints: their ray differentials and cones would never be read.
     pub footprints: bool,
+    /// The probability of picking any one light for next-event estimation (zero without
+    /// lights).
+    pub light_pick_pdf: f32,
 }
 
 /// One path between bounces: the ray it traces next and what it has gathered so far.
@@ -113,6 +116,10 @@ impl PathIntegrator {
             rr_depth,
             hittable_emitters,
             footprints: scene.materials.iter().any(|m| m.reads_footprint()),
+            light_pick_pdf: match scene.lights.len() {
+                0 => 0.0,
+                n => 1.0 / n as f32,
+            },
         }
     }
 
@@ -139,7 +146,7 @@ impl PathIntegrator {
                 &hit,
                 st.prev_delta,
                 st.prev_pdf,
-                selection_pdf(scene),
+                self.light_pick_pdf,
             );
             st.out.radiance += st.throughput * le * w;
         }
@@ -157,7 +164,7 @@ impl PathIntegrator {
     ) -> Shaded {
         let scene = ctx.scene;
         let n_lights = scene.lights.len();
-        let sel_pdf = selection_pdf(scene);
+        let sel_pdf = self.light_pick_pdf;
         let max_depth = self.depth_limit();
         let mut shaded = Shaded {
             shadow: None,
@@ -343,16 +350,6 @@ impl Integrator for PathIntegrator {
         c: &mut Counters,
     ) {
         super::wavefront::trace(self, ctx, cams, out, c);
-    }
-}
-
-/// The probability of picking any one light for next-event estimation (zero without lights).
-fn selection_pdf(scene: &Scene) -> f32 {
-    let n = scene.lights.len();
-    if n > 0 {
-        1.0 / n as f32
-    } else {
-        0.0
     }
 }
 

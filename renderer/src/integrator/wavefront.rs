@@ -120,18 +120,19 @@ mod tests {
             let scene = Scene::load(&dir.join(name)).unwrap();
             let accel = Accel::build(&scene);
             let integ = from_scene(&scene);
+            let scale = crate::render::differential_scale(scene.film.sampler, scene.film.spp);
+            let diff_scale = integ.reads_differentials().then_some(scale);
             let ctx = RenderContext {
                 scene: &scene,
                 accel: &accel,
-                camera_spread: scene.camera.pixel_spread()
-                    * crate::render::differential_scale(scene.film.sampler, scene.film.spp),
+                camera_spread: scene.camera.pixel_spread() * scale,
             };
             let (w, h) = (scene.film.width as usize, scene.film.height as usize);
             // A scatter of pixels over the whole image, two samples each.
             let cams: Vec<CameraSample> = (0..w * h)
                 .step_by(97)
                 .flat_map(|p| (0..2).map(move |s| (p, s)))
-                .map(|(p, s)| camera_sample(&scene, p % w, p / w, s, integ.reads_differentials()))
+                .map(|(p, s)| camera_sample(&scene, p % w, p / w, s, diff_scale))
                 .collect();
             let mut alone = Counters::default();
             let want: Vec<[u32; 10]> = cams
