@@ -146,6 +146,12 @@ impl Image {
         self.texels[y * self.width + x]
     }
 
+    /// Asks for large images' texels to be backed by huge pages (`huge_pages.rs`): fewer TLB
+    /// misses for lookups at scattered positions. No effect on contents.
+    pub fn advise_huge_pages(&self) {
+        super::huge_pages::advise(&self.texels);
+    }
+
     /// A hint to bring texel `i` (row-major index)'s cache line into L1; no effect on results.
     #[inline(always)]
     pub fn prefetch(&self, i: usize) {

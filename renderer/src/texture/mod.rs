@@ -12,6 +12,7 @@ pub mod ewa;
 mod ewa_sum;
 pub mod filter;
 pub mod footprint;
+pub mod huge_pages;
 pub mod image;
 pub mod point;
 pub mod pyramid;
@@ -64,6 +65,7 @@ pub struct ImageTexture {
 impl ImageTexture {
     /// A texture with no pyramids built yet.
     pub fn new(image: Image, wrap: Wrap, filter: FilterKind, max_anisotropy: f32) -> Self {
+        image.advise_huge_pages();
         ImageTexture {
             image: Arc::new(image),
             wrap,
@@ -79,10 +81,14 @@ impl ImageTexture {
     /// Builds the pyramids `filter` needs, if not built already.
     pub fn prepare(&mut self, filter: FilterKind) {
         if filter.needs_mipmap() && self.mip.is_none() {
-            self.mip = Some(Arc::new(MipMap::build(&self.image, self.wrap)));
+            let mip = MipMap::build(&self.image, self.wrap);
+            mip.levels.iter().for_each(Image::advise_huge_pages);
+            self.mip = Some(Arc::new(mip));
         }
         if filter == FilterKind::Ripmap && self.rip.is_none() {
-            self.rip = Some(Arc::new(RipMap::build(&self.image, self.wrap)));
+            let rip = RipMap::build(&self.image, self.wrap);
+            rip.levels.iter().for_each(Image::advise_huge_pages);
+            self.rip = Some(Arc::new(rip));
         }
     }
 
@@ -113,10 +119,15 @@ impl ImageTexture {
                 )
             }
             FileLevels::Mip(_) => {}
-            FileLevels::Rip(r) => self.rip = Some(Arc::new(r)),
+            FileLevels::Rip(r) => {
+                r.levels.iter().for_each(Image::advise_huge_pages);
+                self.rip = Some(Arc::new(r));
+            }
         }
         let mip = mip.ok_or("has no levels")?;
+        mip.levels.iter().for_each(Image::advise_huge_pages);
         self.image = Arc::new(mip.levels[0].clone());
+        self.image.advise_huge_pages();
         self.mip = Some(Arc::new(mip));
         Ok(())
     }
