@@ -14,7 +14,7 @@
 
 /// Buffers smaller than this are left alone: 4 KiB pages already reach that far from the TLB
 /// (an AMD Zen core's second-level TLB holds 2048 of them, 8 MiB). Advising the 512² (4 MiB)
-/// textures of the filter scenes gave their renders no gain in four alternating rounds.
+/// zone plate texture gave its render no gain in four alternating rounds.
 pub const MIN_BYTES: usize = 8 << 20;
 
 /// The huge page size on x86-64 and most aarch64 Linux systems.
