@@ -2,7 +2,9 @@
 //! texel span of each row it covers, and the Gaussian-weighted sum over those texels.
 //!
 //! Rows are found in batches, four at a time in SIMD lanes, and each batch's texels are
-//! prefetched before any is summed; texels are weighted four at a time too. Found and summed
+//! prefetched before any is summed; texels are weighted four at a time too, and four short
+//! spans in a row (at most four texels each, an eccentric ellipse's at most angles) are
+//! weighted together, a lane per span, without a loop per span. Found and summed
 //! one row and one texel at a time, each row's chain of square root, two divisions and
 //! roundings waited behind the previous row's sum and a mispredicted loop exit: 40 cycles per
 //! texel even with the texture in cache, and twice that when every row missed it. The sum
@@ -156,7 +158,49 @@ impl Sum {
         let (a, b, cx) = (Vec4::splat(q.a), Vec4::splat(q.b), Vec4::splat(q.c.x));
         // Locals, not fields: a field would be stored back before every bounds check.
         let (mut acc, mut wsum, mut n) = (self.acc, self.wsum, self.n);
-        for s in spans {
+        let mut rest = spans;
+        while let Some((s, tail)) = rest.split_first() {
+            // Four short spans in a row, each with its four-texel window inside its row:
+            // weighted together (texel j of every span in one set of lanes, the same
+            // arithmetic per lane as the chunk loop below), then summed span by span, left
+            // to right. Window texels past a span's end get weight 0. At anisotropy 16 this
+            // took 4–12% off a lookup (BENCHMARKS.md); a one-span version of the same test
+            // mispredicted too often to gain.
+            if let Some(quad) = rest.first_chunk::<4>().filter(|_| use_lut) {
+                let width = img.width as i64;
+                let short = |s: &Span| {
+                    s.x0 >= 0 && s.x1 - s.x0 < 4 && s.x0 + 4 <= width && s.x0 < EXACT_COLUMNS
+                };
+                if quad.iter().all(short) {
+                    let ys = Vec4::from_array(quad.map(|s| s.y as f32));
+                    let dy = ys + Vec4::splat(0.5) - Vec4::splat(q.c.y);
+                    let ccdy2 = Vec4::splat(q.cc) * dy * dy;
+                    let x0 = Vec4::from_array(quad.map(|s| s.x0 as f32));
+                    let last = Vec4::from_array(quad.map(|s| (s.x1 - s.x0) as f32));
+                    let mut w = [Vec4::ZERO; 4];
+                    for (j, w) in w.iter_mut().enumerate() {
+                        let jf = Vec4::splat(j as f32);
+                        let dx = (x0 + jf) + Vec4::splat(0.5) - cx;
+                        let r2 = a * dx * dx + b * dx * dy + ccdy2;
+                        let mask = !r2.cmpge(Vec4::ONE) & jf.cmple(last);
+                        let i = lut_index4(r2);
+                        let v = Vec4::new(lut[i[0]], lut[i[1]], lut[i[2]], lut[i[3]]);
+                        *w = Vec4::select(mask, v, Vec4::ZERO);
+                        n += u64::from(mask.bitmask().count_ones());
+                    }
+                    for (k, s) in quad.iter().enumerate() {
+                        let at = s.row + s.x0 as usize;
+                        let t: &[Vec4; 4] = img.texels[at..at + 4].try_into().unwrap();
+                        for j in 0..4 {
+                            acc += t[j] * w[j][k];
+                            wsum += w[j][k];
+                        }
+                    }
+                    rest = &rest[4..];
+                    continue;
+                }
+            }
+            rest = tail;
             let dy = s.y as f32 + 0.5 - q.c.y;
             let row = &img.texels[s.row..s.row + img.width];
             // A row span inside the image (the common case) indexes the row directly.
