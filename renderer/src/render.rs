@@ -248,8 +248,9 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
     let aovs = opts.aovs;
     let channels = aovs.channels();
     let integ = integrator::from_scene(scene);
-    let reads_diff = integ.reads_differentials();
     let diff_scale = differential_scale(sampler, spp);
+    // The camera rays' differential scale, if the integrator reads differentials at all.
+    let ray_diff_scale = integ.reads_differentials().then_some(diff_scale);
     let ctx = RenderContext {
         scene,
         accel,
@@ -276,7 +277,7 @@ fn render_in_pool(scene: &Scene, accel: &Accel, opts: &RenderOptions) -> RenderO
                 let camera_sample = |k: usize| {
                     let (px, s) = (k / spp as usize, (k % spp as usize) as u32);
                     let (fx, fy) = (px % w + crop.x0, y_start + px / w + crop.y0);
-                    camera_sample(scene, fx, fy, s, reads_diff.then_some(diff_scale))
+                    camera_sample(scene, fx, fy, s, ray_diff_scale)
                 };
                 // The band's samples in (pixel, sample) order, a batch at a time; each result
                 // is added to its pixel in that order, so batches change no bit.

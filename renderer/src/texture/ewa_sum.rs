@@ -158,6 +158,9 @@ impl Sum {
         let (a, b, cx) = (Vec4::splat(q.a), Vec4::splat(q.b), Vec4::splat(q.c.x));
         // Locals, not fields: a field would be stored back before every bounds check.
         let (mut acc, mut wsum, mut n) = (self.acc, self.wsum, self.n);
+        let width = img.width as i64;
+        let short =
+            |s: &Span| s.x0 >= 0 && s.x1 - s.x0 < 4 && s.x0 + 4 <= width && s.x0 < EXACT_COLUMNS;
         let mut rest = spans;
         while let Some((s, tail)) = rest.split_first() {
             // Four short spans in a row, each with its four-texel window inside its row:
@@ -167,10 +170,6 @@ impl Sum {
             // took 4–12% off a lookup (BENCHMARKS.md); a one-span version of the same test
             // mispredicted too often to gain.
             if let Some(quad) = rest.first_chunk::<4>().filter(|_| use_lut) {
-                let width = img.width as i64;
-                let short = |s: &Span| {
-                    s.x0 >= 0 && s.x1 - s.x0 < 4 && s.x0 + 4 <= width && s.x0 < EXACT_COLUMNS
-                };
                 if quad.iter().all(short) {
                     let ys = Vec4::from_array(quad.map(|s| s.y as f32));
                     let dy = ys + Vec4::splat(0.5) - Vec4::splat(q.c.y);
