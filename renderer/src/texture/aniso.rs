@@ -4,7 +4,7 @@
 
 use super::ellipse::Ellipse;
 use super::pyramid::level_of;
-use super::round::exp2;
+use super::round::{dim_f32, exp2};
 use super::{FilterStats, ImageTexture, TextureFilter, UvFootprint};
 use glam::{Vec2, Vec4};
 
@@ -22,7 +22,7 @@ impl TextureFilter for Aniso {
         let Some(mip) = &tex.mip else {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         };
-        let (w, h) = (tex.image.width as f32, tex.image.height as f32);
+        let (w, h) = (dim_f32(tex.image.width), dim_f32(tex.image.height));
         let e = Ellipse::from_footprint(fp, tex.image.width, tex.image.height, tex.max_anisotropy);
         let (la, lb) = (e.major_len(), e.minor_len().max(1e-8));
         let level = level_of(lb * exp2(tex.lod_bias), mip.levels.len());

@@ -23,7 +23,7 @@
 
 use super::ellipse::Ellipse;
 use super::pyramid::{blend_levels, level_of};
-use super::round::exp2;
+use super::round::{dim_f32, exp2};
 use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint, Wrap};
 use glam::{Vec2, Vec4};
 
@@ -210,7 +210,7 @@ pub fn clamped_jacobian(
     h: usize,
     max_aniso: f32,
 ) -> (Vec2, Vec2, f32, bool) {
-    let (wf, hf) = (w as f32, h as f32);
+    let (wf, hf) = (dim_f32(w), dim_f32(h));
     let a = Vec2::new(fp.duv_dx.x * wf, -fp.duv_dx.y * hf);
     let b = Vec2::new(fp.duv_dy.x * wf, -fp.duv_dy.y * hf);
     let e = Ellipse::from_footprint(fp, w, h, f32::INFINITY);
@@ -255,11 +255,14 @@ impl TextureFilter for Area {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         }
         let level = level_of(minor * exp2(LEVEL_OFFSET + tex.lod_bias), mip.levels.len());
-        let c = Vec2::new(fp.uv.x * w as f32, (1.0 - fp.uv.y) * h as f32);
+        let c = Vec2::new(fp.uv.x * dim_f32(w), (1.0 - fp.uv.y) * dim_f32(h));
         let mut total = 0;
         let (v, levels) = blend_levels(level, mip.levels.len(), |l| {
             let img = &mip.levels[l];
-            let s = Vec2::new(img.width as f32 / w as f32, img.height as f32 / h as f32);
+            let s = Vec2::new(
+                dim_f32(img.width) / dim_f32(w),
+                dim_f32(img.height) / dim_f32(h),
+            );
             let (mut al, mut bl) = (a * s, b * s);
             // Past the coarsest level the parallelogram can stay large; its integral is about
             // that level's mean, so shrink it (keeping its shape) to two texels across.

@@ -1,6 +1,7 @@
 //! The footprint ellipse of a lookup: the image of a unit circle under the screen-to-texel
 //! Jacobian (Heckbert 1989), with its eccentricity clamped for bounded cost.
 
+use super::round::dim_f32;
 use super::UvFootprint;
 use glam::{Vec2, Vec4};
 
@@ -31,7 +32,7 @@ struct Singular {
 impl Singular {
     #[inline]
     fn of(fp: &UvFootprint, w: usize, h: usize) -> Self {
-        let (wf, hf) = (w as f32, h as f32);
+        let (wf, hf) = (dim_f32(w), dim_f32(h));
         // Texel space has y pointing down the rows, so v derivatives change sign.
         let a = Vec2::new(fp.duv_dx.x * wf, -fp.duv_dx.y * hf);
         let b = Vec2::new(fp.duv_dy.x * wf, -fp.duv_dy.y * hf);
@@ -74,7 +75,7 @@ impl Ellipse {
     #[inline]
     pub fn major_len_of4(fps: [&UvFootprint; 4], w: usize, h: usize) -> Vec4 {
         use super::round::sqrt4;
-        let (wf, hf) = (Vec4::splat(w as f32), Vec4::splat(h as f32));
+        let (wf, hf) = (Vec4::splat(dim_f32(w)), Vec4::splat(dim_f32(h)));
         let lane = |f: fn(&UvFootprint) -> f32| Vec4::from_array(fps.map(f));
         let ax = lane(|f| f.duv_dx.x) * wf;
         let ay = lane(|f| -f.duv_dx.y) * hf;
@@ -102,7 +103,7 @@ impl Ellipse {
 
     /// The ellipse of `fp` on a `w` × `h` image, eccentricity capped at `max_aniso`.
     pub fn from_footprint(fp: &UvFootprint, w: usize, h: usize, max_aniso: f32) -> Self {
-        let (wf, hf) = (w as f32, h as f32);
+        let (wf, hf) = (dim_f32(w), dim_f32(h));
         let center = Vec2::new(fp.uv.x * wf, (1.0 - fp.uv.y) * hf);
         let Singular { a, b, dir, l1, l2 } = Singular::of(fp, w, h);
         // σ₂ = |det J| / σ₁: the eigenvalue difference (tr − disc) / 2 cancels catastrophically

@@ -10,7 +10,7 @@
 use super::ellipse::Ellipse;
 use super::ewa_sum::{span_buf, LevelWork};
 use super::pyramid::{blend_weights, level_of, MipMap};
-use super::round::exp2;
+use super::round::{dim_f32, exp2};
 use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint};
 use glam::{Vec2, Vec4};
 use std::sync::OnceLock;
@@ -53,8 +53,8 @@ pub fn ellipse_at_level(
     min_axis: f32,
 ) -> (Vec2, Vec2, Vec2) {
     let s = Vec2::new(
-        img.width as f32 / base.width as f32,
-        img.height as f32 / base.height as f32,
+        dim_f32(img.width) / dim_f32(base.width),
+        dim_f32(img.height) / dim_f32(base.height),
     );
     let grow = |v: Vec2, fallback: Vec2| {
         let v = v * s;

@@ -153,14 +153,16 @@ impl Image {
     }
 
     /// A hint to bring texel `i` (row-major index)'s cache line into L1; no effect on results.
+    /// No bounds check: an index past the end only wastes the hint (the address is never
+    /// dereferenced), and the check cost two instructions per prefetch in the lookup loops.
     #[inline(always)]
     pub fn prefetch(&self, i: usize) {
-        let t = &self.texels[i];
+        let t = self.texels.as_ptr().wrapping_add(i);
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: a prefetch never faults and writes nothing; `t` is a live reference anyway.
+        // SAFETY: a prefetch never faults and writes nothing, whatever the address.
         unsafe {
             use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-            _mm_prefetch::<_MM_HINT_T0>((t as *const Vec4).cast());
+            _mm_prefetch::<_MM_HINT_T0>(t.cast());
         }
         #[cfg(not(target_arch = "x86_64"))]
         let _ = t;
@@ -169,6 +171,7 @@ impl Image {
     /// Continuous texel coordinates of `uv`: u = 0 is the left edge, v = 0 the bottom edge.
     #[inline]
     pub fn uv_to_texel(&self, uv: Vec2) -> (f32, f32) {
-        (uv.x * self.width as f32, (1.0 - uv.y) * self.height as f32)
+        let dim = super::round::dim_f32;
+        (uv.x * dim(self.width), (1.0 - uv.y) * dim(self.height))
     }
 }

@@ -197,6 +197,20 @@ pub fn level_of(len: f32, n_levels: usize) -> f32 {
     len.log2().min((n_levels - 1) as f32)
 }
 
+/// `floor(level).max(0.0) as usize`: the finer of the two levels around continuous `level`.
+/// A level in [0, 2²³) (every level a lookup computes) is truncated in one instruction; the
+/// saturating `as` and [`super::round::floor`]'s cases for NaN, ±0 and large values cost a
+/// tenth of a batched trilinear lookup.
+#[inline(always)]
+pub fn level_index(level: f32) -> usize {
+    if (0.0..8_388_608.0).contains(&level) {
+        // SAFETY: the value is finite and in [0, 2²³), so it fits in an i32.
+        unsafe { level.to_int_unchecked::<i32>() as usize }
+    } else {
+        super::round::floor(level).max(0.0) as usize
+    }
+}
+
 /// Below this weight a level is left out of a two-level blend: it changes the result by less
 /// than 0.1% of the difference between the levels, yet would cost up to 4× the other level's
 /// reads (the finer one) — without it, footprints whose level is an integer up to rounding
@@ -220,8 +234,8 @@ pub fn blend_levels(
 /// The levels [`blend_levels`] reads for continuous `level` of an `n`-level pyramid: the finer
 /// level, the coarser one's weight, and whether the coarser one is read at all.
 pub fn blend_weights(level: f32, n: usize) -> (usize, f32, bool) {
-    let mut l0 = super::round::floor(level) as usize;
-    let mut f = level - l0 as f32;
+    let mut l0 = level_index(level);
+    let mut f = level - l0 as u32 as f32;
     if f < LEVEL_EPSILON {
         f = 0.0;
     } else if f > 1.0 - LEVEL_EPSILON && l0 + 1 < n {
@@ -246,8 +260,8 @@ impl MipMap {
     /// where a single level needs one corner set, not two.
     #[inline(always)]
     pub fn trilinear(&self, level: f32, uv: glam::Vec2, wrap: Wrap) -> (glam::Vec4, u64) {
-        let l0 = super::round::floor(level).max(0.0) as usize;
-        let f = level - l0 as f32;
+        let l0 = level_index(level);
+        let f = level - l0 as u32 as f32;
         if f <= 0.0 || l0 + 1 >= self.levels.len() {
             return (self.bilinear(l0, uv, wrap), 4);
         }
@@ -276,8 +290,8 @@ impl MipMap {
     /// [`MipMap::trilinear_gather`], they give its value and texel count bit for bit.
     #[inline(always)]
     pub fn trilinear_taps(&self, level: f32, uv: glam::Vec2, wrap: Wrap) -> TrilinearTaps {
-        let l0 = super::round::floor(level).max(0.0) as usize;
-        let f = level - l0 as f32;
+        let l0 = level_index(level);
+        let f = level - l0 as u32 as f32;
         let (levels, blend) = if f <= 0.0 || l0 + 1 >= self.levels.len() {
             let l = l0.min(self.levels.len() - 1);
             ([l, l], None)
@@ -333,10 +347,10 @@ fn pair_coords(a: &Image, b: &Image, uv: glam::Vec2) -> (glam::Vec4, [i64; 4]) {
     use glam::Vec4;
     let (u, v) = (uv.x, 1.0 - uv.y);
     let size = Vec4::new(
-        a.width as f32,
-        a.height as f32,
-        b.width as f32,
-        b.height as f32,
+        super::round::dim_f32(a.width),
+        super::round::dim_f32(a.height),
+        super::round::dim_f32(b.width),
+        super::round::dim_f32(b.height),
     );
     let p = Vec4::new(u, v, u, v) * size - Vec4::splat(0.5);
     let p0 = super::round::floor4(p);
@@ -347,6 +361,12 @@ fn pair_coords(a: &Image, b: &Image, uv: glam::Vec2) -> (glam::Vec4, [i64; 4]) {
 /// wrapped.
 #[inline(always)]
 fn corner_indices(img: &Image, wrap: Wrap, x0: i64, y0: i64) -> [usize; 4] {
+    let (w, h) = (img.width as i64, img.height as i64);
+    // All four inside the image (the common case): one test, no wrapping.
+    if x0 >= 0 && y0 >= 0 && x0 + 1 < w && y0 + 1 < h {
+        let (x, y, w) = (x0 as usize, y0 as usize * img.width, img.width);
+        return [y + x, y + x + 1, y + w + x, y + w + x + 1];
+    }
     let xa = wrap.u.apply(x0, img.width);
     let xb = wrap.u.apply(x0 + 1, img.width);
     let ya = wrap.v.apply(y0, img.height) * img.width;
@@ -429,6 +449,45 @@ impl RipMap {
 mod tests {
     use super::*;
     use glam::Vec4;
+
+    #[test]
+    fn level_index_and_dim_match_the_plain_conversions() {
+        let edge = 8_388_608.0f32;
+        for x in [
+            f32::NAN,
+            f32::NEG_INFINITY,
+            -1.5,
+            -0.0,
+            0.0,
+            0.999_999_9,
+            1.0,
+            3.75,
+            edge.next_down(),
+            edge,
+            1e30,
+            f32::INFINITY,
+        ] {
+            assert_eq!(
+                level_index(x),
+                super::super::round::floor(x).max(0.0) as usize,
+                "{x}"
+            );
+        }
+        for n in [
+            0usize,
+            1,
+            1023,
+            (1 << 24) + 1,
+            (1 << 53) + 1,
+            usize::MAX >> 1,
+        ] {
+            assert_eq!(
+                super::super::round::dim_f32(n).to_bits(),
+                (n as f32).to_bits(),
+                "{n}"
+            );
+        }
+    }
 
     /// Normalised 1D Lanczos-3 weights (f64) of output texel `j` of a reduction n → m.
     fn weights(n: usize, m: usize, j: usize) -> Vec<(i64, f64)> {

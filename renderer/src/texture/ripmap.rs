@@ -3,7 +3,7 @@
 //! axis-aligned anisotropy; diagonal footprints fall back towards isotropic blur.
 
 use super::pyramid::level_of;
-use super::round::exp2;
+use super::round::{dim_f32, exp2};
 use super::{FilterStats, ImageTexture, TextureFilter, UvFootprint};
 use glam::Vec4;
 
@@ -21,7 +21,7 @@ impl TextureFilter for Ripmap {
         let Some(rip) = &tex.rip else {
             return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
         };
-        let (w, h) = (tex.image.width as f32, tex.image.height as f32);
+        let (w, h) = (dim_f32(tex.image.width), dim_f32(tex.image.height));
         let bias = exp2(tex.lod_bias);
         let su = fp.duv_dx.x.abs().max(fp.duv_dy.x.abs()) * w * bias;
         let sv = fp.duv_dx.y.abs().max(fp.duv_dy.y.abs()) * h * bias;

@@ -83,6 +83,13 @@ pub fn sqrt4(v: glam::Vec4) -> glam::Vec4 {
     v.sqrt()
 }
 
+/// `n as f32` in one instruction: a size is below 2⁶³, where the signed conversion rounds
+/// the same, while `usize`'s unsigned one takes a branch and half a dozen instructions.
+#[inline(always)]
+pub fn dim_f32(n: usize) -> f32 {
+    n as i64 as f32
+}
+
 /// Exactly `x.exp2()`, without the libm call when x is an integer in [−126, 127] (a level bias
 /// usually is): there the result is the power of two itself, built from its exponent bits, as
 /// libm returns it (a test checks every such x).

@@ -52,9 +52,9 @@ impl TextureFilter for Stochastic {
         };
         let e = Ellipse::from_footprint(fp, tex.image.width, tex.image.height, tex.max_anisotropy);
         let level = ewa_level_of(&e, mip, tex.lod_bias);
-        let l0 = super::round::floor(level) as usize;
+        let l0 = super::pyramid::level_index(level);
         let f = if l0 + 1 < mip.levels.len() {
-            level - l0 as f32
+            level - l0 as u32 as f32
         } else {
             0.0
         };
