@@ -200,44 +200,28 @@ impl Sum {
                 }
             }
             rest = tail;
+            if !(use_lut && s.x0 >= 0 && s.x1 < width && s.x1 < EXACT_COLUMNS) {
+                (acc, wsum, n) = add_span_slow(img, wrap, q, s, alpha, (acc, wsum, n));
+                continue;
+            }
+            // A span inside its row with the default kernel (the common case): the row's
+            // texels indexed directly, columns stepped by 4 in f32 lanes (exact below 2²³).
             let dy = s.y as f32 + 0.5 - q.c.y;
             let row = &img.texels[s.row..s.row + img.width];
-            // A row span inside the image (the common case) indexes the row directly.
-            let inside = s.x0 >= 0 && s.x1 < img.width as i64;
             let (dyv, ccdy2) = (Vec4::splat(dy), Vec4::splat(q.cc * dy * dy));
-            // Columns as f32 lanes: stepped by 4 (exact below 2²³), else converted one by one.
-            let stepped = s.x0.abs() < EXACT_COLUMNS && s.x1.abs() < EXACT_COLUMNS;
             let mut xs = Vec4::splat(s.x0 as f32) + LANES;
             let mut x = s.x0;
             while x <= s.x1 {
-                if !stepped {
-                    xs = Vec4::new(x as f32, (x + 1) as f32, (x + 2) as f32, (x + 3) as f32);
-                }
                 let dx = xs + Vec4::splat(0.5) - cx;
                 let r2 = a * dx * dx + b * dx * dyv + ccdy2;
                 let live = LANES.cmple(Vec4::splat((s.x1 - x).min(4) as f32));
                 let mask = !r2.cmpge(Vec4::ONE) & live;
-                let w = if use_lut {
-                    let i = lut_index4(r2);
-                    Vec4::new(lut[i[0]], lut[i[1]], lut[i[2]], lut[i[3]])
-                } else {
-                    Vec4::new(
-                        ewa_weight(r2.x, alpha),
-                        ewa_weight(r2.y, alpha),
-                        ewa_weight(r2.z, alpha),
-                        ewa_weight(r2.w, alpha),
-                    )
-                };
+                let i = lut_index4(r2);
+                let w = Vec4::new(lut[i[0]], lut[i[1]], lut[i[2]], lut[i[3]]);
                 let w = Vec4::select(mask, w, Vec4::ZERO);
                 n += u64::from(mask.bitmask().count_ones());
                 for k in 0..4 {
-                    let xk = (x + k as i64).min(s.x1);
-                    let t = if inside {
-                        row[xk as usize]
-                    } else {
-                        row[wrap.u.apply(xk, img.width)]
-                    };
-                    acc += t * w[k];
+                    acc += row[(x + k as i64).min(s.x1) as usize] * w[k];
                     wsum += w[k];
                 }
                 x += 4;
@@ -246,6 +230,55 @@ impl Sum {
         }
         (self.acc, self.wsum, self.n) = (acc, wsum, n);
     }
+}
+
+/// [`Sum::add`]'s loop for one span that wraps, has columns past 2²³ or a falloff other
+/// than the tabulated one: the same arithmetic, with each texel's column wrapped and each
+/// weight evaluated. Kept out of line so that the common loop stays small.
+#[cold]
+#[inline(never)]
+fn add_span_slow(
+    img: &Image,
+    wrap: Wrap,
+    q: &Conic,
+    s: &Span,
+    alpha: f32,
+    (mut acc, mut wsum, mut n): (Vec4, f32, u64),
+) -> (Vec4, f32, u64) {
+    let use_lut = alpha == DEFAULT_ALPHA;
+    let lut = weight_lut();
+    let (a, b, cx) = (Vec4::splat(q.a), Vec4::splat(q.b), Vec4::splat(q.c.x));
+    let dy = s.y as f32 + 0.5 - q.c.y;
+    let row = &img.texels[s.row..s.row + img.width];
+    let (dyv, ccdy2) = (Vec4::splat(dy), Vec4::splat(q.cc * dy * dy));
+    let mut x = s.x0;
+    while x <= s.x1 {
+        // Each column converted alone: stepping by 4 in f32 is exact only below 2²³.
+        let xs = Vec4::new(x as f32, (x + 1) as f32, (x + 2) as f32, (x + 3) as f32);
+        let dx = xs + Vec4::splat(0.5) - cx;
+        let r2 = a * dx * dx + b * dx * dyv + ccdy2;
+        let live = LANES.cmple(Vec4::splat((s.x1 - x).min(4) as f32));
+        let mask = !r2.cmpge(Vec4::ONE) & live;
+        let w = if use_lut {
+            let i = lut_index4(r2);
+            Vec4::new(lut[i[0]], lut[i[1]], lut[i[2]], lut[i[3]])
+        } else {
+            Vec4::new(
+                ewa_weight(r2.x, alpha),
+                ewa_weight(r2.y, alpha),
+                ewa_weight(r2.z, alpha),
+                ewa_weight(r2.w, alpha),
+            )
+        };
+        let w = Vec4::select(mask, w, Vec4::ZERO);
+        n += u64::from(mask.bitmask().count_ones());
+        for k in 0..4 {
+            acc += row[wrap.u.apply((x + k as i64).min(s.x1), img.width)] * w[k];
+            wsum += w[k];
+        }
+        x += 4;
+    }
+    (acc, wsum, n)
 }
 
 /// Lane offsets 0, 1, 2, 3 of a chunk of four columns.
