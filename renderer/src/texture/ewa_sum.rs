@@ -75,7 +75,12 @@ impl Conic {
         let mut n = 0;
         let mut y = from;
         while y <= self.y1 && n + 4 <= ROW_BATCH {
-            let ys = Vec4::new(y as f32, (y + 1) as f32, (y + 2) as f32, (y + 3) as f32);
+            // Rows as f32 lanes: y + k is exact below 2²³, else each is converted alone.
+            let ys = if y.unsigned_abs() < 1 << 23 {
+                Vec4::splat(y as f32) + LANES
+            } else {
+                Vec4::new(y as f32, (y + 1) as f32, (y + 2) as f32, (y + 3) as f32)
+            };
             let dy = ys + Vec4::splat(0.5) - cy;
             let (qb, qc) = (b * dy, cc * dy * dy - Vec4::ONE);
             let disc = qb * qb - a4 * qc;
@@ -84,13 +89,15 @@ impl Conic {
             let real = real_lanes.bitmask();
             let sq = sqrt4(disc);
             let (dx0, dx1) = ((-qb - sq) / a2, (-qb + sq) / a2);
-            // Rows without a real span are skipped below, and `as i64` takes NaN to 0: zeroing
-            // those lanes first keeps the conversion on its one-instruction path.
-            let x0 = ceil4_to_int(cx + dx0 - Vec4::splat(0.5));
-            let x1 = floor4(cx + dx1 - Vec4::splat(0.5));
-            let off = !real_lanes | x0.is_nan_mask() | x1.is_nan_mask();
-            let x0 = to_i64x4(Vec4::select(off, Vec4::ZERO, x0));
-            let x1 = to_i64x4(Vec4::select(off, Vec4::ZERO, x1));
+            // Rows without a real span are skipped below, and `as i64` takes NaN to 0: those
+            // lanes are zeroed first, which keeps the rounding in integer lanes.
+            let (lo, hi) = (cx + dx0 - Vec4::splat(0.5), cx + dx1 - Vec4::splat(0.5));
+            let off = !real_lanes | lo.is_nan_mask() | hi.is_nan_mask();
+            let (lo, hi) = (
+                Vec4::select(off, Vec4::ZERO, lo),
+                Vec4::select(off, Vec4::ZERO, hi),
+            );
+            let (x0, x1) = round_spans(lo, hi);
             for k in 0..4 {
                 let yk = y + k as i64;
                 if real & (1 << k) == 0 || yk > self.y1 {
@@ -108,6 +115,37 @@ impl Conic {
         }
         (n, y)
     }
+}
+
+/// `ceil(lo)` and `floor(hi)` of four lanes as integers, exactly as [`ceil4_to_int`],
+/// [`floor4`] and [`to_i64x4`] give them: in integer lanes when every bound is within ±2³¹
+/// (truncated, then one added or taken where the truncation fell on the wrong side), lane by
+/// lane otherwise. The float roundings cost a fifth of a lookup's instructions.
+#[inline(always)]
+fn round_spans(lo: Vec4, hi: Vec4) -> ([i64; 4], [i64; 4]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let bound = Vec4::splat(2_147_483_520.0);
+        if (lo.abs().cmplt(bound) & hi.abs().cmplt(bound)).all() {
+            use std::arch::x86_64::*;
+            // SAFETY: SSE2 is part of the x86-64 baseline; every lane is within ±2³¹, where
+            // truncation is exact, and the transmutes are between same-sized plain types.
+            let (x0, x1): ([i32; 4], [i32; 4]) = unsafe {
+                let (lo, hi): (__m128, __m128) = (lo.into(), hi.into());
+                let (tl, th) = (_mm_cvttps_epi32(lo), _mm_cvttps_epi32(hi));
+                // A true comparison is −1: ceil adds one where the truncation fell below,
+                // floor takes one where it fell above.
+                let up = _mm_castps_si128(_mm_cmplt_ps(_mm_cvtepi32_ps(tl), lo));
+                let down = _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(th), hi));
+                (
+                    std::mem::transmute::<__m128i, [i32; 4]>(_mm_sub_epi32(tl, up)),
+                    std::mem::transmute::<__m128i, [i32; 4]>(_mm_add_epi32(th, down)),
+                )
+            };
+            return (x0.map(i64::from), x1.map(i64::from));
+        }
+    }
+    (to_i64x4(ceil4_to_int(lo)), to_i64x4(floor4(hi)))
 }
 
 /// Square roots of four lanes (correctly rounded, so each equals `f32::sqrt`).
@@ -281,7 +319,7 @@ fn add_span_slow(
     (acc, wsum, n)
 }
 
-/// Lane offsets 0, 1, 2, 3 of a chunk of four columns.
+/// Lane offsets 0, 1, 2, 3 of four consecutive rows, or of a chunk of four columns.
 const LANES: Vec4 = Vec4::new(0.0, 1.0, 2.0, 3.0);
 
 /// Columns below this magnitude are exact in f32 even after stepping a chunk past the span.
