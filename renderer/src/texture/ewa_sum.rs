@@ -12,7 +12,7 @@
 //! one-at-a-time loop (`fast_path_tests.rs` holds it as the reference).
 
 use super::ewa::{ewa_weight, weight_lut, DEFAULT_ALPHA, LUT_SIZE};
-use super::round::{ceil4_to_int, ceil_to_int, floor, floor4, to_i64x4};
+use super::round::{ceil4_to_int, ceil_to_int, floor, floor4, sqrt4, to_i64x4};
 use super::{Image, Wrap, WrapMode};
 use glam::{Vec2, Vec4};
 use std::mem::MaybeUninit;
@@ -146,20 +146,6 @@ fn round_spans(lo: Vec4, hi: Vec4) -> ([i64; 4], [i64; 4]) {
         }
     }
     (to_i64x4(ceil4_to_int(lo)), to_i64x4(floor4(hi)))
-}
-
-/// Square roots of four lanes (correctly rounded, so each equals `f32::sqrt`).
-#[inline(always)]
-fn sqrt4(v: Vec4) -> Vec4 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        // SAFETY: SSE is part of the x86-64 baseline.
-        unsafe { std::arch::x86_64::_mm_sqrt_ps(v.into()).into() }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        Vec4::new(v.x.sqrt(), v.y.sqrt(), v.z.sqrt(), v.w.sqrt())
-    }
 }
 
 /// Asks for the cache lines at the ends and the middle of texels `x0..=x1` of the row whose

@@ -211,6 +211,13 @@ pub fn level_index(level: f32) -> usize {
     }
 }
 
+/// Continuous `level` split into its finer level, [`level_index`], and the fraction past it.
+#[inline(always)]
+pub fn split_level(level: f32) -> (usize, f32) {
+    let l0 = level_index(level);
+    (l0, level - super::round::dim_f32(l0))
+}
+
 /// Below this weight a level is left out of a two-level blend: it changes the result by less
 /// than 0.1% of the difference between the levels, yet would cost up to 4× the other level's
 /// reads (the finer one) — without it, footprints whose level is an integer up to rounding
@@ -234,8 +241,7 @@ pub fn blend_levels(
 /// The levels [`blend_levels`] reads for continuous `level` of an `n`-level pyramid: the finer
 /// level, the coarser one's weight, and whether the coarser one is read at all.
 pub fn blend_weights(level: f32, n: usize) -> (usize, f32, bool) {
-    let mut l0 = level_index(level);
-    let mut f = level - l0 as u32 as f32;
+    let (mut l0, mut f) = split_level(level);
     if f < LEVEL_EPSILON {
         f = 0.0;
     } else if f > 1.0 - LEVEL_EPSILON && l0 + 1 < n {
@@ -260,8 +266,7 @@ impl MipMap {
     /// where a single level needs one corner set, not two.
     #[inline(always)]
     pub fn trilinear(&self, level: f32, uv: glam::Vec2, wrap: Wrap) -> (glam::Vec4, u64) {
-        let l0 = level_index(level);
-        let f = level - l0 as u32 as f32;
+        let (l0, f) = split_level(level);
         if f <= 0.0 || l0 + 1 >= self.levels.len() {
             return (self.bilinear(l0, uv, wrap), 4);
         }
@@ -290,8 +295,7 @@ impl MipMap {
     /// [`MipMap::trilinear_gather`], they give its value and texel count bit for bit.
     #[inline(always)]
     pub fn trilinear_taps(&self, level: f32, uv: glam::Vec2, wrap: Wrap) -> TrilinearTaps {
-        let l0 = level_index(level);
-        let f = level - l0 as u32 as f32;
+        let (l0, f) = split_level(level);
         let (levels, blend) = if f <= 0.0 || l0 + 1 >= self.levels.len() {
             let l = l0.min(self.levels.len() - 1);
             ([l, l], None)
@@ -361,11 +365,10 @@ fn pair_coords(a: &Image, b: &Image, uv: glam::Vec2) -> (glam::Vec4, [i64; 4]) {
 /// wrapped.
 #[inline(always)]
 fn corner_indices(img: &Image, wrap: Wrap, x0: i64, y0: i64) -> [usize; 4] {
-    let (w, h) = (img.width as i64, img.height as i64);
     // All four inside the image (the common case): one test, no wrapping.
-    if x0 >= 0 && y0 >= 0 && x0 + 1 < w && y0 + 1 < h {
-        let (x, y, w) = (x0 as usize, y0 as usize * img.width, img.width);
-        return [y + x, y + x + 1, y + w + x, y + w + x + 1];
+    if x0 >= 0 && y0 >= 0 && x0 + 1 < img.width as i64 && y0 + 1 < img.height as i64 {
+        let (w, a) = (img.width, y0 as usize * img.width + x0 as usize);
+        return [a, a + 1, a + w, a + w + 1];
     }
     let xa = wrap.u.apply(x0, img.width);
     let xb = wrap.u.apply(x0 + 1, img.width);

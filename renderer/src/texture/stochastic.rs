@@ -52,12 +52,8 @@ impl TextureFilter for Stochastic {
         };
         let e = Ellipse::from_footprint(fp, tex.image.width, tex.image.height, tex.max_anisotropy);
         let level = ewa_level_of(&e, mip, tex.lod_bias);
-        let l0 = super::pyramid::level_index(level);
-        let f = if l0 + 1 < mip.levels.len() {
-            level - l0 as u32 as f32
-        } else {
-            0.0
-        };
+        let (l0, f) = super::pyramid::split_level(level);
+        let f = if l0 + 1 < mip.levels.len() { f } else { 0.0 };
         let (l, ur) = if u.x < f {
             (l0 + 1, u.x / f)
         } else {
