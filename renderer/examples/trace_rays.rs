@@ -79,6 +79,34 @@ fn main() {
         Some("very_slow") => obvhs::BvhBuildParams::very_slow_build(),
         _ => obvhs::BvhBuildParams::medium_build(),
     };
+    let env = |k: &str| std::env::var(k).ok();
+    let mut params = params;
+    if let Some(v) = env("P_REINS") {
+        params.reinsertion_batch_ratio = v.parse().unwrap();
+    }
+    if let Some(v) = env("P_MULT") {
+        params.post_collapse_reinsertion_batch_ratio_multiplier = v.parse().unwrap();
+    }
+    if let Some(v) = env("P_DEPTH") {
+        params.search_depth_threshold = v.parse().unwrap();
+    }
+    if let Some(v) = env("P_SPLIT") {
+        params.pre_split = v == "1";
+    }
+    if let Some(v) = env("P_COST") {
+        params.collapse_traversal_cost = v.parse().unwrap();
+    }
+    if let Some(v) = env("P_LEAF") {
+        params.max_prims_per_leaf = v.parse().unwrap();
+    }
+    if let Some(v) = env("P_SEARCH") {
+        params.ploc_search_distance = match v.as_str() {
+            "low" => obvhs::ploc::PlocSearchDistance::Low,
+            "high" => obvhs::ploc::PlocSearchDistance::High,
+            "vh" => obvhs::ploc::PlocSearchDistance::VeryHigh,
+            _ => obvhs::ploc::PlocSearchDistance::Medium,
+        };
+    }
     let repeats: usize = flag("--repeats").map_or(5, |r| r.parse().expect("--repeats K"));
     let mesh = read_mesh(&args[1]);
     let rays = read_rays(&args[2]);
@@ -107,9 +135,19 @@ fn main() {
         }
         out
     };
+    let batch = args.iter().any(|a| a == "--batch");
     let closest = best(&|| {
         let mut n = 0;
         let mut sum = 0.0f64;
+        if batch {
+            let mut out = vec![None; rays.len()];
+            accel.intersect_batch(rays.len(), |i| rays[i], |i, h| out[i] = h);
+            for h in out.iter().flatten() {
+                n += 1;
+                sum += h.t as f64;
+            }
+            return (n, sum);
+        }
         for r in &rays {
             if let Some(h) = accel.intersect(r) {
                 n += 1;
@@ -119,6 +157,15 @@ fn main() {
         (n, sum)
     });
     let occluded = best(&|| {
+        if batch {
+            let mut n = 0;
+            accel.occluded_batch(
+                rays.len(),
+                |i| (rays[i].o, rays[i].d, rays[i].tmax),
+                |_, b| n += usize::from(b),
+            );
+            return (n, 0.0);
+        }
         let n = rays
             .iter()
             .filter(|r| accel.occluded(r.o, r.d, r.tmax))

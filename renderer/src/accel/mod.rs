@@ -9,6 +9,7 @@ pub mod interaction;
 pub mod triangle4;
 pub mod wide_bvh;
 pub mod wide_node;
+mod wide_traversal;
 
 pub use interaction::SurfaceInteraction;
 
@@ -315,23 +316,92 @@ impl Accel {
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let tri = self.closest_triangle(ray.o.into(), positive_zeros(ray.d), ray.tmax);
+        let tri = tri.map(|(t, prim)| Hit { t, prim });
         if self.spheres.is_empty() {
-            return tri.map(|(t, prim)| Hit { t, prim });
+            return tri;
         }
+        self.nearer_sphere(ray, tri)
+    }
+
+    /// `tri` (the closest triangle hit of `ray`), or the closest sphere hit where one is
+    /// nearer.
+    #[inline]
+    fn nearer_sphere(&self, ray: &Ray, tri: Option<Hit>) -> Option<Hit> {
         // The spheres only need to be nearer than the triangle hit.
-        let tmax = tri.map_or(ray.tmax, |(t, _)| t);
+        let tmax = tri.map_or(ray.tmax, |h| h.t);
         let r = BRay::new(ray.o.into(), positive_zeros(ray.d), 0.0, tmax);
         let sphere = self.sphere_tree.closest(self.spheres.len(), r, |r, i| {
             let s = &self.spheres[i];
             intersect_sphere(s.center, s.radius, r)
         });
         match (tri, sphere) {
-            (_, Some((t, i))) if tri.is_none_or(|(tt, _)| t < tt) => Some(Hit {
+            (_, Some((t, i))) if tri.is_none_or(|h| t < h.t) => Some(Hit {
                 t,
                 prim: self.sphere_base + i,
             }),
-            (Some((t, i)), _) => Some(Hit { t, prim: i }),
-            _ => None,
+            _ => tri,
+        }
+    }
+
+    /// The closest intersection of each of `n` rays, `ray(i)` giving ray i; `emit(i, hit)`
+    /// takes each answer (in no fixed order), bit for bit [`Accel::intersect`]'s. In the wide
+    /// layouts several rays are traced side by side (`wide_traversal.rs`), which is faster on
+    /// meshes larger than the caches; the wavefront integrator traces its rounds this way.
+    pub fn intersect_batch(
+        &self,
+        n: usize,
+        ray: impl Fn(usize) -> Ray,
+        mut emit: impl FnMut(usize, Option<Hit>),
+    ) {
+        let Triangles::Wide(w) = &self.tris else {
+            return (0..n).for_each(|i| emit(i, self.intersect(&ray(i))));
+        };
+        let ray4 = |i: usize| {
+            let r = ray(i);
+            (Ray4::new(r.o.into(), positive_zeros(r.d), 0.0), r.tmax)
+        };
+        if self.spheres.is_empty() {
+            w.closest_batch(n, ray4, |i, hit| {
+                emit(i, hit.map(|(t, prim)| Hit { t, prim }))
+            });
+        } else {
+            w.closest_batch(n, ray4, |i, hit| {
+                let tri = hit.map(|(t, prim)| Hit { t, prim });
+                emit(i, self.nearer_sphere(&ray(i), tri))
+            });
+        }
+    }
+
+    /// Whether something blocks each of `n` segments, `seg(i)` giving segment i as
+    /// (origin, unit direction, length); `emit(i, blocked)` takes each answer (in no fixed
+    /// order), [`Accel::occluded`]'s. Traced side by side in the wide layouts, as
+    /// [`Accel::intersect_batch`].
+    pub fn occluded_batch(
+        &self,
+        n: usize,
+        seg: impl Fn(usize) -> (Vec3, Vec3, f32),
+        mut emit: impl FnMut(usize, bool),
+    ) {
+        let Triangles::Wide(w) = &self.tris else {
+            return (0..n).for_each(|i| {
+                let (o, d, tmax) = seg(i);
+                emit(i, self.occluded(o, d, tmax))
+            });
+        };
+        let ray4 = |i: usize| {
+            let (o, d, tmax) = seg(i);
+            (Ray4::new(o.into(), positive_zeros(d), 0.0), tmax)
+        };
+        if self.spheres.is_empty() {
+            w.any_batch(n, ray4, emit);
+        } else {
+            w.any_batch(n, ray4, |i, blocked| {
+                let (o, d, tmax) = seg(i);
+                emit(
+                    i,
+                    blocked || self.sphere_blocks(o.into(), positive_zeros(d), tmax),
+                )
+            });
         }
     }
 
@@ -360,9 +430,13 @@ impl Accel {
                 })
             }
         };
-        if tri || self.spheres.is_empty() {
-            return tri;
-        }
+        tri || (!self.spheres.is_empty() && self.sphere_blocks(o, d, tmax))
+    }
+
+    /// Whether a sphere blocks the segment from `o` along `d` (no −0.0 components) before
+    /// `tmax`.
+    #[inline]
+    fn sphere_blocks(&self, o: Vec3A, d: Vec3A, tmax: f32) -> bool {
         let r = BRay::new(o, d, 0.0, tmax);
         self.sphere_tree.any(self.spheres.len(), r, |r, i| {
             let s = &self.spheres[i];
@@ -417,6 +491,83 @@ mod tests {
             assert!(a.occluded(Vec3::ZERO, -Vec3::Z, 10.0));
             assert!(!a.occluded(Vec3::ZERO, -Vec3::Z, 3.5));
             assert!(!a.occluded(Vec3::ZERO, Vec3::Z, f32::INFINITY));
+        }
+    }
+
+    /// Batched queries give the one-ray answers bit for bit in every layout, on a scene of
+    /// spheres in front of and behind a grid of triangles (so that both trees answer).
+    #[test]
+    fn batches_answer_as_single_rays() {
+        let mut d = Description::new("t".into());
+        let s = scene_with_sphere();
+        d.spheres.extend(s.spheres.iter().cloned());
+        let n = 40;
+        let positions = (0..=n)
+            .flat_map(|j| (0..=n).map(move |i| (i, j)))
+            .map(|(i, j)| {
+                Vec3::new(
+                    i as f32 / 4.0 - 5.0,
+                    j as f32 / 4.0 - 5.0,
+                    -3.0 - (i % 3) as f32,
+                )
+            })
+            .collect::<Vec<_>>();
+        let row = n + 1;
+        let indices = (0..n)
+            .flat_map(|j| (0..n).map(move |i| j * row + i))
+            .flat_map(|a| [[a, a + 1, a + row], [a + 1, a + row + 1, a + row]])
+            .collect();
+        d.meshes.push(crate::scene::Mesh {
+            name: "grid".into(),
+            uvs: vec![glam::Vec2::ZERO; positions.len()],
+            positions,
+            normals: Vec::new(),
+            indices,
+            material: 0,
+            emission: None,
+            emission_texture: None,
+            normal_map: None,
+            world_to_object: glam::Mat4::IDENTITY,
+        });
+        let scene = d.build().unwrap();
+        let mut rng = crate::sampling::Rng::new(1, 2);
+        let rays: Vec<Ray> = (0..500)
+            .map(|k| {
+                let [a, b] = rng.next_2d().to_array();
+                let dir = Vec3::new(a - 0.5, b - 0.5, -1.0).normalize();
+                let mut r = Ray::new(Vec3::new(0.0, 0.0, 1.0), dir);
+                r.tmax = if k % 3 == 0 { 6.0 } else { f32::INFINITY };
+                r
+            })
+            .collect();
+        for layout in [
+            BvhLayout::CwBvh,
+            BvhLayout::Bvh2,
+            BvhLayout::Wide,
+            BvhLayout::Wide4,
+        ] {
+            let a = Accel::build_with(&scene, layout);
+            let bits = |h: Option<Hit>| h.map(|h| (h.t.to_bits(), h.prim));
+            let mut hits = vec![None; rays.len()];
+            a.intersect_batch(rays.len(), |i| rays[i], |i, h| hits[i] = Some(bits(h)));
+            let mut blocked = vec![None; rays.len()];
+            let seg = |i: usize| (rays[i].o, rays[i].d, rays[i].tmax);
+            a.occluded_batch(rays.len(), seg, |i, b| blocked[i] = Some(b));
+            let (mut tri, mut sphere) = (0, 0);
+            for (i, r) in rays.iter().enumerate() {
+                let one = a.intersect(r);
+                assert_eq!(hits[i], Some(bits(one)), "{layout:?} ray {i}");
+                assert_eq!(blocked[i], Some(a.occluded(r.o, r.d, r.tmax)), "{layout:?}");
+                match one.map(|h| a.owners[h.prim as usize].0) {
+                    Some(ShapeRef::Mesh(_)) => tri += 1,
+                    Some(ShapeRef::Sphere(_)) => sphere += 1,
+                    None => {}
+                }
+            }
+            assert!(
+                tri > 100 && sphere > 5,
+                "{layout:?}: {tri} triangle, {sphere} sphere hits"
+            );
         }
     }
 

@@ -1,7 +1,8 @@
 //! The wide BVH over triangles: obvhs builds the binary tree (PLOC, reinsertion), which is
 //! collapsed here into nodes of four or eight children whose boxes are tested against a ray
 //! at once ([`super::wide_node`]), with leaves of [`Triangle4`] packs tested four triangles
-//! at a time.
+//! at a time. Its traversal, one ray at a time or several side by side, is in
+//! [`super::wide_traversal`].
 //!
 //! Why: one N-wide box test replaces the log₂ N levels of a binary tree it collapses, and the
 //! packed triangle test does four triangles for the price of about one. Children are visited
@@ -15,20 +16,19 @@ use super::triangle4::{Ray4, Triangle4};
 use super::wide_node::{Node4, Node8, WideNode};
 use glam::Vec3A;
 use obvhs::bvh2::Bvh2;
-use std::mem::MaybeUninit;
 
 /// Set in a child entry that is a leaf: bits 0–27 hold its first pack, bits 28–30 its pack
 /// count less one.
-const LEAF: u32 = 1 << 31;
-const PACK_BITS: u32 = 28;
-const PACK_MASK: u32 = (1 << PACK_BITS) - 1;
+pub(super) const LEAF: u32 = 1 << 31;
+pub(super) const PACK_BITS: u32 = 28;
+pub(super) const PACK_MASK: u32 = (1 << PACK_BITS) - 1;
 /// Packs in one leaf at most: leaves of the binary tree are kept to 4 × this many triangles.
 pub const MAX_LEAF_PACKS: usize = 8;
 /// Child entry of a slot with no child: a leaf of the one empty pack, pack 0. Its box is
 /// inverted, so only a ray with a NaN origin enters it, and then finds nothing.
 const EMPTY: u32 = LEAF;
 /// Stack entries kept on the call stack; deeper trees use a heap stack.
-const INLINE_STACK: usize = 128;
+pub(super) const INLINE_STACK: usize = 128;
 
 /// The wide tree of the width this CPU traces fastest.
 pub enum WideTree {
@@ -69,6 +69,22 @@ impl WideTree {
         }
     }
 
+    /// The closest hits of `n` rays traced side by side ([`super::wide_traversal`]): `ray(i)`
+    /// gives ray i and its tmax, `emit(i, hit)` takes its answer, bit for bit
+    /// [`WideTree::closest`]'s.
+    pub fn closest_batch(
+        &self,
+        n: usize,
+        ray: impl Fn(usize) -> (Ray4, f32),
+        emit: impl FnMut(usize, Option<(f32, u32)>),
+    ) {
+        match self {
+            WideTree::Four(t) => t.closest_batch(n, ray, emit),
+            // SAFETY: an 8-wide tree exists only where the CPU has AVX2.
+            WideTree::Eight(t) => unsafe { t.closest_batch_avx2(n, ray, emit) },
+        }
+    }
+
     /// Whether anything meets `r` at a distance in [tmin, tmax]; stops at the first hit.
     #[inline]
     pub fn any(&self, r: &Ray4, tmax: f32) -> bool {
@@ -76,6 +92,22 @@ impl WideTree {
             WideTree::Four(t) => t.any(r, tmax),
             // SAFETY: an 8-wide tree exists only where the CPU has AVX2.
             WideTree::Eight(t) => unsafe { t.any_avx2(r, tmax) },
+        }
+    }
+
+    /// Whether each of `n` rays meets anything, traced side by side
+    /// ([`super::wide_traversal`]): `ray(i)` gives ray i and its tmax, `emit(i, blocked)` takes
+    /// its answer, [`WideTree::any`]'s.
+    pub fn any_batch(
+        &self,
+        n: usize,
+        ray: impl Fn(usize) -> (Ray4, f32),
+        emit: impl FnMut(usize, bool),
+    ) {
+        match self {
+            WideTree::Four(t) => t.any_batch(n, ray, emit),
+            // SAFETY: an 8-wide tree exists only where the CPU has AVX2.
+            WideTree::Eight(t) => unsafe { t.any_batch_avx2(n, ray, emit) },
         }
     }
 }
@@ -92,12 +124,12 @@ fn has_avx2() -> bool {
 
 /// A wide tree of nodes `N` and its triangle packs.
 pub struct WideBvh<N> {
-    nodes: Vec<N>,
-    packs: Vec<Triangle4>,
+    pub(super) nodes: Vec<N>,
+    pub(super) packs: Vec<Triangle4>,
     /// The root's entry (a node or a leaf); `None` with no triangles.
-    root: Option<u32>,
+    pub(super) root: Option<u32>,
     /// Stack entries the deepest path can need.
-    stack_need: usize,
+    pub(super) stack_need: usize,
 }
 
 impl<N: WideNode> WideBvh<N> {
@@ -178,142 +210,6 @@ impl<N: WideNode> WideBvh<N> {
         use std::mem::size_of;
         self.nodes.len() * size_of::<N>() + self.packs.len() * size_of::<Triangle4>()
     }
-
-    /// The closest hit with distance in [tmin, tmax] as (distance, pack × 4 + lane).
-    #[inline(always)]
-    pub fn closest(&self, r: &Ray4, tmax: f32) -> Option<(f32, u32)> {
-        let root = self.root?;
-        // Uninitialised: zeroing a kilobyte per ray cost several percent of traversal. (A
-        // shared helper taking the traversal as a closure measured 5–9% slower here.)
-        if self.stack_need <= INLINE_STACK {
-            let mut stack = [const { MaybeUninit::uninit() }; INLINE_STACK];
-            self.closest_with(r, tmax, root, &mut stack)
-        } else {
-            let mut stack = vec![MaybeUninit::uninit(); self.stack_need];
-            self.closest_with(r, tmax, root, &mut stack)
-        }
-    }
-
-    #[inline(always)]
-    fn closest_with(
-        &self,
-        r: &Ray4,
-        tmax: f32,
-        root: u32,
-        stack: &mut [MaybeUninit<(u32, f32)>],
-    ) -> Option<(f32, u32)> {
-        let (mut best, mut found) = (tmax, None);
-        let mut sp = 0;
-        let mut entry = root;
-        loop {
-            if entry & LEAF == 0 {
-                let node = &self.nodes[entry as usize];
-                let (mut mask, tnear) = node.enter(r, best);
-                if mask != 0 {
-                    let first = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    if mask == 0 {
-                        entry = node.child(first);
-                        continue;
-                    }
-                    // Two or more children: sort them by entry distance (insertion, stable),
-                    // push all but the nearest, farthest first, and go on with the nearest.
-                    let mut order = [(0u32, 0f32); 8];
-                    order[0] = (node.child(first), tnear[first]);
-                    let mut n = 1;
-                    while mask != 0 {
-                        let c = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        let mut j = n;
-                        while j > 0 && order[j - 1].1 > tnear[c] {
-                            order[j] = order[j - 1];
-                            j -= 1;
-                        }
-                        order[j] = (node.child(c), tnear[c]);
-                        n += 1;
-                    }
-                    for &e in order[1..n].iter().rev() {
-                        stack[sp] = MaybeUninit::new(e);
-                        sp += 1;
-                    }
-                    entry = order[0].0;
-                    continue;
-                }
-            } else {
-                let first = (entry & PACK_MASK) as usize;
-                let count = ((entry & !LEAF) >> PACK_BITS) as usize + 1;
-                for (p, pack) in self.packs[first..first + count].iter().enumerate() {
-                    if let Some((t, lane)) = pack.intersect(r, best) {
-                        if t < best {
-                            best = t;
-                            found = Some((t, ((first + p) * 4 + lane) as u32));
-                        }
-                    }
-                }
-            }
-            // Pop the next entry still nearer than the closest hit (with the slab test's
-            // rounding allowance: a hit's rounded distance can fall short of its box's).
-            loop {
-                if sp == 0 {
-                    return found;
-                }
-                sp -= 1;
-                // SAFETY: every entry below sp was written by a push.
-                let (e, t) = unsafe { stack[sp].assume_init() };
-                if t <= best * super::wide_node::FAR_SCALE {
-                    entry = e;
-                    break;
-                }
-            }
-        }
-    }
-
-    /// Whether anything meets `r` at a distance in [tmin, tmax]; stops at the first hit.
-    #[inline(always)]
-    pub fn any(&self, r: &Ray4, tmax: f32) -> bool {
-        let Some(root) = self.root else {
-            return false;
-        };
-        if self.stack_need <= INLINE_STACK {
-            let mut stack = [const { MaybeUninit::uninit() }; INLINE_STACK];
-            self.any_with(r, tmax, root, &mut stack)
-        } else {
-            let mut stack = vec![MaybeUninit::uninit(); self.stack_need];
-            self.any_with(r, tmax, root, &mut stack)
-        }
-    }
-
-    #[inline(always)]
-    fn any_with(&self, r: &Ray4, tmax: f32, root: u32, stack: &mut [MaybeUninit<u32>]) -> bool {
-        let mut sp = 0;
-        let mut entry = root;
-        loop {
-            if entry & LEAF == 0 {
-                let node = &self.nodes[entry as usize];
-                let (mut mask, _) = node.enter(r, tmax);
-                while mask != 0 {
-                    stack[sp] = MaybeUninit::new(node.child(mask.trailing_zeros() as usize));
-                    sp += 1;
-                    mask &= mask - 1;
-                }
-            } else {
-                let first = (entry & PACK_MASK) as usize;
-                let count = ((entry & !LEAF) >> PACK_BITS) as usize + 1;
-                if self.packs[first..first + count]
-                    .iter()
-                    .any(|p| p.any(r, tmax))
-                {
-                    return true;
-                }
-            }
-            if sp == 0 {
-                return false;
-            }
-            sp -= 1;
-            // SAFETY: every entry below sp was written by a push.
-            entry = unsafe { stack[sp].assume_init() };
-        }
-    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -335,6 +231,34 @@ impl WideBvh<Node8> {
     unsafe fn any_avx2(&self, r: &Ray4, tmax: f32) -> bool {
         self.any(r, tmax)
     }
+
+    /// [`WideBvh::closest_batch`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[target_feature(enable = "avx2")]
+    unsafe fn closest_batch_avx2(
+        &self,
+        n: usize,
+        ray: impl Fn(usize) -> (Ray4, f32),
+        emit: impl FnMut(usize, Option<(f32, u32)>),
+    ) {
+        self.closest_batch(n, ray, emit)
+    }
+
+    /// [`WideBvh::any_batch`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[target_feature(enable = "avx2")]
+    unsafe fn any_batch_avx2(
+        &self,
+        n: usize,
+        ray: impl Fn(usize) -> (Ray4, f32),
+        emit: impl FnMut(usize, bool),
+    ) {
+        self.any_batch(n, ray, emit)
+    }
 }
 
 #[cfg(not(target_arch = "x86_64"))]
@@ -343,6 +267,22 @@ impl WideBvh<Node8> {
         unreachable!("8-wide trees are built only on x86-64 with AVX2")
     }
     unsafe fn any_avx2(&self, _: &Ray4, _: f32) -> bool {
+        unreachable!("8-wide trees are built only on x86-64 with AVX2")
+    }
+    unsafe fn closest_batch_avx2(
+        &self,
+        _: usize,
+        _: impl Fn(usize) -> (Ray4, f32),
+        _: impl FnMut(usize, Option<(f32, u32)>),
+    ) {
+        unreachable!("8-wide trees are built only on x86-64 with AVX2")
+    }
+    unsafe fn any_batch_avx2(
+        &self,
+        _: usize,
+        _: impl Fn(usize) -> (Ray4, f32),
+        _: impl FnMut(usize, bool),
+    ) {
         unreachable!("8-wide trees are built only on x86-64 with AVX2")
     }
 }
@@ -424,6 +364,7 @@ mod tests {
             "every triangle once"
         );
         let (mut hits, mut exact) = (0, 0);
+        let mut rays = Vec::new();
         for _ in 0..2000 {
             let o = point(rng, 3.0);
             // Half the rays aim at a triangle's centroid, the rest anywhere near the soup.
@@ -457,9 +398,42 @@ mod tests {
                 None => assert!(brute.is_infinite(), "missed a hit at {brute}"),
             }
             assert_eq!(wide.any(&r, tmax), brute.is_finite());
+            rays.push((r, tmax));
         }
         assert!(hits > 200, "{hits} hits");
         assert!(exact * 100 >= hits * 99, "{exact} of {hits} hits exact");
+        batches_match_single_rays(&wide, &rays);
+    }
+
+    /// Rays traced side by side get, bit for bit, the answers they get alone, in batches
+    /// smaller than, equal to and larger than the lanes in flight.
+    fn batches_match_single_rays(wide: &WideTree, rays: &[(Ray4, f32)]) {
+        let lanes = crate::accel::wide_traversal::LANES;
+        for n in [0, 1, lanes - 1, lanes, lanes + 1, rays.len()] {
+            let rays = &rays[..n];
+            let bits = |h: Option<(f32, u32)>| h.map(|(t, lane)| (t.to_bits(), lane));
+            let mut closest = vec![None; n];
+            let mut any = vec![None; n];
+            let mut calls = 0;
+            wide.closest_batch(
+                n,
+                |i| rays[i],
+                |i, h| {
+                    calls += 1;
+                    closest[i] = Some(bits(h));
+                },
+            );
+            wide.any_batch(n, |i| rays[i], |i, b| any[i] = Some(b));
+            assert_eq!(calls, n, "one answer per ray");
+            for (i, (r, tmax)) in rays.iter().enumerate() {
+                assert_eq!(
+                    closest[i],
+                    Some(bits(wide.closest(r, *tmax))),
+                    "ray {i} of {n}"
+                );
+                assert_eq!(any[i], Some(wide.any(r, *tmax)), "ray {i} of {n}");
+            }
+        }
     }
 
     #[test]

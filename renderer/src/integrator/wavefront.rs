@@ -2,11 +2,13 @@
 //! renderer (docs/wavefront.md).
 //!
 //! Each round takes every live path one bounce further:
-//! 1. closest hits of all their rays (a miss ends the path with the environment's emission);
+//! 1. closest hits of all their rays (a miss ends the path with the environment's emission),
+//!    traced side by side after the camera rays' round ([`Accel::intersect_batch`]);
 //! 2. hit records for the hits;
 //! 3. the hits sorted by material, so that each material's paths are shaded together;
 //! 4. shading ([`PathIntegrator::shade`]): emission, the next-event shadow ray, the next ray;
-//! 5. occlusion of all the shadow rays, whose estimates go to the paths whose lights are seen;
+//! 5. occlusion of all the shadow rays, traced side by side ([`Accel::occluded_batch`]), whose
+//!    estimates go to the paths whose lights are seen;
 //! 6. the live paths compacted for the next round.
 //!
 //! A path meets the same operations in the same order as in [`Integrator::sample`], with its
@@ -18,6 +20,8 @@ use super::path::{PathIntegrator, PathState, ShadowRay};
 #[cfg(doc)]
 use super::Integrator;
 use super::{CameraSample, Counters, PathSample, RenderContext};
+#[cfg(doc)]
+use crate::accel::Accel;
 use crate::accel::{Hit, SurfaceInteraction};
 
 /// Runs the camera samples `cams` through `integ` as one batch, appending each one's result to
@@ -38,14 +42,28 @@ pub fn trace(
     let mut records: Vec<(u32, SurfaceInteraction)> = Vec::with_capacity(n);
     let mut order: Vec<u64> = Vec::with_capacity(n);
     let mut shadows: Vec<(u32, ShadowRay)> = Vec::with_capacity(n);
+    let mut found: Vec<Option<Hit>> = vec![None; n];
+    let mut blocked: Vec<bool> = Vec::with_capacity(n);
+    let mut camera_rays = true;
     while !live.is_empty() {
+        // Camera rays are coherent and trace fastest one at a time; the incoherent rays of
+        // later rounds trace faster side by side (Accel::intersect_batch). Same hits either
+        // way, bit for bit.
+        if camera_rays {
+            for (f, &i) in found.iter_mut().zip(&live) {
+                *f = accel.intersect(&paths[i as usize].ray);
+            }
+            camera_rays = false;
+        } else {
+            let ray = |k: usize| paths[live[k] as usize].ray;
+            accel.intersect_batch(live.len(), ray, |k, h| found[k] = h);
+        }
         hits.clear();
-        for &i in &live {
-            let path = &mut paths[i as usize];
+        for (&h, &i) in found.iter().zip(&live) {
             c.rays += 1;
-            match accel.intersect(&path.ray) {
+            match h {
                 Some(h) => hits.push((i, h)),
-                None => integ.miss(scene, path),
+                None => integ.miss(scene, &mut paths[i as usize]),
             }
         }
         records.clear();
@@ -77,9 +95,16 @@ pub fn trace(
                 next.push(*i);
             }
         }
-        for (i, sh) in &shadows {
+        blocked.clear();
+        blocked.resize(shadows.len(), false);
+        let seg = |k: usize| {
+            let sh = &shadows[k].1;
+            (sh.o, sh.d, sh.tmax)
+        };
+        accel.occluded_batch(shadows.len(), seg, |k, b| blocked[k] = b);
+        for ((i, sh), &b) in shadows.iter().zip(&blocked) {
             c.rays += 1;
-            if !accel.occluded(sh.o, sh.d, sh.tmax) {
+            if !b {
                 paths[*i as usize].out.radiance += sh.radiance;
             }
         }
