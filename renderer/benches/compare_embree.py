@@ -8,8 +8,12 @@ framing the mesh: primary (closest hit), shadow (occlusion from each primary hit
 light, tmax just short of it) and diffuse bounce (closest hit along a cosine-sampled
 direction about each hit's geometric normal, offset off the surface). Both tracers run one
 thread: embreex calls rtcIntersect1/rtcOccluded1 per ray, and weft's `trace_rays` example
-loops over the rays. Only the query calls are timed, best of --repeats; BVH build times and
-weft's accelerator bytes per triangle are reported beside them. The hit counts of both are
+times both of weft's calls: one ray at a time (`Accel::intersect`/`occluded` in a loop) and
+the set as one batch (`Accel::intersect_batch`/`occluded_batch`, four rays traced side by
+side). Each row gives both ratios; "best" is the faster of weft's two calls, the one weft's
+renderer makes for such rays (camera rays one at a time, later rays in batches). Only the
+query calls are timed, best of --repeats; BVH build times and weft's accelerator bytes per
+triangle are reported beside them. The hit counts of both are
 printed so that a disagreement shows.
 
     python3 -m venv /tmp/emb && /tmp/emb/bin/pip install embreex numpy
@@ -179,25 +183,32 @@ def main():
                                       "--layout", a.layout, "--repeats", str(a.repeats)],
                                      check=True, capture_output=True, text=True).stdout
                 w = json.loads(out)
-                wq = w["occluded"] if q == "shadow" else w["closest"]
+                key = "occluded" if q == "shadow" else "closest"
+                wq, wb = w[key], w[key + "_batch"]
+                assert wq["hits"] == wb["hits"] and wq["t_sum"] == wb["t_sum"], "batch and single rays agree"
                 n = len(ro)
                 rows.append({
                     "mesh": name, "triangles": len(tris), "query": q, "rays": n,
-                    "weft_mrays_s": n / wq["s"] / 1e6, "embree_mrays_s": n / secs / 1e6,
-                    "ratio": secs / wq["s"], "weft_hits": wq["hits"], "embree_hits": e_hits,
+                    "weft_mrays_s": n / wq["s"] / 1e6, "weft_batch_mrays_s": n / wb["s"] / 1e6,
+                    "embree_mrays_s": n / secs / 1e6,
+                    "ratio": secs / wq["s"], "ratio_batch": secs / wb["s"],
+                    "ratio_best": secs / min(wq["s"], wb["s"]),
+                    "weft_hits": wq["hits"], "embree_hits": e_hits,
                     "weft_build_s": w["build_s"], "embree_build_s": embree_build,
                     "weft_bytes_per_triangle": w["bytes_per_triangle"],
                 })
                 r = rows[-1]
-                print(f"{name:7} {q:8} {n:7} rays  weft {r['weft_mrays_s']:6.2f}  embree {r['embree_mrays_s']:6.2f} Mrays/s"
-                      f"  ratio {r['ratio']:.2f}  hits {r['weft_hits']}/{r['embree_hits']}", flush=True)
+                print(f"{name:7} {q:8} {n:7} rays  weft {r['weft_mrays_s']:6.2f} (batch {r['weft_batch_mrays_s']:6.2f})"
+                      f"  embree {r['embree_mrays_s']:6.2f} Mrays/s  ratio {r['ratio']:.2f} / {r['ratio_batch']:.2f}"
+                      f"  hits {r['weft_hits']}/{r['embree_hits']}", flush=True)
         print(f"{name:7} build: weft {rows[-1]['weft_build_s']:.3f} s (both cores), embree {embree_build:.3f} s; "
               f"weft {rows[-1]['weft_bytes_per_triangle']:.1f} bytes/triangle", flush=True)
-    print("\n| mesh | triangles | query | weft Mrays/s | Embree Mrays/s | ratio | hits weft / Embree |")
+    print("\n| mesh | triangles | query | weft Mrays/s, one at a time / batch | Embree Mrays/s | ratio, one at a time / batch / best | hits weft / Embree |")
     print("|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['mesh']} | {r['triangles']:,} | {r['query']} | {r['weft_mrays_s']:.2f} | "
-              f"{r['embree_mrays_s']:.2f} | {r['ratio']:.2f} | {r['weft_hits']:,} / {r['embree_hits']:,} |")
+        print(f"| {r['mesh']} | {r['triangles']:,} | {r['query']} | {r['weft_mrays_s']:.2f} / {r['weft_batch_mrays_s']:.2f} | "
+              f"{r['embree_mrays_s']:.2f} | {r['ratio']:.2f} / {r['ratio_batch']:.2f} / {r['ratio_best']:.2f} | "
+              f"{r['weft_hits']:,} / {r['embree_hits']:,} |")
     if a.json:
         with open(a.json, "w") as f:
             json.dump({"layout": a.layout, "rows": rows}, f, indent=2)

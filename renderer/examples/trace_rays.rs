@@ -6,9 +6,11 @@
 //! build presets; renders use medium). MESH: little-endian u32 vertex count, u32 triangle count, then f32 x y z per
 //! vertex and u32 a b c per triangle. RAYS: u32 count, then f32 ox oy oz dx dy dz tmax per ray
 //! (unit directions). One thread, as Embree's single-ray calls in the script. Prints one JSON
-//! line: BVH build seconds, accelerator bytes per triangle, and per query (closest hit and
-//! occlusion) the best of K timings, the hit count and the sum of hit distances (so that the
-//! script can check both tracers found the same hits).
+//! line: BVH build seconds, accelerator bytes per triangle, and per query the best of K
+//! timings, the hit count and the sum of hit distances (so that the script can check both
+//! tracers found the same hits). Each query is timed both ways weft offers: one ray at a time
+//! (`closest`, `occluded`: `Accel::intersect`, `Accel::occluded`) and the whole set as one
+//! batch traced four rays side by side (`closest_batch`, `occluded_batch`).
 
 use glam::{Vec2, Vec3};
 use std::time::Instant;
@@ -79,34 +81,6 @@ fn main() {
         Some("very_slow") => obvhs::BvhBuildParams::very_slow_build(),
         _ => obvhs::BvhBuildParams::medium_build(),
     };
-    let env = |k: &str| std::env::var(k).ok();
-    let mut params = params;
-    if let Some(v) = env("P_REINS") {
-        params.reinsertion_batch_ratio = v.parse().unwrap();
-    }
-    if let Some(v) = env("P_MULT") {
-        params.post_collapse_reinsertion_batch_ratio_multiplier = v.parse().unwrap();
-    }
-    if let Some(v) = env("P_DEPTH") {
-        params.search_depth_threshold = v.parse().unwrap();
-    }
-    if let Some(v) = env("P_SPLIT") {
-        params.pre_split = v == "1";
-    }
-    if let Some(v) = env("P_COST") {
-        params.collapse_traversal_cost = v.parse().unwrap();
-    }
-    if let Some(v) = env("P_LEAF") {
-        params.max_prims_per_leaf = v.parse().unwrap();
-    }
-    if let Some(v) = env("P_SEARCH") {
-        params.ploc_search_distance = match v.as_str() {
-            "low" => obvhs::ploc::PlocSearchDistance::Low,
-            "high" => obvhs::ploc::PlocSearchDistance::High,
-            "vh" => obvhs::ploc::PlocSearchDistance::VeryHigh,
-            _ => obvhs::ploc::PlocSearchDistance::Medium,
-        };
-    }
     let repeats: usize = flag("--repeats").map_or(5, |r| r.parse().expect("--repeats K"));
     let mesh = read_mesh(&args[1]);
     let rays = read_rays(&args[2]);
@@ -135,19 +109,9 @@ fn main() {
         }
         out
     };
-    let batch = args.iter().any(|a| a == "--batch");
     let closest = best(&|| {
         let mut n = 0;
         let mut sum = 0.0f64;
-        if batch {
-            let mut out = vec![None; rays.len()];
-            accel.intersect_batch(rays.len(), |i| rays[i], |i, h| out[i] = h);
-            for h in out.iter().flatten() {
-                n += 1;
-                sum += h.t as f64;
-            }
-            return (n, sum);
-        }
         for r in &rays {
             if let Some(h) = accel.intersect(r) {
                 n += 1;
@@ -156,32 +120,36 @@ fn main() {
         }
         (n, sum)
     });
+    let closest_batch = best(&|| {
+        let mut out = vec![None; rays.len()];
+        accel.intersect_batch(rays.len(), |i| rays[i], |i, h| out[i] = h);
+        let hits = out.iter().flatten();
+        (hits.clone().count(), hits.map(|h| h.t as f64).sum())
+    });
     let occluded = best(&|| {
-        if batch {
-            let mut n = 0;
-            accel.occluded_batch(
-                rays.len(),
-                |i| (rays[i].o, rays[i].d, rays[i].tmax),
-                |_, b| n += usize::from(b),
-            );
-            return (n, 0.0);
-        }
         let n = rays
             .iter()
             .filter(|r| accel.occluded(r.o, r.d, r.tmax))
             .count();
         (n, 0.0)
     });
+    let occluded_batch = best(&|| {
+        let mut n = 0;
+        let seg = |i: usize| (rays[i].o, rays[i].d, rays[i].tmax);
+        accel.occluded_batch(rays.len(), seg, |_, b| n += usize::from(b));
+        (n, 0.0)
+    });
+    let query = |(hits, sum, s): (usize, f64, f64)| {
+        format!("{{\"s\": {s}, \"hits\": {hits}, \"t_sum\": {sum}}}")
+    };
     println!(
         "{{\"triangles\": {tris}, \"rays\": {}, \"build_s\": {build_s}, \"bytes_per_triangle\": {}, \
-         \"closest\": {{\"s\": {}, \"hits\": {}, \"t_sum\": {}}}, \
-         \"occluded\": {{\"s\": {}, \"hits\": {}}}}}",
+         \"closest\": {}, \"closest_batch\": {}, \"occluded\": {}, \"occluded_batch\": {}}}",
         rays.len(),
         accel.memory_bytes() as f64 / tris.max(1) as f64,
-        closest.2,
-        closest.0,
-        closest.1,
-        occluded.2,
-        occluded.0
+        query(closest),
+        query(closest_batch),
+        query(occluded),
+        query(occluded_batch),
     );
 }
