@@ -12,9 +12,9 @@ times both of weft's calls: one ray at a time (`Accel::intersect`/`occluded` in 
 the set as one batch (`Accel::intersect_batch`/`occluded_batch`, four rays traced side by
 side). Each row gives both ratios; "best" is the faster of weft's two calls, the one weft's
 renderer makes for such rays (camera rays one at a time, later rays in batches). Only the
-query calls are timed, best of --repeats; BVH build times and weft's accelerator bytes per
-triangle are reported beside them. The hit counts of both are
-printed so that a disagreement shows.
+query calls are timed, best of --repeats timings in each of --rounds rounds that alternate
+the two tracers; BVH build times and weft's accelerator bytes per triangle are reported
+beside them. The hit counts of both are printed so that a disagreement shows.
 
     python3 -m venv /tmp/emb && /tmp/emb/bin/pip install embreex numpy
     /tmp/emb/bin/python renderer/benches/compare_embree.py --json /tmp/embree.json
@@ -149,7 +149,9 @@ def best(f, repeats):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--res", type=int, default=512, help="camera resolution (res x res rays)")
-    ap.add_argument("--repeats", type=int, default=5, help="timings per query; the best is kept")
+    ap.add_argument("--repeats", type=int, default=5, help="timings per query and round; the best is kept")
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="rounds alternating Embree and weft on each ray set; each tracer's best is kept")
     ap.add_argument("--meshes", default="sphere,dragon", help="comma-separated: sphere, dragon")
     ap.add_argument("--layout", default="wide", choices=["wide", "wide4", "bvh2", "cwbvh"], help="weft's BVH layout")
     ap.add_argument("--cache", default=os.path.expanduser("~/.cache/weft/stanford-dragon"),
@@ -176,15 +178,21 @@ def main():
             write_mesh(os.path.join(tmp, "mesh.bin"), pos, tris)
             for q, (ro, rd, rt) in sets.items():
                 query = "OCCLUDED" if q == "shadow" else "INTERSECT"
-                res, secs = best(lambda: scene.run(ro, rd, dists=rt, query=query), a.repeats)
-                e_hits = int((res != -1).sum()) if q == "shadow" else int((res >= 0).sum())
                 write_rays(os.path.join(tmp, "rays.bin"), ro, rd, rt)
-                out = subprocess.run([exe, os.path.join(tmp, "mesh.bin"), os.path.join(tmp, "rays.bin"),
-                                      "--layout", a.layout, "--repeats", str(a.repeats)],
-                                     check=True, capture_output=True, text=True).stdout
-                w = json.loads(out)
                 key = "occluded" if q == "shadow" else "closest"
-                wq, wb = w[key], w[key + "_batch"]
+                # Rounds alternate between the two tracers and each keeps its best, so that a
+                # slow phase of the machine does not land on one of them only.
+                secs, wq, wb = float("inf"), {"s": float("inf")}, {"s": float("inf")}
+                for _ in range(a.rounds):
+                    res, e = best(lambda: scene.run(ro, rd, dists=rt, query=query), a.repeats)
+                    secs = min(secs, e)
+                    out = subprocess.run([exe, os.path.join(tmp, "mesh.bin"), os.path.join(tmp, "rays.bin"),
+                                          "--layout", a.layout, "--repeats", str(a.repeats)],
+                                         check=True, capture_output=True, text=True).stdout
+                    w = json.loads(out)
+                    wq = min(wq, w[key], key=lambda x: x["s"])
+                    wb = min(wb, w[key + "_batch"], key=lambda x: x["s"])
+                e_hits = int((res != -1).sum()) if q == "shadow" else int((res >= 0).sum())
                 assert wq["hits"] == wb["hits"] and wq["t_sum"] == wb["t_sum"], "batch and single rays agree"
                 n = len(ro)
                 rows.append({
