@@ -348,6 +348,35 @@ pub fn surface_metal_rough(
     )
 }
 
+/// The spectrum a material's albedo ([`surface_albedo`]) is evaluated from, or the fixed
+/// albedo of a material that has none (mirror reflectance, a BTF's mean, 1 for dielectrics).
+fn albedo_spectrum(m: &Material) -> Result<Spectrum, Vec3> {
+    match m {
+        Material::Diffuse { albedo } => Ok(*albedo),
+        Material::RoughPlastic {
+            diffuse_reflectance,
+            ..
+        } => Ok(*diffuse_reflectance),
+        Material::MetalRough { base, .. } => Ok(*base),
+        Material::Mirror { reflectance } => Err(*reflectance),
+        Material::Btf { texture, .. } => Err(texture.0.mean_albedo),
+        Material::Dielectric { .. } => Err(Vec3::ONE),
+        Material::RoughConductor {
+            specular_reflectance,
+            ..
+        } => Ok(*specular_reflectance),
+    }
+}
+
+/// The image texture a material's albedo is looked up in, if it is one: the lookup
+/// [`surface_albedo`] makes, which the wavefront makes for a material's run of hits at once.
+pub fn albedo_texture(m: &Material) -> Option<usize> {
+    match albedo_spectrum(m) {
+        Ok(Spectrum::Texture(i)) => Some(i),
+        _ => None,
+    }
+}
+
 /// The albedo reported by the `albedo` integrator and AOV, and the reflectance a BSDF is built
 /// with: diffuse albedo (a diffuse's, a rough plastic's base), a rough conductor's specular
 /// reflectance (one lookup when textured), mirror reflectance, and 1 for dielectrics (they
@@ -359,20 +388,9 @@ pub fn surface_albedo(
     u: Vec4,
     c: &mut Counters,
 ) -> Vec3 {
-    let albedo = match &scene.materials[si.material] {
-        Material::Diffuse { albedo } => *albedo,
-        Material::RoughPlastic {
-            diffuse_reflectance,
-            ..
-        } => *diffuse_reflectance,
-        Material::MetalRough { base, .. } => *base,
-        Material::Mirror { reflectance } => return *reflectance,
-        Material::Btf { texture, .. } => return texture.0.mean_albedo,
-        Material::Dielectric { .. } => return Vec3::ONE,
-        Material::RoughConductor {
-            specular_reflectance,
-            ..
-        } => *specular_reflectance,
+    let albedo = match albedo_spectrum(&scene.materials[si.material]) {
+        Ok(s) => s,
+        Err(fixed) => return fixed,
     };
     match albedo {
         Spectrum::Solid(i) => {

@@ -98,6 +98,17 @@ pub struct ShadowRay {
     pub radiance: Vec3,
 }
 
+/// What [`PathIntegrator::prepare`] works out at a hit before any texture lookup: the
+/// surface offsets of the path's footprint, the uv footprint and the lookup dimensions.
+#[derive(Clone, Copy, Debug)]
+pub struct Prepared {
+    offsets: Option<(Vec3, Vec3)>,
+    /// The hit's footprint in uv.
+    pub fp: UvFootprint,
+    /// The lookup dimensions drawn for the hit (zero where the material reads no texture).
+    pub lookup_u: Vec4,
+}
+
 /// What [`PathIntegrator::shade`] decided at one hit.
 #[derive(Clone, Copy, Debug)]
 pub struct Shaded {
@@ -162,6 +173,46 @@ impl PathIntegrator {
         si: &SurfaceInteraction,
         c: &mut Counters,
     ) -> Shaded {
+        let prepared = self.prepare(ctx.scene, st, si);
+        self.shade_prepared(ctx, st, si, &prepared, None, c)
+    }
+
+    /// The first part of [`PathIntegrator::shade`]: the hit's footprint and its lookup
+    /// dimensions, drawn from the path's sampler. The wavefront runs this for a material's
+    /// whole run of hits, looks their textures up in one batch, then shades each.
+    pub fn prepare(&self, scene: &Scene, st: &mut PathState, si: &SurfaceInteraction) -> Prepared {
+        let offsets = if self.footprints {
+            surface_offsets(&st.footprint, si, &st.ray)
+        } else {
+            None
+        };
+        // An untextured hit draws no lookup dimensions (they stay reserved, so the path's
+        // later dimensions are the same either way) and needs no footprint.
+        let (fp, lookup_u) = if scene.materials[si.material].reads_footprint() {
+            (uv_footprint(offsets, si), st.rng.next_4d())
+        } else {
+            st.rng.skip_4d();
+            (UvFootprint::at(si.uv), Vec4::ZERO)
+        };
+        Prepared {
+            offsets,
+            fp,
+            lookup_u,
+        }
+    }
+
+    /// The rest of [`PathIntegrator::shade`] after [`PathIntegrator::prepare`]. `albedo`, when
+    /// given, is the material's albedo texture already looked up at `prepared`'s footprint
+    /// with its lookup dimensions (what the shading would look up itself).
+    pub fn shade_prepared(
+        &self,
+        ctx: &RenderContext,
+        st: &mut PathState,
+        si: &SurfaceInteraction,
+        prepared: &Prepared,
+        albedo: Option<Vec3>,
+        c: &mut Counters,
+    ) -> Shaded {
         let scene = ctx.scene;
         let n_lights = scene.lights.len();
         let sel_pdf = self.light_pick_pdf;
@@ -172,21 +223,13 @@ impl PathIntegrator {
         };
         let ray = st.ray;
         let wi = -ray.d;
-        let offsets = if self.footprints {
-            surface_offsets(&st.footprint, si, &ray)
-        } else {
-            None
-        };
+        let Prepared {
+            offsets,
+            fp,
+            lookup_u,
+        } = *prepared;
         let rng = &mut st.rng;
-        // An untextured hit draws no lookup dimensions (they stay reserved, so the path's
-        // later dimensions are the same either way) and needs no footprint.
-        let (fp, lookup_u) = if scene.materials[si.material].reads_footprint() {
-            (uv_footprint(offsets, si), rng.next_4d())
-        } else {
-            rng.skip_4d();
-            (UvFootprint::at(si.uv), Vec4::ZERO)
-        };
-        let albedo = surface_albedo(scene, si, &fp, lookup_u, c);
+        let albedo = albedo.unwrap_or_else(|| surface_albedo(scene, si, &fp, lookup_u, c));
         if st.depth == 0 {
             st.out.albedo = albedo;
             st.out.normal = si.ns;

@@ -7,6 +7,9 @@
 //! 2. hit records for the hits;
 //! 3. the hits sorted by material, so that each material's paths are shaded together;
 //! 4. shading ([`PathIntegrator::shade`]): emission, the next-event shadow ray, the next ray;
+//!    where a material's albedo is an image texture, its run's footprints are found first
+//!    ([`PathIntegrator::prepare`]) and looked up in one batch (`ImageTexture::lookup_batch`,
+//!    bit-identical to one lookup each), then each hit is shaded with its texel;
 //! 5. occlusion of all the shadow rays, traced side by side ([`Accel::occluded_batch`]), whose
 //!    estimates go to the paths whose lights are seen;
 //! 6. the live paths compacted for the next round.
@@ -16,13 +19,14 @@
 //! are worked on changes, and no result depends on it. The stages are scalar for now; they are
 //! where SIMD lanes, ray packets and batched texture lookups go next.
 
-use super::path::{PathIntegrator, PathState, ShadowRay};
+use super::path::{PathIntegrator, PathState, Prepared, ShadowRay};
 #[cfg(doc)]
 use super::Integrator;
-use super::{CameraSample, Counters, PathSample, RenderContext};
+use super::{albedo_texture, CameraSample, Counters, PathSample, RenderContext};
 #[cfg(doc)]
 use crate::accel::Accel;
 use crate::accel::{Hit, SurfaceInteraction};
+use glam::Vec4;
 
 /// Runs the camera samples `cams` through `integ` as one batch, appending each one's result to
 /// `out` in order.
@@ -45,6 +49,8 @@ pub fn trace(
     let mut found: Vec<Option<Hit>> = vec![None; n];
     let mut blocked: Vec<bool> = Vec::with_capacity(n);
     let mut camera_rays = true;
+    let mut prepared: Vec<Prepared> = Vec::with_capacity(n);
+    let (mut fps, mut us, mut texels) = (Vec::new(), Vec::new(), Vec::new());
     while !live.is_empty() {
         // Camera rays are coherent and trace fastest one at a time; the incoherent rays of
         // later rounds trace faster side by side (Accel::intersect_batch). Same hits either
@@ -85,14 +91,50 @@ pub fn trace(
         order.sort_unstable();
         shadows.clear();
         next.clear();
-        for &key in &order {
-            let (i, si) = &records[key as u32 as usize];
-            let shaded = integ.shade(ctx, &mut paths[*i as usize], si, c);
-            if let Some(sh) = shaded.shadow {
-                shadows.push((*i, sh));
+        // Each material's run of hits in turn. Where its albedo is an image texture, the
+        // run's lookups go in one batch between the two halves of the shading.
+        let mut start = 0;
+        while start < order.len() {
+            let material = (order[start] >> 32) as usize;
+            let len = order[start..]
+                .iter()
+                .take_while(|&&key| (key >> 32) as usize == material)
+                .count();
+            let run = &order[start..start + len];
+            start += len;
+            let texture = albedo_texture(&scene.materials[material]);
+            prepared.clear();
+            texels.clear();
+            if let Some(t) = texture {
+                for &key in run {
+                    let (i, si) = &records[key as u32 as usize];
+                    prepared.push(integ.prepare(scene, &mut paths[*i as usize], si));
+                }
+                fps.clear();
+                fps.extend(prepared.iter().map(|p| p.fp));
+                us.clear();
+                us.extend(prepared.iter().map(|p| p.lookup_u));
+                texels.resize(run.len(), Vec4::ZERO);
+                let tex = &scene.textures[t];
+                let kind = scene.filter_override.unwrap_or(tex.filter);
+                tex.lookup_batch(&fps, kind, &us, &mut texels, &mut c.filters[kind as usize]);
             }
-            if shaded.alive {
-                next.push(*i);
+            for (j, &key) in run.iter().enumerate() {
+                let (i, si) = &records[key as u32 as usize];
+                let path = &mut paths[*i as usize];
+                let shaded = match texture {
+                    Some(_) => {
+                        let albedo = Some(texels[j].truncate());
+                        integ.shade_prepared(ctx, path, si, &prepared[j], albedo, c)
+                    }
+                    None => integ.shade(ctx, path, si, c),
+                };
+                if let Some(sh) = shaded.shadow {
+                    shadows.push((*i, sh));
+                }
+                if shaded.alive {
+                    next.push(*i);
+                }
             }
         }
         blocked.clear();
