@@ -17,7 +17,7 @@
 //! A path meets the same operations in the same order as in [`Integrator::sample`], with its
 //! own sample stream, so its result is the same bits; only the order in which different paths
 //! are worked on changes, and no result depends on it. The stages are scalar for now; they are
-//! where SIMD lanes, ray packets and batched texture lookups go next.
+//! where SIMD lanes and ray packets go next.
 
 use super::path::{PathIntegrator, PathState, Prepared, ShadowRay};
 #[cfg(doc)]
