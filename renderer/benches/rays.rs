@@ -1,6 +1,8 @@
 //! Rays per second on a ~1M-triangle displaced sphere, for each BVH layout: primary
 //! (closest hit from the camera), shadow (early-exit occlusion towards a light) and diffuse
-//! bounce (closest hit along cosine-sampled directions from the primary hits).
+//! bounce (closest hit along cosine-sampled directions from the primary hits). Each set is
+//! timed one ray at a time (`Accel::intersect`, `Accel::occluded`) and as one batch traced
+//! several rays side by side (`Accel::intersect_batch`, `Accel::occluded_batch`; `_batch`).
 //!
 //! `cargo bench --bench rays`; figures are recorded in BENCHMARKS.md.
 
@@ -94,6 +96,30 @@ fn rays(c: &mut Criterion) {
                     .filter(|r| accel.intersect(r).is_some())
                     .count()
             })
+        });
+        let closest_batch = |rays: &[Ray]| {
+            let mut n = 0;
+            accel.intersect_batch(
+                rays.len(),
+                |i| rays[i],
+                |_, h| n += usize::from(h.is_some()),
+            );
+            n
+        };
+        g.throughput(Throughput::Elements(camera_rays.len() as u64));
+        g.bench_function("primary_batch", |b| b.iter(|| closest_batch(&camera_rays)));
+        g.throughput(Throughput::Elements(shadow.len() as u64));
+        g.bench_function("shadow_batch", |b| {
+            b.iter(|| {
+                let mut n = 0;
+                let seg = |i: usize| shadow[i];
+                accel.occluded_batch(shadow.len(), seg, |_, blocked| n += usize::from(blocked));
+                n
+            })
+        });
+        g.throughput(Throughput::Elements(bounce.len() as u64));
+        g.bench_function("diffuse_bounce_batch", |b| {
+            b.iter(|| closest_batch(&bounce))
         });
         g.finish();
     }
