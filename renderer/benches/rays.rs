@@ -30,12 +30,7 @@ fn rays(c: &mut Criterion) {
         })
         .collect();
     let light = Vec3::new(3.0, 4.0, 5.0);
-    for layout in [
-        BvhLayout::Wide,
-        BvhLayout::Wide4,
-        BvhLayout::Bvh2,
-        BvhLayout::CwBvh,
-    ] {
+    for layout in BvhLayout::ALL {
         let accel = Accel::build_with(&scene, layout);
         // Hit points and their normals, for the secondary rays.
         let hits: Vec<(Vec3, Vec3, Vec3)> = camera_rays

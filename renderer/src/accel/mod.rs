@@ -55,6 +55,16 @@ struct SpherePrim {
     radius: f32,
 }
 
+impl BvhLayout {
+    /// Every layout, for tests and benchmarks that compare them.
+    pub const ALL: [BvhLayout; 4] = [
+        BvhLayout::Wide,
+        BvhLayout::Wide4,
+        BvhLayout::Bvh2,
+        BvhLayout::CwBvh,
+    ];
+}
+
 impl Boundable for SpherePrim {
     fn aabb(&self) -> Aabb {
         Aabb::new(
@@ -321,17 +331,16 @@ impl Accel {
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let tri = self.closest_triangle(ray.o.into(), positive_zeros(ray.d), ray.tmax);
-        let tri = tri.map(|(t, prim)| Hit { t, prim });
-        if self.spheres.is_empty() {
-            return tri;
-        }
-        self.nearer_sphere(ray, tri)
+        self.nearer_sphere(ray, tri.map(|(t, prim)| Hit { t, prim }))
     }
 
     /// `tri` (the closest triangle hit of `ray`), or the closest sphere hit where one is
     /// nearer.
     #[inline]
     fn nearer_sphere(&self, ray: &Ray, tri: Option<Hit>) -> Option<Hit> {
+        if self.spheres.is_empty() {
+            return tri;
+        }
         // The spheres only need to be nearer than the triangle hit.
         let tmax = tri.map_or(ray.tmax, |h| h.t);
         let mut r = BRay::new(ray.o.into(), positive_zeros(ray.d), 0.0, tmax);
@@ -379,16 +388,10 @@ impl Accel {
             let r = ray(i);
             (Ray4::new(r.o.into(), positive_zeros(r.d), 0.0), r.tmax)
         };
-        if self.spheres.is_empty() {
-            w.closest_batch(n, ray4, |i, hit| {
-                emit(i, hit.map(|(t, prim)| Hit { t, prim }))
-            });
-        } else {
-            w.closest_batch(n, ray4, |i, hit| {
-                let tri = hit.map(|(t, prim)| Hit { t, prim });
-                emit(i, self.nearer_sphere(&ray(i), tri))
-            });
-        }
+        w.closest_batch(n, ray4, |i, hit| {
+            let tri = hit.map(|(t, prim)| Hit { t, prim });
+            emit(i, self.nearer_sphere(&ray(i), tri))
+        });
     }
 
     /// Whether something blocks each of `n` segments, `seg(i)` giving segment i as
@@ -411,17 +414,13 @@ impl Accel {
             let (o, d, tmax) = seg(i);
             (Ray4::new(o.into(), positive_zeros(d), 0.0), tmax)
         };
-        if self.spheres.is_empty() {
-            w.any_batch(n, ray4, emit);
-        } else {
-            w.any_batch(n, ray4, |i, blocked| {
-                let (o, d, tmax) = seg(i);
-                emit(
-                    i,
-                    blocked || self.sphere_blocks(o.into(), positive_zeros(d), tmax),
-                )
-            });
-        }
+        w.any_batch(n, ray4, |i, blocked| {
+            let (o, d, tmax) = seg(i);
+            emit(
+                i,
+                blocked || self.sphere_blocks(o.into(), positive_zeros(d), tmax),
+            )
+        });
     }
 
     /// The closest triangle hit from `o` along `d` (no −0.0 components) before `tmax`.
@@ -449,13 +448,16 @@ impl Accel {
                 })
             }
         };
-        tri || (!self.spheres.is_empty() && self.sphere_blocks(o, d, tmax))
+        tri || self.sphere_blocks(o, d, tmax)
     }
 
     /// Whether a sphere blocks the segment from `o` along `d` (no −0.0 components) before
-    /// `tmax`.
+    /// `tmax`; false at once in a scene without spheres.
     #[inline]
     fn sphere_blocks(&self, o: Vec3A, d: Vec3A, tmax: f32) -> bool {
+        if self.spheres.is_empty() {
+            return false;
+        }
         let r = BRay::new(o, d, 0.0, tmax);
         if self.spheres.len() <= FEW_SPHERES {
             return self

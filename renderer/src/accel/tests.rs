@@ -26,12 +26,7 @@ fn scene_with_sphere() -> Scene {
 #[test]
 fn both_layouts_find_hits_and_occlusion() {
     let s = scene_with_sphere();
-    for layout in [
-        BvhLayout::CwBvh,
-        BvhLayout::Bvh2,
-        BvhLayout::Wide,
-        BvhLayout::Wide4,
-    ] {
+    for layout in BvhLayout::ALL {
         let a = Accel::build_with(&s, layout);
         let h = a
             .intersect(&Ray::new(Vec3::ZERO, -Vec3::Z))
@@ -139,12 +134,7 @@ fn batches_answer_as_single_rays() {
             r
         })
         .collect();
-    for layout in [
-        BvhLayout::CwBvh,
-        BvhLayout::Bvh2,
-        BvhLayout::Wide,
-        BvhLayout::Wide4,
-    ] {
+    for layout in BvhLayout::ALL {
         let a = Accel::build_with(&scene, layout);
         let bits = |h: Option<Hit>| h.map(|h| (h.t.to_bits(), h.prim));
         let mut hits = vec![None; rays.len()];
