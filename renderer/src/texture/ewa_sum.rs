@@ -12,7 +12,7 @@
 //! one-at-a-time loop (`fast_path_tests.rs` holds it as the reference).
 
 use super::ewa::{ewa_weight, weight_lut, DEFAULT_ALPHA, LUT_SIZE};
-use super::round::{ceil4_to_int, ceil_to_int, floor, floor4, sqrt4, to_i64x4};
+use super::round::{ceil4_to_int, ceil_to_int, dim_f32, floor, floor4, sqrt4, to_i64x4};
 use super::{Image, Wrap, WrapMode};
 use glam::{Vec2, Vec4};
 use std::mem::MaybeUninit;
@@ -21,13 +21,65 @@ use std::mem::MaybeUninit;
 const ROW_BATCH: usize = 64;
 
 /// A texel span of one row of an ellipse on a level: row `y` (unwrapped), the index of its
-/// wrapped row's first texel, columns `x0..=x1`.
+/// wrapped row's first texel, columns `x0..=x1` (unwrapped), and `col`, the wrapped column of
+/// `x0` when the whole span lies in one copy of the image (its texels contiguous in the row),
+/// else −1.
 #[derive(Clone, Copy)]
 pub struct Span {
     y: i64,
     row: usize,
     x0: i64,
     x1: i64,
+    col: i64,
+}
+
+/// Whole periods of a repeating axis to take off its texel indices so that an ellipse's
+/// centre falls in the first copy of the image. A lookup far out on a tiled floor then finds
+/// its spans inside one copy without an `i64` division per row, and sums them with the
+/// in-row loop instead of wrapping every texel (on `scenes/default.toml` the wrapping loop
+/// had been 13% of the render). Other wrap modes take nothing off.
+#[derive(Clone, Copy)]
+struct Tile {
+    shift: i64,
+    n: i64,
+    repeat: bool,
+}
+
+impl Tile {
+    /// The periods of an axis of `n` texels in `mode` around centre `centre` (texel units).
+    fn new(mode: WrapMode, centre: f32, n: usize) -> Self {
+        let nf = dim_f32(n);
+        let n = n as i64;
+        let repeat = mode == WrapMode::Repeat;
+        // The shift is only a guess, which `local` checks: a float division (no `i64` one),
+        // and `as` saturates (NaN to 0).
+        let shift = if repeat && !(0.0..nf).contains(&centre) {
+            (floor(centre / nf) as i64).saturating_mul(n)
+        } else {
+            0
+        };
+        Tile { shift, n, repeat }
+    }
+
+    /// Index `i` wrapped into [0, n) when it lies in the centre's copy or a neighbour (for a
+    /// repeating axis) or in the image (for the others): exactly [`WrapMode::apply`]'s value
+    /// there. `None` elsewhere.
+    #[inline(always)]
+    fn local(&self, i: i64) -> Option<i64> {
+        let j = i.checked_sub(self.shift)?;
+        let n = self.n;
+        if (0..n).contains(&j) {
+            Some(j)
+        } else if !self.repeat {
+            None
+        } else if (-n..0).contains(&j) {
+            Some(j + n)
+        } else if (n..2 * n).contains(&j) {
+            Some(j - n)
+        } else {
+            None
+        }
+    }
 }
 
 /// The footprint ellipse on one level in implicit form, a dx² + b dx dy + cc dy² < 1 around
@@ -39,12 +91,15 @@ struct Conic {
     cc: f32,
     y0: i64,
     y1: i64,
+    /// The periods taken off columns and rows on this level.
+    tx: Tile,
+    ty: Tile,
 }
 
 impl Conic {
-    /// The ellipse with centre `c` and semi-axis vectors `major`, `minor`: M = Σ axis axisᵀ /
-    /// |axis|⁴.
-    fn new(c: Vec2, major: Vec2, minor: Vec2) -> Self {
+    /// The ellipse with centre `c` and semi-axis vectors `major`, `minor` on level `img`
+    /// wrapped by `wrap`: M = Σ axis axisᵀ / |axis|⁴.
+    fn new(img: &Image, wrap: Wrap, c: Vec2, major: Vec2, minor: Vec2) -> Self {
         let (la2, lb2) = (major.length_squared(), minor.length_squared());
         let a = major.x * major.x / (la2 * la2) + minor.x * minor.x / (lb2 * lb2);
         let b = 2.0 * (major.x * major.y / (la2 * la2) + minor.x * minor.y / (lb2 * lb2));
@@ -57,6 +112,8 @@ impl Conic {
             cc,
             y0: ceil_to_int(c.y - ey - 0.5) as i64,
             y1: floor(c.y + ey - 0.5) as i64,
+            tx: Tile::new(wrap.u, c.x, img.width),
+            ty: Tile::new(wrap.v, c.y, img.height),
         }
     }
 
@@ -105,9 +162,24 @@ impl Conic {
                 }
                 let (x0, x1) = (x0[k], x1[k]);
                 if x0 <= x1 {
-                    let row = wrap.v.apply(yk, img.height) * img.width;
-                    prefetch_span(img, wrap.u, row, x0, x1);
-                    out[n] = MaybeUninit::new(Span { y: yk, row, x0, x1 });
+                    let row = self
+                        .ty
+                        .local(yk)
+                        .map_or_else(|| wrap.v.apply(yk, img.height), |r| r as usize)
+                        * img.width;
+                    let col = self
+                        .tx
+                        .local(x0)
+                        .filter(|&c| x1.checked_sub(x0).is_some_and(|d| d < self.tx.n - c))
+                        .unwrap_or(-1);
+                    prefetch_span(img, wrap.u, row, (x0, x1), col);
+                    out[n] = MaybeUninit::new(Span {
+                        y: yk,
+                        row,
+                        x0,
+                        x1,
+                        col,
+                    });
                     n += 1;
                 }
             }
@@ -149,15 +221,17 @@ fn round_spans(lo: Vec4, hi: Vec4) -> ([i64; 4], [i64; 4]) {
 }
 
 /// Asks for the cache lines at the ends and the middle of texels `x0..=x1` of the row whose
-/// first texel is `row` (the ends only, wrapped, for a span that wraps). A fixed count, not one
-/// per line: a loop of varying length mispredicts its exit on every row, and the hardware's
-/// stream prefetcher follows longer rows by itself.
+/// first texel is `row`, `x0` being column `col` when the span lies in one copy of the image
+/// (the ends only, wrapped, for a span that wraps). A fixed count, not one per line: a loop of
+/// varying length mispredicts its exit on every row, and the hardware's stream prefetcher
+/// follows longer rows by itself.
 #[inline]
-fn prefetch_span(img: &Image, wrap_u: WrapMode, row: usize, x0: i64, x1: i64) {
-    if x0 >= 0 && x1 < img.width as i64 {
-        img.prefetch(row + x0 as usize);
-        img.prefetch(row + ((x0 + x1) / 2) as usize);
-        img.prefetch(row + x1 as usize);
+fn prefetch_span(img: &Image, wrap_u: WrapMode, row: usize, (x0, x1): (i64, i64), col: i64) {
+    if col >= 0 {
+        let (at, len) = (row + col as usize, (x1 - x0) as usize);
+        img.prefetch(at);
+        img.prefetch(at + len / 2);
+        img.prefetch(at + len);
     } else {
         img.prefetch(row + wrap_u.apply(x0, img.width));
         img.prefetch(row + wrap_u.apply(x1, img.width));
@@ -183,8 +257,9 @@ impl Sum {
         // Locals, not fields: a field would be stored back before every bounds check.
         let (mut acc, mut wsum, mut n) = (self.acc, self.wsum, self.n);
         let width = img.width as i64;
-        let short =
-            |s: &Span| s.x0 >= 0 && s.x1 - s.x0 < 4 && s.x0 + 4 <= width && s.x0 < EXACT_COLUMNS;
+        // Columns inside (−2²³, 2²³), where f32 holds them and their steps exactly.
+        let exact = |s: &Span| s.x0 > -EXACT_COLUMNS && s.x1 < EXACT_COLUMNS;
+        let short = |s: &Span| s.col >= 0 && s.x1 - s.x0 < 4 && s.col + 4 <= width && exact(s);
         let mut rest = spans;
         while let Some((s, tail)) = rest.split_first() {
             // Four short spans in a row, each with its four-texel window inside its row:
@@ -212,7 +287,7 @@ impl Sum {
                         n += u64::from(mask.bitmask().count_ones());
                     }
                     for (k, s) in quad.iter().enumerate() {
-                        let at = s.row + s.x0 as usize;
+                        let at = s.row + s.col as usize;
                         let t: &[Vec4; 4] = img.texels[at..at + 4].try_into().unwrap();
                         for j in 0..4 {
                             acc += t[j] * w[j][k];
@@ -224,14 +299,14 @@ impl Sum {
                 }
             }
             rest = tail;
-            if !(use_lut && s.x0 >= 0 && s.x1 < width && s.x1 < EXACT_COLUMNS) {
+            if !(use_lut && s.col >= 0 && exact(s)) {
                 (acc, wsum, n) = add_span_slow(img, wrap, q, s, alpha, (acc, wsum, n));
                 continue;
             }
-            // A span inside its row with the default kernel (the common case): the row's
+            // A span in one copy of the image with the default kernel (the common case): its
             // texels indexed directly, columns stepped by 4 in f32 lanes (exact below 2²³).
             let dy = s.y as f32 + 0.5 - q.c.y;
-            let row = &img.texels[s.row..s.row + img.width];
+            let seg = &img.texels[s.row + s.col as usize..][..=(s.x1 - s.x0) as usize];
             let (dyv, ccdy2) = (Vec4::splat(dy), Vec4::splat(q.cc * dy * dy));
             let mut xs = Vec4::splat(s.x0 as f32) + LANES;
             let mut x = s.x0;
@@ -245,7 +320,7 @@ impl Sum {
                 let w = Vec4::select(mask, w, Vec4::ZERO);
                 n += u64::from(mask.bitmask().count_ones());
                 for k in 0..4 {
-                    acc += row[(x + k as i64).min(s.x1) as usize] * w[k];
+                    acc += seg[((x + k as i64).min(s.x1) - s.x0) as usize] * w[k];
                     wsum += w[k];
                 }
                 x += 4;
@@ -362,7 +437,7 @@ impl<'a> LevelWork<'a> {
         (c, major, minor): (Vec2, Vec2, Vec2),
         spans: &'a mut SpanBuf,
     ) -> Self {
-        let q = Conic::new(c, major, minor);
+        let q = Conic::new(img, wrap, c, major, minor);
         let (n, next) = q.spans(img, wrap, q.y0, spans);
         LevelWork {
             img,

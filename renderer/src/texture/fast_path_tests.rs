@@ -161,7 +161,15 @@ fn fast_paths_are_bit_identical_to_the_straightforward_filters() {
                 tex.ewa_alpha = alpha;
                 tex.lod_bias = bias;
                 tex.max_anisotropy = cap;
-                for fp in random_footprints(w, h, 400, (i * 9 + j * 3 + k) as u64) {
+                let near = random_footprints(w, h, 400, (i * 9 + j * 3 + k) as u64);
+                // The same footprints many copies of the image away (a tiled floor's uvs),
+                // where the spans are shifted by whole periods, and past 2²³ texels.
+                let far = near.iter().zip(FAR_TILES.iter().cycle()).map(|(fp, &t)| {
+                    let mut fp = *fp;
+                    fp.uv += t;
+                    fp
+                });
+                for fp in near.iter().copied().chain(far) {
                     let mut s = FilterStats::default();
                     let got = tex.lookup(&fp, FilterKind::Trilinear, Vec4::ZERO, &mut s);
                     assert!(same_bits(got, trilinear_ref(&tex, &fp)), "trilinear {fp:?}");
@@ -172,8 +180,17 @@ fn fast_paths_are_bit_identical_to_the_straightforward_filters() {
             }
         }
     }
-    assert_eq!(checked, 3 * 3 * 3 * 400);
+    assert_eq!(checked, 3 * 3 * 3 * 800);
 }
+
+/// Whole and fractional tile offsets for the far copies of the random footprints: near the
+/// origin, a thousand tiles out on either side, and far enough that columns pass 2²³.
+const FAR_TILES: [Vec2; 4] = [
+    Vec2::new(37.0, -12.0),
+    Vec2::new(-1000.5, 3.25),
+    Vec2::new(2.0, 1000.0),
+    Vec2::new(7.0e4, -7.0e4),
+];
 
 /// Footprints where the major axis's branches and guards matter: zero, axis-aligned (the
 /// off-diagonal term zero, either axis longer), tiny, huge, infinite and NaN derivatives.
