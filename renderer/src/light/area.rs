@@ -36,6 +36,9 @@ pub enum AreaGeometry {
     Triangles {
         /// Triangle vertices.
         tris: Vec<[Vec3; 3]>,
+        /// Each triangle's unit normal, (b − a) × (c − a) normalised (zero if degenerate):
+        /// found once here instead of for every light sample.
+        normals: Vec<Vec3>,
         /// Picks a triangle proportionally to its area.
         dist: Distribution1D,
     },
@@ -68,12 +71,17 @@ impl AreaLight {
         let tris: Vec<[Vec3; 3]> = (0..mesh.indices.len()).map(|i| mesh.triangle(i)).collect();
         let areas: Vec<f32> = (0..tris.len()).map(|i| mesh.triangle_area(i)).collect();
         let area = areas.iter().map(|&a| a as f64).sum::<f64>() as f32;
+        let normals = tris
+            .iter()
+            .map(|&[a, b, c]| (b - a).cross(c - a).normalize_or_zero())
+            .collect();
         AreaLight {
             radiance,
             texture: None,
             area,
             geometry: AreaGeometry::Triangles {
                 tris,
+                normals,
                 dist: Distribution1D::new(&areas),
             },
         }
@@ -125,7 +133,11 @@ impl AreaLight {
 impl Emitter for AreaLight {
     fn sample(&self, p: Vec3, u: Vec2) -> Option<EmitterSample> {
         let (q, n, uv) = match &self.geometry {
-            AreaGeometry::Triangles { tris, dist } => {
+            AreaGeometry::Triangles {
+                tris,
+                normals,
+                dist,
+            } => {
                 let (i, pos, _) = dist.sample(u.x);
                 // Reuse the remainder of u.x within the chosen bin as a fresh uniform.
                 let n_bins = dist.len() as f32;
@@ -137,7 +149,7 @@ impl Emitter for AreaLight {
                     let [ua, ub, uc] = t.uvs[i];
                     ua * (1.0 - bary.x - bary.y) + ub * bary.x + uc * bary.y
                 });
-                (q, (b - a).cross(c - a).normalize_or_zero(), uv)
+                (q, normals[i], uv)
             }
             AreaGeometry::Sphere { center, radius } => {
                 let n = square_to_uniform_sphere(u);
