@@ -21,7 +21,8 @@ pub struct SurfaceInteraction {
     pub ng: Vec3,
     /// Shading normal (interpolated vertex normal, or `ng`), on the same side as `ng`.
     pub ns: Vec3,
-    /// Texture coordinates (v = 0 at the image's bottom row).
+    /// Texture coordinates (v = 0 at the image's bottom row). Zero, as are `dpdu` and
+    /// `dpdv`, on a sphere whose material reads no texture, where nothing reads them.
     pub uv: Vec2,
     /// ∂p/∂u.
     pub dpdu: Vec3,
@@ -150,17 +151,15 @@ impl SurfaceInteraction {
                 let s = &scene.spheres[si];
                 let ng = (p - s.center).normalize_or_zero();
                 let p = s.center + ng * s.radius;
-                // Spherical uv as Mitsuba's `sphere` shows an image: u = φ / 2π around +z and
-                // the image's top row at the +z pole. weft's lookups put v = 0 on the bottom
-                // row (OBJ's convention; Mitsuba's is the top row), so v = 1 − θ / π.
-                let phi = ng.y.atan2(ng.x);
-                let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
-                let theta = ng.z.clamp(-1.0, 1.0).acos();
-                let uv = Vec2::new(phi / (2.0 * PI), 1.0 - theta / PI);
-                let r_xy = (ng.x * ng.x + ng.y * ng.y).sqrt() * s.radius;
-                let dpdu = Vec3::new(-ng.y, ng.x, 0.0).normalize_or(Vec3::X) * (2.0 * PI * r_xy);
-                // ∂p/∂v = −π ∂p/∂θ, and ng × (∂p/∂u direction) is −∂p/∂θ's direction.
-                let dpdv = ng.cross(dpdu).normalize_or(Vec3::Y) * (PI * s.radius);
+                // The uv and its derivatives, which only a material that reads a texture
+                // reads: every other material's frame comes from the normal alone, and a
+                // sphere carries no normal map or emission texture. They cost an arc
+                // tangent, an arc cosine and two normalisations per hit.
+                let (uv, dpdu, dpdv) = if scene.materials[s.material].reads_footprint() {
+                    sphere_parametrisation(ng, s.radius)
+                } else {
+                    (Vec2::ZERO, Vec3::ZERO, Vec3::ZERO)
+                };
                 SurfaceInteraction {
                     p,
                     // The point re-projected onto the sphere: its error is that of
@@ -270,6 +269,22 @@ impl Accel {
         self.intersect(ray)
             .map(|h| SurfaceInteraction::new(scene, self, ray, h))
     }
+}
+
+/// The uv of unit normal `ng` on a sphere of radius `radius`, with ∂p/∂u and ∂p/∂v.
+/// Spherical uv as Mitsuba's `sphere` shows an image: u = φ / 2π around +z and the image's
+/// top row at the +z pole. weft's lookups put v = 0 on the bottom row (OBJ's convention;
+/// Mitsuba's is the top row), so v = 1 − θ / π.
+fn sphere_parametrisation(ng: Vec3, radius: f32) -> (Vec2, Vec3, Vec3) {
+    let phi = ng.y.atan2(ng.x);
+    let phi = if phi < 0.0 { phi + 2.0 * PI } else { phi };
+    let theta = ng.z.clamp(-1.0, 1.0).acos();
+    let uv = Vec2::new(phi / (2.0 * PI), 1.0 - theta / PI);
+    let r_xy = (ng.x * ng.x + ng.y * ng.y).sqrt() * radius;
+    let dpdu = Vec3::new(-ng.y, ng.x, 0.0).normalize_or(Vec3::X) * (2.0 * PI * r_xy);
+    // ∂p/∂v = −π ∂p/∂θ, and ng × (∂p/∂u direction) is −∂p/∂θ's direction.
+    let dpdv = ng.cross(dpdu).normalize_or(Vec3::Y) * (PI * radius);
+    (uv, dpdu, dpdv)
 }
 
 #[cfg(test)]

@@ -99,11 +99,21 @@ fn build_bvh2<T: Boundable>(prims: &[T], params: BvhBuildParams) -> Bvh2 {
 /// Nearest t in [tmin, tmax] where `ray` meets the sphere, or infinity.
 #[inline]
 fn intersect_sphere(center: Vec3A, radius: f32, ray: &BRay) -> f32 {
+    let span = (ray.tmin, ray.tmax);
+    intersect_sphere_along(center, radius, ray.origin, ray.direction, span)
+}
+
+/// [`intersect_sphere`] for a ray given by origin `o`, unit direction `d` and the distances
+/// `(tmin, tmax)`: without the obvhs ray's reciprocal direction, which only its tree reads
+/// (three divisions per ray for a scene of few spheres, which has no tree to traverse).
+#[inline]
+fn intersect_sphere_along(center: Vec3A, radius: f32, o: Vec3A, d: Vec3A, span: (f32, f32)) -> f32 {
+    let (tmin, tmax) = span;
     // Solve |o + t d − c|² = r² with d unit length, in the numerically stable form
     // (Hearn & Baker via pbrt's / Ray Tracing Gems' "precision improvements").
-    let f = ray.origin - center;
-    let b = -f.dot(ray.direction);
-    let l = f + b * ray.direction;
+    let f = o - center;
+    let b = -f.dot(d);
+    let l = f + b * d;
     let disc = radius * radius - l.length_squared();
     if disc < 0.0 {
         return f32::INFINITY;
@@ -120,9 +130,9 @@ fn intersect_sphere(center: Vec3A, radius: f32, ray: &BRay) -> f32 {
             (b2, a)
         }
     };
-    if t0 >= ray.tmin && t0 <= ray.tmax {
+    if t0 >= tmin && t0 <= tmax {
         t0
-    } else if t1 >= ray.tmin && t1 <= ray.tmax {
+    } else if t1 >= tmin && t1 <= tmax {
         t1
     } else {
         f32::INFINITY
@@ -343,20 +353,21 @@ impl Accel {
         }
         // The spheres only need to be nearer than the triangle hit.
         let tmax = tri.map_or(ray.tmax, |h| h.t);
-        let mut r = BRay::new(ray.o.into(), positive_zeros(ray.d), 0.0, tmax);
+        let (o, d) = (Vec3A::from(ray.o), positive_zeros(ray.d));
         let sphere = if self.spheres.len() <= FEW_SPHERES {
             // Every sphere in tree order, the distance limit shrinking with each hit, as the
             // tree's leaf loop does.
-            let mut found = None;
+            let (mut found, mut tmax) = (None, tmax);
             for (i, s) in self.spheres.iter().enumerate() {
-                let t = intersect_sphere(s.center, s.radius, &r);
-                if t < r.tmax {
-                    r.tmax = t;
+                let t = intersect_sphere_along(s.center, s.radius, o, d, (0.0, tmax));
+                if t < tmax {
+                    tmax = t;
                     found = Some((t, i as u32));
                 }
             }
             found
         } else {
+            let r = BRay::new(o, d, 0.0, tmax);
             self.sphere_tree.closest(self.spheres.len(), r, |r, i| {
                 let s = &self.spheres[i];
                 intersect_sphere(s.center, s.radius, r)
@@ -458,13 +469,13 @@ impl Accel {
         if self.spheres.is_empty() {
             return false;
         }
-        let r = BRay::new(o, d, 0.0, tmax);
         if self.spheres.len() <= FEW_SPHERES {
             return self
                 .spheres
                 .iter()
-                .any(|s| intersect_sphere(s.center, s.radius, &r) < tmax);
+                .any(|s| intersect_sphere_along(s.center, s.radius, o, d, (0.0, tmax)) < tmax);
         }
+        let r = BRay::new(o, d, 0.0, tmax);
         self.sphere_tree.any(self.spheres.len(), r, |r, i| {
             let s = &self.spheres[i];
             intersect_sphere(s.center, s.radius, r)

@@ -160,11 +160,44 @@ fn batches_answer_as_single_rays() {
     }
 }
 
+/// `s` with its material 0 made diffuse with a texture for albedo, so that hits on its
+/// spheres carry their uv.
+fn textured(mut s: Scene) -> Scene {
+    let img = crate::texture::Image::filled(4, 4, glam::Vec4::ONE);
+    let wrap = crate::texture::Wrap::default();
+    let kind = crate::texture::FilterKind::Bilinear;
+    s.textures
+        .push(crate::texture::ImageTexture::new(img, wrap, kind, 8.0));
+    s.materials[0] = crate::scene::Material::Diffuse {
+        albedo: crate::scene::Spectrum::Texture(s.textures.len() - 1),
+    };
+    s
+}
+
+/// A sphere whose material reads no texture leaves its uv and derivatives at zero; a textured
+/// one has them.
+#[test]
+fn sphere_uv_only_where_a_texture_reads_it() {
+    let ray = Ray::new(Vec3::new(0.3, 0.2, 0.0), -Vec3::Z);
+    let plain = scene_with_sphere();
+    let si = Accel::build(&plain)
+        .intersect_surface(&plain, &ray)
+        .unwrap();
+    assert_eq!(
+        (si.uv, si.dpdu, si.dpdv),
+        (glam::Vec2::ZERO, Vec3::ZERO, Vec3::ZERO)
+    );
+    let tex = textured(scene_with_sphere());
+    let si = Accel::build(&tex).intersect_surface(&tex, &ray).unwrap();
+    assert!(si.uv.x > 0.0 && si.uv.y > 0.5 && si.dpdu.length() > 1.0 && si.dpdv.length() > 1.0);
+    assert!(si.dpdu.dot(si.ng).abs() < 1e-5 && si.dpdv.dot(si.ng).abs() < 1e-5);
+}
+
 /// Mitsuba's sphere uv: u = φ/2π from +x towards +y; the image's top row at the +z pole.
 /// weft's lookups put v = 0 on the bottom row, so the +z pole is v = 1 here.
 #[test]
 fn sphere_uv_is_mitsubas() {
-    let s = scene_with_sphere();
+    let s = textured(scene_with_sphere());
     let a = Accel::build(&s);
     let centre = Vec3::new(0.0, 0.0, -5.0);
     let hit = |from: Vec3| {
