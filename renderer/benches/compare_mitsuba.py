@@ -17,6 +17,11 @@ DRJIT_LIBLLVM_PATH, e.g. /usr/lib/x86_64-linux-gnu/libLLVM-19.so). For llvm_ad_r
 render compiles the kernel first; only the second render is timed. weft's time is the render
 loop as its summary line reports it (scene loading excluded on both sides).
 
+Samplers: Mitsuba renders with its `independent` sampler. weft is timed twice per scene, with
+the scene's own sampler (Owen-scrambled Sobol unless the scene says otherwise: lower error at
+equal spp, and more work per sample) and with `--sampler independent`, the peer's, for a
+like-for-like ratio; `--weft-sampler` picks one of the two instead.
+
 Usage: python3 renderer/benches/compare_mitsuba.py [--spp-cornell N] [--json OUT]
 Needs: pip install mitsuba numpy; cargo build --release.
 """
@@ -184,7 +189,10 @@ def main():
     ap.add_argument("--spp-scenes", type=int, default=64, help="spp of the exported scene files")
     ap.add_argument("--only", help="comma-separated scene names to run (default: all)")
     ap.add_argument("--json", help="also write the results as JSON here")
+    ap.add_argument("--weft-sampler", choices=["both", "scene", "independent"], default="both",
+                    help="weft's sampler: the scene's own, Mitsuba's independent one, or both (default)")
     args = ap.parse_args()
+    samplers = {"both": ["scene", "independent"]}.get(args.weft_sampler, [args.weft_sampler])
     import mitsuba
     variants = ["scalar_rgb"]
     if os.environ.get("DRJIT_LIBLLVM_PATH"):
@@ -218,20 +226,32 @@ def main():
         jobs = [j for j in jobs if j[0] in keep]
     rows = []
     print(f"mitsuba {mitsuba.__version__}; weft {WEFT}; {os.cpu_count()} cores")
-    print(f"{'scene':14} {'spp':>5} {'weft s':>8} " + " ".join(f"{v + ' s':>14} {'ratio':>6}" for v in variants))
+    # JSON keys per weft sampler: weft_s / <variant>_ratio for the scene's own sampler,
+    # weft_independent_s / <variant>_ratio_independent for Mitsuba's.
+    key = {"scene": "", "independent": "_independent"}
+    print(f"{'scene':14} {'spp':>5} " + " ".join(f"{'weft' + key[m] + ' s':>18}" for m in samplers) + " "
+          + " ".join(f"{v + ' s':>14} " + " ".join(f"{'ratio' + key[m]:>17}" for m in samplers) for v in variants))
     for name, toml, xml, spp, pixels, extra in jobs:
-        tw = time_weft(toml, spp, os.path.join(tmp, name + ".exr"), extra)
-        row = {"scene": name, "spp": spp, "pixels": pixels, "weft_s": tw,
-               "weft_samples_per_s": pixels * spp / tw}
-        line = f"{name:14} {spp:5d} {tw:8.3f} "
+        row = {"scene": name, "spp": spp, "pixels": pixels}
+        line = f"{name:14} {spp:5d} "
+        for m in samplers:
+            more = tuple(extra) + (("--sampler", "independent") if m == "independent" else ())
+            tw = time_weft(toml, spp, os.path.join(tmp, name + ".exr"), more)
+            row["weft" + key[m] + "_s"] = tw
+            row["weft" + key[m] + "_samples_per_s"] = pixels * spp / tw
+            line += f"{tw:18.3f} "
         for v in variants:
             tm = time_mitsuba(v, xml, spp)
             row[v + "_s"] = tm
-            row[v + "_ratio"] = tm / tw
-            line += f"{tm:14.3f} {tm / tw:6.2f} "
+            line += f"{tm:14.3f} "
+            for m in samplers:
+                r = tm / row["weft" + key[m] + "_s"]
+                row[v + "_ratio" + key[m]] = r
+                line += f"{r:17.2f} "
         print(line)
         rows.append(row)
-    print("ratio = Mitsuba time / weft time (above 1: weft is faster)")
+    print("ratio = Mitsuba time / weft time (above 1: weft is faster); _independent: weft with "
+          "--sampler independent, Mitsuba's sampler")
     if args.json:
         json.dump({"mitsuba": mitsuba.__version__, "rows": rows}, open(args.json, "w"), indent=1)
 
