@@ -12,8 +12,10 @@ pub fn bilinear_at(image: &Image, wrap: Wrap, x: f32, y: f32) -> Vec4 {
     let (x0, y0) = (super::round::floor(x), super::round::floor(y));
     let (fx, fy) = (x - x0, y - y0);
     let (x0, y0) = (x0 as i64, y0 as i64);
-    let (xa, xb) = wrap.u.apply_pair(x0, image.width);
-    let (ya, yb) = wrap.v.apply_pair(y0, image.height);
+    let xa = wrap.u.apply(x0, image.width);
+    let xb = wrap.u.apply(x0 + 1, image.width);
+    let ya = wrap.v.apply(y0, image.height);
+    let yb = wrap.v.apply(y0 + 1, image.height);
     let top = image.texel(xa, ya) * (1.0 - fx) + image.texel(xb, ya) * fx;
     let bottom = image.texel(xa, yb) * (1.0 - fx) + image.texel(xb, yb) * fx;
     top * (1.0 - fy) + bottom * fy

@@ -370,9 +370,10 @@ fn corner_indices(img: &Image, wrap: Wrap, x0: i64, y0: i64) -> [usize; 4] {
         let (w, a) = (img.width, y0 as usize * img.width + x0 as usize);
         return [a, a + 1, a + w, a + w + 1];
     }
-    let (xa, xb) = wrap.u.apply_pair(x0, img.width);
-    let (ya, yb) = wrap.v.apply_pair(y0, img.height);
-    let (ya, yb) = (ya * img.width, yb * img.width);
+    let xa = wrap.u.apply(x0, img.width);
+    let xb = wrap.u.apply(x0 + 1, img.width);
+    let ya = wrap.v.apply(y0, img.height) * img.width;
+    let yb = wrap.v.apply(y0 + 1, img.height) * img.width;
     [ya + xa, ya + xb, yb + xa, yb + xb]
 }
 
