@@ -1,6 +1,7 @@
 //! Texture filter cost: ns per lookup for every filter at anisotropy 1, 4 and 16 on a 1024²
 //! texture (texels per lookup printed beside), trilinear also through the batched entry
-//! point, and the pyramid build time for a 4096² RGBA texture.
+//! point, EWA and trilinear also 37 × 12 tiles out on a repeating texture, and the pyramid
+//! build time for a 4096² RGBA texture.
 //! `cargo bench -p weft-render --bench filters`; figures in BENCHMARKS.md.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -81,6 +82,30 @@ fn lookups(c: &mut Criterion) {
                 out.iter().copied().sum::<Vec4>()
             })
         });
+        // EWA and trilinear on a tiled surface: the same footprints 37 and 12 copies of the
+        // texture out, where every index wraps (a floor's uvs run over many tiles).
+        let tiled: Vec<UvFootprint> = fps
+            .iter()
+            .map(|fp| UvFootprint {
+                uv: fp.uv + Vec2::new(37.0, 12.0),
+                ..*fp
+            })
+            .collect();
+        for (name, kind) in [
+            ("ewa_tiled", FilterKind::Ewa),
+            ("trilinear_tiled", FilterKind::Trilinear),
+        ] {
+            g.bench_function(name, |b| {
+                b.iter(|| {
+                    let mut s = FilterStats::default();
+                    let mut acc = Vec4::ZERO;
+                    for fp in &tiled {
+                        acc += tex.lookup(fp, kind, Vec4::splat(0.37), &mut s);
+                    }
+                    acc
+                })
+            });
+        }
         g.finish();
     }
 }
