@@ -121,7 +121,7 @@ pub trait Integrator: Sync {
 /// The integrator a scene asks for.
 pub fn from_scene(scene: &Scene) -> Box<dyn Integrator> {
     match scene.integrator.kind {
-        IntegratorKind::Albedo => Box::new(AlbedoIntegrator),
+        IntegratorKind::Albedo => Box::new(AlbedoIntegrator::new(scene)),
         IntegratorKind::Direct => Box::new(PathIntegrator::new(scene, 2, u32::MAX)),
         IntegratorKind::Path => Box::new(PathIntegrator::new(
             scene,
