@@ -128,15 +128,86 @@ pub fn offset_origin(p: Vec3, p_error: Vec3, ng: Vec3, d: Vec3) -> Vec3 {
     } else {
         -ng * dist
     };
-    let mut po = p + off;
-    for i in 0..3 {
-        if off[i] > 0.0 {
-            po[i] = po[i].next_up();
-        } else if off[i] < 0.0 {
-            po[i] = po[i].next_down();
+    let po = p + off;
+    Vec3::new(
+        step_along(po.x, off.x),
+        step_along(po.y, off.y),
+        step_along(po.z, off.z),
+    )
+}
+
+/// `x.next_up()` where `off > 0`, `x.next_down()` where `off < 0`, else `x`, without a branch
+/// on either sign: which components of an offset are positive, negative or zero changes from
+/// hit to hit (every wall of a box has its own), and the branches of the plain form
+/// mispredicted on it. Each case is std's: zeros step to the smallest subnormal of the
+/// offset's sign, infinities and NaN stay put when there is nowhere further to go.
+#[inline(always)]
+fn step_along(x: f32, off: f32) -> f32 {
+    let (b, o) = (x.to_bits(), off.to_bits());
+    // NaN offsets compare false both ways, as in the plain form.
+    let moving = off > 0.0 || off < 0.0;
+    // Moving away from zero (x and the offset of one sign) adds one to the bits, towards it
+    // takes one away.
+    let away = (b ^ o) >> 31 == 0;
+    let stays = x.is_nan() || (x.is_infinite() && away);
+    let stepped = if b << 1 == 0 {
+        // ±0: the smallest subnormal with the offset's sign.
+        (o & 0x8000_0000) | 1
+    } else if away {
+        b.wrapping_add(1)
+    } else {
+        b.wrapping_sub(1)
+    };
+    f32::from_bits(if moving && !stays { stepped } else { b })
+}
+
+#[cfg(test)]
+mod step_tests {
+    use super::*;
+
+    /// `step_along` is the branchy form bit for bit, on special values and random bits.
+    #[test]
+    fn step_along_is_next_up_or_down() {
+        let plain = |x: f32, off: f32| {
+            if off > 0.0 {
+                x.next_up()
+            } else if off < 0.0 {
+                x.next_down()
+            } else {
+                x
+            }
+        };
+        let special = [
+            0.0f32,
+            -0.0,
+            f32::from_bits(1),
+            -f32::from_bits(1),
+            f32::MIN_POSITIVE,
+            1.0,
+            -1.0,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+        ];
+        let mut r = crate::sampling::Rng::new(7, 7);
+        let random = (0..20_000).map(|_| {
+            f32::from_bits((r.next_f32().to_bits() << 9) ^ r.next_f32().to_bits().rotate_left(13))
+        });
+        let xs: Vec<f32> = special.iter().copied().chain(random).collect();
+        for &x in &xs {
+            for &off in special.iter().chain(&[3e-7, -2.5e-12]) {
+                assert_eq!(
+                    step_along(x, off).to_bits(),
+                    plain(x, off).to_bits(),
+                    "x {x:e} ({:#x}) off {off:e}",
+                    x.to_bits()
+                );
+            }
         }
     }
-    po
 }
 
 /// Mirror reflection of `wi` (pointing away from the surface) about `n`.
