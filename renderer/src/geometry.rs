@@ -145,7 +145,7 @@ pub fn offset_origin(p: Vec3, p_error: Vec3, ng: Vec3, d: Vec3) -> Vec3 {
 fn step_along(x: f32, off: f32) -> f32 {
     let (b, o) = (x.to_bits(), off.to_bits());
     // NaN offsets compare false both ways, as in the plain form.
-    let moving = off > 0.0 || off < 0.0;
+    let moving = off.abs() > 0.0;
     // Moving away from zero (x and the offset of one sign) adds one to the bits, towards it
     // takes one away.
     let away = (b ^ o) >> 31 == 0;
@@ -159,6 +159,12 @@ fn step_along(x: f32, off: f32) -> f32 {
         b.wrapping_sub(1)
     };
     f32::from_bits(if moving && !stays { stepped } else { b })
+}
+
+/// Mirror reflection of `wi` (pointing away from the surface) about `n`.
+#[inline]
+pub fn reflect(wi: Vec3, n: Vec3) -> Vec3 {
+    2.0 * wi.dot(n) * n - wi
 }
 
 #[cfg(test)]
@@ -208,10 +214,4 @@ mod step_tests {
             }
         }
     }
-}
-
-/// Mirror reflection of `wi` (pointing away from the surface) about `n`.
-#[inline]
-pub fn reflect(wi: Vec3, n: Vec3) -> Vec3 {
-    2.0 * wi.dot(n) * n - wi
 }
