@@ -17,7 +17,7 @@ impl AlbedoIntegrator {
     /// The integrator for `scene`.
     pub fn new(scene: &Scene) -> Self {
         AlbedoIntegrator {
-            footprints: scene.materials.iter().any(|m| m.reads_footprint()),
+            footprints: scene.reads_footprints(),
         }
     }
 }
@@ -32,13 +32,12 @@ impl Integrator for AlbedoIntegrator {
         // An untextured hit's albedo reads neither its footprint nor the lookup dimensions
         // (and nothing is drawn after them), so both are skipped: the same albedo, without
         // the tangent-plane intersections of the differentials and the sampler's hashes.
-        let albedo = if ctx.scene.materials[si.material].reads_footprint() {
-            let fp = si.footprint(Some(&cam.diff));
-            surface_albedo(ctx.scene, &si, &fp, rng.next_4d(), c)
+        let (fp, u) = if ctx.scene.materials[si.material].reads_footprint() {
+            (si.footprint(Some(&cam.diff)), rng.next_4d())
         } else {
-            let fp = UvFootprint::at(si.uv);
-            surface_albedo(ctx.scene, &si, &fp, glam::Vec4::ZERO, c)
+            (UvFootprint::at(si.uv), glam::Vec4::ZERO)
         };
+        let albedo = surface_albedo(ctx.scene, &si, &fp, u, c);
         PathSample {
             radiance: albedo,
             albedo,

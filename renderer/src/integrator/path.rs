@@ -126,7 +126,7 @@ impl PathIntegrator {
             max_depth,
             rr_depth,
             hittable_emitters,
-            footprints: scene.materials.iter().any(|m| m.reads_footprint()),
+            footprints: scene.reads_footprints(),
             light_pick_pdf: match scene.lights.len() {
                 0 => 0.0,
                 n => 1.0 / n as f32,

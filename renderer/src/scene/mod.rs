@@ -292,4 +292,10 @@ impl Scene {
     pub fn triangle_count(&self) -> usize {
         self.meshes.iter().map(|m| m.indices.len()).sum()
     }
+
+    /// Whether any material reads a texture through its footprint: without one, integrators
+    /// need neither ray differentials nor footprints.
+    pub fn reads_footprints(&self) -> bool {
+        self.materials.iter().any(|m| m.reads_footprint())
+    }
 }
