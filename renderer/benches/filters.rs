@@ -60,16 +60,7 @@ fn lookups(c: &mut Criterion) {
                 "aniso {aniso:>2}: {name:<10} {:.2} texels/lookup",
                 stats.texels_per_lookup()
             );
-            g.bench_function(name, |b| {
-                b.iter(|| {
-                    let mut s = FilterStats::default();
-                    let mut acc = Vec4::ZERO;
-                    for fp in &fps {
-                        acc += tex.lookup(fp, kind, Vec4::splat(0.37), &mut s);
-                    }
-                    acc
-                })
-            });
+            g.bench_function(name, |b| b.iter(|| sum_lookups(&tex, &fps, kind)));
         }
         // Trilinear through the batched entry point (footprints in SIMD lanes), the same
         // lookups as above, bit for bit.
@@ -95,19 +86,19 @@ fn lookups(c: &mut Criterion) {
             ("ewa_tiled", FilterKind::Ewa),
             ("trilinear_tiled", FilterKind::Trilinear),
         ] {
-            g.bench_function(name, |b| {
-                b.iter(|| {
-                    let mut s = FilterStats::default();
-                    let mut acc = Vec4::ZERO;
-                    for fp in &tiled {
-                        acc += tex.lookup(fp, kind, Vec4::splat(0.37), &mut s);
-                    }
-                    acc
-                })
-            });
+            g.bench_function(name, |b| b.iter(|| sum_lookups(&tex, &tiled, kind)));
         }
         g.finish();
     }
+}
+
+/// The sum of one `kind` lookup of `tex` per footprint of `fps` (fixed stochastic
+/// dimensions): what each timed iteration does.
+fn sum_lookups(tex: &ImageTexture, fps: &[UvFootprint], kind: FilterKind) -> Vec4 {
+    let mut s = FilterStats::default();
+    fps.iter()
+        .map(|fp| tex.lookup(fp, kind, Vec4::splat(0.37), &mut s))
+        .fold(Vec4::ZERO, |acc, v| acc + v)
 }
 
 fn pyramid(c: &mut Criterion) {
