@@ -6,20 +6,15 @@ use crate::scene::Sphere;
 
 fn scene_with_sphere() -> Scene {
     let mut d = Description::new("t".into());
-    d.spheres.push(Sphere {
-        center: Vec3::new(0.0, 0.0, -5.0),
+    let unit = |center: Vec3| Sphere {
+        center,
         radius: 1.0,
         material: 0,
         emission: None,
-        world_to_object: glam::Mat4::from_translation(-(Vec3::new(0.0, 0.0, -5.0))),
-    });
-    d.spheres.push(Sphere {
-        center: Vec3::new(50.0, 0.0, -5.0),
-        radius: 1.0,
-        material: 0,
-        emission: None,
-        world_to_object: glam::Mat4::from_translation(-(Vec3::new(50.0, 0.0, -5.0))),
-    });
+        world_to_object: glam::Mat4::from_translation(-center),
+    };
+    d.spheres.push(unit(Vec3::new(0.0, 0.0, -5.0)));
+    d.spheres.push(unit(Vec3::new(50.0, 0.0, -5.0)));
     d.build().unwrap()
 }
 
