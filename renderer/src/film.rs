@@ -150,7 +150,14 @@ impl Table1d {
                 0.5
             }
         } else {
-            2.0 * rest / (b + (b * b + 4.0 * a * rest).max(0.0).sqrt())
+            // Both terms are 0 only at a rising segment's start from a zero value (u = 0 on
+            // the windowed Gaussian's first segment), where the root is s = 0, not 0 / 0.
+            let den = b + (b * b + 4.0 * a * rest).max(0.0).sqrt();
+            if den > 0.0 {
+                2.0 * rest / den
+            } else {
+                0.0
+            }
         };
         (-self.r + h * (i as f64 + s.clamp(0.0, 1.0))) as f32
     }
@@ -307,6 +314,16 @@ mod tests {
         assert!((f.eval_1d(0.0) - (1.0 - (-8.0f32).exp())).abs() < 1e-6);
         assert_eq!(f.eval_1d(2.0), 0.0);
         assert!(f.eval_1d(1.0) > 0.0);
+    }
+
+    #[test]
+    fn gaussian_sampling_is_finite_at_the_ends_of_the_unit_interval() {
+        // u = 0 once gave 0 / 0: a NaN camera ray, dropped as a black sample.
+        let t = gaussian_table();
+        assert_eq!(t.sample(0.0), -2.0);
+        let last = t.sample(1.0 - f32::EPSILON / 2.0);
+        assert!(last > 1.99 && last <= 2.0, "{last}");
+        assert!((t.sample(0.5)).abs() < 1e-3);
     }
 
     #[test]
