@@ -65,10 +65,7 @@ impl PixelFilter {
     pub fn sample(self, u: Vec2) -> Vec2 {
         match self {
             PixelFilter::Box => u - Vec2::splat(0.5),
-            PixelFilter::Gaussian => {
-                let t = gaussian_table();
-                Vec2::new(t.sample(u.x), t.sample(u.y))
-            }
+            PixelFilter::Gaussian => gaussian_table().sample2(u),
         }
     }
 
@@ -162,6 +159,61 @@ impl Table1d {
         (-self.r + h * (i as f64 + s.clamp(0.0, 1.0))) as f32
     }
 
+    /// [`Table1d::sample`] of both axes of `u`, bit for bit: the same arithmetic in two
+    /// f64 lanes, so that the two axes' square roots and divisions overlap instead of the
+    /// second waiting on the first (the two calls had been 7% of `scenes/default.toml`).
+    fn sample2(&self, u: Vec2) -> Vec2 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            let n = self.values.len() - 1;
+            let h = 2.0 * self.r / n as f64;
+            let (tx, ty) = (u.x as f64 * self.total, u.y as f64 * self.total);
+            let ix = self.first_above(u.x, tx).clamp(1, n) - 1;
+            let iy = self.first_above(u.y, ty).clamp(1, n) - 1;
+            // SAFETY: SSE2 is part of the x86-64 baseline; every operation is the lane-wise
+            // IEEE one `sample` does in scalar, and the selects pick, lane by lane, the
+            // branch `sample` takes (the others' divisions by zero are discarded).
+            unsafe {
+                let pair = |x: f64, y: f64| _mm_set_pd(y, x);
+                let (f0, f1) = (
+                    pair(self.values[ix], self.values[iy]),
+                    pair(self.values[ix + 1], self.values[iy + 1]),
+                );
+                let rest = _mm_div_pd(
+                    _mm_sub_pd(pair(tx, ty), pair(self.cdf[ix], self.cdf[iy])),
+                    _mm_set1_pd(h),
+                );
+                let (a, b) = (_mm_mul_pd(_mm_sub_pd(f1, f0), _mm_set1_pd(0.5)), f0);
+                let zero = _mm_setzero_pd();
+                // `max` with 0 second: a NaN discriminant gives 0, as `f64::max` does.
+                let disc = _mm_add_pd(
+                    _mm_mul_pd(b, b),
+                    _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(4.0), a), rest),
+                );
+                let den = _mm_add_pd(b, _mm_sqrt_pd(_mm_max_pd(disc, zero)));
+                let curved = _mm_and_pd(
+                    _mm_cmpgt_pd(den, zero),
+                    _mm_div_pd(_mm_mul_pd(_mm_set1_pd(2.0), rest), den),
+                );
+                let flat = select_pd(_mm_cmpgt_pd(b, zero), _mm_div_pd(rest, b), _mm_set1_pd(0.5));
+                let abs_a = _mm_andnot_pd(_mm_set1_pd(-0.0), a);
+                let s = select_pd(_mm_cmplt_pd(abs_a, _mm_set1_pd(1e-12)), flat, curved);
+                // `clamp(0, 1)`, NaN kept.
+                let s = select_pd(_mm_cmplt_pd(s, zero), zero, s);
+                let s = select_pd(_mm_cmpgt_pd(s, _mm_set1_pd(1.0)), _mm_set1_pd(1.0), s);
+                let x = _mm_add_pd(
+                    _mm_set1_pd(-self.r),
+                    _mm_mul_pd(_mm_set1_pd(h), _mm_add_pd(pair(ix as f64, iy as f64), s)),
+                );
+                let v: [f32; 4] = std::mem::transmute(_mm_cvtpd_ps(x));
+                return Vec2::new(v[0], v[1]);
+            }
+        }
+        #[allow(unreachable_code)]
+        Vec2::new(self.sample(u.x), self.sample(u.y))
+    }
+
     /// The first CDF entry above `target` (= `u` · total), found by a short scan from `u`'s
     /// guide bucket: the same index as a binary search over the whole table, because the
     /// bucket's lower bound, rounded the same way, is never above `target`.
@@ -174,6 +226,19 @@ impl Table1d {
         }
         p
     }
+}
+
+/// Lane by lane, `a` where `mask` is set, else `b`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn select_pd(
+    mask: std::arch::x86_64::__m128d,
+    a: std::arch::x86_64::__m128d,
+    b: std::arch::x86_64::__m128d,
+) -> std::arch::x86_64::__m128d {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE2 is part of the x86-64 baseline.
+    unsafe { _mm_or_pd(_mm_and_pd(mask, a), _mm_andnot_pd(mask, b)) }
 }
 
 /// Which extra layers (AOVs) the film records besides RGB.
@@ -324,6 +389,22 @@ mod tests {
         let last = t.sample(1.0 - f32::EPSILON / 2.0);
         assert!(last > 1.99 && last <= 2.0, "{last}");
         assert!((t.sample(0.5)).abs() < 1e-3);
+    }
+
+    #[test]
+    fn both_axes_at_once_are_each_axis_alone() {
+        let t = gaussian_table();
+        let mut r = crate::sampling::Rng::new(3, 4);
+        let mut us: Vec<f32> = (0..200_000).map(|_| r.next_f32()).collect();
+        us.extend([0.0, 0.5, 1.0 - f32::EPSILON / 2.0, 1e-9, 0.25]);
+        for w in us.windows(2) {
+            let got = t.sample2(Vec2::new(w[0], w[1]));
+            let want = Vec2::new(t.sample(w[0]), t.sample(w[1]));
+            assert_eq!(
+                got.to_array().map(f32::to_bits),
+                want.to_array().map(f32::to_bits)
+            );
+        }
     }
 
     #[test]
