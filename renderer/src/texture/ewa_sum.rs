@@ -155,42 +155,23 @@ impl Conic {
                 Vec4::select(off, Vec4::ZERO, hi),
             );
             let (x0, x1) = round_spans(lo, hi);
-            // The column of a span's first texel when the span lies in one copy of the
-            // image, else −1.
-            let col_of = |x0: i64, x1: i64| {
-                // The usual case first, the span in the centre's copy: the same value as
-                // the general test below, found with less work.
-                if let Some(c) = x0.checked_sub(self.tx.shift).filter(|c| *c >= 0) {
-                    if x1.checked_sub(self.tx.shift).is_some_and(|e| e < self.tx.n) {
-                        return c;
-                    }
-                }
-                self.tx
-                    .local(x0)
-                    .filter(|&c| x1.checked_sub(x0).is_some_and(|d| d < self.tx.n - c))
-                    .unwrap_or(-1)
-            };
-            // Rows up to the last, and their offset in the centre's copy of the image when
-            // all of them lie there (the usual case; `Tile::local` gives the same rows).
-            let rows = (self.y1 - y).min(3);
-            let centre = y
-                .checked_sub(self.ty.shift)
-                .filter(|&j| j >= 0 && j + rows < self.ty.n);
             for k in 0..4 {
                 let yk = y + k as i64;
-                if real & (1 << k) == 0 || k as i64 > rows {
+                if real & (1 << k) == 0 || yk > self.y1 {
                     continue;
                 }
                 let (x0, x1) = (x0[k], x1[k]);
                 if x0 <= x1 {
-                    let row = match centre {
-                        Some(j) => (j + k as i64) as usize,
-                        None => self
-                            .ty
-                            .local(yk)
-                            .map_or_else(|| wrap.v.apply(yk, img.height), |r| r as usize),
-                    } * img.width;
-                    let col = col_of(x0, x1);
+                    let row = self
+                        .ty
+                        .local(yk)
+                        .map_or_else(|| wrap.v.apply(yk, img.height), |r| r as usize)
+                        * img.width;
+                    let col = self
+                        .tx
+                        .local(x0)
+                        .filter(|&c| x1.checked_sub(x0).is_some_and(|d| d < self.tx.n - c))
+                        .unwrap_or(-1);
                     prefetch_span(img, wrap.u, row, (x0, x1), col);
                     out[n] = MaybeUninit::new(Span {
                         y: yk,
