@@ -223,6 +223,33 @@ mod tests {
     use super::*;
 
     #[test]
+    fn warps_are_finite_at_the_edges_of_the_unit_square() {
+        let edges = [0.0f32, 1e-7, 0.5, 0.999_999, 1.0 - f32::EPSILON / 2.0];
+        let d = Distribution1D::new(&[0.0, 2.0, 0.0, 0.0, 1.0, 0.0]);
+        for x in edges {
+            let (i, pos, pdf) = d.sample(x);
+            assert!(
+                [1, 4].contains(&i) && (0.0..1.0).contains(&pos) && pdf > 0.0,
+                "{x}"
+            );
+            for y in edges {
+                let u = Vec2::new(x, y);
+                let disk = square_to_disk_concentric(u);
+                assert!(disk.is_finite() && disk.length() <= 1.0 + 1e-6, "{u}");
+                let h = square_to_cosine_hemisphere(u);
+                assert!(
+                    h.is_finite() && h.z >= 0.0 && (h.length() - 1.0).abs() < 1e-5,
+                    "{u}"
+                );
+                let s = square_to_uniform_sphere(u);
+                assert!(s.is_finite() && (s.length() - 1.0).abs() < 1e-5, "{u}");
+                let b = square_to_triangle(u);
+                assert!(b.min_element() >= 0.0 && b.x + b.y <= 1.0 + 1e-6, "{u}");
+            }
+        }
+    }
+
+    #[test]
     fn pcg32_matches_reference_stream() {
         // Reference output of pcg32_srandom(42, 54) from the PCG paper's demo program.
         let mut r = Rng::new(42, 54);

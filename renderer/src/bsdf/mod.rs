@@ -140,3 +140,5 @@ impl Bsdf for SurfaceBsdf<'_> {
         self.inner().sample(wi, u1, u2)
     }
 }
+#[cfg(test)]
+mod edge_tests;

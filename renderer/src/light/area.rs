@@ -356,6 +356,54 @@ mod tests {
     }
 
     #[test]
+    fn samples_at_the_edges_of_the_unit_square_are_finite() {
+        let edges = [0.0f32, 1e-7, 0.5, 0.999_999, 1.0 - f32::EPSILON / 2.0];
+        let sphere = AreaLight::from_sphere(
+            &Sphere {
+                center: Vec3::new(0.0, 0.0, 3.0),
+                radius: 1.0,
+                material: 0,
+                emission: None,
+                world_to_object: glam::Mat4::IDENTITY,
+            },
+            Vec3::ONE,
+        );
+        let mesh = Mesh {
+            positions: vec![
+                Vec3::new(-1.0, -1.0, 1.5),
+                Vec3::new(2.0, -1.0, 1.5),
+                Vec3::new(-1.0, 0.5, 1.5),
+            ],
+            indices: vec![[0, 2, 1]],
+            ..Default::default()
+        };
+        let triangle = AreaLight::from_mesh(&mesh, Vec3::ONE);
+        // From outside, from the sphere's surface and from the triangle's plane.
+        let points = [
+            Vec3::ZERO,
+            Vec3::new(0.0, 0.0, 2.0),
+            Vec3::new(0.0, -0.5, 1.5),
+        ];
+        for light in [&sphere, &triangle] {
+            for p in points {
+                for x in edges {
+                    for y in edges {
+                        let Some(s) = light.sample(p, Vec2::new(x, y)) else {
+                            continue;
+                        };
+                        let ok = s.wi.is_finite()
+                            && s.weight.is_finite()
+                            && s.pdf.is_finite()
+                            && s.pdf > 0.0
+                            && !s.dist.is_nan();
+                        assert!(ok, "p {p} u ({x}, {y}): {s:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn emission_is_one_sided() {
         let l = AreaLight::from_sphere(
             &Sphere {

@@ -179,6 +179,34 @@ mod tests {
     }
 
     #[test]
+    fn samples_at_the_edges_of_the_unit_square_are_finite() {
+        // Black rows and columns next to bright ones: zero-density bins at the ends of the
+        // marginal and of a conditional.
+        let (w, h) = (8, 4);
+        let mut img = Image::filled(w, h, Vec4::ZERO);
+        for (i, t) in img.texels.iter_mut().enumerate() {
+            if i % w == 3 && i / w != 0 {
+                *t = Vec4::splat(2.0);
+            }
+        }
+        let env = EnvMapLight::new(img, 1.0);
+        let edges = [0.0f32, 1e-7, 0.5, 0.999_999, 1.0 - f32::EPSILON / 2.0];
+        for x in edges {
+            for y in edges {
+                let Some(s) = env.sample(Vec3::ZERO, Vec2::new(x, y)) else {
+                    continue;
+                };
+                let ok = s.wi.is_finite()
+                    && (s.wi.length() - 1.0).abs() < 1e-4
+                    && s.weight.is_finite()
+                    && s.pdf.is_finite()
+                    && s.pdf > 0.0;
+                assert!(ok, "u ({x}, {y}): {s:?}");
+            }
+        }
+    }
+
+    #[test]
     fn sampling_passes_chi2_against_its_pdf() {
         use crate::chi2::{test_sphere, SphereGrid, SIGNIFICANCE};
         // A smooth-ish map (texels 1–3) so the cells' midpoint integration is accurate.

@@ -1,0 +1,95 @@
+//! Every BSDF's sampling at the edges of the unit square: u = 0 and u just below 1 in each
+//! dimension, at normal, oblique and grazing incidence, from above and (for the transmitting
+//! one) below. A sample must be refused or be finite with a positive density: a sampler that
+//! returns 0 or 1 − ε once in 2²⁴ draws must not turn a path into NaN.
+
+use super::dielectric::Dielectric;
+use super::diffuse::Diffuse;
+use super::metal_rough::MetalRough;
+use super::microfacet::Ggx;
+use super::mirror::Mirror;
+use super::rough_conductor::RoughConductor;
+use super::rough_plastic::{CoatingLut, RoughPlastic};
+use super::Bsdf;
+use glam::{Vec2, Vec3};
+
+/// The values each sample dimension takes: both ends of [0, 1) and a few inside.
+const EDGES: [f32; 5] = [0.0, 1e-7, 0.5, 0.999_999, 1.0 - f32::EPSILON / 2.0];
+
+fn incidences() -> Vec<Vec3> {
+    let mut v = vec![Vec3::Z];
+    for cos in [0.7f32, 0.05, 1e-4, 0.0] {
+        let sin = (1.0 - cos * cos).sqrt();
+        v.push(Vec3::new(sin, 0.0, cos));
+        v.push(Vec3::new(0.0, -sin, -cos).normalize());
+    }
+    v
+}
+
+fn check(name: &str, b: &dyn Bsdf) {
+    for wi in incidences() {
+        for u1 in EDGES {
+            for ux in EDGES {
+                for uy in EDGES {
+                    let Some(s) = b.sample(wi, u1, Vec2::new(ux, uy)) else {
+                        continue;
+                    };
+                    let ok = s.wo.is_finite()
+                        && (s.wo.length() - 1.0).abs() < 1e-3
+                        && s.weight.is_finite()
+                        && s.pdf.is_finite()
+                        && s.pdf > 0.0;
+                    assert!(ok, "{name}: wi {wi} u ({u1}, {ux}, {uy}) gave {s:?}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn sampling_at_the_edges_of_the_unit_square_is_finite() {
+    let lut = CoatingLut::new(0.3, 1.5);
+    let ggx = |alpha| Ggx { alpha };
+    let conductor = |alpha| RoughConductor {
+        ggx: ggx(alpha),
+        eta: Vec3::new(0.2, 0.9, 1.1),
+        k: Vec3::new(3.0, 2.4, 2.2),
+        specular_reflectance: Vec3::ONE,
+    };
+    let plastic = RoughPlastic {
+        ggx: ggx(0.3),
+        eta: 1.5,
+        diffuse: Vec3::new(0.8, 0.4, 0.1),
+        specular_reflectance: Vec3::ONE,
+        nonlinear: false,
+        specular_weight: 0.5,
+        lut: &lut,
+        lut_hi: &lut,
+        lut_w: 0.0,
+    };
+    check(
+        "diffuse",
+        &Diffuse {
+            albedo: Vec3::splat(0.5),
+        },
+    );
+    check(
+        "mirror",
+        &Mirror {
+            reflectance: Vec3::ONE,
+        },
+    );
+    check("dielectric", &Dielectric { ior: 1.5 });
+    for alpha in [1e-3, 0.3, 1.0] {
+        check("conductor", &conductor(alpha));
+    }
+    check("plastic", &plastic);
+    check(
+        "metal-rough",
+        &MetalRough {
+            metallic: 0.5,
+            metal: conductor(0.3),
+            dielectric: plastic,
+        },
+    );
+}
