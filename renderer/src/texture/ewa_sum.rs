@@ -306,38 +306,19 @@ impl Sum {
             // A span in one copy of the image with the default kernel (the common case): its
             // texels indexed directly, columns stepped by 4 in f32 lanes (exact below 2²³).
             let dy = s.y as f32 + 0.5 - q.c.y;
+            let seg = &img.texels[s.row + s.col as usize..][..=(s.x1 - s.x0) as usize];
             let (dyv, ccdy2) = (Vec4::splat(dy), Vec4::splat(q.cc * dy * dy));
-            let weights = |x: i64, xs: Vec4, n: &mut u64| {
+            let mut xs = Vec4::splat(s.x0 as f32) + LANES;
+            let mut x = s.x0;
+            while x <= s.x1 {
                 let dx = xs + Vec4::splat(0.5) - cx;
                 let r2 = a * dx * dx + b * dx * dyv + ccdy2;
                 let live = LANES.cmple(Vec4::splat((s.x1 - x).min(4) as f32));
                 let mask = !r2.cmpge(Vec4::ONE) & live;
                 let i = lut_index4(r2);
                 let w = Vec4::new(lut[i[0]], lut[i[1]], lut[i[2]], lut[i[3]]);
-                *n += u64::from(mask.bitmask().count_ones());
-                Vec4::select(mask, w, Vec4::ZERO)
-            };
-            let (at0, len) = (s.row + s.col as usize, (s.x1 - s.x0) as usize + 1);
-            let mut xs = Vec4::splat(s.x0 as f32) + LANES;
-            // Whole chunks of four texels from the span's first: past its end they are the
-            // row's next texels (or the next row's), weighted 0, so they need no clamped
-            // index and no bounds check each. Only a span ending within three texels of the
-            // image's last lacks them.
-            if let Some(padded) = img.texels.get(at0..at0 + len.next_multiple_of(4)) {
-                for (c, t) in padded.chunks_exact(4).enumerate() {
-                    let w = weights(s.x0 + 4 * c as i64, xs, &mut n);
-                    for k in 0..4 {
-                        acc += t[k] * w[k];
-                        wsum += w[k];
-                    }
-                    xs += Vec4::splat(4.0);
-                }
-                continue;
-            }
-            let seg = &img.texels[at0..][..len];
-            let mut x = s.x0;
-            while x <= s.x1 {
-                let w = weights(x, xs, &mut n);
+                let w = Vec4::select(mask, w, Vec4::ZERO);
+                n += u64::from(mask.bitmask().count_ones());
                 for k in 0..4 {
                     acc += seg[((x + k as i64).min(s.x1) - s.x0) as usize] * w[k];
                     wsum += w[k];
@@ -423,9 +404,7 @@ fn lut_index4(r2: Vec4) -> [usize; 4] {
     };
     #[cfg(not(target_arch = "x86_64"))]
     let i = [x.x as i32, x.y as i32, x.z as i32, x.w as i32];
-    // The mask changes nothing (every lane is below LUT_SIZE) but spares a bounds check
-    // per lane where the table is read.
-    i.map(|v| v as usize & (LUT_SIZE - 1))
+    [i[0] as usize, i[1] as usize, i[2] as usize, i[3] as usize]
 }
 
 /// Room for one batch of spans, left uninitialised: zeroing it per lookup and level cost a
