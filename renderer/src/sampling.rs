@@ -123,6 +123,11 @@ pub fn square_to_triangle(u: Vec2) -> Vec2 {
     Vec2::new(1.0 - t, u.y * t)
 }
 
+/// Values of one sample dimension at and near both ends of [0, 1), for tests that every
+/// sampling routine stays finite there (samplers return exactly 0 about once in 2²⁴ draws).
+#[cfg(test)]
+pub(crate) const UNIT_EDGES: [f32; 5] = [0.0, 1e-7, 0.5, 0.999_999, 1.0 - f32::EPSILON / 2.0];
+
 /// Power heuristic (β = 2) weight of strategy `a` against `b` for multiple importance sampling.
 #[inline]
 pub fn mis_power(a: f32, b: f32) -> f32 {
@@ -224,7 +229,7 @@ mod tests {
 
     #[test]
     fn warps_are_finite_at_the_edges_of_the_unit_square() {
-        let edges = [0.0f32, 1e-7, 0.5, 0.999_999, 1.0 - f32::EPSILON / 2.0];
+        let edges = UNIT_EDGES;
         let d = Distribution1D::new(&[0.0, 2.0, 0.0, 0.0, 1.0, 0.0]);
         for x in edges {
             let (i, pos, pdf) = d.sample(x);

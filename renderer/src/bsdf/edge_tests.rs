@@ -13,8 +13,7 @@ use super::rough_plastic::{CoatingLut, RoughPlastic};
 use super::Bsdf;
 use glam::{Vec2, Vec3};
 
-/// The values each sample dimension takes: both ends of [0, 1) and a few inside.
-const EDGES: [f32; 5] = [0.0, 1e-7, 0.5, 0.999_999, 1.0 - f32::EPSILON / 2.0];
+use crate::sampling::UNIT_EDGES as EDGES;
 
 fn incidences() -> Vec<Vec3> {
     let mut v = vec![Vec3::Z];

@@ -240,18 +240,21 @@ mod tests {
         })
     }
 
+    /// A light on the unit sphere around `center` with radiance `radiance`.
+    fn unit_sphere_light(center: Vec3, radiance: Vec3) -> AreaLight {
+        let sphere = Sphere {
+            center,
+            radius: 1.0,
+            material: 0,
+            emission: None,
+            world_to_object: glam::Mat4::IDENTITY,
+        };
+        AreaLight::from_sphere(&sphere, radiance)
+    }
+
     #[test]
     fn sphere_and_mesh_lights_sample_their_solid_angle_density() {
-        let sphere = AreaLight::from_sphere(
-            &Sphere {
-                center: Vec3::new(0.3, -0.2, 2.5),
-                radius: 1.0,
-                material: 0,
-                emission: None,
-                world_to_object: glam::Mat4::IDENTITY,
-            },
-            Vec3::ONE,
-        );
+        let sphere = unit_sphere_light(Vec3::new(0.3, -0.2, 2.5), Vec3::ONE);
         // Two triangles of different areas facing the origin.
         let mesh = Mesh {
             positions: vec![
@@ -357,17 +360,8 @@ mod tests {
 
     #[test]
     fn samples_at_the_edges_of_the_unit_square_are_finite() {
-        let edges = [0.0f32, 1e-7, 0.5, 0.999_999, 1.0 - f32::EPSILON / 2.0];
-        let sphere = AreaLight::from_sphere(
-            &Sphere {
-                center: Vec3::new(0.0, 0.0, 3.0),
-                radius: 1.0,
-                material: 0,
-                emission: None,
-                world_to_object: glam::Mat4::IDENTITY,
-            },
-            Vec3::ONE,
-        );
+        let edges = crate::sampling::UNIT_EDGES;
+        let sphere = unit_sphere_light(Vec3::new(0.0, 0.0, 3.0), Vec3::ONE);
         let mesh = Mesh {
             positions: vec![
                 Vec3::new(-1.0, -1.0, 1.5),
@@ -405,16 +399,7 @@ mod tests {
 
     #[test]
     fn emission_is_one_sided() {
-        let l = AreaLight::from_sphere(
-            &Sphere {
-                center: Vec3::ZERO,
-                radius: 1.0,
-                material: 0,
-                emission: None,
-                world_to_object: glam::Mat4::IDENTITY,
-            },
-            Vec3::splat(2.0),
-        );
+        let l = unit_sphere_light(Vec3::ZERO, Vec3::splat(2.0));
         let front = EmitterHit {
             d: -Vec3::Z,
             dist: 1.0,

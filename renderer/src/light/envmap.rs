@@ -190,7 +190,7 @@ mod tests {
             }
         }
         let env = EnvMapLight::new(img, 1.0);
-        let edges = [0.0f32, 1e-7, 0.5, 0.999_999, 1.0 - f32::EPSILON / 2.0];
+        let edges = crate::sampling::UNIT_EDGES;
         for x in edges {
             for y in edges {
                 let Some(s) = env.sample(Vec3::ZERO, Vec2::new(x, y)) else {
