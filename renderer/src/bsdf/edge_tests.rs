@@ -92,3 +92,30 @@ fn sampling_at_the_edges_of_the_unit_square_is_finite() {
         },
     );
 }
+
+#[test]
+fn btf_sampling_at_the_edges_of_the_unit_square_is_finite() {
+    use super::btf::BtfBsdf;
+    use crate::btf::{test_btf::analytic, BtfTexture, Dome, InterpolationKind};
+    use crate::texture::FilterKind;
+    let (b, _) = analytic(&Dome::ubo2014(), 4, 4).compress(8, 1).unwrap();
+    let filter = FilterKind::Bilinear;
+    let tex = BtfTexture::new(&b, filter, 8.0, InterpolationKind::Barycentric).unwrap();
+    let uv = Vec2::new(0.3, 0.6);
+    let u = glam::Vec4::splat(0.5);
+    let sample = tex.lookup(
+        uv,
+        Vec2::ZERO,
+        Vec2::ZERO,
+        filter,
+        u,
+        &mut Default::default(),
+    );
+    check(
+        "btf",
+        &BtfBsdf {
+            texture: &tex,
+            sample: &sample,
+        },
+    );
+}
