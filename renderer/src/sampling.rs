@@ -128,6 +128,14 @@ pub fn square_to_triangle(u: Vec2) -> Vec2 {
 #[cfg(test)]
 pub(crate) const UNIT_EDGES: [f32; 5] = [0.0, 1e-7, 0.5, 0.999_999, 1.0 - f32::EPSILON / 2.0];
 
+/// Every point of the unit square whose coordinates are both [`UNIT_EDGES`].
+#[cfg(test)]
+pub(crate) fn unit_square_edges() -> impl Iterator<Item = Vec2> {
+    UNIT_EDGES
+        .into_iter()
+        .flat_map(|x| UNIT_EDGES.map(|y| Vec2::new(x, y)))
+}
+
 /// Power heuristic (β = 2) weight of strategy `a` against `b` for multiple importance sampling.
 #[inline]
 pub fn mis_power(a: f32, b: f32) -> f32 {
@@ -229,28 +237,26 @@ mod tests {
 
     #[test]
     fn warps_are_finite_at_the_edges_of_the_unit_square() {
-        let edges = UNIT_EDGES;
         let d = Distribution1D::new(&[0.0, 2.0, 0.0, 0.0, 1.0, 0.0]);
-        for x in edges {
+        for x in UNIT_EDGES {
             let (i, pos, pdf) = d.sample(x);
             assert!(
                 [1, 4].contains(&i) && (0.0..1.0).contains(&pos) && pdf > 0.0,
                 "{x}"
             );
-            for y in edges {
-                let u = Vec2::new(x, y);
-                let disk = square_to_disk_concentric(u);
-                assert!(disk.is_finite() && disk.length() <= 1.0 + 1e-6, "{u}");
-                let h = square_to_cosine_hemisphere(u);
-                assert!(
-                    h.is_finite() && h.z >= 0.0 && (h.length() - 1.0).abs() < 1e-5,
-                    "{u}"
-                );
-                let s = square_to_uniform_sphere(u);
-                assert!(s.is_finite() && (s.length() - 1.0).abs() < 1e-5, "{u}");
-                let b = square_to_triangle(u);
-                assert!(b.min_element() >= 0.0 && b.x + b.y <= 1.0 + 1e-6, "{u}");
-            }
+        }
+        for u in unit_square_edges() {
+            let disk = square_to_disk_concentric(u);
+            assert!(disk.is_finite() && disk.length() <= 1.0 + 1e-6, "{u}");
+            let h = square_to_cosine_hemisphere(u);
+            assert!(
+                h.is_finite() && h.z >= 0.0 && (h.length() - 1.0).abs() < 1e-5,
+                "{u}"
+            );
+            let s = square_to_uniform_sphere(u);
+            assert!(s.is_finite() && (s.length() - 1.0).abs() < 1e-5, "{u}");
+            let b = square_to_triangle(u);
+            assert!(b.min_element() >= 0.0 && b.x + b.y <= 1.0 + 1e-6, "{u}");
         }
     }
 

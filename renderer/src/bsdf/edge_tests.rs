@@ -13,7 +13,7 @@ use super::rough_plastic::{CoatingLut, RoughPlastic};
 use super::Bsdf;
 use glam::{Vec2, Vec3};
 
-use crate::sampling::UNIT_EDGES as EDGES;
+use crate::sampling::{unit_square_edges, UNIT_EDGES};
 
 fn incidences() -> Vec<Vec3> {
     let mut v = vec![Vec3::Z];
@@ -27,19 +27,17 @@ fn incidences() -> Vec<Vec3> {
 
 fn check(name: &str, b: &dyn Bsdf) {
     for wi in incidences() {
-        for u1 in EDGES {
-            for ux in EDGES {
-                for uy in EDGES {
-                    let Some(s) = b.sample(wi, u1, Vec2::new(ux, uy)) else {
-                        continue;
-                    };
-                    let ok = s.wo.is_finite()
-                        && (s.wo.length() - 1.0).abs() < 1e-3
-                        && s.weight.is_finite()
-                        && s.pdf.is_finite()
-                        && s.pdf > 0.0;
-                    assert!(ok, "{name}: wi {wi} u ({u1}, {ux}, {uy}) gave {s:?}");
-                }
+        for u1 in UNIT_EDGES {
+            for u2 in unit_square_edges() {
+                let Some(s) = b.sample(wi, u1, u2) else {
+                    continue;
+                };
+                let ok = s.wo.is_finite()
+                    && (s.wo.length() - 1.0).abs() < 1e-3
+                    && s.weight.is_finite()
+                    && s.pdf.is_finite()
+                    && s.pdf > 0.0;
+                assert!(ok, "{name}: wi {wi} u ({u1}, {u2}) gave {s:?}");
             }
         }
     }

@@ -360,7 +360,6 @@ mod tests {
 
     #[test]
     fn samples_at_the_edges_of_the_unit_square_are_finite() {
-        let edges = crate::sampling::UNIT_EDGES;
         let sphere = unit_sphere_light(Vec3::new(0.0, 0.0, 3.0), Vec3::ONE);
         let mesh = Mesh {
             positions: vec![
@@ -380,19 +379,7 @@ mod tests {
         ];
         for light in [&sphere, &triangle] {
             for p in points {
-                for x in edges {
-                    for y in edges {
-                        let Some(s) = light.sample(p, Vec2::new(x, y)) else {
-                            continue;
-                        };
-                        let ok = s.wi.is_finite()
-                            && s.weight.is_finite()
-                            && s.pdf.is_finite()
-                            && s.pdf > 0.0
-                            && !s.dist.is_nan();
-                        assert!(ok, "p {p} u ({x}, {y}): {s:?}");
-                    }
-                }
+                crate::light::assert_finite_at_unit_edges(light, p);
             }
         }
     }

@@ -190,20 +190,7 @@ mod tests {
             }
         }
         let env = EnvMapLight::new(img, 1.0);
-        let edges = crate::sampling::UNIT_EDGES;
-        for x in edges {
-            for y in edges {
-                let Some(s) = env.sample(Vec3::ZERO, Vec2::new(x, y)) else {
-                    continue;
-                };
-                let ok = s.wi.is_finite()
-                    && (s.wi.length() - 1.0).abs() < 1e-4
-                    && s.weight.is_finite()
-                    && s.pdf.is_finite()
-                    && s.pdf > 0.0;
-                assert!(ok, "u ({x}, {y}): {s:?}");
-            }
-        }
+        crate::light::assert_finite_at_unit_edges(&env, Vec3::ZERO);
     }
 
     #[test]

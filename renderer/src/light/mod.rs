@@ -88,3 +88,22 @@ impl Light {
         }
     }
 }
+
+/// Asserts that `light` sampled from `p` at every point of
+/// [`crate::sampling::unit_square_edges`] refuses or gives a finite sample: a unit direction,
+/// a positive density, a distance that is not NaN.
+#[cfg(test)]
+pub(crate) fn assert_finite_at_unit_edges(light: &dyn Emitter, p: Vec3) {
+    for u in crate::sampling::unit_square_edges() {
+        let Some(s) = light.sample(p, u) else {
+            continue;
+        };
+        let ok = s.wi.is_finite()
+            && (s.wi.length() - 1.0).abs() < 1e-4
+            && s.weight.is_finite()
+            && s.pdf.is_finite()
+            && s.pdf > 0.0
+            && !s.dist.is_nan();
+        assert!(ok, "p {p} u {u}: {s:?}");
+    }
+}
