@@ -25,7 +25,7 @@ Usage:
   cargo build --release
   /tmp/mts/bin/python reference/crosscheck.py [--ci] [--only cornell,furnace] [--spp N]
 """
-import argparse, datetime, json, os, platform, re, subprocess, sys, tempfile, time, tomllib
+import argparse, atexit, datetime, json, os, platform, re, shutil, subprocess, sys, tempfile, time, tomllib
 
 import numpy as np
 import mitsuba as mi
@@ -113,7 +113,12 @@ def main():
     js = args.json or (os.path.join(REF, "crosscheck.json") if full else None)
 
     mi.set_variant("scalar_rgb")
-    tmp = args.keep or tempfile.mkdtemp(prefix="weft-crosscheck-")
+    tmp = args.keep
+    if not tmp:
+        # Exports and Mitsuba renders are scratch unless --keep names a folder for them:
+        # removed however the run ends, so that repeated CI runs do not fill the disk.
+        tmp = tempfile.mkdtemp(prefix="weft-crosscheck-")
+        atexit.register(shutil.rmtree, tmp, ignore_errors=True)
     rows = []
     print(f"{'scene':<24} {'result':<6} {'pixels pass':>11} {'mean z':>7} {'mean rel err':>12} {'weft spp':>8} {'weft s':>7} {'mts spp':>7} {'mts s':>7}")
     for e in entries:

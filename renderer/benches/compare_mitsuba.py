@@ -25,7 +25,7 @@ like-for-like ratio; `--weft-sampler` picks one of the two instead.
 Usage: python3 renderer/benches/compare_mitsuba.py [--spp-cornell N] [--json OUT]
 Needs: pip install mitsuba numpy; cargo build --release.
 """
-import argparse, json, math, os, re, subprocess, sys, tempfile, time
+import argparse, atexit, json, math, os, re, shutil, subprocess, sys, tempfile, time
 
 import numpy as np
 
@@ -200,6 +200,7 @@ def main():
     else:
         print("note: DRJIT_LIBLLVM_PATH is not set; skipping llvm_ad_rgb", file=sys.stderr)
     tmp = tempfile.mkdtemp(prefix="weft-vs-mitsuba-")
+    atexit.register(shutil.rmtree, tmp, ignore_errors=True)  # however the run ends
     pos, faces = displaced_sphere()
     write_ply(os.path.join(tmp, "mesh.ply"), pos, faces)
     write_obj(os.path.join(tmp, "mesh.obj"), pos, faces)

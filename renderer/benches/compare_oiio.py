@@ -24,7 +24,7 @@ lookups follow a reflection, which `weft footprints` does not trace.
 Usage: python3 renderer/benches/compare_oiio.py [--n 2000] [--json OUT] [--scenes-only]
 Needs: pip install openimageio numpy; cargo build --release.
 """
-import argparse, json, math, os, re, subprocess, sys, tempfile
+import argparse, atexit, json, math, os, re, shutil, subprocess, sys, tempfile
 
 import numpy as np
 import OpenImageIO as oiio
@@ -131,6 +131,7 @@ def main():
             json.dump({"openimageio": oiio.__version__, "scenes": rows}, open(args.json, "w"), indent=1)
         return
     tmp = tempfile.mkdtemp(prefix="weft-vs-oiio-")
+    atexit.register(shutil.rmtree, tmp, ignore_errors=True)  # however the run ends
     img = make_texture()
     flat = os.path.join(tmp, "tex.exr")
     buf = oiio.ImageBuf(oiio.ImageSpec(N, N, 3, oiio.FLOAT))
@@ -196,6 +197,7 @@ def level_comparison():
     weft's level k is read through `weft lookup --filter trilinear` at each texel centre with a
     footprint 2^k texels long, which selects level k exactly (power-of-two textures)."""
     tmp = tempfile.mkdtemp(prefix="weft-vs-maketx-")
+    atexit.register(shutil.rmtree, tmp, ignore_errors=True)  # however the run ends
     rows = []
     print("\nMip levels, weft (direct Lanczos-3 from level 0) against maketx (lanczos3)")
     print(f"{'texture':<12} {'level':>5} {'size':>9} {'weft min..max':>18} {'maketx min..max':>18} {'max |diff|':>11}")
@@ -274,6 +276,7 @@ def float_texture(tex_path, space, wrap, tx):
 def scene_comparison():
     """weft and OpenImageIO on weft's own pixel-centre footprints of the filter scenes."""
     tmp = tempfile.mkdtemp(prefix="weft-vs-oiio-scenes-")
+    atexit.register(shutil.rmtree, tmp, ignore_errors=True)  # however the run ends
     rows = []
     print(f"\nFilter scenes at pixel centres (PSNR against the 4096-spp ground truth)")
     print("(PSNR covered: over the pixels the surface covers entirely, where the error is the filter's")

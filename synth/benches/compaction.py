@@ -8,7 +8,7 @@ the metrics of `weft synth-eval` of both results against the original input.
 Usage: python3 synth/benches/compaction.py [--json OUT]   (after cargo build --release;
 needs numpy and openimageio to assemble the input)
 """
-import argparse, json, os, subprocess, tempfile, time
+import argparse, atexit, json, os, shutil, subprocess, tempfile, time
 import numpy as np
 import OpenImageIO as oiio
 
@@ -33,6 +33,7 @@ def main():
     ap.add_argument("--json")
     args = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="weft-compaction-")
+    atexit.register(shutil.rmtree, tmp, ignore_errors=True)  # however the run ends
     a = oiio.ImageBuf(os.path.join(TEX, "bricks_color.png")).get_pixels(oiio.FLOAT)
     b = oiio.ImageBuf(os.path.join(TEX, "pebbles_color.png")).get_pixels(oiio.FLOAT)
     g = np.repeat(oiio.ImageBuf(os.path.join(TEX, "brick.png")).get_pixels(oiio.FLOAT)[:160, :160, :1], 3, axis=2)

@@ -8,7 +8,7 @@ consistent, sharpness near 1 that it keeps the exemplar's detail).
 
 Usage: python3 synth/benches/solid_times.py [--json OUT]   (after cargo build --release)
 """
-import argparse, json, os, subprocess, tempfile, time
+import argparse, atexit, json, os, shutil, subprocess, tempfile, time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 WEFT = os.path.join(ROOT, "target", "release", "weft")
@@ -20,6 +20,7 @@ def main():
     ap.add_argument("--json")
     args = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="weft-solid-")
+    atexit.register(shutil.rmtree, tmp, ignore_errors=True)  # however the run ends
     rows = []
     print(f"{'exemplar':<14} {'size':>5} {'seconds':>8} | p99 ⟂x   ⟂y     ⟂z     | W1 (mean of channels) ⟂x ⟂y ⟂z"
           " | sharpness ⟂x ⟂y ⟂z | local")
