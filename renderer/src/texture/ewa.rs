@@ -11,7 +11,7 @@ use super::ellipse::Ellipse;
 use super::ewa_sum::{span_buf, LevelWork};
 use super::pyramid::{blend_weights, level_of, MipMap};
 use super::round::{dim_f32, exp2};
-use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint};
+use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint, Wrap};
 use glam::{Vec2, Vec4};
 use std::sync::OnceLock;
 
@@ -109,33 +109,111 @@ impl TextureFilter for Ewa {
         u: Vec4,
         stats: &mut FilterStats,
     ) -> Vec4 {
-        let Some(mip) = &tex.mip else {
-            return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
-        };
-        let e = Ellipse::from_footprint(fp, tex.image.width, tex.image.height, tex.max_anisotropy);
-        // Magnification (the whole ellipse within a texel): only reconstruction is left to do,
-        // and a Gaussian at least a texel wide would just blur.
-        if e.major_len() < 1.0 {
-            return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
-        }
-        let level = ewa_level_of(&e, mip, tex.lod_bias);
-        let (l0, f, two) = blend_weights(level, mip.levels.len());
-        let (mut fine_buf, mut coarse_buf) = (span_buf(), span_buf());
-        let at = |l: usize| ellipse_at_level(&e, &tex.image, &mip.levels[l], 1.0);
-        // Both levels' first rows are found and prefetched before either is summed.
-        let fine = LevelWork::start(&mip.levels[l0], tex.wrap, at(l0), &mut fine_buf);
-        let coarse = two
-            .then(|| LevelWork::start(&mip.levels[l0 + 1], tex.wrap, at(l0 + 1), &mut coarse_buf));
-        let (v, mut total) = fine.finish(tex.wrap, tex.ewa_alpha);
-        let (v, levels) = match coarse {
-            Some(w) => {
-                let (vc, n) = w.finish(tex.wrap, tex.ewa_alpha);
-                total += n;
-                (v * (1.0 - f) + vc * f, 2)
+        lookup_with(tex, fp, u, stats, rows8_available())
+    }
+}
+
+/// [`Ewa`]'s lookup, on the eight-lane path where `rows8` is set and it applies (`rows8`
+/// must only be set where the CPU has AVX2): the same bits either way, which the fast-path
+/// tests check by calling both.
+pub(super) fn lookup_with(
+    tex: &ImageTexture,
+    fp: &UvFootprint,
+    u: Vec4,
+    stats: &mut FilterStats,
+    rows8: bool,
+) -> Vec4 {
+    let Some(mip) = &tex.mip else {
+        return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
+    };
+    let e = Ellipse::from_footprint(fp, tex.image.width, tex.image.height, tex.max_anisotropy);
+    // Magnification (the whole ellipse within a texel): only reconstruction is left to do,
+    // and a Gaussian at least a texel wide would just blur.
+    if e.major_len() < 1.0 {
+        return super::bilinear::Bilinear.lookup(tex, fp, u, stats);
+    }
+    let level = ewa_level_of(&e, mip, tex.lod_bias);
+    let (l0, f, two) = blend_weights(level, mip.levels.len());
+    let at = |l: usize| ellipse_at_level(&e, &tex.image, &mip.levels[l], 1.0);
+    let (v, total) = sum_levels(tex, (l0, f, two), at, rows8);
+    stats.record(total, 1 + u64::from(two), e.clamped);
+    v
+}
+
+/// Whether lookups take the eight-lane path (`ewa_rows8`): where the CPU has AVX2.
+pub(super) fn rows8_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return super::ewa_rows8::available();
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// EWA on level `l0` of `tex`'s pyramid, blended with weight `f` with level `l0 + 1` when
+/// `two`, `at` giving each level's ellipse. Both levels' first rows are found and prefetched
+/// before either is summed. `rows8` takes the eight-lane path where it applies (it must only
+/// be set where the CPU has AVX2; it gives the same bits as the four-lane path). Returns the
+/// value and the texels read.
+fn sum_levels(
+    tex: &ImageTexture,
+    (l0, f, two): (usize, f32, bool),
+    at: impl Fn(usize) -> (Vec2, Vec2, Vec2),
+    rows8: bool,
+) -> (Vec4, u64) {
+    let mip = tex.mip.as_ref().expect("EWA sums a pyramid's levels");
+    let (mut fine_buf, mut coarse_buf) = (span_buf(), span_buf());
+    #[cfg(target_arch = "x86_64")]
+    let (mut fine_groups, mut coarse_groups) =
+        (super::ewa_rows8::group_buf(), super::ewa_rows8::group_buf());
+    let (wrap, alpha) = (tex.wrap, tex.ewa_alpha);
+    let start = |l: usize, spans, groups| {
+        let img = &mip.levels[l];
+        #[cfg(target_arch = "x86_64")]
+        if rows8 {
+            // SAFETY: the caller sets `rows8` only where the CPU has AVX2.
+            if let Some(w) =
+                unsafe { super::ewa_rows8::Level8::start(img, wrap, at(l), alpha, groups) }
+            {
+                return Work::Rows8(w);
             }
-            None => (v, 1),
-        };
-        stats.record(total, levels, e.clamped);
-        v
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = (rows8, groups);
+        Work::Rows4(LevelWork::start(img, wrap, at(l), spans))
+    };
+    #[cfg(target_arch = "x86_64")]
+    let (fine, coarse) = (&mut fine_groups, &mut coarse_groups);
+    #[cfg(not(target_arch = "x86_64"))]
+    let (fine, coarse) = ((), ());
+    let fine = start(l0, &mut fine_buf, fine);
+    let coarse = two.then(|| start(l0 + 1, &mut coarse_buf, coarse));
+    let (v, mut total) = fine.finish(wrap, alpha);
+    match coarse {
+        Some(w) => {
+            let (vc, n) = w.finish(wrap, alpha);
+            total += n;
+            (v * (1.0 - f) + vc * f, total)
+        }
+        None => (v, total),
+    }
+}
+
+/// One level's work on either path.
+enum Work<'a> {
+    /// The eight-lane path (`ewa_rows8`).
+    #[cfg(target_arch = "x86_64")]
+    Rows8(super::ewa_rows8::Level8<'a>),
+    /// The four-lane path (`ewa_sum`).
+    Rows4(LevelWork<'a>),
+}
+
+impl Work<'_> {
+    /// Sums the level: (value, texels read).
+    fn finish(self, wrap: Wrap, alpha: f32) -> (Vec4, u64) {
+        match self {
+            // SAFETY: a `Level8` is only started where the CPU has AVX2.
+            #[cfg(target_arch = "x86_64")]
+            Work::Rows8(w) => unsafe { w.finish(wrap) },
+            Work::Rows4(w) => w.finish(wrap, alpha),
+        }
     }
 }

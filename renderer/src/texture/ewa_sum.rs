@@ -26,11 +26,11 @@ const ROW_BATCH: usize = 64;
 /// else −1.
 #[derive(Clone, Copy)]
 pub struct Span {
-    y: i64,
-    row: usize,
-    x0: i64,
-    x1: i64,
-    col: i64,
+    pub(super) y: i64,
+    pub(super) row: usize,
+    pub(super) x0: i64,
+    pub(super) x1: i64,
+    pub(super) col: i64,
 }
 
 /// Whole periods of a repeating axis to take off its texel indices so that an ellipse's
@@ -39,10 +39,10 @@ pub struct Span {
 /// in-row loop instead of wrapping every texel (on `scenes/default.toml` the wrapping loop
 /// had been 13% of the render). Other wrap modes take nothing off.
 #[derive(Clone, Copy)]
-struct Tile {
-    shift: i64,
-    n: i64,
-    repeat: bool,
+pub(super) struct Tile {
+    pub(super) shift: i64,
+    pub(super) n: i64,
+    pub(super) repeat: bool,
 }
 
 impl Tile {
@@ -65,7 +65,7 @@ impl Tile {
     /// repeating axis) or in the image (for the others): exactly [`WrapMode::apply`]'s value
     /// there. `None` elsewhere.
     #[inline(always)]
-    fn local(&self, i: i64) -> Option<i64> {
+    pub(super) fn local(&self, i: i64) -> Option<i64> {
         let j = i.checked_sub(self.shift)?;
         let n = self.n;
         if (0..n).contains(&j) {
@@ -84,22 +84,22 @@ impl Tile {
 
 /// The footprint ellipse on one level in implicit form, a dx² + b dx dy + cc dy² < 1 around
 /// centre `c` (the level's texel units), and the rows `y0..=y1` it covers.
-struct Conic {
-    c: Vec2,
-    a: f32,
-    b: f32,
-    cc: f32,
-    y0: i64,
-    y1: i64,
+pub(super) struct Conic {
+    pub(super) c: Vec2,
+    pub(super) a: f32,
+    pub(super) b: f32,
+    pub(super) cc: f32,
+    pub(super) y0: i64,
+    pub(super) y1: i64,
     /// The periods taken off columns and rows on this level.
-    tx: Tile,
-    ty: Tile,
+    pub(super) tx: Tile,
+    pub(super) ty: Tile,
 }
 
 impl Conic {
     /// The ellipse with centre `c` and semi-axis vectors `major`, `minor` on level `img`
     /// wrapped by `wrap`: M = Σ axis axisᵀ / |axis|⁴.
-    fn new(img: &Image, wrap: Wrap, c: Vec2, major: Vec2, minor: Vec2) -> Self {
+    pub(super) fn new(img: &Image, wrap: Wrap, c: Vec2, major: Vec2, minor: Vec2) -> Self {
         let (la2, lb2) = (major.length_squared(), minor.length_squared());
         let a = major.x * major.x / (la2 * la2) + minor.x * minor.x / (lb2 * lb2);
         let b = 2.0 * (major.x * major.y / (la2 * la2) + minor.x * minor.y / (lb2 * lb2));
@@ -117,11 +117,18 @@ impl Conic {
         }
     }
 
-    /// Fills `out` with the non-empty spans of rows `from..` (at most [`ROW_BATCH`]),
+    /// Fills `out` with the non-empty spans of rows `from..=last` (at most [`ROW_BATCH`]),
     /// prefetching their texels on `img`; returns the count and the next row to do. Four rows
     /// per step: every lane computes exactly what one row alone would (a dx² + b dy dx +
     /// cc dy² − 1 < 0 solved for dx, then rounded inwards to texel centres).
-    fn spans(&self, img: &Image, wrap: Wrap, from: i64, out: &mut SpanBuf) -> (usize, i64) {
+    fn spans(
+        &self,
+        img: &Image,
+        wrap: Wrap,
+        (from, last): (i64, i64),
+        out: &mut SpanBuf,
+    ) -> (usize, i64) {
+        let last = last.min(self.y1);
         let (b, cc, a4, a2) = (
             Vec4::splat(self.b),
             Vec4::splat(self.cc),
@@ -131,7 +138,7 @@ impl Conic {
         let (cx, cy) = (Vec4::splat(self.c.x), Vec4::splat(self.c.y));
         let mut n = 0;
         let mut y = from;
-        while y <= self.y1 && n + 4 <= ROW_BATCH {
+        while y <= last && n + 4 <= ROW_BATCH {
             // Rows as f32 lanes: y + k is exact below 2²³, else each is converted alone.
             let ys = if y.unsigned_abs() < 1 << 23 {
                 Vec4::splat(y as f32) + LANES
@@ -157,7 +164,7 @@ impl Conic {
             let (x0, x1) = round_spans(lo, hi);
             for k in 0..4 {
                 let yk = y + k as i64;
-                if real & (1 << k) == 0 || yk > self.y1 {
+                if real & (1 << k) == 0 || yk > last {
                     continue;
                 }
                 let (x0, x1) = (x0[k], x1[k]);
@@ -225,8 +232,14 @@ fn round_spans(lo: Vec4, hi: Vec4) -> ([i64; 4], [i64; 4]) {
 /// (the ends only, wrapped, for a span that wraps). A fixed count, not one per line: a loop of
 /// varying length mispredicts its exit on every row, and the hardware's stream prefetcher
 /// follows longer rows by itself.
-#[inline]
-fn prefetch_span(img: &Image, wrap_u: WrapMode, row: usize, (x0, x1): (i64, i64), col: i64) {
+#[inline(always)]
+pub(super) fn prefetch_span(
+    img: &Image,
+    wrap_u: WrapMode,
+    row: usize,
+    (x0, x1): (i64, i64),
+    col: i64,
+) {
     if col >= 0 {
         let (at, len) = (row + col as usize, (x1 - x0) as usize);
         img.prefetch(at);
@@ -257,8 +270,6 @@ impl Sum {
         // Locals, not fields: a field would be stored back before every bounds check.
         let (mut acc, mut wsum, mut n) = (self.acc, self.wsum, self.n);
         let width = img.width as i64;
-        // Columns inside (−2²³, 2²³), where f32 holds them and their steps exactly.
-        let exact = |s: &Span| s.x0 > -EXACT_COLUMNS && s.x1 < EXACT_COLUMNS;
         let short = |s: &Span| s.col >= 0 && s.x1 - s.x0 < 4 && s.col + 4 <= width && exact(s);
         let mut rest = spans;
         while let Some((s, tail)) = rest.split_first() {
@@ -299,36 +310,85 @@ impl Sum {
                 }
             }
             rest = tail;
-            if !(use_lut && s.col >= 0 && exact(s)) {
-                (acc, wsum, n) = add_span_slow(img, wrap, q, s, alpha, (acc, wsum, n));
-                continue;
-            }
-            // A span in one copy of the image with the default kernel (the common case): its
-            // texels indexed directly, columns stepped by 4 in f32 lanes (exact below 2²³).
-            let dy = s.y as f32 + 0.5 - q.c.y;
-            let seg = &img.texels[s.row + s.col as usize..][..=(s.x1 - s.x0) as usize];
-            let (dyv, ccdy2) = (Vec4::splat(dy), Vec4::splat(q.cc * dy * dy));
-            let mut xs = Vec4::splat(s.x0 as f32) + LANES;
-            let mut x = s.x0;
-            while x <= s.x1 {
-                let dx = xs + Vec4::splat(0.5) - cx;
-                let r2 = a * dx * dx + b * dx * dyv + ccdy2;
-                let live = LANES.cmple(Vec4::splat((s.x1 - x).min(4) as f32));
-                let mask = !r2.cmpge(Vec4::ONE) & live;
-                let i = lut_index4(r2);
-                let w = Vec4::new(lut[i[0]], lut[i[1]], lut[i[2]], lut[i[3]]);
-                let w = Vec4::select(mask, w, Vec4::ZERO);
-                n += u64::from(mask.bitmask().count_ones());
-                for k in 0..4 {
-                    acc += seg[((x + k as i64).min(s.x1) - s.x0) as usize] * w[k];
-                    wsum += w[k];
-                }
-                x += 4;
-                xs += Vec4::splat(4.0);
-            }
+            (acc, wsum, n) = add_span(img, wrap, q, s, alpha, (acc, wsum, n));
         }
         (self.acc, self.wsum, self.n) = (acc, wsum, n);
     }
+}
+
+/// Adds span `s`'s texels to the running sums `(acc, wsum, n)`, left to right. A span in one
+/// copy of the image with the default kernel (the common case) has its texels indexed
+/// directly, columns stepped by 4 in f32 lanes (exact below 2²³); others take
+/// [`add_span_slow`].
+#[inline(always)]
+pub(super) fn add_span(
+    img: &Image,
+    wrap: Wrap,
+    q: &Conic,
+    s: &Span,
+    alpha: f32,
+    (mut acc, mut wsum, mut n): Sums,
+) -> Sums {
+    if !(alpha == DEFAULT_ALPHA && s.col >= 0 && exact(s)) {
+        return add_span_slow(img, wrap, q, s, alpha, (acc, wsum, n));
+    }
+    let lut = weight_lut();
+    let (a, b, cx) = (Vec4::splat(q.a), Vec4::splat(q.b), Vec4::splat(q.c.x));
+    let dy = s.y as f32 + 0.5 - q.c.y;
+    let seg = &img.texels[s.row + s.col as usize..][..=(s.x1 - s.x0) as usize];
+    let (dyv, ccdy2) = (Vec4::splat(dy), Vec4::splat(q.cc * dy * dy));
+    let mut xs = Vec4::splat(s.x0 as f32) + LANES;
+    let mut x = s.x0;
+    while x <= s.x1 {
+        let dx = xs + Vec4::splat(0.5) - cx;
+        let r2 = a * dx * dx + b * dx * dyv + ccdy2;
+        let live = LANES.cmple(Vec4::splat((s.x1 - x).min(4) as f32));
+        let mask = !r2.cmpge(Vec4::ONE) & live;
+        let i = lut_index4(r2);
+        let w = Vec4::new(lut[i[0]], lut[i[1]], lut[i[2]], lut[i[3]]);
+        let w = Vec4::select(mask, w, Vec4::ZERO);
+        n += u64::from(mask.bitmask().count_ones());
+        for k in 0..4 {
+            acc += seg[((x + k as i64).min(s.x1) - s.x0) as usize] * w[k];
+            wsum += w[k];
+        }
+        x += 4;
+        xs += Vec4::splat(4.0);
+    }
+    (acc, wsum, n)
+}
+
+/// Running sums of one level: Σ weight·texel, Σ weight, and the texels inside.
+pub(super) type Sums = (Vec4, f32, u64);
+
+/// Whether span `s`'s columns lie inside (−2²³, 2²³), where f32 holds them and their steps
+/// exactly.
+#[inline(always)]
+fn exact(s: &Span) -> bool {
+    s.x0 > -EXACT_COLUMNS && s.x1 < EXACT_COLUMNS
+}
+
+/// Adds rows `from..=last` of level `img`'s ellipse `q` (at most [`ROW_BATCH`]) to `sums`, as
+/// [`LevelWork`] would: for callers that find most rows another way and leave these aside.
+pub(super) fn add_rows(
+    img: &Image,
+    wrap: Wrap,
+    q: &Conic,
+    (from, last): (i64, i64),
+    alpha: f32,
+    sums: Sums,
+) -> Sums {
+    let mut buf = span_buf();
+    let (n, _) = q.spans(img, wrap, (from, last), &mut buf);
+    // SAFETY: `spans` filled entries 0..n.
+    let spans = unsafe { std::slice::from_raw_parts(buf.as_ptr().cast::<Span>(), n) };
+    let mut sum = Sum {
+        acc: sums.0,
+        wsum: sums.1,
+        n: sums.2,
+    };
+    sum.add(img, wrap, q, spans, alpha);
+    (sum.acc, sum.wsum, sum.n)
 }
 
 /// [`Sum::add`]'s loop for one span that wraps, has columns past 2²³ or a falloff other
@@ -342,8 +402,8 @@ fn add_span_slow(
     q: &Conic,
     s: &Span,
     alpha: f32,
-    (mut acc, mut wsum, mut n): (Vec4, f32, u64),
-) -> (Vec4, f32, u64) {
+    (mut acc, mut wsum, mut n): Sums,
+) -> Sums {
     let use_lut = alpha == DEFAULT_ALPHA;
     let lut = weight_lut();
     let (a, b, cx) = (Vec4::splat(q.a), Vec4::splat(q.b), Vec4::splat(q.c.x));
@@ -390,7 +450,7 @@ const EXACT_COLUMNS: i64 = 1 << 23;
 /// (negative and NaN give 0: `max` returns its second operand for NaN), without a saturating
 /// conversion's branches per lane.
 #[inline(always)]
-fn lut_index4(r2: Vec4) -> [usize; 4] {
+pub(super) fn lut_index4(r2: Vec4) -> [usize; 4] {
     let x = (r2 * Vec4::splat(LUT_SIZE as f32))
         .max(Vec4::ZERO)
         .min(Vec4::splat((LUT_SIZE - 1) as f32));
@@ -438,7 +498,7 @@ impl<'a> LevelWork<'a> {
         spans: &'a mut SpanBuf,
     ) -> Self {
         let q = Conic::new(img, wrap, c, major, minor);
-        let (n, next) = q.spans(img, wrap, q.y0, spans);
+        let (n, next) = q.spans(img, wrap, (q.y0, i64::MAX), spans);
         LevelWork {
             img,
             q,
@@ -464,7 +524,9 @@ impl<'a> LevelWork<'a> {
             if self.next > self.q.y1 {
                 break;
             }
-            (self.n, self.next) = self.q.spans(self.img, wrap, self.next, self.spans);
+            (self.n, self.next) = self
+                .q
+                .spans(self.img, wrap, (self.next, i64::MAX), self.spans);
         }
         let Sum { acc, wsum, n } = self.sum;
         if wsum > 0.0 {

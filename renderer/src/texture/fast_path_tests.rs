@@ -173,8 +173,14 @@ fn fast_paths_are_bit_identical_to_the_straightforward_filters() {
                     let mut s = FilterStats::default();
                     let got = tex.lookup(&fp, FilterKind::Trilinear, Vec4::ZERO, &mut s);
                     assert!(same_bits(got, trilinear_ref(&tex, &fp)), "trilinear {fp:?}");
+                    let want = ewa_ref(&tex, &fp);
                     let got = tex.lookup(&fp, FilterKind::Ewa, Vec4::ZERO, &mut s);
-                    assert!(same_bits(got, ewa_ref(&tex, &fp)), "ewa {fp:?}");
+                    assert!(same_bits(got, want), "ewa {fp:?}");
+                    // Both of EWA's paths, whichever the lookup took on this CPU.
+                    for rows8 in [false, super::ewa::rows8_available()] {
+                        let got = super::ewa::lookup_with(&tex, &fp, Vec4::ZERO, &mut s, rows8);
+                        assert!(same_bits(got, want), "ewa (rows8 {rows8}) {fp:?}");
+                    }
                     checked += 1;
                 }
             }

@@ -9,6 +9,8 @@ pub mod area;
 pub mod bilinear;
 pub mod ellipse;
 pub mod ewa;
+#[cfg(target_arch = "x86_64")]
+mod ewa_rows8;
 mod ewa_sum;
 pub mod filter;
 pub mod footprint;
