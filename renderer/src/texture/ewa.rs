@@ -8,7 +8,7 @@
 //! (r = 1) instead of jumping from e^(−α) to 0 there. α is the texture's `ewa_alpha`.
 
 use super::ellipse::Ellipse;
-use super::ewa_sum::{span_buf, LevelWork};
+use super::ewa_sum::{span_buf, Conic, LevelWork};
 use super::pyramid::{blend_weights, level_of, MipMap};
 use super::round::{dim_f32, exp2};
 use super::{FilterStats, Image, ImageTexture, TextureFilter, UvFootprint, Wrap};
@@ -167,18 +167,16 @@ fn sum_levels(
     let (wrap, alpha) = (tex.wrap, tex.ewa_alpha);
     let start = |l: usize, spans, groups| {
         let img = &mip.levels[l];
+        let (c, major, minor) = at(l);
+        let q = Conic::new(img, wrap, c, major, minor);
         #[cfg(target_arch = "x86_64")]
-        if rows8 {
+        if rows8 && super::ewa_rows8::applies(&q, img, alpha) {
             // SAFETY: the caller sets `rows8` only where the CPU has AVX2.
-            if let Some(w) =
-                unsafe { super::ewa_rows8::Level8::start(img, wrap, at(l), alpha, groups) }
-            {
-                return Work::Rows8(w);
-            }
+            return Work::Rows8(unsafe { super::ewa_rows8::Level8::start(img, wrap, q, groups) });
         }
         #[cfg(not(target_arch = "x86_64"))]
         let _ = (rows8, groups);
-        Work::Rows4(LevelWork::start(img, wrap, at(l), spans))
+        Work::Rows4(LevelWork::start(img, wrap, q, spans))
     };
     #[cfg(target_arch = "x86_64")]
     let (fine, coarse) = (&mut fine_groups, &mut coarse_groups);

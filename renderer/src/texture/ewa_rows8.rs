@@ -18,7 +18,7 @@
 use super::ewa::{weight_lut, DEFAULT_ALPHA, LUT_SIZE};
 use super::ewa_sum::{add_rows, add_span, prefetch_span, Conic, Span, Sums};
 use super::{Image, Wrap};
-use glam::{Vec2, Vec4};
+use glam::Vec4;
 use std::arch::x86_64::*;
 use std::mem::MaybeUninit;
 
@@ -29,9 +29,27 @@ const GROUPS: usize = 8;
 /// exact in f32 and inside i32 (2²²).
 const BOUND: f32 = 4_194_304.0;
 
-/// Whether this CPU can take the eight-lane path.
+/// Whether this CPU can take the eight-lane path (every AVX2 CPU also counts bits in one
+/// instruction, which the texel counts use).
 pub fn available() -> bool {
-    std::arch::is_x86_feature_detected!("avx2")
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("popcnt")
+}
+
+/// Whether the eight-lane path applies to ellipse `q` on level `img` with falloff `alpha`, and
+/// gains there: the tabulated falloff, at least eight rows, rows within ±2²², periods taken
+/// off columns below 2³⁰ on an axis below 2²⁹ texels (so columns fit in 32-bit lanes), and a
+/// level below 2³¹ texels. With fewer rows the idle lanes cost more than the four-lane path:
+/// at anisotropy 1 (about five rows a level) this path was 15% slower.
+#[inline(always)]
+pub fn applies(q: &Conic, img: &Image, alpha: f32) -> bool {
+    let small_rows = |y: i64| y.unsigned_abs() < BOUND as u64;
+    alpha == DEFAULT_ALPHA
+        && q.y1 - q.y0 >= 7
+        && small_rows(q.y0)
+        && small_rows(q.y1)
+        && q.tx.shift.unsigned_abs() < 1 << 30
+        && q.tx.n < 1 << 29
+        && img.texels.len() < 1 << 31
 }
 
 /// Eight consecutive rows of an ellipse on a level, found: rows `y..y + 8`, their span ends
@@ -73,48 +91,29 @@ pub struct Level8<'a> {
 }
 
 impl<'a> Level8<'a> {
-    /// Sets up the ellipse with centre `c` and semi-axes `major`, `minor` on level `img` and
-    /// finds (and prefetches) its first batch of rows into `groups`. `None` where this path
-    /// does not apply: another falloff than the tabulated one, rows past ±2²², an axis too
-    /// long for 32-bit columns, or a level of 2³¹ texels or more.
+    /// Takes the ellipse `q` on level `img` and finds (and prefetches) its first batch of rows
+    /// into `groups`. Only for ellipses where [`applies`].
     ///
     /// # Safety
     /// The CPU must have AVX2 ([`available`]).
-    #[target_feature(enable = "avx2")]
-    pub unsafe fn start(
-        img: &'a Image,
-        wrap: Wrap,
-        (c, major, minor): (Vec2, Vec2, Vec2),
-        alpha: f32,
-        groups: &'a mut GroupBuf,
-    ) -> Option<Self> {
-        let q = Conic::new(img, wrap, c, major, minor);
-        let small_rows = |y: i64| y.unsigned_abs() < BOUND as u64;
-        let usable = alpha == DEFAULT_ALPHA
-            && small_rows(q.y0)
-            && small_rows(q.y1)
-            && q.tx.shift.unsigned_abs() < 1 << 30
-            && q.tx.n < 1 << 29
-            && img.texels.len() < 1 << 31;
-        if !usable {
-            return None;
-        }
+    #[target_feature(enable = "avx2,popcnt")]
+    pub unsafe fn start(img: &'a Image, wrap: Wrap, q: Conic, groups: &'a mut GroupBuf) -> Self {
         let (n, next) = find(img, wrap, &q, q.y0, groups);
-        Some(Level8 {
+        Level8 {
             img,
             q,
             groups,
             n,
             next,
             sums: (Vec4::ZERO, 0.0, 0),
-        })
+        }
     }
 
     /// Sums every batch; returns (value, texels read), as `ewa_sum::LevelWork::finish`.
     ///
     /// # Safety
     /// The CPU must have AVX2 ([`available`]).
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,popcnt")]
     pub unsafe fn finish(mut self, wrap: Wrap) -> (Vec4, u64) {
         loop {
             for g in &self.groups[..self.n] {
@@ -148,7 +147,7 @@ fn lanes8() -> __m256 {
 /// texels; returns the count and the next row to do. Each lane computes what
 /// `ewa_sum::Conic::spans` computes for its row: a dx² + b dy dx + cc dy² − 1 < 0 solved for
 /// dx and rounded inwards to texel centres.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,popcnt")]
 fn find(img: &Image, wrap: Wrap, q: &Conic, from: i64, out: &mut GroupBuf) -> (usize, i64) {
     let set = _mm256_set1_ps;
     let (b, cc, a4, a2) = (set(q.b), set(q.cc), set(4.0 * q.a), set(2.0 * q.a));
@@ -213,7 +212,7 @@ fn find(img: &Image, wrap: Wrap, q: &Conic, from: i64, out: &mut GroupBuf) -> (u
 /// The group of rows `y..y + 8` with span bounds `lo`, `hi` (within ±2²²) and `real` the
 /// rows with a span to round: ends rounded inwards, rows and columns found, texels
 /// prefetched.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,popcnt")]
 fn found(
     img: &Image,
     wrap: Wrap,
@@ -272,7 +271,7 @@ fn found(
 /// texels whose window of four lies inside the row, and those of at most eight whose window
 /// of eight does. Ends within ±2²², periods taken off
 /// below 2³⁰ and axes below 2²⁹ texels keep every lane inside i32.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,popcnt")]
 fn columns(q: &Conic, width: usize, x0: __m256i, x1: __m256i) -> ([i32; 8], u32, u32) {
     let t = &q.tx;
     let zero = _mm256_setzero_si256();
@@ -321,14 +320,16 @@ fn columns(q: &Conic, width: usize, x0: __m256i, x1: __m256i) -> ([i32; 8], u32,
 /// found first, eight rows to a set of lanes and one set per window column, with the
 /// arithmetic of `ewa_sum`'s loops; a window texel past its span's end gets weight 0, which
 /// changes no bit of the sums (texels are finite, and the sums are never −0).
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,popcnt")]
 fn sum(img: &Image, wrap: Wrap, q: &Conic, g: &Group, mut sums: Sums) -> Sums {
     if g.rows_apart {
         return add_rows(img, wrap, q, (g.y, g.y + 7), DEFAULT_ALPHA, sums);
     }
     let set = _mm256_set1_ps;
-    // Weights of window column j for each row (lane); columns 4..8 only for the wide rows.
-    let mut w = [[0.0f32; 8]; 8];
+    // Weights of window column j for each row (lane): columns 0..4 for a group with window
+    // rows, 0..8 when it has wide rows, and only those are read (left unwritten otherwise:
+    // zeroing all eight cost as much as weighing four).
+    let mut w = [MaybeUninit::<[f32; 8]>::uninit(); 8];
     if g.window | g.wide != 0 {
         let lut = weight_lut();
         // SAFETY (both): [i32; 8] and __m256i have the same size.
@@ -366,7 +367,7 @@ fn sum(img: &Image, wrap: Wrap, q: &Conic, g: &Group, mut sums: Sums) -> Sums {
             // SAFETY: every index is in [0, LUT_SIZE), inside the table.
             let v = unsafe { _mm256_i32gather_ps::<4>(lut.as_ptr(), _mm256_cvttps_epi32(x)) };
             // SAFETY: __m256 and [f32; 8] have the same size.
-            *w = unsafe { std::mem::transmute::<__m256, [f32; 8]>(_mm256_and_ps(mask, v)) };
+            w.write(unsafe { std::mem::transmute::<__m256, [f32; 8]>(_mm256_and_ps(mask, v)) });
             sums.2 += u64::from((_mm256_movemask_ps(mask) as u32).count_ones());
         }
     }
@@ -378,17 +379,19 @@ fn sum(img: &Image, wrap: Wrap, q: &Conic, g: &Group, mut sums: Sums) -> Sums {
             continue;
         }
         let at = g.row[k] + g.col[k] as usize;
+        // SAFETY (both): a window row's group wrote columns 0..4, a wide row's 0..8.
+        let weight = |j: usize| unsafe { w[j].assume_init_ref()[k] };
         if g.window & (1 << k) != 0 {
             let t: &[Vec4; 4] = img.texels[at..at + 4].try_into().unwrap();
-            for j in 0..4 {
-                acc += t[j] * w[j][k];
-                wsum += w[j][k];
+            for (j, t) in t.iter().enumerate() {
+                acc += *t * weight(j);
+                wsum += weight(j);
             }
         } else if g.wide & (1 << k) != 0 {
             let t: &[Vec4; 8] = img.texels[at..at + 8].try_into().unwrap();
-            for j in 0..8 {
-                acc += t[j] * w[j][k];
-                wsum += w[j][k];
+            for (j, t) in t.iter().enumerate() {
+                acc += *t * weight(j);
+                wsum += weight(j);
             }
         } else {
             let s = Span {
@@ -405,7 +408,7 @@ fn sum(img: &Image, wrap: Wrap, q: &Conic, g: &Group, mut sums: Sums) -> Sums {
 }
 
 /// All-ones lanes for the rows whose bit is set in `bits`.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,popcnt")]
 fn window_mask(bits: u32) -> __m256 {
     let lane_bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
     let b = _mm256_set1_epi32(bits as i32);
@@ -421,6 +424,7 @@ mod tests {
     use super::super::WrapMode;
     use super::*;
     use crate::sampling::Rng;
+    use glam::Vec2;
 
     /// On ordinary ellipses the eight-lane path applies, and its value and texel count are
     /// those of the four-lane path bit for bit, for every wrap mode, with spans short, long
@@ -435,7 +439,7 @@ mod tests {
         for t in &mut img.texels {
             *t = Vec4::new(r.next_f32(), r.next_f32() - 0.5, 4.0 * r.next_f32(), 1.0);
         }
-        let (mut compared, mut windowed) = (0, 0u64);
+        let (mut compared, mut short, mut windowed) = (0, 0, 0u64);
         for mode in [WrapMode::Repeat, WrapMode::Clamp, WrapMode::Mirror] {
             let wrap = Wrap { u: mode, v: mode };
             for _ in 0..3000 {
@@ -446,16 +450,27 @@ mod tests {
                 let ell = (centre, Vec2::new(c, s) * major, Vec2::new(-s, c) * minor);
                 let mut groups = group_buf();
                 // SAFETY: checked above that the CPU has AVX2.
-                let eight = unsafe { Level8::start(&img, wrap, ell, DEFAULT_ALPHA, &mut groups) }
-                    .expect("the eight-lane path applies to an ordinary ellipse");
+                let q = Conic::new(&img, wrap, ell.0, ell.1, ell.2);
+                if !applies(&q, &img, DEFAULT_ALPHA) {
+                    // Fewer than eight rows: the four-lane path's.
+                    short += 1;
+                    continue;
+                }
+                // SAFETY: checked above that the CPU has AVX2.
+                let eight = unsafe { Level8::start(&img, wrap, q, &mut groups) };
                 // SAFETY: as above.
                 let g0 = unsafe { eight.groups[0].assume_init_ref() };
                 windowed += u64::from((g0.window | g0.wide).count_ones());
                 // SAFETY: as above.
                 let (v8, n8) = unsafe { eight.finish(wrap) };
                 let mut spans = span_buf();
-                let (v4, n4) =
-                    LevelWork::start(&img, wrap, ell, &mut spans).finish(wrap, DEFAULT_ALPHA);
+                let (v4, n4) = LevelWork::start(
+                    &img,
+                    wrap,
+                    Conic::new(&img, wrap, ell.0, ell.1, ell.2),
+                    &mut spans,
+                )
+                .finish(wrap, DEFAULT_ALPHA);
                 assert_eq!(n8, n4, "{mode:?} {ell:?}");
                 assert_eq!(
                     v8.to_array().map(f32::to_bits),
@@ -465,8 +480,15 @@ mod tests {
                 compared += 1;
             }
         }
-        assert_eq!(compared, 9000);
+        assert_eq!(compared + short, 9000);
+        assert!(
+            compared > 7000,
+            "{compared} ellipses on the eight-lane path"
+        );
         // Most first groups had rows summed from their windows, not by the span loop.
-        assert!(windowed > 9000, "{windowed} windowed rows");
+        assert!(
+            windowed > 8 * compared as u64 / 2,
+            "{windowed} windowed rows"
+        );
     }
 }

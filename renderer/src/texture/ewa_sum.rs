@@ -10,6 +10,9 @@
 //! texel even with the texture in cache, and twice that when every row missed it. The sum
 //! itself is unchanged, texel by texel in the same order, so results are bit-identical to the
 //! one-at-a-time loop (`fast_path_tests.rs` holds it as the reference).
+//!
+//! Where the CPU has AVX2, `ewa_rows8.rs` takes most levels instead, with the same bits; this
+//! file is the path for other CPUs and for the levels and rows that one leaves aside.
 
 use super::ewa::{ewa_weight, weight_lut, DEFAULT_ALPHA, LUT_SIZE};
 use super::round::{ceil4_to_int, ceil_to_int, dim_f32, floor, floor4, sqrt4, to_i64x4};
@@ -263,6 +266,7 @@ impl Sum {
     /// one-at-a-time loop had it), row by row, left to right. Weights are found four texels at
     /// a time; a texel outside gets weight 0, and since texels are finite and the running sums
     /// never −0, adding its zero product changes no bit.
+    #[inline(always)]
     fn add(&mut self, img: &Image, wrap: Wrap, q: &Conic, spans: &[Span], alpha: f32) {
         let use_lut = alpha == DEFAULT_ALPHA;
         let lut = weight_lut();
@@ -489,15 +493,9 @@ pub struct LevelWork<'a> {
 }
 
 impl<'a> LevelWork<'a> {
-    /// Sets up the ellipse with centre `c` and semi-axes `major`, `minor` on level `img` and
-    /// finds (and prefetches) its first batch of rows into `spans`.
-    pub fn start(
-        img: &'a Image,
-        wrap: Wrap,
-        (c, major, minor): (Vec2, Vec2, Vec2),
-        spans: &'a mut SpanBuf,
-    ) -> Self {
-        let q = Conic::new(img, wrap, c, major, minor);
+    /// Takes the ellipse `q` on level `img` (its conic) and finds (and prefetches) its first
+    /// batch of rows into `spans`.
+    pub(super) fn start(img: &'a Image, wrap: Wrap, q: Conic, spans: &'a mut SpanBuf) -> Self {
         let (n, next) = q.spans(img, wrap, (q.y0, i64::MAX), spans);
         LevelWork {
             img,
