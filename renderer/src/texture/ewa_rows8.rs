@@ -6,9 +6,11 @@
 //! per-row work, about 260 instructions a row against 10 a texel, was what held a lookup at
 //! anisotropy 16 (BENCHMARKS.md, "EWA: what holds a lookup"). Here a group of eight
 //! consecutive rows stays in lanes: their span ends, columns, texel counts and the weights of
-//! a window of four texels from each span's start. Only the sum itself goes row by row.
-//! A row whose span is longer than four texels, or that wraps, is summed by `ewa_sum`'s
-//! loop for one span; a group with an end past ±2²² is found and summed by `ewa_sum` whole.
+//! a window of four texels from each span's start (eight for spans of five to eight). Only the
+//! sum itself goes row by row. A row whose span is longer than eight texels, or leaves its
+//! copy of the image, is summed by `ewa_sum`'s loop for one span; a group with an end past
+//! ±2²² is found and summed by `ewa_sum` whole. Levels of fewer than eight rows stay on
+//! `ewa_sum`'s path ([`applies`]).
 //!
 //! Every lane does exactly the arithmetic `ewa_sum` does (no fused multiply-adds), and
 //! texels are added row by row, left to right, so results are bit-identical to it
@@ -16,7 +18,7 @@
 //! where the CPU has AVX2 ([`available`]); the binary still runs on any x86-64.
 
 use super::ewa::{weight_lut, DEFAULT_ALPHA, LUT_SIZE};
-use super::ewa_sum::{add_rows, add_span, prefetch_span, Conic, Span, Sums};
+use super::ewa_sum::{add_rows, add_span, level_value, prefetch_span, Conic, Span, Sums};
 use super::{Image, Wrap};
 use glam::Vec4;
 use std::arch::x86_64::*;
@@ -55,7 +57,7 @@ pub fn applies(q: &Conic, img: &Image, alpha: f32) -> bool {
 /// Eight consecutive rows of an ellipse on a level, found: rows `y..y + 8`, their span ends
 /// (unwrapped columns), the index of each wrapped row's first texel, each span's column in
 /// its copy of the image (−1 when the span leaves it), which rows have a span, and which of
-/// those are summed from the window of four. `rows_apart` marks a group that `ewa_sum` finds
+/// those are summed from the window of four (`window`) or of eight (`wide`). `rows_apart` marks a group that `ewa_sum` finds
 /// and sums instead (an end past [`BOUND`]).
 #[derive(Clone, Copy)]
 pub struct Group {
@@ -126,13 +128,7 @@ impl<'a> Level8<'a> {
             }
             (self.n, self.next) = find(self.img, wrap, &self.q, self.next, self.groups);
         }
-        let (acc, wsum, n) = self.sums;
-        if wsum > 0.0 {
-            (acc / wsum, n)
-        } else {
-            let c = self.q.c;
-            (super::bilinear::bilinear_at(self.img, wrap, c.x, c.y), 4)
-        }
+        level_value(self.img, wrap, &self.q, self.sums)
     }
 }
 
@@ -157,7 +153,7 @@ fn find(img: &Image, wrap: Wrap, q: &Conic, from: i64, out: &mut GroupBuf) -> (u
     let mut n = 0;
     let mut y = from;
     while y <= q.y1 && n < GROUPS {
-        // |y| < 2²² (checked in `start`), so y + k is exact in f32.
+        // |y| < 2²² (checked by `applies`), so y + k is exact in f32.
         let ys = _mm256_add_ps(set(y as f32), lanes8());
         let dy = _mm256_sub_ps(_mm256_add_ps(ys, half), cy);
         let qb = _mm256_mul_ps(b, dy);

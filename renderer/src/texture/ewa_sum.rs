@@ -527,11 +527,16 @@ impl<'a> LevelWork<'a> {
                 .spans(self.img, wrap, (self.next, i64::MAX), self.spans);
         }
         let Sum { acc, wsum, n } = self.sum;
-        if wsum > 0.0 {
-            (acc / wsum, n)
-        } else {
-            let c = self.q.c;
-            (super::bilinear::bilinear_at(self.img, wrap, c.x, c.y), 4)
-        }
+        level_value(self.img, wrap, &self.q, (acc, wsum, n))
+    }
+}
+
+/// A level's value and texels read from its finished `sums`: the weighted mean, or with no
+/// texel inside, the level reconstructed bilinearly at the ellipse's centre.
+pub(super) fn level_value(img: &Image, wrap: Wrap, q: &Conic, (acc, wsum, n): Sums) -> (Vec4, u64) {
+    if wsum > 0.0 {
+        (acc / wsum, n)
+    } else {
+        (super::bilinear::bilinear_at(img, wrap, q.c.x, q.c.y), 4)
     }
 }
